@@ -1,0 +1,29 @@
+# SPDX-License-Identifier: MIT
+# Tests. Labels: unit (host kernel tests), target (images in QEMU), hil (two processes over vcan),
+# fuzz (libFuzzer, bounded time), bench (benchmarks; never pass/fail on a timing).
+
+if(EXO_TARGET_IS_MCU)
+  add_subdirectory(target)
+  return()
+endif()
+
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+add_library(exo_test_support STATIC support/alloc_counter.cpp)
+target_include_directories(exo_test_support PUBLIC support)
+target_link_libraries(exo_test_support PUBLIC exo_host_flags)
+# Count every malloc-family call of the test executable's objects (support/alloc_counter.cpp).
+target_link_options(exo_test_support INTERFACE
+  LINKER:--wrap=malloc LINKER:--wrap=calloc LINKER:--wrap=realloc)
+
+# exo_add_unit_test(NAME SOURCES ... [LIBRARIES ...] [LABELS ...]): a Catch2 executable whose
+# test cases ctest discovers one by one; label unit plus the given labels.
+function(exo_add_unit_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain exo_test_support ${ARG_LIBRARIES})
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES LABELS "unit;${ARG_LABELS}")
+endfunction()
+
+exo_add_unit_test(smoke_test SOURCES unit/smoke_test.cpp LIBRARIES exo_eigen)

@@ -1,0 +1,27 @@
+# SPDX-License-Identifier: MIT
+# Target images, run in QEMU by ctest through the CROSSCOMPILING_EMULATOR property.
+
+# The board's scalar for kernels that have no fixed-point instantiation yet.
+if(EXO_SCALAR STREQUAL "fixed")
+  set(EXO_SMOKE_SCALAR float)
+else()
+  set(EXO_SMOKE_SCALAR ${EXO_SCALAR})
+endif()
+
+exo_add_image(smoke SOURCES smoke_main.cpp)
+target_include_directories(smoke PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(smoke PRIVATE EXO_SMOKE_SCALAR=${EXO_SMOKE_SCALAR})
+add_test(NAME target-smoke COMMAND smoke)
+set_tests_properties(target-smoke PROPERTIES LABELS target TIMEOUT 300)
+
+# Negative tests of the link-time heap trap: these images ask for the heap and must not link.
+foreach(probe malloc new)
+  exo_add_image(heap_probe_${probe} SOURCES heap_probe_${probe}.cpp)
+  set_target_properties(heap_probe_${probe} PROPERTIES EXCLUDE_FROM_ALL ON)
+  add_test(NAME target-no-heap-${probe}
+    COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target heap_probe_${probe})
+  set_tests_properties(target-no-heap-${probe} PROPERTIES
+    LABELS target
+    RESOURCE_LOCK build-tree
+    PASS_REGULAR_EXPRESSION "defined in discarded section `\\.heap_is_forbidden_in_firmware'")
+endforeach()
