@@ -1,1 +1,21 @@
 # SPDX-License-Identifier: MIT
+# Firmware layers. core: status codes and small math; control and model: pure kernels (header-only
+# templates on the scalar type); app: control loop and supervisor; boards: one composition root
+# per board.
+#
+# Header-only kernels carry include paths and the Eigen macros to their users, not the embedded
+# dialect: host tests compile them with exceptions on (Catch2 needs them). The *_instances
+# libraries compile every kernel explicitly instantiated under the firmware flags
+# (-fno-exceptions -fno-rtti ...), so a kernel that needs the heap, exceptions or RTTI fails the
+# build on every preset, and the target images compile them for real.
+
+add_library(exo_core INTERFACE)
+target_include_directories(exo_core INTERFACE core/include)
+target_link_libraries(exo_core INTERFACE exo_cxx exo_eigen)
+
+add_library(exo_control INTERFACE)
+target_include_directories(exo_control INTERFACE control/include)
+target_link_libraries(exo_control INTERFACE exo_core)
+
+add_library(exo_control_instances STATIC control/src/instances.cpp)
+target_link_libraries(exo_control_instances PRIVATE exo_control exo_fw_flags)

@@ -27,3 +27,11 @@ function(exo_add_unit_test name)
 endfunction()
 
 exo_add_unit_test(smoke_test SOURCES unit/smoke_test.cpp LIBRARIES exo_eigen)
+
+add_library(exo_reference_data STATIC support/reference_data.cpp)
+target_include_directories(exo_reference_data PUBLIC support)
+target_compile_definitions(exo_reference_data PRIVATE EXO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_link_libraries(exo_reference_data PUBLIC exo_host_flags)
+
+exo_add_unit_test(oustaloup_test SOURCES unit/control/oustaloup_test.cpp
+  LIBRARIES exo_control exo_reference_data)

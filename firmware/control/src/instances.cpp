@@ -1,0 +1,14 @@
+// SPDX-License-Identifier: MIT
+// Explicit instantiations of the control kernels under the firmware flags (no exceptions, no RTTI,
+// EIGEN_NO_MALLOC): a kernel that needs any of them fails this translation unit on every preset.
+#include "exo/control/oustaloup.hpp"
+
+namespace exo::control {
+
+template class FractionalOperator<float, 21>;
+template class FractionalOperator<double, 21>;
+template class FractionalOperator<float, 10>;
+template class FractionalOperator<double, 10>;
+template OustaloupCheck DesignOustaloup<21>(const OustaloupSpec&, OustaloupDesign<21>*);
+
+}  // namespace exo::control
