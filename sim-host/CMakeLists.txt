@@ -1,1 +1,11 @@
 # SPDX-License-Identifier: MIT
+# Host-only programs: the plant simulator, the study and the command-line tools. These may use the
+# heap, exceptions and the standard library; nothing in firmware/, drivers/ or hal/include depends
+# on them.
+find_package(CLI11 REQUIRED)
+
+add_executable(exo-tool
+  tools/exo_tool.cpp
+  tools/oustaloup_command.cpp)
+target_include_directories(exo-tool PRIVATE tools)
+target_link_libraries(exo-tool PRIVATE exo_host_flags exo_control CLI11::CLI11)

@@ -35,3 +35,16 @@ target_link_libraries(exo_reference_data PUBLIC exo_host_flags)
 
 exo_add_unit_test(oustaloup_test SOURCES unit/control/oustaloup_test.cpp
   LIBRARIES exo_control exo_reference_data)
+
+# exo_add_bench(NAME SOURCES ... [LIBRARIES ...]): a host benchmark that prints "bench:" lines.
+function(exo_add_bench name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_include_directories(${name} PRIVATE bench)
+  target_link_libraries(${name} PRIVATE exo_host_flags ${ARG_LIBRARIES})
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS bench TIMEOUT 600)
+endfunction()
+
+exo_add_bench(bench_oustaloup SOURCES bench/bench_oustaloup.cpp LIBRARIES exo_control)
+add_subdirectory(cli)

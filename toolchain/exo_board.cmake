@@ -22,12 +22,15 @@ endif()
 
 # The scalar type the firmware is instantiated with on this board (DESIGN.md section 5).
 if(EXO_BOARD STREQUAL "mps2-an386")
+  set(EXO_CORE_NAME cm4f)
   set(EXO_CPU_FLAGS -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard)
   set(EXO_SCALAR float)
 elseif(EXO_BOARD STREQUAL "mps2-an500")
+  set(EXO_CORE_NAME cm7)
   set(EXO_CPU_FLAGS -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard)
   set(EXO_SCALAR double)
 elseif(EXO_BOARD STREQUAL "mps2-an385")
+  set(EXO_CORE_NAME cm3)
   set(EXO_CPU_FLAGS -mcpu=cortex-m3 -mthumb -mfloat-abi=soft)
   set(EXO_SCALAR fixed)
 endif()
@@ -56,6 +59,8 @@ if(EXO_TARGET_IS_MCU)
     ${EXO_BOARD_DIR}/no_heap.cpp)
   target_include_directories(exo_target_runtime PUBLIC ${EXO_BOARD_DIR}/include)
   target_link_libraries(exo_target_runtime PUBLIC exo_cpu exo_cxx exo_warnings exo_embedded)
+  # The short core name benchmarks print (cm4f, cm7, cm3).
+  target_compile_definitions(exo_target_runtime PUBLIC EXO_CORE_NAME="${EXO_CORE_NAME}")
   target_link_options(exo_target_runtime INTERFACE
     -T${EXO_BOARD_DIR}/mps2.ld
     --specs=nano.specs -nostartfiles

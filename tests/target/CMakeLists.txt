@@ -14,6 +14,14 @@ target_compile_definitions(smoke PRIVATE EXO_SMOKE_SCALAR=${EXO_SMOKE_SCALAR})
 add_test(NAME target-smoke COMMAND smoke)
 set_tests_properties(target-smoke PROPERTIES LABELS target TIMEOUT 300)
 
+include(reference_header.cmake)
+exo_generate_oustaloup_reference(${CMAKE_CURRENT_BINARY_DIR}/generated/oustaloup_reference.hpp)
+
+exo_add_image(kernels SOURCES kernels_main.cpp LIBRARIES exo_control)
+target_include_directories(kernels PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_test(NAME target-kernels COMMAND kernels)
+set_tests_properties(target-kernels PROPERTIES LABELS target TIMEOUT 300)
+
 # Negative tests of the link-time heap trap: these images ask for the heap and must not link.
 foreach(probe malloc new)
   exo_add_image(heap_probe_${probe} SOURCES heap_probe_${probe}.cpp)
@@ -25,3 +33,9 @@ foreach(probe malloc new)
     RESOURCE_LOCK build-tree
     PASS_REGULAR_EXPRESSION "defined in discarded section `\\.heap_is_forbidden_in_firmware'")
 endforeach()
+
+# Benchmarks: figures only (scripts/bench collects the "bench:" lines); they fail only if the
+# image itself fails to run.
+exo_add_image(bench_kernels SOURCES bench_kernels_main.cpp LIBRARIES exo_control)
+add_test(NAME bench-kernels COMMAND bench_kernels)
+set_tests_properties(bench-kernels PROPERTIES LABELS bench TIMEOUT 600)

@@ -93,6 +93,36 @@ void PrintDouble(double value, int significant) {
   Print(out);
 }
 
+void PrintFixed(double value, int decimals) {
+  if (std::isnan(value) || std::isinf(value) || std::fabs(value) >= 9.2e18) {
+    PrintDouble(value);
+    return;
+  }
+  decimals = decimals < 0 ? 0 : (decimals > 9 ? 9 : decimals);
+  std::uint64_t scale = 1;
+  for (int i = 0; i < decimals; ++i) {
+    scale *= 10U;
+  }
+  if (value < 0) {
+    Print("-");
+    value = -value;
+  }
+  const auto scaled = static_cast<std::uint64_t>(value * static_cast<double>(scale) + 0.5);
+  char buffer[24];
+  Print(FormatUnsigned(scaled / scale, buffer + sizeof buffer));
+  if (decimals > 0) {
+    char fraction[16];
+    std::uint64_t rest = scaled % scale;
+    fraction[decimals] = '\0';
+    for (int i = decimals - 1; i >= 0; --i) {
+      fraction[i] = static_cast<char>('0' + rest % 10U);
+      rest /= 10U;
+    }
+    Print(".");
+    Print(fraction);
+  }
+}
+
 void Exit(int status) {
   // SYS_EXIT_EXTENDED carries the status code on 32-bit Arm (QEMU exits with it).
   const std::uint32_t block[2] = {kAdpStoppedApplicationExit, static_cast<std::uint32_t>(status)};

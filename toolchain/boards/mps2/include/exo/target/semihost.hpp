@@ -12,6 +12,8 @@ void Print(const char* text);
 void PrintInt(std::int64_t value);
 // Prints value in scientific notation with `significant` digits (1..17), e.g. 1.2345e-03.
 void PrintDouble(double value, int significant = 10);
+// Prints value in fixed notation with `decimals` digits after the point (|value| < 9.2e18).
+void PrintFixed(double value, int decimals = 1);
 // Ends the run; QEMU exits with `status` (0 = success).
 [[noreturn]] void Exit(int status);
 
