@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   CLI::App app{"exo-tool: inspect the exo-zf control kernels"};
   app.require_subcommand(1);
   exo::tool::RegisterOustaloupCommand(app);
+  exo::tool::RegisterIt2Command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& help) {

@@ -32,5 +32,20 @@ exo_cli_case(oustaloup-no-mode 2 "either --coeffs or --input"
   ${tool} oustaloup ${paper_filter})
 exo_cli_case(oustaloup-bad-scalar 2 "scalar"
   ${tool} oustaloup ${paper_filter} --scalar half --input step --samples 1)
+# TV-2 (it2_typereduction_ref.out): exact [y_l, y_r] = [-17/40, 5/22].
+set(tv2 --yl=-1,-0.55,-0.1,0.4,0.9 --yr=-0.8,-0.35,0.1,0.6,1.1 --flo=0.05,0.2,0.4,0.1,0 --fhi=0.25,0.55,0.8,0.35,0.1)
+foreach(method km ekm eiasc)
+  exo_cli_case(it2-${method} 0 "^-0\\.42(4999999999999|5000000000000)[0-9]*,0\\.2272727272727[0-9]*,-0\\.0988636363636[0-9]*$"
+    ${tool} it2-tr --method ${method} ${tv2})
+endforeach()
+exo_cli_case(it2-nt 0 "-0\\.10089285714285[0-9]*$" ${tool} it2-tr --method nt ${tv2})
+exo_cli_case(it2-bmm 0 "-0\\.1048373983739[0-9]*$" ${tool} it2-tr --method bmm ${tv2})
+exo_cli_case(it2-wm 0 ",-0\\.08648469[0-9]*$" ${tool} it2-tr --method wm ${tv2})
+exo_cli_case(it2-paper 0 "^-?[0-9.e-]+,-?[0-9.e-]+,-?[0-9.e-]+$" ${tool} it2-tr --method paper ${tv2})
+exo_cli_case(it2-lengths 2 "same length" ${tool} it2-tr --method km --yl=0,1 --yr=0,1 --flo=0.1 --fhi=0.2,0.3)
+exo_cli_case(it2-negative 2 "negative" ${tool} it2-tr --method km --yl=0,1 --yr=0,1 --flo=-0.1,0 --fhi=0.2,0.3)
+exo_cli_case(it2-inverted 2 "inverted firing" ${tool} it2-tr --method km --yl=0,1 --yr=0,1 --flo=0.5,0 --fhi=0.2,0.3)
+exo_cli_case(it2-method 2 "unknown reducer" ${tool} it2-tr --method magic --yl=0 --yr=0 --flo=0 --fhi=1)
+exo_cli_case(it2-not-number 2 "not a number" ${tool} it2-tr --method km --yl=0,x --yr=0,1 --flo=0,0 --fhi=1,1)
 exo_cli_case(no-subcommand 2 "subcommand"
   ${tool})

@@ -175,4 +175,60 @@ std::vector<RippleRow> LoadRipple() {
   return rows;
 }
 
+std::vector<CentroidRow> LoadMendelCentroids() {
+  const auto lines = ReadLines("reference/it2_typereduction_ref.out");
+  std::vector<CentroidRow> rows;
+  for (std::size_t i = Find(lines, "Test vector 1"); i < lines.size(); ++i) {
+    CentroidRow row{};
+    if (std::sscanf(lines[i].c_str(), " [%lf,%lf] %lf %lf |", &row.m1, &row.m2, &row.c_l,
+                    &row.c_r) == 4) {
+      rows.push_back(row);
+    }
+  }
+  Require(rows.size() == 9, "TV-1 shape");
+  return rows;
+}
+
+namespace {
+std::vector<double> ParseBracketList(const std::string& line) {
+  std::vector<double> values;
+  const std::size_t open = line.find('[');
+  const std::size_t close = line.find(']');
+  Require(open != std::string::npos && close != std::string::npos, "list in: " + line);
+  std::stringstream stream(line.substr(open + 1, close - open - 1));
+  for (std::string item; std::getline(stream, item, ',');) {
+    values.push_back(std::stod(item));
+  }
+  return values;
+}
+double NumberAfter(const std::string& line, const std::string& key) {
+  const std::size_t at = line.find(key);
+  Require(at != std::string::npos, "key '" + key + "' in: " + line);
+  return std::stod(line.substr(at + key.size()));
+}
+}  // namespace
+
+CosCase LoadFiveRuleCase() {
+  const auto lines = ReadLines("reference/it2_typereduction_ref.out");
+  const std::size_t start = Find(lines, "Test vector 2");
+  CosCase c;
+  c.yl = ParseBracketList(lines[Find(lines, "yl_i =", start)]);
+  c.yr = ParseBracketList(lines[Find(lines, "yr_i =", start)]);
+  c.lower = ParseBracketList(lines[Find(lines, "f_lo =", start)]);
+  c.upper = ParseBracketList(lines[Find(lines, "f_hi =", start)]);
+  const std::string& exhaustive = lines[Find(lines, "exhaustive :", start)];
+  c.exact_yl = NumberAfter(exhaustive, "yl = ");
+  c.exact_yr = NumberAfter(exhaustive, "yr = ");
+  c.exact_y = NumberAfter(exhaustive, "(yl+yr)/2 = ");
+  c.nie_tan = NumberAfter(lines[Find(lines, "Nie-Tan", start)], "y = ");
+  c.bmm = NumberAfter(lines[Find(lines, "BMM m=n=.5", start)], "y = ");
+  const std::string& wm = lines[Find(lines, "Wu-Mendel", start)];
+  Require(std::sscanf(wm.c_str() + wm.find("yl in"), "yl in [%lf, %lf], yr in [%lf, %lf], y ~ %lf",
+                      &c.wm_yl_min, &c.wm_yl_max, &c.wm_yr_min, &c.wm_yr_max, &c.wm_y) == 5,
+          "Wu-Mendel line");
+  Require(c.yl.size() == 5 && c.yr.size() == 5 && c.lower.size() == 5 && c.upper.size() == 5,
+          "TV-2 shape");
+  return c;
+}
+
 }  // namespace exo::test

@@ -58,4 +58,19 @@ struct RippleRow {
 };
 std::vector<RippleRow> LoadRipple();
 
+// it2_typereduction_ref.out TV-1: Mendel (2001) Example 9-4 centroids, exhaustive search.
+struct CentroidRow {
+  double m1, m2, c_l, c_r;
+};
+std::vector<CentroidRow> LoadMendelCentroids();
+
+// it2_typereduction_ref.out TV-2: 5-rule centre-of-sets case and its published answers.
+struct CosCase {
+  std::vector<double> yl, yr, lower, upper;
+  double exact_yl = 0, exact_yr = 0, exact_y = 0;
+  double nie_tan = 0, bmm = 0;
+  double wm_yl_min = 0, wm_yl_max = 0, wm_yr_min = 0, wm_yr_max = 0, wm_y = 0;
+};
+CosCase LoadFiveRuleCase();
+
 }  // namespace exo::test

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Emulated instruction cost of the control kernels on this core.
+#include "exo/control/adaptive_gain.hpp"
+#include "exo/control/gain_fis.hpp"
 #include "exo/control/oustaloup.hpp"
 #include "exo/target/bench.hpp"
 
@@ -24,6 +26,58 @@ void BenchOustaloup(const char* what, double per_tick) {
   exo::target::PrintBench(what, cost, "instructions/sample");
 }
 
+template <typename Scalar>
+void BenchFis(exo::control::TypeReducer reducer, const char* what, double per_tick) {
+  exo::control::GainFis<Scalar> fis;
+  std::array<Scalar, 5> lower{}, upper{};
+  for (int i = 0; i < 5; ++i) {
+    lower[i] = Scalar(1) + Scalar(i);
+    upper[i] = lower[i] + Scalar(0.5);
+  }
+  if (fis.Configure(exo::control::MakeGainFisSets<Scalar>(Scalar(1)),
+                    exo::control::MakeGainFisRules(), lower, upper, reducer) != exo::Status::kOk) {
+    exo::target::Exit(1);
+  }
+  volatile Scalar sink = 0;
+  Scalar e = Scalar(-2.5);
+  const double cost = exo::target::InstructionsPer(
+      [&] {
+        sink = fis.Evaluate({e}).y;
+        e = e > Scalar(2.5) ? Scalar(-2.5) : e + Scalar(0.01);
+      },
+      1000, per_tick);
+  exo::target::PrintBench(what, cost, "instructions/evaluation");
+}
+
+template <typename Scalar>
+void BenchGainAdaptation(const char* what, double per_tick) {
+  exo::control::GainFis<Scalar> fis;
+  std::array<Scalar, 5> c{};
+  if (fis.Configure(exo::control::MakeGainFisSets<Scalar>(Scalar(1)),
+                    exo::control::MakeGainFisRules(), c, c,
+                    exo::control::TypeReducer::kPaper) != exo::Status::kOk) {
+    exo::target::Exit(1);
+  }
+  exo::control::AdaptiveGain<Scalar, 5> k1, k2;
+  exo::control::AdaptiveGainParams<Scalar> p;
+  (void)k1.Configure(p, exo::control::TypeReducer::kPaper);
+  p.surface_power = Scalar(1.5);
+  (void)k2.Configure(p, exo::control::TypeReducer::kPaper);
+  volatile Scalar sink = 0;
+  Scalar e = Scalar(-2.5);
+  const double cost = exo::target::InstructionsPer(
+      [&] {
+        std::array<Scalar, 5> lo, hi;
+        fis.Fire({e}, &lo, &hi);
+        sink = k1.Evaluate(lo, hi) + k2.Evaluate(lo, hi);
+        k1.Adapt(e, Scalar(1e-3));
+        k2.Adapt(e, Scalar(1e-3));
+        e = e > Scalar(2.5) ? Scalar(-2.5) : e + Scalar(0.01);
+      },
+      1000, per_tick);
+  exo::target::PrintBench(what, cost, "instructions/joint");
+}
+
 }  // namespace
 
 int main() {
@@ -32,5 +86,12 @@ int main() {
   BenchOustaloup<float, 10>("oustaloup M=10 float", per_tick);
   BenchOustaloup<double, 21>("oustaloup M=21 double", per_tick);
   BenchOustaloup<double, 10>("oustaloup M=10 double", per_tick);
+  BenchFis<float>(exo::control::TypeReducer::kPaper, "it2 fis 5 rules paper float", per_tick);
+  BenchFis<float>(exo::control::TypeReducer::kEiasc, "it2 fis 5 rules eiasc float", per_tick);
+  BenchFis<float>(exo::control::TypeReducer::kEnhancedKarnikMendel, "it2 fis 5 rules ekm float",
+                  per_tick);
+  BenchFis<double>(exo::control::TypeReducer::kPaper, "it2 fis 5 rules paper double", per_tick);
+  BenchGainAdaptation<float>("afitsmc gain adaptation (fire + K1 + K2) float", per_tick);
+  BenchGainAdaptation<double>("afitsmc gain adaptation (fire + K1 + K2) double", per_tick);
   return 0;
 }

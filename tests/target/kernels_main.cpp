@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Control kernels on the target, against the same reference values as the host tests.
+#include "exo/control/it2_type_reduction.hpp"
 #include "exo/control/oustaloup.hpp"
 #include "oustaloup_reference.hpp"
 #include "target_check.hpp"
@@ -38,6 +39,28 @@ void CheckRefusals() {
   EXO_CHECK(op.refused_inputs() == 1U);
 }
 
+// TV-2 of it2_typereduction_ref.out: exact y_l = -17/40, y_r = 5/22.
+template <typename Scalar>
+void CheckFiveRuleCase(double tolerance) {
+  using exo::control::TypeReducer;
+  const Scalar yl[] = {Scalar(-1.0), Scalar(-0.55), Scalar(-0.1), Scalar(0.4), Scalar(0.9)};
+  const Scalar yr[] = {Scalar(-0.8), Scalar(-0.35), Scalar(0.1), Scalar(0.6), Scalar(1.1)};
+  const std::array<Scalar, 5> lower{Scalar(0.05), Scalar(0.2), Scalar(0.4), Scalar(0.1), Scalar(0)};
+  const std::array<Scalar, 5> upper{Scalar(0.25), Scalar(0.55), Scalar(0.8), Scalar(0.35),
+                                    Scalar(0.1)};
+  exo::control::CentreOfSets<Scalar, 5> rules;
+  EXO_CHECK(rules.Configure(yl, yr, 5) == exo::Status::kOk);
+  for (const TypeReducer reducer :
+       {TypeReducer::kKarnikMendel, TypeReducer::kEnhancedKarnikMendel, TypeReducer::kEiasc}) {
+    const auto r = rules.Reduce(reducer, lower, upper);
+    EXO_CHECK_NEAR(r.y_l, -17.0 / 40.0, tolerance);
+    EXO_CHECK_NEAR(r.y_r, 5.0 / 22.0, tolerance);
+  }
+  EXO_CHECK_NEAR(rules.Reduce(TypeReducer::kNieTan, lower, upper).y, -0.1008928571, tolerance + 1e-10);
+  EXO_CHECK(rules.Reduce(TypeReducer::kPaper, std::array<Scalar, 5>{}, std::array<Scalar, 5>{})
+                .fallback);
+}
+
 }  // namespace
 
 int main() {
@@ -48,5 +71,7 @@ int main() {
   CheckStepSamples<float>(-0.5, samples, 2e-6);
   CheckStepSamples<float>(-0.8, samples + 7, 2e-6);
   CheckRefusals();
+  CheckFiveRuleCase<double>(1e-14);
+  CheckFiveRuleCase<float>(1e-6);
   return exo::test::Finish("kernels");
 }

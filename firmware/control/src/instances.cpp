@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Explicit instantiations of the control kernels under the firmware flags (no exceptions, no RTTI,
 // EIGEN_NO_MALLOC): a kernel that needs any of them fails this translation unit on every preset.
+#include "exo/control/adaptive_gain.hpp"
+#include "exo/control/it2_fis.hpp"
 #include "exo/control/oustaloup.hpp"
 
 namespace exo::control {
@@ -10,5 +12,12 @@ template class FractionalOperator<double, 21>;
 template class FractionalOperator<float, 10>;
 template class FractionalOperator<double, 10>;
 template OustaloupCheck DesignOustaloup<21>(const OustaloupSpec&, OustaloupDesign<21>*);
+
+template class CentreOfSets<float, 5>;
+template class CentreOfSets<double, 5>;
+template class It2Fis<float, 1, 5, 5>;
+template class It2Fis<double, 1, 5, 5>;
+template class AdaptiveGain<float, 5>;
+template class AdaptiveGain<double, 5>;
 
 }  // namespace exo::control

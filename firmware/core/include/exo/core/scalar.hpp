@@ -4,6 +4,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <type_traits>
 
 namespace exo {
@@ -22,14 +24,70 @@ inline Scalar Sign(Scalar x) {
   return x > Scalar(0) ? Scalar(1) : (x < Scalar(0) ? Scalar(-1) : Scalar(0));
 }
 
+// |x|^p with exact fast paths for the exponents the sliding-mode laws use (0.5, 1, 1.5, 2): one
+// square root instead of exp(p log x), and exactly 0 at x = 0.
+template <typename Scalar>
+inline Scalar PowAbs(Scalar x, Scalar p) {
+  const Scalar a = std::fabs(x);
+  if (a == Scalar(0)) {
+    return Scalar(0);
+  }
+  if (p == Scalar(1)) {
+    return a;
+  }
+  if (p == Scalar(0.5)) {
+    return std::sqrt(a);
+  }
+  if (p == Scalar(1.5)) {
+    return a * std::sqrt(a);
+  }
+  if (p == Scalar(2)) {
+    return a * a;
+  }
+  return std::pow(a, p);
+}
+
 // |x|^p sign(x), the odd power of the terminal sliding surface and reaching laws; 0 at x = 0 for
 // every p > 0 (std::pow(0, p) is 0 there, and the sign factor makes it exactly 0).
 template <typename Scalar>
 inline Scalar SignedPow(Scalar x, Scalar p) {
-  if (x == Scalar(0)) {
-    return Scalar(0);
+  return Sign(x) * PowAbs(x, p);
+}
+
+// exp(x). double: the C library. float: Cody-Waite reduction x = n ln2 + r, |r| <= ln2/2, and a
+// degree-6 Taylor polynomial (truncation below 1.3e-7 relative), then 2^n through the exponent
+// bits; about 25 instructions on a Cortex-M4F instead of a library call. Saturates to 0 below
+// -87 and to FLT_MAX above 88; NaN in, NaN out.
+inline double Exp(double x) { return std::exp(x); }
+inline float Exp(float x) {
+  if (!(x > -87.0F)) {
+    return x != x ? x : 0.0F;
   }
-  return Sign(x) * std::pow(std::fabs(x), p);
+  if (x > 88.0F) {
+    return 3.4028235e38F;
+  }
+  constexpr float kLog2e = 1.44269504F;
+  constexpr float kLn2High = 0.693145752F;  // ln 2 split so that n * kLn2High is exact
+  constexpr float kLn2Low = 1.42860677e-06F;
+  // Round to nearest by truncation of t +/- 0.5 (one VCVT, where floorf is a library call).
+  const float t = x * kLog2e;
+  const std::int32_t exponent = static_cast<std::int32_t>(t + (t >= 0.0F ? 0.5F : -0.5F));
+  const float n = static_cast<float>(exponent);
+  const float r = (x - n * kLn2High) - n * kLn2Low;
+  float p = 1.0F / 720.0F;
+  p = p * r + 1.0F / 120.0F;
+  p = p * r + 1.0F / 24.0F;
+  p = p * r + 1.0F / 6.0F;
+  p = p * r + 0.5F;
+  p = p * r + 1.0F;
+  p = p * r + 1.0F;
+  // Scale by 2^n: n in [-126, 127] here, so the biased exponent stays normal.
+  std::int32_t bits = 0;
+  std::memcpy(&bits, &p, sizeof bits);
+  bits += static_cast<std::int32_t>(static_cast<std::uint32_t>(exponent) << 23);
+  float result = 0;
+  std::memcpy(&result, &bits, sizeof result);
+  return result;
 }
 
 template <typename Scalar>

@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: MIT
+// A switching gain adapted through an IT2 FIS, paper eqs. (60)-(72):
+//   K^ = W_U^T zeta_U + W_L^T zeta_L                                  (60), (61)
+//   dW_U/dt = (eta/2) |s|^p zeta_U,  dW_L/dt = (eta/2) |s|^p zeta_L     (69)-(72)
+// with p = 1 for K1 and p = 1.5 for K2. The paper prints the four laws with duplicated subscripts;
+// they are read as one law per upper and lower centre vector (docs/control.md).
+//
+// The centres are the consequents [W_L,i, W_U,i] of the FIS rules; zeta_U, zeta_L are the
+// normalised weights of the type reduction. The laws only ever grow W, so the update is followed
+// by a Euclidean projection onto {W_L,i <= W_U,i} and the box [K_min/2, K_max/2]: since zeta_U and
+// zeta_L each sum to one, that keeps K^ inside [K_min, K_max] for every firing pattern, which an MCU
+// needs and the paper's unbounded law does not give.
+#pragma once
+
+#include <array>
+#include <cmath>
+
+#include "exo/control/it2_type_reduction.hpp"
+#include "exo/core/scalar.hpp"
+#include "exo/core/status.hpp"
+
+namespace exo::control {
+
+template <typename Scalar>
+struct AdaptiveGainParams {
+  Scalar rate{1};            // eta [gain units / (|s|^p s)]
+  Scalar surface_power{1};   // p: 1 for K1, 1.5 for K2
+  Scalar gain_min{0};        // K_min >= 0
+  Scalar gain_max{20};       // K_max > K_min
+  Scalar initial_gain{10};   // K^ at reset: every centre starts at initial_gain / 2
+};
+
+template <typename Scalar, int kRules>
+class AdaptiveGain {
+ public:
+  using Firing = std::array<Scalar, kRules>;
+
+  Status Configure(const AdaptiveGainParams<Scalar>& params, TypeReducer reducer) {
+    if (!(IsFinite(params.rate) && params.rate >= Scalar(0) && IsFinite(params.surface_power) &&
+          params.surface_power > Scalar(0) && params.gain_min >= Scalar(0) &&
+          params.gain_max > params.gain_min && IsFinite(params.gain_max) &&
+          params.initial_gain >= params.gain_min && params.initial_gain <= params.gain_max)) {
+      return Status::kInvalidArgument;
+    }
+    if (!HasWeights(reducer)) {
+      return Status::kInvalidArgument;  // the law needs zeta vectors
+    }
+    params_ = params;
+    reducer_ = reducer;
+    return Reset();
+  }
+
+  Status Reset() {
+    upper_.fill(params_.initial_gain / Scalar(2));
+    lower_.fill(params_.initial_gain / Scalar(2));
+    gain_ = params_.initial_gain;
+    return rules_.Configure(lower_.data(), upper_.data(), kRules);
+  }
+
+  // K^ for this tick's firing (eq. 60). Keeps the reduction for Adapt().
+  Scalar Evaluate(const Firing& lower, const Firing& upper) {
+    reduction_ = rules_.Reduce(reducer_, lower, upper);
+    Scalar gain(0);
+    for (int i = 0; i < kRules; ++i) {
+      gain += upper_[i] * reduction_.zeta_u[i] + lower_[i] * reduction_.zeta_l[i];
+    }
+    gain_ = Clamp(gain, params_.gain_min, params_.gain_max);  // rounding only: the box holds it
+    return gain_;
+  }
+
+  // One explicit Euler step of eqs. (69)-(72) over dt [s] with the last Evaluate()'s weights,
+  // then the projection. A non-finite s or dt leaves the centres untouched.
+  void Adapt(Scalar surface, Scalar dt_s) {
+    if (!IsFinite(surface) || !IsFinite(dt_s) || !(dt_s > Scalar(0))) {
+      return;
+    }
+    const Scalar drive = params_.rate / Scalar(2) * PowAbs(surface, params_.surface_power);
+    if (!IsFinite(drive)) {
+      return;
+    }
+    const Scalar low = params_.gain_min / Scalar(2);
+    const Scalar high = params_.gain_max / Scalar(2);
+    for (int i = 0; i < kRules; ++i) {
+      Scalar up = upper_[i] + dt_s * drive * reduction_.zeta_u[i];
+      Scalar lo = lower_[i] + dt_s * drive * reduction_.zeta_l[i];
+      if (lo > up) {  // projection onto {W_L <= W_U}: both to their mean
+        const Scalar mean = (lo + up) / Scalar(2);
+        lo = up = mean;
+      }
+      upper_[i] = Clamp(up, low, high);
+      lower_[i] = Clamp(lo, low, high);
+    }
+    // Ordered and finite here; the index orders are repaired only for reducers that read them.
+    (void)rules_.UpdateConsequents(lower_.data(), upper_.data(), NeedsOrder(reducer_));
+  }
+
+  Scalar gain() const { return gain_; }
+  const std::array<Scalar, kRules>& upper_centres() const { return upper_; }
+  const std::array<Scalar, kRules>& lower_centres() const { return lower_; }
+  const Reduction<Scalar, kRules>& last_reduction() const { return reduction_; }
+
+ private:
+  AdaptiveGainParams<Scalar> params_{};
+  TypeReducer reducer_ = TypeReducer::kPaper;
+  CentreOfSets<Scalar, kRules> rules_;
+  Reduction<Scalar, kRules> reduction_{};
+  std::array<Scalar, kRules> upper_{};
+  std::array<Scalar, kRules> lower_{};
+  Scalar gain_{0};
+};
+
+}  // namespace exo::control

@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: MIT
+// Scalar helpers against the C library (double, evaluated at many points) and their edge cases.
+#include "exo/core/scalar.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+
+using Catch::Matchers::WithinAbs;
+
+TEST_CASE("float Exp is within 3e-7 relative of exp over the whole float range", "[unit][scalar]") {
+  double worst = 0;
+  for (int i = 0; i <= 200000; ++i) {
+    const float x = -86.9F + 174.8F * static_cast<float>(i) / 200000.0F;
+    const double exact = std::exp(static_cast<double>(x));
+    const double relative = std::fabs(static_cast<double>(exo::Exp(x)) - exact) / exact;
+    worst = std::max(worst, relative);
+  }
+  INFO("max relative error " << worst);
+  CHECK(worst < 3e-7);
+  CHECK(exo::Exp(0.0F) == 1.0F);
+  CHECK(exo::Exp(-1e30F) == 0.0F);
+  CHECK(exo::Exp(-std::numeric_limits<float>::infinity()) == 0.0F);
+  CHECK(std::isfinite(exo::Exp(1e30F)));
+  CHECK(std::isnan(exo::Exp(std::numeric_limits<float>::quiet_NaN())));
+  CHECK(exo::Exp(2.0) == std::exp(2.0));
+}
+
+TEST_CASE("PowAbs and SignedPow: fast paths agree with pow, and zero is exact", "[unit][scalar]") {
+  for (const double p : {0.5, 1.0, 1.5, 2.0, 0.7, 2.5}) {
+    for (const double x : {-3.0, -0.25, 1e-12, 0.5, 7.0}) {
+      INFO("p " << p << " x " << x);
+      CHECK_THAT(exo::PowAbs(x, p), WithinAbs(std::pow(std::fabs(x), p), 1e-14));
+      CHECK_THAT(exo::SignedPow(x, p), WithinAbs((x < 0 ? -1 : 1) * std::pow(std::fabs(x), p), 1e-14));
+    }
+    CHECK(exo::PowAbs(0.0, p) == 0.0);
+    CHECK(exo::SignedPow(0.0, p) == 0.0);
+    CHECK(exo::SignedPow(-0.0, p) == 0.0);
+  }
+  CHECK(exo::Sign(0.0) == 0.0);
+  CHECK(exo::Sign(-2.0F) == -1.0F);
+  CHECK(exo::Clamp(5, 0, 3) == 3);
+}
