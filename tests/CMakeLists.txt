@@ -47,6 +47,7 @@ function(exo_add_bench name)
 endfunction()
 
 exo_add_bench(bench_oustaloup SOURCES bench/bench_oustaloup.cpp LIBRARIES exo_control)
+target_include_directories(bench_oustaloup PRIVATE unit/control)
 add_subdirectory(cli)
 exo_add_unit_test(it2_test SOURCES unit/control/it2_test.cpp LIBRARIES exo_control exo_reference_data)
 exo_add_bench(bench_it2 SOURCES bench/bench_it2.cpp LIBRARIES exo_control)
