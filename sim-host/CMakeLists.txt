@@ -7,6 +7,7 @@ find_package(CLI11 REQUIRED)
 add_executable(exo-tool
   tools/exo_tool.cpp
   tools/oustaloup_command.cpp
-  tools/it2_command.cpp)
+  tools/it2_command.cpp
+  tools/model_command.cpp)
 target_include_directories(exo-tool PRIVATE tools)
-target_link_libraries(exo-tool PRIVATE exo_host_flags exo_control CLI11::CLI11)
+target_link_libraries(exo-tool PRIVATE exo_host_flags exo_control exo_model CLI11::CLI11)

@@ -22,8 +22,9 @@ target_compile_options(exo_embedded INTERFACE
   # The compensated (Kahan) sums of the fractional operators must survive optimisation.
   -fno-fast-math)
 if(EXO_TARGET_IS_MCU)
-  # A control step must not grow the stack beyond what the board reserves.
-  target_compile_options(exo_embedded INTERFACE -Wframe-larger-than=4096 -Wstack-usage=4096)
+  # No function may take more than 8 KiB of the 64 KiB main stack (toolchain/boards/mps2/mps2.ld);
+  # a double-precision model evaluation with its kinematics takes about 3 KiB.
+  target_compile_options(exo_embedded INTERFACE -Wframe-larger-than=8192 -Wstack-usage=8192)
 endif()
 
 # Eigen, header only. One interface target so that the alignment and allocation macros are the

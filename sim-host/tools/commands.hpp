@@ -17,6 +17,7 @@ struct UsageError : std::runtime_error {
 
 void RegisterOustaloupCommand(CLI::App& app);
 void RegisterIt2Command(CLI::App& app);
+void RegisterModelCommands(CLI::App& app);
 
 // Parses "a,b,c" into numbers; throws UsageError naming the option on anything that is not a
 // finite number.

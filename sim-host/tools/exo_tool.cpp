@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   exo::tool::RegisterOustaloupCommand(app);
   exo::tool::RegisterIt2Command(app);
+  exo::tool::RegisterModelCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& help) {

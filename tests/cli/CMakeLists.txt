@@ -47,5 +47,15 @@ exo_cli_case(it2-negative 2 "negative" ${tool} it2-tr --method km --yl=0,1 --yr=
 exo_cli_case(it2-inverted 2 "inverted firing" ${tool} it2-tr --method km --yl=0,1 --yr=0,1 --flo=0.5,0 --fhi=0.2,0.3)
 exo_cli_case(it2-method 2 "unknown reducer" ${tool} it2-tr --method magic --yl=0 --yr=0 --flo=0 --fhi=1)
 exo_cli_case(it2-not-number 2 "not a number" ${tool} it2-tr --method km --yl=0,x --yr=0,1 --flo=0,0 --fhi=1,1)
+# Hanging posture q = 0: cuff at (60.35 mm + scap, 0, -(link - elbow offset + fullarm)).
+exo_cli_case(fk-hanging 0 "^cuff_m,0\\.14035[0-9]*,[-0-9.e]+,-0\\.5290000[0-9]*$" ${tool} fk --q 0,0,0,0,0)
+exo_cli_case(fk-jacobian 0 "^J_z," ${tool} fk --q 0.4,0.4,-0.1,-0.1,0.1)
+# At rest tau = G; the row labels are documented output.
+exo_cli_case(dyn-rows 0 "^M_5,.*" ${tool} dyn --q 0.4,0.4,-0.1,-0.1,0.1 --qd 0,0,0,0,0)
+exo_cli_case(dyn-tau 0 "^tau," ${tool} dyn --q 0.4,0.4,-0.1,-0.1,0.1 --qd=-0.4,0.6,-1.5,-1.5,1 --qdd 1,0,0,0,0)
+exo_cli_case(fk-count 2 "expected 5 comma-separated values, got 2" ${tool} fk --q 1,2)
+exo_cli_case(fk-not-number 2 "'x' is not a number" ${tool} fk --q 1,2,3,4,x)
+exo_cli_case(dyn-missing-qd 2 "qd" ${tool} dyn --q 0,0,0,0,0)
+exo_cli_case(dyn-not-finite 2 "not a finite number" ${tool} dyn --q 0,0,0,0,0 --qd 0,0,0,0,inf)
 exo_cli_case(no-subcommand 2 "subcommand"
   ${tool})

@@ -17,7 +17,7 @@ set_tests_properties(target-smoke PROPERTIES LABELS target TIMEOUT 300)
 include(reference_header.cmake)
 exo_generate_oustaloup_reference(${CMAKE_CURRENT_BINARY_DIR}/generated/oustaloup_reference.hpp)
 
-exo_add_image(kernels SOURCES kernels_main.cpp LIBRARIES exo_control)
+exo_add_image(kernels SOURCES kernels_main.cpp LIBRARIES exo_control exo_model)
 target_include_directories(kernels PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 add_test(NAME target-kernels COMMAND kernels)
 set_tests_properties(target-kernels PROPERTIES LABELS target TIMEOUT 300)
@@ -36,6 +36,6 @@ endforeach()
 
 # Benchmarks: figures only (scripts/bench collects the "bench:" lines); they fail only if the
 # image itself fails to run.
-exo_add_image(bench_kernels SOURCES bench_kernels_main.cpp LIBRARIES exo_control)
+exo_add_image(bench_kernels SOURCES bench_kernels_main.cpp LIBRARIES exo_control exo_model)
 add_test(NAME bench-kernels COMMAND bench_kernels)
 set_tests_properties(bench-kernels PROPERTIES LABELS bench TIMEOUT 600)

@@ -3,6 +3,8 @@
 #include "exo/control/adaptive_gain.hpp"
 #include "exo/control/gain_fis.hpp"
 #include "exo/control/oustaloup.hpp"
+#include "exo/model/dynamics.hpp"
+#include "exo/model/exo_model.hpp"
 #include "exo/target/bench.hpp"
 
 namespace {
@@ -78,6 +80,23 @@ void BenchGainAdaptation(const char* what, double per_tick) {
   exo::target::PrintBench(what, cost, "instructions/joint");
 }
 
+template <typename Scalar>
+void BenchModel(const char* what, double per_tick) {
+  const auto chain = exo::model::MakeExoChain<double>().Cast<Scalar>();
+  exo::model::VectorN<Scalar, 5> q, qd;
+  q << Scalar(0.4), Scalar(0.4), Scalar(-0.1), Scalar(-0.1), Scalar(0.1);
+  qd << Scalar(-0.4), Scalar(0.6), Scalar(-1.5), Scalar(-1.5), Scalar(1);
+  volatile Scalar sink = 0;
+  const double cost = exo::target::InstructionsPer(
+      [&] {
+        const auto terms = exo::model::EvaluateModel(chain, q, qd);
+        sink = terms.mass(1, 1) + terms.coriolis[2] + terms.gravity[3] + terms.jacobian(0, 0);
+        q[0] += Scalar(1e-3);
+      },
+      200, per_tick);
+  exo::target::PrintBench(what, cost, "instructions/evaluation");
+}
+
 }  // namespace
 
 int main() {
@@ -93,5 +112,7 @@ int main() {
   BenchFis<double>(exo::control::TypeReducer::kPaper, "it2 fis 5 rules paper double", per_tick);
   BenchGainAdaptation<float>("afitsmc gain adaptation (fire + K1 + K2) float", per_tick);
   BenchGainAdaptation<double>("afitsmc gain adaptation (fire + K1 + K2) double", per_tick);
+  BenchModel<float>("model FK+J+M+Cqd+G float", per_tick);
+  BenchModel<double>("model FK+J+M+Cqd+G double", per_tick);
   return 0;
 }

@@ -2,6 +2,8 @@
 // Control kernels on the target, against the same reference values as the host tests.
 #include "exo/control/it2_type_reduction.hpp"
 #include "exo/control/oustaloup.hpp"
+#include "exo/model/dynamics.hpp"
+#include "exo/model/exo_model.hpp"
 #include "oustaloup_reference.hpp"
 #include "target_check.hpp"
 
@@ -61,6 +63,42 @@ void CheckFiveRuleCase(double tolerance) {
                 .fallback);
 }
 
+// Model properties that hold exactly: the hanging posture's closed-form cuff position, inverse
+// dynamics = M q'' + C q' + G, M symmetric positive definite, length scaling.
+template <typename Scalar>
+void CheckModel(double tolerance) {
+  namespace em = exo::model;
+  const auto chain = em::MakeExoChain<double>().Cast<Scalar>();
+  const em::ExoGeometry g;
+  em::VectorN<Scalar, 5> q = em::VectorN<Scalar, 5>::Zero();
+  auto kin = em::ComputeKinematics(chain, q);
+  EXO_CHECK_NEAR(kin.tool[0], g.base_offset_m + g.scap_m, tolerance);
+  EXO_CHECK_NEAR(kin.tool[1], 0.0, tolerance);
+  // Hanging straight down: upper arm and forearm along -z0; the elbow offset runs along z4,
+  // which at q = 0 points along +z0.
+  EXO_CHECK_NEAR(kin.tool[2], -(g.link_m - g.elbow_offset_m + g.fullarm_m), tolerance);
+  em::VectorN<Scalar, 5> qd, qdd;
+  q << Scalar(0.4), Scalar(0.4), Scalar(-0.1), Scalar(-0.1), Scalar(0.1);
+  qd << Scalar(-0.4), Scalar(0.6), Scalar(-1.5), Scalar(-1.5), Scalar(1);
+  qdd << Scalar(1), Scalar(-2), Scalar(0.5), Scalar(3), Scalar(-1);
+  kin = em::ComputeKinematics(chain, q);
+  const auto terms = em::EvaluateModel(chain, q, qd);
+  const em::VectorN<Scalar, 5> tau = em::InverseDynamics(chain, kin, qd, qdd);
+  const em::VectorN<Scalar, 5> sum = terms.mass * qdd + terms.coriolis + terms.gravity;
+  for (int i = 0; i < 5; ++i) {
+    EXO_CHECK_NEAR(tau[i], sum[i], tolerance * 10);
+    for (int j = 0; j < 5; ++j) {
+      EXO_CHECK_NEAR(terms.mass(i, j), terms.mass(j, i), tolerance);
+    }
+  }
+  EXO_CHECK(terms.mass.llt().info() == Eigen::Success);
+  const auto longer = em::ScaleChain(chain, em::ChainScaling{1.1, 1.0});
+  const auto scaled = em::ComputeKinematics(longer, q);
+  for (int i = 0; i < 3; ++i) {
+    EXO_CHECK_NEAR(scaled.tool[i], Scalar(1.1) * kin.tool[i], tolerance);
+  }
+}
+
 }  // namespace
 
 int main() {
@@ -73,5 +111,7 @@ int main() {
   CheckRefusals();
   CheckFiveRuleCase<double>(1e-14);
   CheckFiveRuleCase<float>(1e-6);
+  CheckModel<double>(1e-12);
+  CheckModel<float>(2e-6);
   return exo::test::Finish("kernels");
 }

@@ -1,0 +1,208 @@
+// SPDX-License-Identifier: MIT
+// Kinematics and rigid-body dynamics of a Chain, fixed-size and allocation-free, all in base-frame
+// coordinates:
+//   M(q) q'' + C(q, q') q' + G(q) = tau
+// - forward kinematics of every frame and of the tool (cuff) point,
+// - the 3 x N translational Jacobian of the tool point and J^T f,
+// - inverse dynamics by recursive Newton-Euler (one forward, one backward pass),
+// - M(q) by the composite-rigid-body method (O(N^2), no calls of the inverse dynamics),
+// - G(q) from the same composite bodies, C(q, q') q' by Newton-Euler with gravity and q'' off.
+// Joint i (0-based) turns about the z axis of frame i through its origin o_i; link i is the body
+// of frame i + 1. Units: rad, rad/s, rad/s^2, m, N, N m.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+
+#include "exo/model/chain.hpp"
+
+namespace exo::model {
+
+template <typename Scalar, int N>
+using VectorN = Eigen::Matrix<Scalar, N, 1>;
+template <typename Scalar, int N>
+using MatrixN = Eigen::Matrix<Scalar, N, N>;
+template <typename Scalar, int N>
+using Jacobian = Eigen::Matrix<Scalar, 3, N>;
+
+// Everything that depends on q only, computed once per configuration and shared by the rest.
+template <typename Scalar, int N>
+struct Kinematics {
+  std::array<Matrix3<Scalar>, N + 1> rotation;  // orientation of frame k in the base
+  std::array<Vector3<Scalar>, N + 1> origin;    // origin o_k of frame k in the base [m]
+  std::array<Vector3<Scalar>, N> com;           // centre of mass of link i in the base [m]
+  std::array<Matrix3<Scalar>, N> inertia;       // inertia of link i about its CoM, base axes
+  Vector3<Scalar> tool;                         // tool (cuff) point in the base [m]
+
+  // Axis of joint i: the z axis of frame i.
+  Vector3<Scalar> axis(int i) const { return rotation[i].col(2); }
+};
+
+template <typename Scalar, int N>
+Kinematics<Scalar, N> ComputeKinematics(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& q) {
+  Kinematics<Scalar, N> kin;
+  kin.rotation[0].setIdentity();
+  kin.origin[0].setZero();
+  for (int i = 0; i < N; ++i) {
+    const Link<Scalar>& link = chain.links[i];
+    const Matrix3<Scalar> joint = kin.rotation[i] * RotationZ(q[i]);
+    kin.rotation[i + 1] = joint * link.rotation;
+    kin.origin[i + 1] = kin.origin[i] + joint * link.translation;
+    kin.com[i] = kin.origin[i + 1] + kin.rotation[i + 1] * link.com;
+    kin.inertia[i] = kin.rotation[i + 1] * link.inertia * kin.rotation[i + 1].transpose();
+  }
+  kin.tool = kin.origin[N] + kin.rotation[N] * chain.tool_point;
+  return kin;
+}
+
+// Tool-point Jacobian: column i = z_i x (tool - o_i), so x' = J q'.
+template <typename Scalar, int N>
+Jacobian<Scalar, N> ToolJacobian(const Kinematics<Scalar, N>& kin) {
+  Jacobian<Scalar, N> jacobian;
+  for (int i = 0; i < N; ++i) {
+    jacobian.col(i) = kin.axis(i).cross(kin.tool - kin.origin[i]);
+  }
+  return jacobian;
+}
+
+// Joint torques equivalent to a force f [N] at the tool point (paper eq. 9).
+template <typename Scalar, int N>
+VectorN<Scalar, N> JacobianTransposeTimes(const Jacobian<Scalar, N>& jacobian,
+                                          const Vector3<Scalar>& force) {
+  return jacobian.transpose() * force;
+}
+
+// Recursive Newton-Euler: tau = M q'' + C q' + G (with_gravity) or M q'' + C q' (without).
+template <typename Scalar, int N>
+VectorN<Scalar, N> InverseDynamics(const Chain<Scalar, N>& chain, const Kinematics<Scalar, N>& kin,
+                                   const VectorN<Scalar, N>& qd, const VectorN<Scalar, N>& qdd,
+                                   bool with_gravity = true) {
+  std::array<Vector3<Scalar>, N> omega, domega, com_acceleration;
+  Vector3<Scalar> w = Vector3<Scalar>::Zero();
+  Vector3<Scalar> dw = Vector3<Scalar>::Zero();
+  // Gravity as an upward acceleration of the base (the usual Newton-Euler trick).
+  Vector3<Scalar> origin_acceleration =
+      with_gravity ? Vector3<Scalar>(-chain.gravity) : Vector3<Scalar>::Zero();
+  for (int i = 0; i < N; ++i) {
+    const Vector3<Scalar> z = kin.axis(i);
+    const Vector3<Scalar> joint_rate = z * qd[i];
+    dw = dw + z * qdd[i] + w.cross(joint_rate);
+    w = w + joint_rate;
+    const Vector3<Scalar> to_com = kin.com[i] - kin.origin[i];
+    const Vector3<Scalar> to_next = kin.origin[i + 1] - kin.origin[i];
+    com_acceleration[i] = origin_acceleration + dw.cross(to_com) + w.cross(w.cross(to_com));
+    origin_acceleration = origin_acceleration + dw.cross(to_next) + w.cross(w.cross(to_next));
+    omega[i] = w;
+    domega[i] = dw;
+  }
+  VectorN<Scalar, N> tau;
+  Vector3<Scalar> child_force = Vector3<Scalar>::Zero();   // exerted on the child, at o_{i+1}
+  Vector3<Scalar> child_moment = Vector3<Scalar>::Zero();  // about o_{i+1}
+  for (int i = N - 1; i >= 0; --i) {
+    const Link<Scalar>& link = chain.links[i];
+    const Vector3<Scalar> f = link.mass * com_acceleration[i];
+    const Vector3<Scalar> n_com =
+        kin.inertia[i] * domega[i] + omega[i].cross(kin.inertia[i] * omega[i]);
+    const Vector3<Scalar> force = f + child_force;
+    const Vector3<Scalar> moment = n_com + (kin.com[i] - kin.origin[i]).cross(f) + child_moment +
+                                   (kin.origin[i + 1] - kin.origin[i]).cross(child_force);
+    tau[i] = kin.axis(i).dot(moment);
+    child_force = force;
+    child_moment = moment;
+  }
+  return tau;
+}
+
+// The bodies downstream of each joint lumped together: composite k = links k..N-1.
+template <typename Scalar, int N>
+struct Composites {
+  std::array<Scalar, N> mass;
+  std::array<Vector3<Scalar>, N> com;
+  std::array<Matrix3<Scalar>, N> inertia;  // about the composite CoM, base axes
+};
+
+template <typename Scalar, int N>
+Composites<Scalar, N> ComputeComposites(const Chain<Scalar, N>& chain,
+                                        const Kinematics<Scalar, N>& kin) {
+  Composites<Scalar, N> c;
+  Scalar mass(0);
+  Vector3<Scalar> com = Vector3<Scalar>::Zero();
+  Matrix3<Scalar> inertia = Matrix3<Scalar>::Zero();
+  for (int k = N - 1; k >= 0; --k) {
+    const Scalar m = chain.links[k].mass;
+    const Scalar total = mass + m;
+    const Vector3<Scalar> joined =
+        total > Scalar(0) ? Vector3<Scalar>((mass * com + m * kin.com[k]) / total) : kin.com[k];
+    inertia = kin.inertia[k] + m * ParallelAxis<Scalar>(kin.com[k] - joined) + inertia +
+              mass * ParallelAxis<Scalar>(com - joined);
+    mass = total;
+    com = joined;
+    c.mass[k] = mass;
+    c.com[k] = com;
+    c.inertia[k] = inertia;
+  }
+  return c;
+}
+
+// M(q): column j is the torque each joint i <= j feels when the composite body j accelerates at
+// 1 rad/s^2 about axis j (and M is symmetric).
+template <typename Scalar, int N>
+MatrixN<Scalar, N> MassMatrix(const Kinematics<Scalar, N>& kin, const Composites<Scalar, N>& c) {
+  MatrixN<Scalar, N> mass_matrix;
+  for (int j = 0; j < N; ++j) {
+    const Vector3<Scalar> z = kin.axis(j);
+    const Vector3<Scalar> force = c.mass[j] * z.cross(c.com[j] - kin.origin[j]);
+    const Vector3<Scalar> moment_at_com = c.inertia[j] * z;
+    for (int i = 0; i <= j; ++i) {
+      const Vector3<Scalar> moment = moment_at_com + (c.com[j] - kin.origin[i]).cross(force);
+      mass_matrix(i, j) = mass_matrix(j, i) = kin.axis(i).dot(moment);
+    }
+  }
+  return mass_matrix;
+}
+
+// G(q): torque that holds the composite bodies against gravity.
+template <typename Scalar, int N>
+VectorN<Scalar, N> Gravity(const Chain<Scalar, N>& chain, const Kinematics<Scalar, N>& kin,
+                           const Composites<Scalar, N>& c) {
+  VectorN<Scalar, N> g;
+  for (int i = 0; i < N; ++i) {
+    const Vector3<Scalar> weight = -c.mass[i] * chain.gravity;
+    g[i] = kin.axis(i).dot((c.com[i] - kin.origin[i]).cross(weight));
+  }
+  return g;
+}
+
+// C(q, q') q': Newton-Euler with q'' = 0 and no gravity.
+template <typename Scalar, int N>
+VectorN<Scalar, N> CoriolisTimesVelocity(const Chain<Scalar, N>& chain,
+                                         const Kinematics<Scalar, N>& kin,
+                                         const VectorN<Scalar, N>& qd) {
+  return InverseDynamics(chain, kin, qd, VectorN<Scalar, N>(VectorN<Scalar, N>::Zero()), false);
+}
+
+// Everything the controller needs per tick, from one kinematics pass.
+template <typename Scalar, int N>
+struct ModelTerms {
+  Vector3<Scalar> tool;         // cuff position [m]
+  Jacobian<Scalar, N> jacobian;  // cuff translational Jacobian [m/rad]
+  MatrixN<Scalar, N> mass;       // M(q) [kg m^2]
+  VectorN<Scalar, N> coriolis;   // C(q, q') q' [N m]
+  VectorN<Scalar, N> gravity;    // G(q) [N m]
+};
+
+template <typename Scalar, int N>
+ModelTerms<Scalar, N> EvaluateModel(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& q,
+                                    const VectorN<Scalar, N>& qd) {
+  const Kinematics<Scalar, N> kin = ComputeKinematics(chain, q);
+  const Composites<Scalar, N> composites = ComputeComposites(chain, kin);
+  ModelTerms<Scalar, N> terms;
+  terms.tool = kin.tool;
+  terms.jacobian = ToolJacobian(kin);
+  terms.mass = MassMatrix(kin, composites);
+  terms.gravity = Gravity(chain, kin, composites);
+  terms.coriolis = CoriolisTimesVelocity(chain, kin, qd);
+  return terms;
+}
+
+}  // namespace exo::model
