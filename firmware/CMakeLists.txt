@@ -13,16 +13,16 @@ add_library(exo_core INTERFACE)
 target_include_directories(exo_core INTERFACE core/include)
 target_link_libraries(exo_core INTERFACE exo_cxx exo_eigen)
 
-add_library(exo_control INTERFACE)
-target_include_directories(exo_control INTERFACE control/include)
-target_link_libraries(exo_control INTERFACE exo_core)
-
-add_library(exo_control_instances STATIC control/src/instances.cpp)
-target_link_libraries(exo_control_instances PRIVATE exo_control exo_fw_flags)
-
 add_library(exo_model INTERFACE)
 target_include_directories(exo_model INTERFACE model/include)
 target_link_libraries(exo_model INTERFACE exo_core)
+
+add_library(exo_control INTERFACE)
+target_include_directories(exo_control INTERFACE control/include)
+target_link_libraries(exo_control INTERFACE exo_core exo_model)
+
+add_library(exo_control_instances STATIC control/src/instances.cpp)
+target_link_libraries(exo_control_instances PRIVATE exo_control exo_fw_flags)
 
 add_library(exo_model_instances STATIC model/src/instances.cpp)
 target_link_libraries(exo_model_instances PRIVATE exo_model exo_fw_flags)

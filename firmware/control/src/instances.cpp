@@ -2,6 +2,7 @@
 // Explicit instantiations of the control kernels under the firmware flags (no exceptions, no RTTI,
 // EIGEN_NO_MALLOC): a kernel that needs any of them fails this translation unit on every preset.
 #include "exo/control/adaptive_gain.hpp"
+#include "exo/control/controller.hpp"
 #include "exo/control/it2_fis.hpp"
 #include "exo/control/oustaloup.hpp"
 
@@ -19,5 +20,8 @@ template class It2Fis<float, 1, 5, 5>;
 template class It2Fis<double, 1, 5, 5>;
 template class AdaptiveGain<float, 5>;
 template class AdaptiveGain<double, 5>;
+
+template class Controller<float, 5>;
+template class Controller<double, 5>;
 
 }  // namespace exo::control

@@ -181,11 +181,46 @@ VectorN<Scalar, N> CoriolisTimesVelocity(const Chain<Scalar, N>& chain,
   return InverseDynamics(chain, kin, qd, VectorN<Scalar, N>(VectorN<Scalar, N>::Zero()), false);
 }
 
+// Contribution of each link to M(q) a + C(q, q') v + G(q), for a reference velocity v and
+// acceleration a (the Slotine-Li terms M q''_r + C q'_r + G): column k holds link k's share, so
+// the row sums give the whole vector and scaling column k scales link k's inertial parameters.
+// C is the factorisation sum_k m J_v^T J_v' + J_w^T I J_w' + J_w^T [w] I J_w, for which M' - 2C
+// is skew-symmetric (tested), with C(q, q') q' equal to Newton-Euler's.
+template <typename Scalar, int N>
+MatrixN<Scalar, N> LinkContributions(const Chain<Scalar, N>& chain, const Kinematics<Scalar, N>& kin,
+                                     const VectorN<Scalar, N>& qd, const VectorN<Scalar, N>& v,
+                                     const VectorN<Scalar, N>& a, bool with_gravity = true) {
+  MatrixN<Scalar, N> y = MatrixN<Scalar, N>::Zero();
+  Vector3<Scalar> w = Vector3<Scalar>::Zero();      // actual angular velocity
+  Vector3<Scalar> w_ref = Vector3<Scalar>::Zero();  // J_w v
+  Vector3<Scalar> dw_ref = Vector3<Scalar>::Zero(); // J_w a + J_w' v
+  Vector3<Scalar> origin_acceleration =
+      with_gravity ? Vector3<Scalar>(-chain.gravity) : Vector3<Scalar>::Zero();
+  for (int k = 0; k < N; ++k) {
+    const Vector3<Scalar> z = kin.axis(k);
+    dw_ref = dw_ref + z * a[k] + w.cross(z * v[k]);
+    w = w + z * qd[k];
+    w_ref = w_ref + z * v[k];
+    const Vector3<Scalar> to_com = kin.com[k] - kin.origin[k];
+    const Vector3<Scalar> to_next = kin.origin[k + 1] - kin.origin[k];
+    const Vector3<Scalar> com_acceleration =
+        origin_acceleration + dw_ref.cross(to_com) + w_ref.cross(w.cross(to_com));
+    origin_acceleration = origin_acceleration + dw_ref.cross(to_next) + w_ref.cross(w.cross(to_next));
+    const Vector3<Scalar> f = chain.links[k].mass * com_acceleration;
+    const Vector3<Scalar> n = kin.inertia[k] * dw_ref + w.cross(kin.inertia[k] * w_ref);
+    for (int i = 0; i <= k; ++i) {
+      y(i, k) = kin.axis(i).dot(n + (kin.com[k] - kin.origin[i]).cross(f));
+    }
+  }
+  return y;
+}
+
 // Everything the controller needs per tick, from one kinematics pass.
 template <typename Scalar, int N>
 struct ModelTerms {
-  Vector3<Scalar> tool;         // cuff position [m]
-  Jacobian<Scalar, N> jacobian;  // cuff translational Jacobian [m/rad]
+  Vector3<Scalar> tool;           // cuff position [m]
+  Matrix3<Scalar> tool_rotation;  // orientation of the last frame (the cuff sensor's) in the base
+  Jacobian<Scalar, N> jacobian;   // cuff translational Jacobian [m/rad]
   MatrixN<Scalar, N> mass;       // M(q) [kg m^2]
   VectorN<Scalar, N> coriolis;   // C(q, q') q' [N m]
   VectorN<Scalar, N> gravity;    // G(q) [N m]
@@ -198,6 +233,7 @@ ModelTerms<Scalar, N> EvaluateModel(const Chain<Scalar, N>& chain, const VectorN
   const Composites<Scalar, N> composites = ComputeComposites(chain, kin);
   ModelTerms<Scalar, N> terms;
   terms.tool = kin.tool;
+  terms.tool_rotation = kin.rotation[N];
   terms.jacobian = ToolJacobian(kin);
   terms.mass = MassMatrix(kin, composites);
   terms.gravity = Gravity(chain, kin, composites);

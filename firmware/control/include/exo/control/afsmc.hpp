@@ -1,0 +1,128 @@
+// SPDX-License-Identifier: MIT
+// Adaptive fuzzy sliding mode control, per joint. RECONSTRUCTION: the law of Esmaeili et al. 2018,
+// the paper's baseline, was not available; this is the textbook structure the title names
+// (docs/control.md):
+//   s = e + lambda I[e]                                    (integral sliding surface on e)
+//   u = M q''^ + C q' + G + lambda I[e] + f^(q') + K^ sat(s / phi)
+//   f^ = theta^T xi(q')      type-1 fuzzy approximator of the unmodelled joint torque (friction,
+//                            model error): 5 Gaussian sets on the joint rate, normalised firing xi
+//   theta' = gamma s xi,  K^' = gamma_k |s|                 (both projected onto bounds)
+#pragma once
+
+#include <array>
+#include <cmath>
+
+#include "exo/control/feedforward.hpp"
+
+namespace exo::control {
+
+template <typename Scalar>
+struct AfsmcParams {
+  Scalar lambda{0.75};              // [1/s]
+  Scalar integral_limit_nms{50};
+  Scalar boundary_layer_nm{0.2};    // phi
+  Scalar rate_approximator{5};      // gamma [1/(N m s) per unit firing]
+  Scalar rate_gain{2};              // gamma_k [1/s]
+  Scalar gain_initial{0.5};         // K^ at reset [N m]
+  Scalar gain_max{10};              // [N m]
+  Scalar approximator_max_nm{5};    // |theta_j| bound
+  Scalar rate_scale_rad_s{1};       // sets centred at -2..2 times this, width 0.5 times it
+};
+
+template <typename Scalar, int N>
+class AfsmcController {
+ public:
+  static constexpr int kSets = 5;
+
+  Status Configure(const model::Chain<Scalar, N>& nominal, const FeedforwardParams<Scalar, N>& ff,
+                   const AfsmcParams<Scalar>& p) {
+    if (!(p.lambda >= Scalar(0) && p.boundary_layer_nm > Scalar(0) && p.rate_approximator >= Scalar(0) &&
+          p.rate_gain >= Scalar(0) && p.gain_initial >= Scalar(0) && p.gain_max >= p.gain_initial &&
+          p.approximator_max_nm >= Scalar(0) && p.rate_scale_rad_s > Scalar(0) &&
+          p.integral_limit_nms > Scalar(0))) {
+      return Status::kInvalidArgument;
+    }
+    const Status status = feedforward_.Configure(nominal, ff);
+    if (status != Status::kOk) {
+      return status;
+    }
+    params_ = p;
+    Reset();
+    return Status::kOk;
+  }
+
+  void Reset() {
+    feedforward_.Reset();
+    integral_.setZero();
+    gain_.setConstant(params_.gain_initial);
+    for (auto& theta : theta_) {
+      theta.fill(Scalar(0));
+    }
+  }
+
+  ControlOutput<Scalar, N> Step(const Measurements<Scalar, N>& m, Scalar dt_s) {
+    ControlOutput<Scalar, N> out;
+    if (!AllFinite(m) || !IsFinite(dt_s) || !(dt_s > Scalar(0))) {
+      out.status = Status::kNotFinite;
+      return out;
+    }
+    const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
+    out.error = f.error;
+    JointVector<Scalar, N> u = f.model_torque;
+    for (int i = 0; i < N; ++i) {
+      const Scalar e = f.error[i];
+      integral_[i] = Clamp(integral_[i] + e * dt_s, -params_.integral_limit_nms, params_.integral_limit_nms);
+      const Scalar s = e + params_.lambda * integral_[i];
+      const std::array<Scalar, kSets> xi = Firing(m.qd[i]);
+      Scalar approximation(0);
+      for (int j = 0; j < kSets; ++j) {
+        approximation += theta_[i][j] * xi[j];
+      }
+      const Scalar saturation = Clamp(s / params_.boundary_layer_nm, Scalar(-1), Scalar(1));
+      u[i] += params_.lambda * integral_[i] + approximation + gain_[i] * saturation;
+      for (int j = 0; j < kSets; ++j) {
+        theta_[i][j] = Clamp(theta_[i][j] + dt_s * params_.rate_approximator * s * xi[j],
+                             -params_.approximator_max_nm, params_.approximator_max_nm);
+      }
+      gain_[i] = Clamp(gain_[i] + dt_s * params_.rate_gain * std::fabs(s), Scalar(0), params_.gain_max);
+      out.surface[i] = s;
+      out.gain1[i] = gain_[i];
+      out.gain2[i] = approximation;
+    }
+    if (!u.allFinite()) {
+      out.status = Status::kNotFinite;
+      return out;
+    }
+    out.saturated = feedforward_.Limit(&u);
+    out.torque = u;
+    return out;
+  }
+
+ private:
+  // Normalised Gaussian firing on the joint rate; at least one set always fires (the outer sets
+  // are one-sided), so the normalisation never divides by zero.
+  std::array<Scalar, kSets> Firing(Scalar rate) const {
+    std::array<Scalar, kSets> xi{};
+    Scalar sum(0);
+    const Scalar width = Scalar(0.5) * params_.rate_scale_rad_s;
+    for (int j = 0; j < kSets; ++j) {
+      const Scalar centre = static_cast<Scalar>(j - 2) * params_.rate_scale_rad_s;
+      const bool beyond = (j == 0 && rate < centre) || (j == kSets - 1 && rate > centre);
+      const Scalar z = (rate - centre) / width;
+      xi[j] = beyond ? Scalar(1) : Exp(Scalar(-0.5) * z * z);
+      sum += xi[j];
+    }
+    for (auto& x : xi) {
+      x = sum > Scalar(0) ? x / sum : Scalar(1) / Scalar(kSets);
+    }
+    return xi;
+  }
+
+  AfsmcParams<Scalar> params_{};
+  ModelFeedforward<Scalar, N> feedforward_;
+  JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
+  JointVector<Scalar, N> gain_ = JointVector<Scalar, N>::Zero();
+  std::array<std::array<Scalar, kSets>, N> theta_{};
+};
+
+}  // namespace exo::control

@@ -1,0 +1,133 @@
+// SPDX-License-Identifier: MIT
+// The parts every controller shares: the nominal model evaluated once per tick, the interaction
+// error e = J^T f_c, the acceleration estimate, nominal friction, and the torque limit.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "exo/control/controller_types.hpp"
+#include "exo/core/scalar.hpp"
+#include "exo/model/dynamics.hpp"
+
+namespace exo::control {
+
+template <typename Scalar, int N>
+using JointVector = Eigen::Matrix<Scalar, N, 1>;
+
+// q''^ = first-order low-pass of the velocity difference (q'[k] - q'[k-1]) / dt. The first call
+// after a reset returns 0 (no difference yet).
+template <typename Scalar, int N>
+class AccelerationEstimator {
+ public:
+  void Configure(Scalar cutoff_hz) { cutoff_hz_ = cutoff_hz; }
+  void Reset() { primed_ = false; estimate_.setZero(); }
+
+  const JointVector<Scalar, N>& Update(const JointVector<Scalar, N>& qd, Scalar dt_s) {
+    if (primed_ && dt_s > Scalar(0)) {
+      const JointVector<Scalar, N> raw = (qd - previous_) / dt_s;
+      // Exact discretisation of a first-order lag: alpha = 1 - exp(-2 pi fc dt).
+      const Scalar alpha = Scalar(1) - std::exp(-Scalar(2) * Scalar(3.14159265358979) * cutoff_hz_ * dt_s);
+      estimate_ += alpha * (raw - estimate_);
+    }
+    previous_ = qd;
+    primed_ = true;
+    return estimate_;
+  }
+  const JointVector<Scalar, N>& estimate() const { return estimate_; }
+
+ private:
+  Scalar cutoff_hz_{20};
+  bool primed_ = false;
+  JointVector<Scalar, N> previous_ = JointVector<Scalar, N>::Zero();
+  JointVector<Scalar, N> estimate_ = JointVector<Scalar, N>::Zero();
+};
+
+template <typename Scalar, int N>
+struct FeedforwardParams {
+  // Fraction of M(q) q''^ fed forward. A measured acceleration fed back through the inertia is
+  // positive acceleration feedback: 1 cancels the nominal inertia, more than the true inertia
+  // destabilises (docs/control.md).
+  Scalar inertia_factor{1};
+  Scalar acceleration_cutoff_hz{20};
+  // Nominal joint friction tau_f = viscous q' + coulomb tanh(q' / coulomb_width) [N m].
+  bool friction = false;
+  JointVector<Scalar, N> viscous_nms = JointVector<Scalar, N>::Constant(Scalar(0.005));
+  JointVector<Scalar, N> coulomb_nm = JointVector<Scalar, N>::Constant(Scalar(0.2));
+  Scalar coulomb_width_rad_s{0.05};
+  // Command limit per joint [N m]; defaults: AK80-9 on joints 1-4 (18 N m MIT field), AK60-6 on 5.
+  JointVector<Scalar, N> torque_limit_nm = JointVector<Scalar, N>::Constant(Scalar(18));
+};
+
+// Everything derived from the measurements in one tick.
+template <typename Scalar, int N>
+struct Feedforward {
+  model::ModelTerms<Scalar, N> terms;
+  JointVector<Scalar, N> error;         // e = J^T f_c, f_c rotated into the base [N m]
+  JointVector<Scalar, N> acceleration;  // q''^ [rad/s^2]
+  JointVector<Scalar, N> friction;      // nominal friction torque [N m] (0 when off)
+  JointVector<Scalar, N> model_torque;  // kappa M q''^ + C q' + G + tau_f [N m]
+};
+
+template <typename Scalar, int N>
+bool AllFinite(const Measurements<Scalar, N>& m) {
+  return m.q.allFinite() && m.qd.allFinite() && m.cuff_force.allFinite();
+}
+
+template <typename Scalar, int N>
+class ModelFeedforward {
+ public:
+  Status Configure(const model::Chain<Scalar, N>& nominal, const FeedforwardParams<Scalar, N>& p) {
+    if (!(p.inertia_factor >= Scalar(0) && p.acceleration_cutoff_hz > Scalar(0) &&
+          p.coulomb_width_rad_s > Scalar(0) && (p.torque_limit_nm.array() > Scalar(0)).all())) {
+      return Status::kInvalidArgument;
+    }
+    chain_ = nominal;
+    params_ = p;
+    estimator_.Configure(p.acceleration_cutoff_hz);
+    Reset();
+    return Status::kOk;
+  }
+  void Reset() { estimator_.Reset(); }
+
+  // Call with finite measurements only (AllFinite).
+  Feedforward<Scalar, N> Evaluate(const Measurements<Scalar, N>& m, Scalar dt_s) {
+    Feedforward<Scalar, N> f;
+    f.terms = model::EvaluateModel(chain_, m.q, m.qd);
+    const Eigen::Matrix<Scalar, 3, 1> force_base = f.terms.tool_rotation * m.cuff_force;
+    f.error = f.terms.jacobian.transpose() * force_base;
+    f.acceleration = estimator_.Update(m.qd, dt_s);
+    f.friction = JointVector<Scalar, N>::Zero();
+    if (params_.friction) {
+      for (int i = 0; i < N; ++i) {
+        f.friction[i] = params_.viscous_nms[i] * m.qd[i] +
+                        params_.coulomb_nm[i] * std::tanh(m.qd[i] / params_.coulomb_width_rad_s);
+      }
+    }
+    f.model_torque = params_.inertia_factor * (f.terms.mass * f.acceleration) + f.terms.coriolis +
+                     f.terms.gravity + f.friction;
+    return f;
+  }
+
+  // Clamps to the torque limit; true if any joint was clamped.
+  bool Limit(JointVector<Scalar, N>* torque) const {
+    bool clamped = false;
+    for (int i = 0; i < N; ++i) {
+      const Scalar limit = params_.torque_limit_nm[i];
+      const Scalar t = Clamp((*torque)[i], -limit, limit);
+      clamped = clamped || t != (*torque)[i];
+      (*torque)[i] = t;
+    }
+    return clamped;
+  }
+
+  const model::Chain<Scalar, N>& chain() const { return chain_; }
+  const FeedforwardParams<Scalar, N>& params() const { return params_; }
+
+ private:
+  model::Chain<Scalar, N> chain_{};
+  FeedforwardParams<Scalar, N> params_{};
+  AccelerationEstimator<Scalar, N> estimator_;
+};
+
+}  // namespace exo::control

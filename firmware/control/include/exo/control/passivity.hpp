@@ -1,0 +1,129 @@
+// SPDX-License-Identifier: MIT
+// Adaptive passivity-based zero-force control: Slotine-Li with an admittance reference.
+// RECONSTRUCTION: the law of Khan et al. 2016, the paper's baseline, was not available; this is the
+// standard form those authors build on (docs/control.md):
+//   reference   M_d q''_d + B_d q'_d = e                (e = J^T f_c, per joint)
+//   q~ = q - q_d,  q'_r = q'_d - L q~,  q''_r = q''_d - L q~',  s = q' - q'_r
+//   tau = Y(q, q', q'_r, q''_r) theta^ - K_D s
+//   theta^' = -Gamma Y^T s                               (projected onto its bounds)
+// with theta^ = per-link scale of the nominal inertial parameters (5) and per-joint viscous and
+// Coulomb friction (5 + 5): Y theta = M q''_r + C q'_r + G + F.
+#pragma once
+
+#include <cmath>
+
+#include "exo/control/feedforward.hpp"
+
+namespace exo::control {
+
+template <typename Scalar, int N>
+struct PassivityParams {
+  JointVector<Scalar, N> virtual_inertia = JointVector<Scalar, N>::Constant(Scalar(0.05));  // M_d [kg m^2]
+  JointVector<Scalar, N> virtual_damping = JointVector<Scalar, N>::Constant(Scalar(0.5));   // B_d [N m s/rad]
+  Scalar lambda{10};          // L [1/s]
+  Scalar damping{2};          // K_D [N m s/rad]
+  Scalar rate_links{0.5};     // Gamma for the link scales
+  Scalar rate_viscous{0.05};  // Gamma for viscous friction
+  Scalar rate_coulomb{0.5};   // Gamma for Coulomb friction
+  Scalar scale_min{0.5};      // bounds of the link scales
+  Scalar scale_max{2.0};
+  Scalar viscous_max{0.1};    // [N m s/rad]
+  Scalar coulomb_max{1.0};    // [N m]
+  Scalar coulomb_width_rad_s{0.05};
+};
+
+template <typename Scalar, int N>
+class PassivityController {
+ public:
+  Status Configure(const model::Chain<Scalar, N>& nominal, const FeedforwardParams<Scalar, N>& ff,
+                   const PassivityParams<Scalar, N>& p) {
+    if (!((p.virtual_inertia.array() > Scalar(0)).all() &&
+          (p.virtual_damping.array() >= Scalar(0)).all() && p.lambda >= Scalar(0) &&
+          p.damping >= Scalar(0) && p.rate_links >= Scalar(0) && p.scale_min > Scalar(0) &&
+          p.scale_max >= p.scale_min && p.coulomb_width_rad_s > Scalar(0))) {
+      return Status::kInvalidArgument;
+    }
+    const Status status = feedforward_.Configure(nominal, ff);
+    if (status != Status::kOk) {
+      return status;
+    }
+    params_ = p;
+    Reset();
+    return Status::kOk;
+  }
+
+  void Reset() {
+    feedforward_.Reset();
+    started_ = false;
+    link_scale_.setOnes();
+    viscous_ = feedforward_.params().viscous_nms;
+    coulomb_ = feedforward_.params().coulomb_nm;
+  }
+
+  ControlOutput<Scalar, N> Step(const Measurements<Scalar, N>& m, Scalar dt_s) {
+    ControlOutput<Scalar, N> out;
+    if (!AllFinite(m) || !IsFinite(dt_s) || !(dt_s > Scalar(0))) {
+      out.status = Status::kNotFinite;
+      return out;
+    }
+    if (!started_) {  // the reference starts where the arm is
+      q_ref_ = m.q;
+      qd_ref_ = m.qd;
+      started_ = true;
+    }
+    const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
+    out.error = f.error;
+    const JointVector<Scalar, N> qdd_ref =
+        ((f.error - params_.virtual_damping.cwiseProduct(qd_ref_)).array() /
+         params_.virtual_inertia.array()).matrix();
+    qd_ref_ += qdd_ref * dt_s;
+    q_ref_ += qd_ref_ * dt_s;
+    const JointVector<Scalar, N> position_error = m.q - q_ref_;
+    const JointVector<Scalar, N> velocity_error = m.qd - qd_ref_;
+    const JointVector<Scalar, N> qd_r = qd_ref_ - params_.lambda * position_error;
+    const JointVector<Scalar, N> qdd_r = qdd_ref - params_.lambda * velocity_error;
+    const JointVector<Scalar, N> s = m.qd - qd_r;
+
+    const auto kin = model::ComputeKinematics(feedforward_.chain(), m.q);
+    const model::MatrixN<Scalar, N> y =
+        model::LinkContributions(feedforward_.chain(), kin, m.qd, qd_r, qdd_r);
+    JointVector<Scalar, N> coulomb_regressor;
+    for (int i = 0; i < N; ++i) {
+      coulomb_regressor[i] = std::tanh(m.qd[i] / params_.coulomb_width_rad_s);
+    }
+    JointVector<Scalar, N> u = y * link_scale_ + viscous_.cwiseProduct(qd_r) +
+                               coulomb_.cwiseProduct(coulomb_regressor) - params_.damping * s;
+
+    // Gradient adaptation, then projection onto the box of admissible parameters.
+    link_scale_ -= dt_s * params_.rate_links * (y.transpose() * s);
+    viscous_ -= dt_s * params_.rate_viscous * qd_r.cwiseProduct(s);
+    coulomb_ -= dt_s * params_.rate_coulomb * coulomb_regressor.cwiseProduct(s);
+    for (int i = 0; i < N; ++i) {
+      link_scale_[i] = Clamp(link_scale_[i], params_.scale_min, params_.scale_max);
+      viscous_[i] = Clamp(viscous_[i], Scalar(0), params_.viscous_max);
+      coulomb_[i] = Clamp(coulomb_[i], Scalar(0), params_.coulomb_max);
+    }
+    if (!u.allFinite()) {
+      out.status = Status::kNotFinite;
+      return out;
+    }
+    out.saturated = feedforward_.Limit(&u);
+    out.torque = u;
+    out.surface = s;
+    out.gain1 = link_scale_;
+    out.gain2 = coulomb_;
+    return out;
+  }
+
+ private:
+  PassivityParams<Scalar, N> params_{};
+  ModelFeedforward<Scalar, N> feedforward_;
+  bool started_ = false;
+  JointVector<Scalar, N> q_ref_ = JointVector<Scalar, N>::Zero();
+  JointVector<Scalar, N> qd_ref_ = JointVector<Scalar, N>::Zero();
+  JointVector<Scalar, N> link_scale_ = JointVector<Scalar, N>::Ones();
+  JointVector<Scalar, N> viscous_ = JointVector<Scalar, N>::Zero();
+  JointVector<Scalar, N> coulomb_ = JointVector<Scalar, N>::Zero();
+};
+
+}  // namespace exo::control

@@ -1,0 +1,191 @@
+// SPDX-License-Identifier: MIT
+// The paper's sliding-mode family, per joint, on the interaction error e = J^T f_c:
+//   SMC     s = e + a1 I[e]                                    (eq. 22, I = integer integral)
+//           u = M q''^ + C q' + G + a1 I[e] + K1 sgn(s)
+//   FITSMC  s = e + a1 D^q1[e] + a2 D^q2[|e|^g sgn e]          (eq. 24)
+//           u = M q''^ + C q' + G + a1 D^q1[e] + a2 D^q2[|e|^g sgn e]
+//               + K1 sgn s + K2 |s|^0.5 sgn s + (K3^|s| - 1) sgn s      (eqs. 29-32)
+//   AFITSMC FITSMC with K1, K2 adapted per joint by the IT2 FIS on e (eqs. 60-72)
+// docs/control.md maps every term to the paper and lists the errata (the exponential term is read
+// as (K3^|s| - 1) sgn(s); the printed (K3|s| - 1) is not odd and does not vanish at s = 0).
+#pragma once
+
+#include <array>
+#include <cmath>
+
+#include "exo/control/adaptive_gain.hpp"
+#include "exo/control/feedforward.hpp"
+#include "exo/control/gain_fis.hpp"
+#include "exo/control/oustaloup.hpp"
+
+namespace exo::control {
+
+enum class SlidingSurface : std::uint8_t { kInteger, kFractional };
+
+template <typename Scalar>
+struct SlidingModeParams {
+  // Surface (paper section 4: a1 = 0.75, a2 = 1.45, q1 = -0.5, q2 = -0.8, gamma = 1.5).
+  Scalar alpha1{0.75};
+  Scalar alpha2{1.45};
+  double order1 = -0.5;
+  double order2 = -0.8;
+  Scalar gamma{1.5};
+  int sections = 21;          // FOMCON N = 10
+  double band_low_rad_s = 1e-3;
+  double band_high_rad_s = 1e3;
+  double sample_time_s = 1e-3;  // control period the operators are designed for
+  // Reaching law (K1 = 10, K2 = 5, K3 = 2). SMC uses K1 only.
+  Scalar k1{10};
+  Scalar k2{5};
+  Scalar k3{2};
+  // Integer integral of SMC: clamped to +/- this [N m s] (anti-windup).
+  Scalar integral_limit_nms{50};
+  // AFITSMC: adaptation of K1 (p = 1) and K2 (p = 1.5), and the FIS on e.
+  AdaptiveGainParams<Scalar> adapt_k1{Scalar(5), Scalar(1), Scalar(0), Scalar(20), Scalar(0.5)};
+  AdaptiveGainParams<Scalar> adapt_k2{Scalar(5), Scalar(1.5), Scalar(0), Scalar(10), Scalar(0.5)};
+  Scalar fis_error_scale_nm{1};
+  TypeReducer reducer = TypeReducer::kPaper;
+};
+
+template <typename Scalar, int N, int kSections = 21>
+class SlidingModeController {
+ public:
+  Status Configure(ControllerKind kind, const model::Chain<Scalar, N>& nominal,
+                   const FeedforwardParams<Scalar, N>& feedforward,
+                   const SlidingModeParams<Scalar>& params) {
+    if (kind != ControllerKind::kSmc && kind != ControllerKind::kFitsmc &&
+        kind != ControllerKind::kAfitsmc) {
+      return Status::kInvalidArgument;
+    }
+    if (!(params.alpha1 >= Scalar(0) && params.alpha2 >= Scalar(0) && params.gamma > Scalar(0) &&
+          params.gamma < Scalar(2) && params.k1 >= Scalar(0) && params.k2 >= Scalar(0) &&
+          params.k3 >= Scalar(1) && params.integral_limit_nms > Scalar(0) &&
+          params.fis_error_scale_nm > Scalar(0))) {
+      return Status::kInvalidArgument;
+    }
+    Status status = feedforward_.Configure(nominal, feedforward);
+    if (status != Status::kOk) {
+      return status;
+    }
+    kind_ = kind;
+    params_ = params;
+    if (kind != ControllerKind::kSmc) {
+      for (int i = 0; i < N; ++i) {
+        if (operator1_[i].Configure(Spec(params.order1)) != OustaloupCheck::kOk ||
+            operator2_[i].Configure(Spec(params.order2)) != OustaloupCheck::kOk) {
+          return Status::kInvalidArgument;
+        }
+      }
+    }
+    if (kind == ControllerKind::kAfitsmc) {
+      const std::array<Scalar, kGainFisRules> unused{};
+      status = fis_.Configure(MakeGainFisSets<Scalar>(params.fis_error_scale_nm),
+                              MakeGainFisRules(), unused, unused, params.reducer);
+      if (status != Status::kOk) {
+        return status;
+      }
+      for (int i = 0; i < N; ++i) {
+        if (gain1_[i].Configure(params.adapt_k1, params.reducer) != Status::kOk ||
+            gain2_[i].Configure(params.adapt_k2, params.reducer) != Status::kOk) {
+          return Status::kInvalidArgument;
+        }
+      }
+    }
+    Reset();
+    return Status::kOk;
+  }
+
+  void Reset() {
+    feedforward_.Reset();
+    integral_.setZero();
+    for (int i = 0; i < N; ++i) {
+      operator1_[i].Reset();
+      operator2_[i].Reset();
+      (void)gain1_[i].Reset();
+      (void)gain2_[i].Reset();
+    }
+  }
+
+  ControlOutput<Scalar, N> Step(const Measurements<Scalar, N>& m, Scalar dt_s) {
+    ControlOutput<Scalar, N> out;
+    if (!AllFinite(m) || !IsFinite(dt_s) || !(dt_s > Scalar(0))) {
+      out.status = Status::kNotFinite;
+      return out;
+    }
+    const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
+    out.error = f.error;
+    JointVector<Scalar, N> u = f.model_torque;
+    for (int i = 0; i < N; ++i) {
+      const Scalar e = f.error[i];
+      Scalar feedback(0);
+      if (kind_ == ControllerKind::kSmc) {
+        integral_[i] = Clamp(integral_[i] + e * dt_s, -params_.integral_limit_nms,
+                             params_.integral_limit_nms);
+        feedback = params_.alpha1 * integral_[i];
+      } else {
+        feedback = params_.alpha1 * operator1_[i].Step(e) +
+                   params_.alpha2 * operator2_[i].Step(SignedPow(e, params_.gamma));
+      }
+      const Scalar s = e + feedback;
+      Scalar k1 = params_.k1;
+      Scalar k2 = params_.k2;
+      if (kind_ == ControllerKind::kAfitsmc) {
+        typename GainFis<Scalar>::Firing lower, upper;
+        fis_.Fire({e}, &lower, &upper);
+        k1 = gain1_[i].Evaluate(lower, upper);
+        k2 = gain2_[i].Evaluate(lower, upper);
+      }
+      u[i] += feedback + Switching(s, k1, k2, feedforward_.params().torque_limit_nm[i]);
+      if (kind_ == ControllerKind::kAfitsmc) {
+        gain1_[i].Adapt(s, dt_s);
+        gain2_[i].Adapt(s, dt_s);
+      }
+      out.surface[i] = s;
+      out.gain1[i] = k1;
+      out.gain2[i] = k2;
+    }
+    if (!u.allFinite()) {
+      out.torque.setZero();
+      out.status = Status::kNotFinite;
+      return out;
+    }
+    out.saturated = feedforward_.Limit(&u);
+    out.torque = u;
+    return out;
+  }
+
+ private:
+  OustaloupSpec Spec(double order) const {
+    return OustaloupSpec{order, params_.sections, params_.band_low_rad_s, params_.band_high_rad_s,
+                         params_.sample_time_s, Discretization::kTustin};
+  }
+
+  // The reaching law. SMC: K1 sgn s. FITSMC: K1 sgn s + K2 |s|^0.5 sgn s + (K3^|s| - 1) sgn s, with
+  // |s| capped where the exponential term alone reaches the torque limit, so it never overflows.
+  Scalar Switching(Scalar s, Scalar k1, Scalar k2, Scalar limit) const {
+    const Scalar sign = Sign(s);
+    if (kind_ == ControllerKind::kSmc) {
+      return k1 * sign;
+    }
+    const Scalar magnitude = std::fabs(s);
+    Scalar exponential(0);
+    if (params_.k3 > Scalar(1)) {
+      const Scalar log_k3 = std::log(params_.k3);
+      const Scalar cap = std::log(Scalar(1) + limit) / log_k3;
+      exponential = std::exp((magnitude < cap ? magnitude : cap) * log_k3) - Scalar(1);
+    }
+    return (k1 + k2 * std::sqrt(magnitude) + exponential) * sign;
+  }
+
+  ControllerKind kind_ = ControllerKind::kFitsmc;
+  SlidingModeParams<Scalar> params_{};
+  ModelFeedforward<Scalar, N> feedforward_;
+  std::array<FractionalOperator<Scalar, kSections>, N> operator1_{};
+  std::array<FractionalOperator<Scalar, kSections>, N> operator2_{};
+  GainFis<Scalar> fis_;
+  std::array<AdaptiveGain<Scalar, kGainFisRules>, N> gain1_{};
+  std::array<AdaptiveGain<Scalar, kGainFisRules>, N> gain2_{};
+  JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
+};
+
+}  // namespace exo::control
