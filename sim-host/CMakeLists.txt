@@ -11,3 +11,8 @@ add_executable(exo-tool
   tools/model_command.cpp)
 target_include_directories(exo-tool PRIVATE tools)
 target_link_libraries(exo-tool PRIVATE exo_host_flags exo_control exo_model CLI11::CLI11)
+
+# The truth model: exoskeleton, hand, cuff (header-only templates on the joint count).
+add_library(exo_plant INTERFACE)
+target_include_directories(exo_plant INTERFACE plant/include)
+target_link_libraries(exo_plant INTERFACE exo_model)

@@ -58,3 +58,4 @@ exo_add_unit_test(model_test SOURCES unit/model/model_test.cpp LIBRARIES exo_mod
 target_include_directories(model_test PRIVATE unit/model)
 exo_add_bench(bench_model SOURCES bench/bench_model.cpp LIBRARIES exo_model ${EXO_KDL_LIBRARY})
 target_include_directories(bench_model PRIVATE unit/model)
+exo_add_unit_test(controllers_test SOURCES unit/control/controllers_test.cpp LIBRARIES exo_control exo_plant)

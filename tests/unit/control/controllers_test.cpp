@@ -1,0 +1,207 @@
+// SPDX-License-Identifier: MIT
+// Every controller on the 1-DOF lever with a cuff spring (one_dof.hpp): bounded interaction,
+// sliding variables in a band, adapted gains in their bounds, finite output at e = s = 0, no NaN
+// torque from a NaN measurement, zero allocations.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "alloc_counter.hpp"
+#include "one_dof.hpp"
+
+using exo::Status;
+using exo::control::ControllerKind;
+using exo::control::ControllerName;
+using Params = exo::control::ControllerParams<double, 1>;
+
+TEST_CASE("survey", "[.survey]") {
+  for (const auto kind : exo::control::kAllControllers) {
+    const auto run = exo::test::RunOneDof(kind, Params{});
+    std::printf("%-10s ise %.4f peak_late %.3f mean|s| %.4f g1 [%.3f %.3f] g2 [%.3f %.3f] finite %d\n",
+                ControllerName(kind), run.ise, run.peak_force_late, run.mean_surface_late,
+                run.gain1_min, run.gain1_max, run.gain2_min, run.gain2_max, run.finite);
+  }
+}
+
+TEST_CASE("every controller keeps the 1-DOF interaction bounded", "[unit][controllers]") {
+  const auto floor = exo::test::RunOneDof(ControllerKind::kGravity, Params{});
+  REQUIRE(floor.finite);
+  for (const auto kind : exo::control::kAllControllers) {
+    INFO(ControllerName(kind));
+    const auto run = exo::test::RunOneDof(kind, Params{});
+    REQUIRE(run.status == Status::kOk);
+    CHECK(run.finite);
+    CHECK(run.ise < 1.0);              // gravity compensation alone: about 0.19
+    CHECK(run.peak_force_late < 2.0);  // N, second half of the run
+  }
+  // The paper's controller beats the transparency floor by a wide margin on this plant.
+  const auto afitsmc = exo::test::RunOneDof(ControllerKind::kAfitsmc, Params{});
+  CHECK(afitsmc.ise < 0.25 * floor.ise);
+}
+
+TEST_CASE("sliding variables reach a band around zero", "[unit][controllers]") {
+  for (const auto kind : {ControllerKind::kSmc, ControllerKind::kFitsmc, ControllerKind::kAfitsmc,
+                          ControllerKind::kAfsmc, ControllerKind::kPassivity}) {
+    INFO(ControllerName(kind));
+    const auto run = exo::test::RunOneDof(kind, Params{});
+    CHECK(run.mean_surface_late < 0.5);
+  }
+}
+
+TEST_CASE("adapted gains stay inside their bounds", "[unit][controllers]") {
+  Params p;
+  // Fast adaptation and tight bounds, so that the bounds are actually reached.
+  p.sliding.adapt_k1.rate = 500;
+  p.sliding.adapt_k1.gain_max = 2;
+  p.sliding.adapt_k2.rate = 500;
+  p.sliding.adapt_k2.gain_max = 1;
+  p.afsmc.rate_gain = 500;
+  p.afsmc.gain_max = 1.5;
+  const auto afitsmc = exo::test::RunOneDof(ControllerKind::kAfitsmc, p);
+  CHECK(afitsmc.finite);
+  CHECK(afitsmc.gain1_min >= 0.0);
+  CHECK(afitsmc.gain1_max <= 2.0 + 1e-12);
+  CHECK(afitsmc.gain1_max > 1.9);  // it did get there
+  CHECK(afitsmc.gain2_min >= 0.0);
+  CHECK(afitsmc.gain2_max <= 1.0 + 1e-12);
+  const auto afsmc = exo::test::RunOneDof(ControllerKind::kAfsmc, p);
+  CHECK(afsmc.finite);
+  CHECK(afsmc.gain1_min >= 0.0);
+  CHECK(afsmc.gain1_max <= 1.5 + 1e-12);
+  const auto passivity = exo::test::RunOneDof(ControllerKind::kPassivity, p);
+  CHECK(passivity.gain1_min >= p.passivity.scale_min);
+  CHECK(passivity.gain1_max <= p.passivity.scale_max);
+}
+
+TEST_CASE("inertia compensation with the estimated acceleration stays stable", "[unit][controllers]") {
+  for (const double kappa : {0.0, 0.5, 1.0}) {
+    for (const double cutoff : {10.0, 20.0, 50.0}) {
+      Params p;
+      p.feedforward.inertia_factor = kappa;
+      p.feedforward.acceleration_cutoff_hz = cutoff;
+      INFO("kappa " << kappa << " cutoff " << cutoff);
+      const auto run = exo::test::RunOneDof(ControllerKind::kAfitsmc, p);
+      CHECK(run.finite);
+      CHECK(run.peak_force_late < 2.0);
+    }
+  }
+}
+
+TEST_CASE("e = 0 and s = 0 give finite outputs: the model torque", "[unit][controllers]") {
+  const auto chain = exo::model::MakeExoChain<double>();
+  exo::control::Measurements<double, 5> m;
+  m.q << 0.4, 0.4, -0.1, -0.1, 0.1;  // at rest, no cuff force: e = 0, s = 0
+  const auto gravity = exo::model::EvaluateModel(chain, m.q, m.qd).gravity;
+  for (const auto kind : exo::control::kAllControllers) {
+    INFO(ControllerName(kind));
+    exo::control::Controller<double, 5> controller;
+    REQUIRE(controller.Configure(kind, chain, exo::control::ControllerParams<double, 5>{}) ==
+            Status::kOk);
+    const auto out = controller.Step(m, 1e-3);
+    REQUIRE(out.status == Status::kOk);
+    CHECK(out.torque.allFinite());
+    CHECK(out.error.cwiseAbs().maxCoeff() == 0.0);
+    CHECK(out.surface.cwiseAbs().maxCoeff() < 1e-12);
+    // Nothing but the model acts: gravity (the gravity and admittance references add their
+    // friction term, which is zero at rest).
+    CHECK((out.torque - gravity).cwiseAbs().maxCoeff() < 1e-9);
+  }
+}
+
+TEST_CASE("NaN or inf in a measurement never produces a NaN torque", "[unit][controllers]") {
+  const auto chain = exo::model::MakeExoChain<double>();
+  const double bad_values[] = {std::numeric_limits<double>::quiet_NaN(),
+                               std::numeric_limits<double>::infinity()};
+  for (const auto kind : exo::control::kAllControllers) {
+    exo::control::Controller<double, 5> controller, twin;
+    REQUIRE(controller.Configure(kind, chain, {}) == Status::kOk);
+    REQUIRE(twin.Configure(kind, chain, {}) == Status::kOk);
+    exo::control::Measurements<double, 5> m;
+    m.q << 0.4, 0.4, -0.1, -0.1, 0.1;
+    m.cuff_force << 1.0, -0.5, 0.2;
+    for (int k = 0; k < 50; ++k) {
+      controller.Step(m, 1e-3);
+      twin.Step(m, 1e-3);
+    }
+    for (const double bad : bad_values) {
+      for (int field = 0; field < 3; ++field) {
+        auto corrupted = m;
+        (field == 0 ? corrupted.q[2] : field == 1 ? corrupted.qd[4] : corrupted.cuff_force[1]) = bad;
+        INFO(ControllerName(kind) << " field " << field);
+        const auto out = controller.Step(corrupted, 1e-3);
+        CHECK(out.status == Status::kNotFinite);
+        CHECK(out.torque.allFinite());
+        CHECK(out.torque.isZero());
+      }
+    }
+    // The refused samples moved no state: the controller still matches its twin.
+    const auto a = controller.Step(m, 1e-3);
+    const auto b = twin.Step(m, 1e-3);
+    INFO(ControllerName(kind));
+    CHECK((a.torque - b.torque).cwiseAbs().maxCoeff() == 0.0);
+    CHECK(controller.Step(m, std::numeric_limits<double>::quiet_NaN()).status == Status::kNotFinite);
+  }
+  exo::control::Controller<double, 5> unconfigured;
+  CHECK(unconfigured.Step({}, 1e-3).status == Status::kFailedPrecondition);
+}
+
+TEST_CASE("invalid parameters are refused", "[unit][controllers]") {
+  const auto chain = exo::model::MakeExoChain<double>();
+  exo::control::Controller<double, 5> controller;
+  exo::control::ControllerParams<double, 5> p;
+  p.sliding.gamma = 2.5;
+  CHECK(controller.Configure(ControllerKind::kFitsmc, chain, p) == Status::kInvalidArgument);
+  p = {};
+  p.sliding.order1 = -2.5;
+  CHECK(controller.Configure(ControllerKind::kAfitsmc, chain, p) == Status::kInvalidArgument);
+  p = {};
+  p.feedforward.torque_limit_nm[2] = 0;
+  CHECK(controller.Configure(ControllerKind::kGravity, chain, p) == Status::kInvalidArgument);
+  p = {};
+  p.passivity.scale_min = 3;
+  CHECK(controller.Configure(ControllerKind::kPassivity, chain, p) == Status::kInvalidArgument);
+  CHECK_FALSE(controller.configured());
+  exo::control::ControllerKind parsed{};
+  CHECK(exo::control::ParseControllerName("afitsmc", &parsed));
+  CHECK(parsed == ControllerKind::kAfitsmc);
+  CHECK_FALSE(exo::control::ParseControllerName("afitsm", &parsed));
+  CHECK_FALSE(exo::control::ParseControllerName("afitsmcx", &parsed));
+}
+
+TEST_CASE("100 000 control steps allocate nothing", "[unit][controllers]") {
+  const auto chain = exo::model::MakeExoChain<double>();
+  for (const auto kind : exo::control::kAllControllers) {
+    exo::control::Controller<double, 5> controller;
+    REQUIRE(controller.Configure(kind, chain, {}) == Status::kOk);
+    exo::control::Measurements<double, 5> m;
+    m.q << 0.4, 0.4, -0.1, -0.1, 0.1;
+    double sum = 0;
+    exo::test::AllocationScope scope;
+    for (int k = 0; k < 100000; ++k) {
+      m.cuff_force << std::sin(1e-3 * k), 0.3, -0.2 * std::cos(2e-3 * k);
+      m.qd[1] = 0.1 * std::sin(1e-3 * k);
+      sum += controller.Step(m, 1e-3).torque.sum();
+    }
+    const auto allocations = scope.Allocations();  // before INFO, which allocates
+    INFO(ControllerName(kind));
+    CHECK(allocations == 0);
+    CHECK(std::isfinite(sum));
+  }
+}
+
+TEST_CASE("the float instantiation runs the exoskeleton", "[unit][controllers]") {
+  const auto chain = exo::model::MakeExoChain<double>().Cast<float>();
+  for (const auto kind : exo::control::kAllControllers) {
+    exo::control::Controller<float, 5> controller;
+    REQUIRE(controller.Configure(kind, chain, {}) == Status::kOk);
+    exo::control::Measurements<float, 5> m;
+    m.q << 0.4F, 0.4F, -0.1F, -0.1F, 0.1F;
+    m.cuff_force << 0.5F, -0.2F, 0.1F;
+    for (int k = 0; k < 1000; ++k) {
+      const auto out = controller.Step(m, 1e-3F);
+      REQUIRE(out.status == Status::kOk);
+      REQUIRE(out.torque.allFinite());
+    }
+  }
+}

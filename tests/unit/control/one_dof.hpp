@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: MIT
+// The 1-DOF check of DESIGN.md section 3: a 0.3 m lever (0.05 kg m^2 about the joint) with a
+// 2 kN/m cuff to a 1.5 kg / 10 N s/m / 100 N/m hand pushed by f_h = sin(t) N, 1 kHz control.
+// The plant has 0.3 N m Coulomb friction the controller does not know, and the controller's
+// gravity is 10 % low.
+#pragma once
+
+#include <cmath>
+
+#include "exo/control/controller.hpp"
+#include "exo/model/exo_model.hpp"
+#include "exo/plant/plant.hpp"
+
+namespace exo::test {
+
+inline model::Chain<double, 1> OneDofChain(double mass_scale = 1.0) {
+  model::Chain<double, 1> chain;
+  auto& link = chain.links[0];
+  link.translation = Eigen::Vector3d(0.3, 0, 0);
+  link.mass = 0.5 * mass_scale;
+  link.com = Eigen::Vector3d(-0.15, 0, 0);  // mid-lever, in the tip frame
+  const double about_com = 0.05 - 0.5 * 0.15 * 0.15;
+  link.inertia = Eigen::Vector3d(1e-4, about_com, about_com).asDiagonal();
+  link.inertia *= mass_scale;
+  chain.gravity = Eigen::Vector3d(0, -9.80665, 0);  // axis horizontal
+  return chain;
+}
+
+inline plant::PlantParams<1> OneDofPlant() {
+  plant::PlantParams<1> p;
+  p.chain = OneDofChain();
+  p.coulomb_nm << 0.3;
+  p.viscous_nms << 0.01;
+  p.hand_mass_kg = 1.5;
+  p.hand_damping_nsm = 10;
+  p.hand_stiffness_nm = 100;
+  p.cuff_stiffness_nm = 2000;
+  p.cuff_damping_nsm = 20;
+  return p;
+}
+
+struct OneDofRun {
+  double ise = 0;             // integral of e^2 over the run [N^2 m^2 s]
+  double peak_force_late = 0;  // max |f_c| over the last half [N]
+  double mean_surface_late = 0;
+  double gain1_min = 1e300, gain1_max = -1e300, gain2_min = 1e300, gain2_max = -1e300;
+  bool finite = true;
+  exo::Status status = exo::Status::kOk;
+};
+
+// Closed loop at 1 kHz for `seconds`, plant RK4 at 10 kHz. The sensor frame is the lever's frame.
+inline OneDofRun RunOneDof(control::ControllerKind kind, const control::ControllerParams<double, 1>& params,
+                           double seconds = 10.0) {
+  plant::Plant<1> plant(OneDofPlant());
+  plant.Reset(Eigen::Matrix<double, 1, 1>::Zero(), Eigen::Matrix<double, 1, 1>::Zero());
+  control::Controller<double, 1> controller;
+  OneDofRun run;
+  run.status = controller.Configure(kind, OneDofChain(0.9), params);
+  if (run.status != exo::Status::kOk) {
+    return run;
+  }
+  const double dt = 1e-3;
+  const int steps = static_cast<int>(seconds / dt);
+  auto human = [](double t) { return Eigen::Vector3d(0, std::sin(t), 0); };
+  int late = 0;
+  for (int k = 0; k < steps; ++k) {
+    control::Measurements<double, 1> m;
+    m.q = plant.state().q;
+    m.qd = plant.state().qd;
+    m.cuff_force = plant.SensorRotation().transpose() * plant.CuffForce();
+    const auto out = controller.Step(m, dt);
+    if (out.status != exo::Status::kOk || !out.torque.allFinite()) {
+      run.finite = false;
+      run.status = out.status;
+      return run;
+    }
+    plant.Advance(out.torque, human, dt, 10);
+    const double e = plant.InteractionTorque()[0];
+    run.ise += e * e * dt;
+    if (k >= steps / 2) {
+      run.peak_force_late = std::max(run.peak_force_late, plant.CuffForce().norm());
+      run.mean_surface_late += std::fabs(out.surface[0]);
+      ++late;
+      run.gain1_min = std::min(run.gain1_min, out.gain1[0]);
+      run.gain1_max = std::max(run.gain1_max, out.gain1[0]);
+      run.gain2_min = std::min(run.gain2_min, out.gain2[0]);
+      run.gain2_max = std::max(run.gain2_max, out.gain2[0]);
+    }
+    run.finite = run.finite && std::isfinite(e) && plant.state().qd.allFinite();
+  }
+  run.mean_surface_late /= std::max(late, 1);
+  return run;
+}
+
+}  // namespace exo::test
