@@ -39,3 +39,8 @@ endforeach()
 exo_add_image(bench_kernels SOURCES bench_kernels_main.cpp LIBRARIES exo_control exo_model)
 add_test(NAME bench-kernels COMMAND bench_kernels)
 set_tests_properties(bench-kernels PROPERTIES LABELS bench TIMEOUT 600)
+
+exo_add_image(bench_controllers SOURCES bench_controllers_main.cpp LIBRARIES exo_control exo_model)
+target_compile_definitions(bench_controllers PRIVATE EXO_BENCH_DOUBLE=$<STREQUAL:${EXO_SCALAR},double>)
+add_test(NAME bench-controllers COMMAND bench_controllers)
+set_tests_properties(bench-controllers PROPERTIES LABELS bench TIMEOUT 600)

@@ -23,5 +23,6 @@ template class AdaptiveGain<double, 5>;
 
 template class Controller<float, 5>;
 template class Controller<double, 5>;
+template class Controller<float, 5, 10>;
 
 }  // namespace exo::control

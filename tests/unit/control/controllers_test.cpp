@@ -205,3 +205,16 @@ TEST_CASE("the float instantiation runs the exoskeleton", "[unit][controllers]")
     }
   }
 }
+
+TEST_CASE("the embedded AFITSMC configuration behaves like the paper's", "[unit][controllers]") {
+  // M = 10 sections and the FIS/adaptation at 250 Hz: what fits the Cortex-M4F budget.
+  Params embedded;
+  embedded.sliding.sections = 10;
+  embedded.sliding.gain_update_divider = 4;
+  const auto fast = exo::test::RunOneDof(ControllerKind::kAfitsmc, embedded);
+  const auto paper = exo::test::RunOneDof(ControllerKind::kAfitsmc, Params{});
+  REQUIRE(fast.finite);
+  CHECK(fast.ise < 2.0 * paper.ise);
+  CHECK(fast.ise > 0.5 * paper.ise);
+  CHECK(fast.peak_force_late < 2.0 * paper.peak_force_late);
+}

@@ -45,6 +45,10 @@ struct SlidingModeParams {
   AdaptiveGainParams<Scalar> adapt_k2{Scalar(5), Scalar(1.5), Scalar(0), Scalar(10), Scalar(0.5)};
   Scalar fis_error_scale_nm{1};
   TypeReducer reducer = TypeReducer::kPaper;
+  // AFITSMC: the FIS and the adaptation run every `gain_update_divider` ticks (integrating over
+  // that many periods) and the gains are held in between; 1 = every tick (the paper). A divider of
+  // 4 cuts the Cortex-M4F cost of a step by about 40 % (docs/performance.md).
+  int gain_update_divider = 1;
 };
 
 template <typename Scalar, int N, int kSections = 21>
@@ -60,7 +64,7 @@ class SlidingModeController {
     if (!(params.alpha1 >= Scalar(0) && params.alpha2 >= Scalar(0) && params.gamma > Scalar(0) &&
           params.gamma < Scalar(2) && params.k1 >= Scalar(0) && params.k2 >= Scalar(0) &&
           params.k3 >= Scalar(1) && params.integral_limit_nms > Scalar(0) &&
-          params.fis_error_scale_nm > Scalar(0))) {
+          params.fis_error_scale_nm > Scalar(0) && params.gain_update_divider >= 1)) {
       return Status::kInvalidArgument;
     }
     Status status = feedforward_.Configure(nominal, feedforward);
@@ -69,6 +73,13 @@ class SlidingModeController {
     }
     kind_ = kind;
     params_ = params;
+    // Constants of the exponential term: K3^|s| = exp(|s| ln K3), |s| capped where the term alone
+    // reaches the joint's torque limit.
+    log_k3_ = params.k3 > Scalar(1) ? std::log(params.k3) : Scalar(0);
+    for (int i = 0; i < N; ++i) {
+      exponential_cap_[i] =
+          log_k3_ > Scalar(0) ? std::log(Scalar(1) + feedforward.torque_limit_nm[i]) / log_k3_ : Scalar(0);
+    }
     if (kind != ControllerKind::kSmc) {
       for (int i = 0; i < N; ++i) {
         if (operator1_[i].Configure(Spec(params.order1)) != OustaloupCheck::kOk ||
@@ -98,6 +109,7 @@ class SlidingModeController {
   void Reset() {
     feedforward_.Reset();
     integral_.setZero();
+    tick_ = 0;
     for (int i = 0; i < N; ++i) {
       operator1_[i].Reset();
       operator2_[i].Reset();
@@ -129,21 +141,28 @@ class SlidingModeController {
       const Scalar s = e + feedback;
       Scalar k1 = params_.k1;
       Scalar k2 = params_.k2;
-      if (kind_ == ControllerKind::kAfitsmc) {
+      const bool update_gains = kind_ == ControllerKind::kAfitsmc && tick_ == 0;
+      if (update_gains) {
         typename GainFis<Scalar>::Firing lower, upper;
         fis_.Fire({e}, &lower, &upper);
-        k1 = gain1_[i].Evaluate(lower, upper);
-        k2 = gain2_[i].Evaluate(lower, upper);
+        gain1_[i].Evaluate(lower, upper);
+        gain2_[i].Evaluate(lower, upper);
       }
-      u[i] += feedback + Switching(s, k1, k2, feedforward_.params().torque_limit_nm[i]);
       if (kind_ == ControllerKind::kAfitsmc) {
-        gain1_[i].Adapt(s, dt_s);
-        gain2_[i].Adapt(s, dt_s);
+        k1 = gain1_[i].gain();
+        k2 = gain2_[i].gain();
+      }
+      u[i] += feedback + Switching(s, k1, k2, exponential_cap_[i]);
+      if (update_gains) {
+        const Scalar period = dt_s * static_cast<Scalar>(params_.gain_update_divider);
+        gain1_[i].Adapt(s, period);
+        gain2_[i].Adapt(s, period);
       }
       out.surface[i] = s;
       out.gain1[i] = k1;
       out.gain2[i] = k2;
     }
+    tick_ = tick_ + 1 >= params_.gain_update_divider ? 0 : tick_ + 1;
     if (!u.allFinite()) {
       out.torque.setZero();
       out.status = Status::kNotFinite;
@@ -162,18 +181,13 @@ class SlidingModeController {
 
   // The reaching law. SMC: K1 sgn s. FITSMC: K1 sgn s + K2 |s|^0.5 sgn s + (K3^|s| - 1) sgn s, with
   // |s| capped where the exponential term alone reaches the torque limit, so it never overflows.
-  Scalar Switching(Scalar s, Scalar k1, Scalar k2, Scalar limit) const {
+  Scalar Switching(Scalar s, Scalar k1, Scalar k2, Scalar cap) const {
     const Scalar sign = Sign(s);
     if (kind_ == ControllerKind::kSmc) {
       return k1 * sign;
     }
     const Scalar magnitude = std::fabs(s);
-    Scalar exponential(0);
-    if (params_.k3 > Scalar(1)) {
-      const Scalar log_k3 = std::log(params_.k3);
-      const Scalar cap = std::log(Scalar(1) + limit) / log_k3;
-      exponential = std::exp((magnitude < cap ? magnitude : cap) * log_k3) - Scalar(1);
-    }
+    const Scalar exponential = Exp((magnitude < cap ? magnitude : cap) * log_k3_) - Scalar(1);
     return (k1 + k2 * std::sqrt(magnitude) + exponential) * sign;
   }
 
@@ -186,6 +200,9 @@ class SlidingModeController {
   std::array<AdaptiveGain<Scalar, kGainFisRules>, N> gain1_{};
   std::array<AdaptiveGain<Scalar, kGainFisRules>, N> gain2_{};
   JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
+  JointVector<Scalar, N> exponential_cap_ = JointVector<Scalar, N>::Zero();
+  Scalar log_k3_{0};
+  int tick_ = 0;
 };
 
 }  // namespace exo::control

@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: MIT
+// One full control step of each controller (model + fractional operators + FIS + adaptation) on
+// this core, in emulated instructions. The board's scalar: float on Cortex-M4F, double on M7.
+#include "exo/control/controller.hpp"
+#include "exo/model/exo_model.hpp"
+#include "exo/target/bench.hpp"
+
+namespace {
+
+#if EXO_BENCH_DOUBLE
+using Scalar = double;
+#else
+using Scalar = float;
+#endif
+
+// Static: 12-24 KiB of controller state does not belong on the stack.
+exo::control::Controller<Scalar, 5> g_controller;
+
+}  // namespace
+
+exo::control::Controller<Scalar, 5, 10> g_controller_m10;
+
+template <typename C>
+double MeasureStep(C& controller, double per_tick) {
+  exo::control::Measurements<Scalar, 5> m;
+  m.q << Scalar(0.4), Scalar(0.4), Scalar(-0.1), Scalar(-0.1), Scalar(0.1);
+  m.qd << Scalar(-0.4), Scalar(0.6), Scalar(-1.5), Scalar(-1.5), Scalar(1);
+  volatile Scalar sink = 0;
+  Scalar phase = 0;
+  return exo::target::InstructionsPer(
+      [&] {
+        m.cuff_force << Scalar(0.8) * phase, Scalar(-0.3), Scalar(0.2);
+        phase = phase > Scalar(1) ? Scalar(-1) : phase + Scalar(0.01);
+        sink = controller.Step(m, Scalar(1e-3)).torque[1];
+      },
+      200, per_tick);
+}
+
+int main() {
+  const double per_tick = exo::target::StartInstructionCounting();
+  const auto chain = exo::model::MakeExoChain<double>().Cast<Scalar>();
+  // The embedded configuration: M = 10 sections and the gains updated at 250 Hz.
+  exo::control::ControllerParams<Scalar, 5> embedded;
+  embedded.sliding.sections = 10;
+  embedded.sliding.gain_update_divider = 4;
+  if (g_controller_m10.Configure(exo::control::ControllerKind::kAfitsmc, chain, embedded) !=
+      exo::Status::kOk) {
+    return 1;
+  }
+  exo::target::PrintBench("afitsmc step (M=10, gains at 250 Hz)", MeasureStep(g_controller_m10, per_tick),
+                          "instructions");
+  for (const auto kind : exo::control::kAllControllers) {
+    if (g_controller.Configure(kind, chain, exo::control::ControllerParams<Scalar, 5>{}) !=
+        exo::Status::kOk) {
+      exo::target::Print("bench: configuration refused\n");
+      return 1;
+    }
+    const double cost = MeasureStep(g_controller, per_tick);
+    char what[48] = {};
+    const char* name = exo::control::ControllerName(kind);
+    int n = 0;
+    while (name[n] != '\0' && n < 30) {
+      what[n] = name[n];
+      ++n;
+    }
+    const char suffix[] = " step";
+    for (int i = 0; suffix[i] != '\0'; ++i) {
+      what[n++] = suffix[i];
+    }
+    exo::target::PrintBench(what, cost, "instructions");
+  }
+  return 0;
+}
