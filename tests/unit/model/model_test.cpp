@@ -251,3 +251,48 @@ TEST_CASE("model evaluation allocates nothing", "[unit][model]") {
   CHECK(scope.Allocations() == 0);
   CHECK(std::isfinite(sum));
 }
+
+TEST_CASE("link contributions give M a + C v + G with a skew-symmetric M' - 2C",
+          "[unit][model]") {
+  const auto chain = em::MakeExoChain<double>();
+  std::mt19937_64 random(9);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), rate(-3.0, 3.0);
+  for (int s = 0; s < 300; ++s) {
+    Vec5 q, qd, v, a, x;
+    for (int i = 0; i < 5; ++i) {
+      q[i] = angle(random);
+      qd[i] = rate(random);
+      v[i] = rate(random);
+      a[i] = rate(random);
+      x[i] = rate(random);
+    }
+    const auto kin = em::ComputeKinematics(chain, q);
+    const auto terms = em::EvaluateModel(chain, q, qd);
+    // Row sums: M a + C(q, q') v + G; with v = q' the Coriolis part is Newton-Euler's.
+    const Vec5 full = em::LinkContributions(chain, kin, qd, v, a).rowwise().sum();
+    const Vec5 same = em::LinkContributions(chain, kin, qd, qd, a).rowwise().sum();
+    REQUIRE(RelativeError(same, Vec5(terms.mass * a + terms.coriolis + terms.gravity)) < 1e-12);
+    // C as a matrix: columns from unit reference velocities, no gravity, no acceleration.
+    Mat5 coriolis_matrix;
+    for (int j = 0; j < 5; ++j) {
+      coriolis_matrix.col(j) =
+          em::LinkContributions(chain, kin, qd, Vec5(Vec5::Unit(j)), Vec5(Vec5::Zero()), false)
+              .rowwise()
+              .sum();
+    }
+    REQUIRE(RelativeError(Vec5(terms.mass * a + coriolis_matrix * v + terms.gravity), full) < 1e-12);
+    const double h = 1e-6;
+    const Mat5 mass_rate = (em::EvaluateModel(chain, Vec5(q + h * qd), qd).mass -
+                            em::EvaluateModel(chain, Vec5(q - h * qd), qd).mass) /
+                           (2 * h);
+    const double skew = x.dot((mass_rate - 2.0 * coriolis_matrix) * x);
+    REQUIRE(std::fabs(skew) < 1e-6 * std::max(1.0, x.squaredNorm() * mass_rate.norm()));
+    // Each column is one link's share: scaling a link's inertial parameters scales its column.
+    auto heavier = chain;
+    heavier.links[2].mass *= 2;
+    heavier.links[2].inertia *= 2;
+    const auto y = em::LinkContributions(chain, kin, qd, v, a);
+    const auto y2 = em::LinkContributions(heavier, em::ComputeKinematics(heavier, q), qd, v, a);
+    REQUIRE(RelativeError(Vec5(y2.col(2)), Vec5(2.0 * y.col(2))) < 1e-12);
+  }
+}
