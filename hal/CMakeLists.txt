@@ -1,1 +1,10 @@
 # SPDX-License-Identifier: MIT
+# Interfaces (include/) and backends. The interfaces depend on firmware/core only.
+add_library(exo_hal INTERFACE)
+target_include_directories(exo_hal INTERFACE include)
+target_link_libraries(exo_hal INTERFACE exo_cxx)
+target_include_directories(exo_hal INTERFACE ${PROJECT_SOURCE_DIR}/firmware/core/include)
+
+add_library(exo_hal_loopback INTERFACE)
+target_include_directories(exo_hal_loopback INTERFACE backends/loopback/include)
+target_link_libraries(exo_hal_loopback INTERFACE exo_hal)

@@ -60,3 +60,5 @@ exo_add_bench(bench_model SOURCES bench/bench_model.cpp LIBRARIES exo_model ${EX
 target_include_directories(bench_model PRIVATE unit/model)
 exo_add_unit_test(controllers_test SOURCES unit/control/controllers_test.cpp LIBRARIES exo_control exo_plant)
 exo_add_bench(bench_controllers SOURCES bench/bench_controllers.cpp LIBRARIES exo_control)
+exo_add_unit_test(codecs_test SOURCES unit/drivers/codecs_test.cpp LIBRARIES exo_drivers)
+exo_add_unit_test(can_conformance_test SOURCES unit/hal/can_conformance_test.cpp LIBRARIES exo_hal_loopback)
