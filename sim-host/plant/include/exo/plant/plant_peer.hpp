@@ -1,0 +1,207 @@
+// SPDX-License-Identifier: MIT
+// The plant as CAN peers: five MIT-mode actuators and the cuff force sensor, on the firmware's
+// bus layout, with every frame through the same codecs the firmware uses.
+//   SYNC k (first bus to see a new counter): advance the physics from t(k-1) to t(k) with the
+//     torques held, then the sensor emits its two frames for t(k);
+//   MIT command to a motor: decode (the frame's quantisation and truncation are the actuator's),
+//     hold the torque kp (p - q) + kd (v - q') + t_ff from now on, reply at once with q, q', tau;
+//   special frames: enter/exit motor mode (out of motor mode the torque is zero), set zero;
+//   RFT command: start, stop, bias (the sensor zeroes its current reading).
+// Every frame is charged its worst-case bit time per bus and tick (can-utils' canframelen).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <random>
+
+#include "exo/app/control_loop.hpp"
+#include "exo/hal/loopback_can.hpp"
+#include "exo/plant/plant.hpp"
+
+namespace exo::plant {
+
+struct SensorParams {
+  Vec3 bias_n = Vec3::Zero();  // constant offset in the sensor frame [N]
+  double noise_n = 0.0;        // standard deviation of white noise per axis [N]
+  std::uint64_t seed = 1;
+};
+
+// Worst-case bits of a classic standard-ID frame incl. interframe space: 55 + 10 n.
+constexpr int WorstCaseFrameBits(int dlc) { return 55 + 10 * dlc; }
+
+class PlantPeer {
+ public:
+  static constexpr int N = app::kJoints;
+
+  PlantPeer(Plant<N>* plant, const app::LoopConfig& layout, const SensorParams& sensor,
+            Plant<N>::VoluntaryForce human, int substeps)
+      : plant_(plant), layout_(layout), sensor_(sensor), human_(std::move(human)),
+        substeps_(substeps), random_(sensor.seed), ports_{{{this, 0}, {this, 1}}} {}
+
+  hal::FrameHandler* port(int bus) { return &ports_[bus]; }
+  void AttachNode(int bus, hal::LoopbackNode* node) { nodes_[bus] = node; }
+
+  // Bus-time accounting of the last completed tick, per bus [bits], and ticks over budget.
+  int bits_last_tick(int bus) const { return bits_last_[bus]; }
+  std::uint32_t ticks_over_budget() const { return over_budget_; }
+  std::uint32_t unknown_frames() const { return unknown_frames_; }
+  std::uint32_t syncs() const { return syncs_; }
+  const Vec<N>& held_torque() const { return held_torque_; }
+
+ private:
+  struct Port final : hal::FrameHandler {
+    Port(PlantPeer* p, int b) : peer(p), bus(b) {}
+    void OnFrame(const hal::CanFrame& frame) override { peer->OnFrame(bus, frame); }
+    PlantPeer* peer;
+    int bus;
+  };
+
+  void Charge(int bus, const hal::CanFrame& frame) { bits_[bus] += WorstCaseFrameBits(frame.dlc); }
+
+  void Send(int bus, const hal::CanFrame& frame) {
+    Charge(bus, frame);
+    if (nodes_[bus] != nullptr) {
+      (void)nodes_[bus]->Send(frame);
+    }
+  }
+
+  void OnFrame(int bus, const hal::CanFrame& frame) {
+    Charge(bus, frame);
+    std::uint8_t counter = 0;
+    if (drivers::DecodeSync(frame, &counter) == Status::kOk) {
+      OnSync(counter);
+      return;
+    }
+    if (bus == layout_.sensor_bus && frame.id == drivers::kRftCommandId) {
+      std::uint8_t command = 0;
+      if (drivers::DecodeRftCommand(frame, &command) == Status::kOk) {
+        if (command == drivers::kRftStart) sensor_running_ = true;
+        if (command == drivers::kRftStop) sensor_running_ = false;
+        if (command == drivers::kRftSetBias) tare_ = SensorReading(false);
+      } else {
+        ++unknown_frames_;
+      }
+      return;
+    }
+    for (int j = 0; j < N; ++j) {
+      const app::MotorConfig& motor = layout_.motors[j];
+      if (motor.bus != bus || frame.id != motor.can_id || frame.extended) {
+        continue;
+      }
+      drivers::MitSpecial special{};
+      if (drivers::IsMitSpecial(frame, &special)) {
+        if (special == drivers::MitSpecial::kEnterMotorMode) motor_mode_[j] = true;
+        if (special == drivers::MitSpecial::kExitMotorMode) {
+          motor_mode_[j] = false;
+          commands_[j] = drivers::MitCommand{};
+        }
+        if (special == drivers::MitSpecial::kSetZero) zero_offset_[j] = plant_->state().q[j];
+      } else if (drivers::DecodeMitCommand(frame, motor.ranges, &commands_[j]) != Status::kOk) {
+        ++unknown_frames_;
+        return;
+      }
+      Reply(bus, j);
+      return;
+    }
+    ++unknown_frames_;
+  }
+
+  void OnSync(std::uint8_t counter) {
+    if (have_sync_ && counter == last_sync_) {
+      return;  // the same tick seen on the other bus
+    }
+    if (have_sync_) {
+      // Close the last tick's bus accounting, then advance t(k-1) -> t(k).
+      const double budget_bits = layout_.period_us;  // 1 Mbit/s: one bit per microsecond
+      bool over = false;
+      for (int b = 0; b < app::kMaxBuses; ++b) {
+        bits_last_[b] = bits_[b];
+        over = over || bits_[b] > budget_bits;
+        bits_[b] = 0;
+      }
+      over_budget_ += over ? 1U : 0U;
+      held_torque_ = MotorTorques();
+      plant_->Advance(held_torque_, human_, layout_.period_us * 1e-6, substeps_);
+    }
+    have_sync_ = true;
+    last_sync_ = counter;
+    ++syncs_;
+    if (sensor_running_) {
+      EmitSensorSample();
+    }
+  }
+
+  // The MIT law kp (p - q) + kd (v - q') + t_ff for every joint, zero outside motor mode.
+  Vec<N> MotorTorques() const {
+    Vec<N> tau = Vec<N>::Zero();
+    for (int j = 0; j < N; ++j) {
+      if (!motor_mode_[j]) {
+        continue;
+      }
+      const auto& c = commands_[j];
+      const double q = plant_->state().q[j] - zero_offset_[j];
+      const double kp = c.kp, kd = c.kd, p = c.position_rad, v = c.velocity_rad_s, t = c.torque_nm;
+      tau[j] = kp * (p - q) + kd * (v - plant_->state().qd[j]) + t;
+      const double limit = layout_.motors[j].ranges.torque_nm;
+      tau[j] = std::max(-limit, std::min(limit, tau[j]));
+    }
+    return tau;
+  }
+
+  void Reply(int bus, int j) {
+    drivers::MitReply reply;
+    reply.motor_id = layout_.motors[j].can_id;
+    reply.position_rad = static_cast<float>(plant_->state().q[j] - zero_offset_[j]);
+    reply.velocity_rad_s = static_cast<float>(plant_->state().qd[j]);
+    reply.torque_nm = static_cast<float>(held_torque_[j]);
+    Send(bus, drivers::EncodeMitReply(reply, layout_.motors[j].ranges, 8));
+  }
+
+  // Cuff force in the sensor frame with bias and (optionally) noise, before the tare.
+  Vec3 SensorReading(bool with_noise) {
+    Vec3 f = plant_->SensorRotation().transpose() * plant_->CuffForce() + sensor_.bias_n;
+    if (with_noise && sensor_.noise_n > 0) {
+      std::normal_distribution<double> noise(0.0, sensor_.noise_n);
+      for (int i = 0; i < 3; ++i) {
+        f[i] += noise(random_);
+      }
+    }
+    return f;
+  }
+
+  void EmitSensorSample() {
+    const Vec3 f = SensorReading(true) - tare_;
+    drivers::RftCounts counts;
+    for (int i = 0; i < 3; ++i) {
+      counts.force[i] = drivers::CountsFromValue(static_cast<float>(f[i]), drivers::kRftForceCountsPerNewton);
+    }
+    counts.overload = 0;
+    for (const auto& frame : drivers::EncodeRftSample(counts)) {
+      Send(layout_.sensor_bus, frame);
+    }
+  }
+
+  Plant<N>* plant_;
+  app::LoopConfig layout_;
+  SensorParams sensor_;
+  Plant<N>::VoluntaryForce human_;
+  int substeps_;
+  std::mt19937_64 random_;
+  std::array<Port, app::kMaxBuses> ports_;
+  std::array<hal::LoopbackNode*, app::kMaxBuses> nodes_{};
+  std::array<drivers::MitCommand, N> commands_{};
+  std::array<bool, N> motor_mode_{};
+  std::array<double, N> zero_offset_{};
+  Vec<N> held_torque_ = Vec<N>::Zero();
+  Vec3 tare_ = Vec3::Zero();
+  bool sensor_running_ = false;
+  bool have_sync_ = false;
+  std::uint8_t last_sync_ = 0;
+  std::uint32_t syncs_ = 0;
+  std::array<int, app::kMaxBuses> bits_{};
+  std::array<int, app::kMaxBuses> bits_last_{};
+  std::uint32_t over_budget_ = 0;
+  std::uint32_t unknown_frames_ = 0;
+};
+
+}  // namespace exo::plant

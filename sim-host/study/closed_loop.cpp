@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: MIT
+#include "closed_loop.hpp"
+
+#include <cmath>
+#include <memory>
+
+#include "exo/hal/clock.hpp"
+#include "exo/hal/loopback_can.hpp"
+#include "exo/model/exo_model.hpp"
+#include "exo/plant/plant_peer.hpp"
+
+namespace exo::study {
+
+plant::PlantParams<5> MakePlantParams(const Scenario& s) {
+  plant::PlantParams<5> p;
+  p.chain = model::ScaleChain(model::MakeExoChain<double>(), model::ChainScaling{s.length_scale, s.mass_scale});
+  p.armature_kgm2 = s.armature_kgm2;
+  p.viscous_nms = s.viscous_nms;
+  p.coulomb_nm = s.coulomb_nm;
+  p.hand_mass_kg = s.hand_mass_kg;
+  p.hand_damping_nsm = s.hand_damping_nsm;
+  p.hand_stiffness_nm = s.hand_stiffness_nm;
+  p.cuff_stiffness_nm = s.cuff_stiffness_nm;
+  p.cuff_damping_nsm = s.cuff_damping_nsm;
+  return p;
+}
+
+Metrics ComputeMetrics(const std::vector<Sample>& samples, double dt_s) {
+  Metrics m;
+  if (samples.empty()) {
+    return m;
+  }
+  double force_squares = 0;
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const Sample& s = samples[k];
+    const double e2 = s.error.squaredNorm();
+    m.ise += e2 * dt_s;
+    m.itse += s.t_s * e2 * dt_s;
+    m.ce += s.torque.squaredNorm() * dt_s;
+    m.acm += e2;
+    force_squares += s.cuff_force.squaredNorm();
+    m.peak_force = std::max(m.peak_force, s.cuff_force.norm());
+    if (k > 0) {
+      m.chatter += (s.torque - samples[k - 1].torque).cwiseAbs().sum();
+    }
+  }
+  const double n = static_cast<double>(samples.size());
+  m.acm = std::sqrt(m.acm / n);
+  m.rms_force = std::sqrt(force_squares / n);
+  m.chatter /= n * dt_s;
+  return m;
+}
+
+RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
+  const app::LoopConfig layout;
+  plant::Plant<5> plant(MakePlantParams(scenario));
+  plant.Reset(scenario.q0, scenario.qd0);
+  plant::SensorParams sensor;
+  sensor.bias_n = scenario.sensor_bias_n;
+  sensor.noise_n = scenario.sensor_noise_n;
+  sensor.seed = scenario.seed;
+  plant::PlantPeer peer(&plant, layout, sensor,
+                        [&scenario](double t) { return scenario.VoluntaryForce(t); }, options.substeps);
+
+  std::array<hal::LoopbackMedium, app::kMaxBuses> media;
+  hal::LoopbackNode fw0(&media[0]), fw1(&media[1]);
+  hal::LoopbackNode plant0(&media[0], peer.port(0)), plant1(&media[1], peer.port(1));
+  (void)media[0].Attach(&fw0);
+  (void)media[0].Attach(&plant0);
+  (void)media[1].Attach(&fw1);
+  (void)media[1].Attach(&plant1);
+  peer.AttachNode(0, &plant0);
+  peer.AttachNode(1, &plant1);
+
+  hal::VirtualClock clock;
+  // The controller state is large; keep it off the stack.
+  auto loop = std::make_unique<app::ControlLoop<double>>(std::array<hal::CanBus*, 2>{&fw0, &fw1}, &clock);
+  RunResult result;
+  if (loop->Configure(layout, options.controller, model::MakeExoChain<double>(), options.params) != Status::kOk) {
+    result.finite = false;
+    return result;
+  }
+  loop->Start();
+  const double dt = layout.period_us * 1e-6;
+  const auto ticks = static_cast<std::uint32_t>(std::llround(scenario.duration_s / dt));
+  std::vector<Sample> samples;
+  samples.reserve(ticks);
+  for (std::uint32_t k = 0; k < ticks; ++k) {
+    const app::TickReport report = loop->Tick();
+    clock.Advance(layout.period_us);
+    result.incomplete_ticks += (report.replies_complete && (report.sensor_fresh || k == 0)) ? 0U : 1U;
+    result.max_bus_bits = std::max({result.max_bus_bits, peer.bits_last_tick(0), peer.bits_last_tick(1)});
+    Sample s;
+    s.t_s = plant.time_s();
+    s.q = plant.state().q;
+    s.qd = plant.state().qd;
+    s.torque = peer.held_torque();
+    s.error = plant.InteractionTorque();
+    s.cuff_force = plant.CuffForce();
+    s.surface = report.control.surface;
+    s.gain1 = report.control.gain1;
+    s.gain2 = report.control.gain2;
+    result.finite = result.finite && s.q.allFinite() && s.error.allFinite();
+    samples.push_back(s);
+  }
+  loop->Stop();
+  result.ticks = ticks;
+  result.ticks_over_budget = peer.ticks_over_budget();
+  result.metrics = ComputeMetrics(samples, dt);
+  if (options.keep_samples) {
+    result.samples = std::move(samples);
+  }
+  return result;
+}
+
+}  // namespace exo::study

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+// In-process closed loop: the firmware application (exo::app::ControlLoop, the code that runs on
+// the MCU) and the plant (PlantPeer) on two in-memory CAN buses, every frame through the real
+// codecs. The same run over vcan differs only in the transport.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "exo/app/control_loop.hpp"
+#include "exo/control/controller.hpp"
+#include "scenario.hpp"
+
+namespace exo::study {
+
+struct Sample {
+  double t_s = 0;
+  Eigen::Matrix<double, 5, 1> q, qd;   // plant truth
+  Eigen::Matrix<double, 5, 1> torque;  // applied by the actuators over [t, t + dt)
+  Eigen::Matrix<double, 5, 1> error;   // true interaction torque J^T f_c
+  Eigen::Vector3d cuff_force;          // true f_c, base frame [N]
+  Eigen::Matrix<double, 5, 1> surface, gain1, gain2;  // controller diagnostics
+};
+
+struct Metrics {
+  double ise = 0;         // int e^T e dt              [N^2 m^2 s]
+  double itse = 0;        // int t e^T e dt            [N^2 m^2 s^2]
+  double ce = 0;          // int u^T u dt              [N^2 m^2 s]
+  double acm = 0;         // RMS |e|                   [N m]
+  double chatter = 0;     // sum_k |u(k) - u(k-1)|_1 / T [N m / s]
+  double rms_force = 0;   // RMS |f_c|                 [N]
+  double peak_force = 0;  // max |f_c|                 [N]
+};
+
+struct RunOptions {
+  control::ControllerKind controller = control::ControllerKind::kAfitsmc;
+  control::ControllerParams<double, 5> params{};
+  int substeps = 10;  // plant RK4 steps per control period (10 kHz at 1 kHz control)
+  bool keep_samples = true;
+};
+
+struct RunResult {
+  Metrics metrics;
+  std::vector<Sample> samples;
+  std::uint32_t ticks = 0;
+  std::uint32_t incomplete_ticks = 0;  // a reply or the sensor missing
+  std::uint32_t ticks_over_budget = 0;
+  int max_bus_bits = 0;                // worst tick, worst bus [bits at 1 Mbit/s]
+  bool finite = true;
+};
+
+RunResult RunInProcess(const Scenario& scenario, const RunOptions& options);
+
+// The metrics of DESIGN.md section 4 from ground-truth samples (dt between samples constant).
+Metrics ComputeMetrics(const std::vector<Sample>& samples, double dt_s);
+
+}  // namespace exo::study

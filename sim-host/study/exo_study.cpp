@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: MIT
+// exo-study: closed-loop runs of the firmware against the plant, in process.
+//   exo-study run --scenario FILE --controller NAME --out DIR
+//       timeseries.csv, metrics.json and plots (PNG, via gnuplot) in DIR
+// Exit status 0 on success, 2 on bad usage or a bad scenario file, 1 if a run fails.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "closed_loop.hpp"
+#include "report.hpp"
+#include "scenario.hpp"
+
+namespace {
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+exo::control::ControllerKind ParseController(const std::string& name) {
+  exo::control::ControllerKind kind{};
+  if (!exo::control::ParseControllerName(name.c_str(), &kind)) {
+    throw UsageError("--controller: unknown controller '" + name +
+                     "' (smc, fitsmc, afitsmc, passivity, afsmc, gravity, admittance)");
+  }
+  return kind;
+}
+
+int Run(const std::string& scenario_path, const std::string& controller, const std::string& out) {
+  const exo::study::Scenario scenario = exo::study::LoadScenario(scenario_path);
+  exo::study::RunOptions options;
+  options.controller = ParseController(controller);
+  const auto start = std::chrono::steady_clock::now();
+  const exo::study::RunResult result = exo::study::RunInProcess(scenario, options);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::filesystem::create_directories(out);
+  exo::study::WriteTimeSeries(out + "/timeseries.csv", result.samples);
+  exo::study::WriteMetricsJson(out + "/metrics.json", scenario.name, controller, result);
+  const bool plotted = exo::study::WritePlots(out, scenario.name + " / " + controller);
+  std::printf("run: %s %s: ise %.6g itse %.6g ce %.6g acm %.6g chatter %.6g rms_force %.4g peak_force %.4g "
+              "(%u ticks in %.2f s)\n",
+              scenario.name.c_str(), controller.c_str(), result.metrics.ise, result.metrics.itse,
+              result.metrics.ce, result.metrics.acm, result.metrics.chatter, result.metrics.rms_force,
+              result.metrics.peak_force, result.ticks, seconds);
+  std::printf("run: wrote %s/timeseries.csv, %s/metrics.json%s\n", out.c_str(), out.c_str(),
+              plotted ? ", force.png, torque.png, surface.png" : " (no plots: gnuplot not found)");
+  return result.finite ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"exo-study: closed-loop zero-force runs of the exo-zf firmware against the plant"};
+  app.require_subcommand(1);
+  std::string scenario, controller, out;
+  CLI::App* run = app.add_subcommand("run", "One scenario with one controller");
+  run->add_option("--scenario", scenario, "Scenario file (TOML)")->required();
+  run->add_option("--controller", controller, "smc|fitsmc|afitsmc|passivity|afsmc|gravity|admittance")->required();
+  run->add_option("--out", out, "Output directory")->required();
+  try {
+    app.parse(argc, argv);
+    if (run->parsed()) {
+      return Run(scenario, controller, out);
+    }
+  } catch (const CLI::CallForHelp& help) {
+    return app.exit(help);
+  } catch (const CLI::ParseError& error) {
+    std::fprintf(stderr, "exo-study: %s\nRun with --help for usage.\n", error.what());
+    return 2;
+  } catch (const UsageError& error) {
+    std::fprintf(stderr, "exo-study: %s\n", error.what());
+    return 2;
+  } catch (const exo::study::ScenarioError& error) {
+    std::fprintf(stderr, "exo-study: %s\n", error.what());
+    return 2;
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "exo-study: %s\n", error.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,93 @@
+// SPDX-License-Identifier: MIT
+#include "report.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <stdexcept>
+
+namespace exo::study {
+namespace {
+
+std::ofstream Open(const std::string& path) {
+  std::ofstream out(path);
+  if (!out) {
+    throw std::runtime_error("cannot write " + path);
+  }
+  return out;
+}
+
+template <typename V>
+void Columns(std::ofstream& out, const V& v) {
+  char buffer[32];
+  for (int i = 0; i < v.size(); ++i) {
+    std::snprintf(buffer, sizeof buffer, ",%.9g", v[i]);
+    out << buffer;
+  }
+}
+
+}  // namespace
+
+void WriteTimeSeries(const std::string& path, const std::vector<Sample>& samples) {
+  std::ofstream out = Open(path);
+  out << "t";
+  for (const char* name : {"q", "qd", "tau", "e"}) {
+    for (int j = 1; j <= 5; ++j) out << "," << name << j;
+  }
+  out << ",fc_x,fc_y,fc_z";
+  for (const char* name : {"s", "k1_", "k2_"}) {
+    for (int j = 1; j <= 5; ++j) out << "," << name << j;
+  }
+  out << "\n";
+  char buffer[32];
+  for (const Sample& s : samples) {
+    std::snprintf(buffer, sizeof buffer, "%.6f", s.t_s);
+    out << buffer;
+    Columns(out, s.q);
+    Columns(out, s.qd);
+    Columns(out, s.torque);
+    Columns(out, s.error);
+    Columns(out, s.cuff_force);
+    Columns(out, s.surface);
+    Columns(out, s.gain1);
+    Columns(out, s.gain2);
+    out << "\n";
+  }
+}
+
+void WriteMetricsJson(const std::string& path, const std::string& scenario, const std::string& controller,
+                      const RunResult& r) {
+  std::ofstream out = Open(path);
+  char buffer[1024];
+  std::snprintf(buffer, sizeof buffer,
+                "{\n  \"scenario\": \"%s\",\n  \"controller\": \"%s\",\n  \"ise\": %.9g,\n  \"itse\": %.9g,\n"
+                "  \"ce\": %.9g,\n  \"acm\": %.9g,\n  \"chatter\": %.9g,\n  \"rms_force\": %.9g,\n"
+                "  \"peak_force\": %.9g,\n  \"ticks\": %u,\n  \"incomplete_ticks\": %u,\n"
+                "  \"ticks_over_budget\": %u,\n  \"max_bus_bits_per_tick\": %d,\n  \"finite\": %s\n}\n",
+                scenario.c_str(), controller.c_str(), r.metrics.ise, r.metrics.itse, r.metrics.ce, r.metrics.acm,
+                r.metrics.chatter, r.metrics.rms_force, r.metrics.peak_force, r.ticks, r.incomplete_ticks,
+                r.ticks_over_budget, r.max_bus_bits, r.finite ? "true" : "false");
+  out << buffer;
+}
+
+bool WritePlots(const std::string& dir, const std::string& title) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
+    return false;
+  }
+  const std::string script = dir + "/plots.gp";
+  {
+    std::ofstream gp = Open(script);
+    gp << "set datafile separator ','\nset terminal pngcairo size 1000,600 noenhanced\n"
+       << "set key outside right\nset grid\nset xlabel 't [s]'\n"
+       << "set output '" << dir << "/force.png'\nset title '" << title << ": cuff force f_c (truth)'\n"
+       << "set ylabel 'N'\nplot '" << dir << "/timeseries.csv' every ::1 using 1:27 with lines title 'fc_x', "
+       << "'' every ::1 using 1:28 with lines title 'fc_y', '' every ::1 using 1:29 with lines title 'fc_z'\n"
+       << "set output '" << dir << "/torque.png'\nset title '" << title << ": joint torques'\nset ylabel 'N m'\n"
+       << "plot for [j=1:5] '" << dir << "/timeseries.csv' every ::1 using 1:(column(11+j)) with lines title sprintf('tau%d', j)\n"
+       << "set output '" << dir << "/surface.png'\nset title '" << title << ": sliding variables'\nset ylabel 's'\n"
+       << "plot for [j=1:5] '" << dir << "/timeseries.csv' every ::1 using 1:(column(29+j)) with lines title sprintf('s%d', j)\n";
+  }
+  return std::system(("gnuplot '" + script + "'").c_str()) == 0;
+}
+
+}  // namespace exo::study

@@ -1,0 +1,229 @@
+// SPDX-License-Identifier: MIT
+#include "scenario.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace exo::study {
+namespace {
+
+// Defaults of the actuators (docs/model.md, reference actuator data): AK80-9 on joints 1-4,
+// AK60-6 on joint 5.
+const double kCoulomb[5] = {0.27, 0.27, 0.27, 0.27, 0.2};
+const double kViscous[5] = {0.005, 0.005, 0.005, 0.005, 0.002};
+const double kArmature[5] = {9.06e-3, 9.06e-3, 9.06e-3, 9.06e-3, 8.8e-4};
+
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void Fail(const toml::source_region& where, const std::string& message) const {
+    throw ScenarioError(source_ + ":" + std::to_string(where.begin.line) + ": " + message);
+  }
+
+  // Every key of `table` must be in `allowed`.
+  void OnlyKeys(const toml::table& table, const std::set<std::string>& allowed,
+                const std::string& context) const {
+    for (auto&& [key, value] : table) {
+      if (allowed.count(std::string(key.str())) == 0) {
+        Fail(key.source(), "unknown key '" + context + std::string(key.str()) + "'");
+      }
+    }
+  }
+
+  const toml::node& Required(const toml::table& table, const std::string& key,
+                             const std::string& context) const {
+    const toml::node* node = table.get(key);
+    if (node == nullptr) {
+      Fail(table.source(), "missing required key '" + context + key + "'");
+    }
+    return *node;
+  }
+
+  double Number(const toml::node& node, const std::string& key) const {
+    if (auto v = node.value<double>()) {
+      if (!std::isfinite(*v)) {
+        Fail(node.source(), "'" + key + "' must be a finite number");
+      }
+      return *v;
+    }
+    Fail(node.source(), "'" + key + "' must be a number");
+  }
+
+  double Positive(const toml::node& node, const std::string& key) const {
+    const double v = Number(node, key);
+    if (!(v > 0)) {
+      Fail(node.source(), "'" + key + "' must be positive");
+    }
+    return v;
+  }
+
+  double NonNegative(const toml::node& node, const std::string& key) const {
+    const double v = Number(node, key);
+    if (!(v >= 0)) {
+      Fail(node.source(), "'" + key + "' must not be negative");
+    }
+    return v;
+  }
+
+  template <int N>
+  Eigen::Matrix<double, N, 1> Vector(const toml::node& node, const std::string& key) const {
+    const toml::array* array = node.as_array();
+    if (array == nullptr || array->size() != static_cast<std::size_t>(N)) {
+      Fail(node.source(), "'" + key + "' must be an array of " + std::to_string(N) + " numbers");
+    }
+    Eigen::Matrix<double, N, 1> v;
+    for (int i = 0; i < N; ++i) {
+      v[i] = Number(*array->get(i), key + "[" + std::to_string(i) + "]");
+    }
+    return v;
+  }
+
+  const toml::table& Table(const toml::node& node, const std::string& key) const {
+    const toml::table* table = node.as_table();
+    if (table == nullptr) {
+      Fail(node.source(), "'" + key + "' must be a table");
+    }
+    return *table;
+  }
+
+  std::string String(const toml::node& node, const std::string& key) const {
+    if (auto v = node.value<std::string>()) {
+      return *v;
+    }
+    Fail(node.source(), "'" + key + "' must be a string");
+  }
+
+ private:
+  std::string source_;
+};
+
+ForceTerm ParseForce(const Reader& r, const toml::table& t, int index) {
+  const std::string at = "force[" + std::to_string(index) + "].";
+  r.OnlyKeys(t, {"axis", "kind", "amplitude_n", "frequency_rad_s", "phase_rad", "start_s"}, at);
+  ForceTerm f;
+  const std::string axis = r.String(r.Required(t, "axis", at), at + "axis");
+  if (axis == "x") f.axis = 0;
+  else if (axis == "y") f.axis = 1;
+  else if (axis == "z") f.axis = 2;
+  else r.Fail(t.get("axis")->source(), "'" + at + "axis' must be \"x\", \"y\" or \"z\"");
+  const std::string kind = r.String(r.Required(t, "kind", at), at + "kind");
+  if (kind == "sin") f.kind = ForceTerm::Kind::kSin;
+  else if (kind == "step") f.kind = ForceTerm::Kind::kStep;
+  else if (kind == "constant") f.kind = ForceTerm::Kind::kConstant;
+  else r.Fail(t.get("kind")->source(), "'" + at + "kind' must be \"sin\", \"step\" or \"constant\"");
+  f.amplitude_n = r.Number(r.Required(t, "amplitude_n", at), at + "amplitude_n");
+  if (const toml::node* n = t.get("frequency_rad_s")) f.frequency_rad_s = r.Number(*n, at + "frequency_rad_s");
+  if (const toml::node* n = t.get("phase_rad")) f.phase_rad = r.Number(*n, at + "phase_rad");
+  if (const toml::node* n = t.get("start_s")) f.start_s = r.NonNegative(*n, at + "start_s");
+  return f;
+}
+
+}  // namespace
+
+Scenario::Scenario() {
+  coulomb_nm = Eigen::Map<const Eigen::Matrix<double, 5, 1>>(kCoulomb);
+  viscous_nms = Eigen::Map<const Eigen::Matrix<double, 5, 1>>(kViscous);
+  armature_kgm2 = Eigen::Map<const Eigen::Matrix<double, 5, 1>>(kArmature);
+}
+
+Eigen::Vector3d Scenario::VoluntaryForce(double t_s) const {
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  for (const ForceTerm& term : force) {
+    double value = 0;
+    switch (term.kind) {
+      case ForceTerm::Kind::kSin:
+        value = t_s >= term.start_s ? term.amplitude_n * std::sin(term.frequency_rad_s * t_s + term.phase_rad) : 0;
+        break;
+      case ForceTerm::Kind::kStep: value = t_s >= term.start_s ? term.amplitude_n : 0; break;
+      case ForceTerm::Kind::kConstant: value = term.amplitude_n; break;
+    }
+    f[term.axis] += value;
+  }
+  return f;
+}
+
+Scenario ParseScenario(const std::string& text, const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& error) {
+    throw ScenarioError(source_name + ":" + std::to_string(error.source().begin.line) + ": " +
+                        std::string(error.description()));
+  }
+  const Reader r(source_name);
+  r.OnlyKeys(root, {"name", "description", "duration_s", "initial", "force", "plant", "human", "cuff", "sensor"}, "");
+  Scenario s;
+  s.file = source_name;
+  s.name = r.String(r.Required(root, "name", ""), "name");
+  if (const toml::node* n = root.get("description")) s.description = r.String(*n, "description");
+  if (const toml::node* n = root.get("duration_s")) s.duration_s = r.Positive(*n, "duration_s");
+
+  const toml::table& initial = r.Table(r.Required(root, "initial", ""), "initial");
+  r.OnlyKeys(initial, {"q", "qd"}, "initial.");
+  s.q0 = r.Vector<5>(r.Required(initial, "q", "initial."), "initial.q");
+  s.qd0 = r.Vector<5>(r.Required(initial, "qd", "initial."), "initial.qd");
+
+  const toml::node& force = r.Required(root, "force", "");
+  const toml::array* terms = force.as_array();
+  if (terms == nullptr || (!terms->empty() && !terms->is_array_of_tables())) {
+    r.Fail(force.source(), "'force' must be an array of tables ([[force]])");
+  }
+  for (std::size_t i = 0; i < terms->size(); ++i) {
+    s.force.push_back(ParseForce(r, *terms->get(i)->as_table(), static_cast<int>(i)));
+  }
+
+  if (const toml::node* n = root.get("plant")) {
+    const toml::table& plant = r.Table(*n, "plant");
+    r.OnlyKeys(plant, {"length_scale", "mass_scale", "coulomb_nm", "viscous_nms", "armature_kgm2"}, "plant.");
+    if (const toml::node* v = plant.get("length_scale")) s.length_scale = r.Positive(*v, "plant.length_scale");
+    if (const toml::node* v = plant.get("mass_scale")) s.mass_scale = r.Positive(*v, "plant.mass_scale");
+    if (const toml::node* v = plant.get("coulomb_nm")) s.coulomb_nm = r.Vector<5>(*v, "plant.coulomb_nm");
+    if (const toml::node* v = plant.get("viscous_nms")) s.viscous_nms = r.Vector<5>(*v, "plant.viscous_nms");
+    if (const toml::node* v = plant.get("armature_kgm2")) s.armature_kgm2 = r.Vector<5>(*v, "plant.armature_kgm2");
+    if ((s.coulomb_nm.array() < 0).any() || (s.viscous_nms.array() < 0).any() ||
+        (s.armature_kgm2.array() < 0).any()) {
+      r.Fail(plant.source(), "plant friction and armature must not be negative");
+    }
+  }
+  if (const toml::node* n = root.get("human")) {
+    const toml::table& human = r.Table(*n, "human");
+    r.OnlyKeys(human, {"mass_kg", "damping_nsm", "stiffness_nm"}, "human.");
+    if (const toml::node* v = human.get("mass_kg")) s.hand_mass_kg = r.Positive(*v, "human.mass_kg");
+    if (const toml::node* v = human.get("damping_nsm")) s.hand_damping_nsm = r.NonNegative(*v, "human.damping_nsm");
+    if (const toml::node* v = human.get("stiffness_nm")) s.hand_stiffness_nm = r.NonNegative(*v, "human.stiffness_nm");
+  }
+  if (const toml::node* n = root.get("cuff")) {
+    const toml::table& cuff = r.Table(*n, "cuff");
+    r.OnlyKeys(cuff, {"stiffness_nm", "damping_nsm"}, "cuff.");
+    if (const toml::node* v = cuff.get("stiffness_nm")) s.cuff_stiffness_nm = r.Positive(*v, "cuff.stiffness_nm");
+    if (const toml::node* v = cuff.get("damping_nsm")) s.cuff_damping_nsm = r.NonNegative(*v, "cuff.damping_nsm");
+  }
+  if (const toml::node* n = root.get("sensor")) {
+    const toml::table& sensor = r.Table(*n, "sensor");
+    r.OnlyKeys(sensor, {"bias_n", "noise_n", "seed"}, "sensor.");
+    if (const toml::node* v = sensor.get("bias_n")) s.sensor_bias_n = r.Vector<3>(*v, "sensor.bias_n");
+    if (const toml::node* v = sensor.get("noise_n")) s.sensor_noise_n = r.NonNegative(*v, "sensor.noise_n");
+    if (const toml::node* v = sensor.get("seed")) {
+      const auto seed = v->value<std::int64_t>();
+      if (!seed || *seed < 0) r.Fail(v->source(), "'sensor.seed' must be a non-negative integer");
+      s.seed = static_cast<std::uint64_t>(*seed);
+    }
+  }
+  return s;
+}
+
+Scenario LoadScenario(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    throw ScenarioError(path + ": cannot open scenario file");
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParseScenario(text.str(), path);
+}
+
+}  // namespace exo::study
