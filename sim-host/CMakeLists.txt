@@ -24,9 +24,12 @@ add_library(exo_app INTERFACE)
 target_include_directories(exo_app INTERFACE ${PROJECT_SOURCE_DIR}/firmware/app/include)
 target_link_libraries(exo_app INTERFACE exo_control exo_drivers)
 
-add_library(exo_study STATIC study/scenario.cpp study/closed_loop.cpp study/report.cpp)
+add_library(exo_study STATIC study/scenario.cpp study/closed_loop.cpp study/report.cpp study/tuner.cpp
+  study/paper.cpp)
 target_include_directories(exo_study PUBLIC study)
-target_link_libraries(exo_study PUBLIC exo_host_flags exo_app exo_plant exo_hal_loopback tomlplusplus::tomlplusplus)
+find_package(Threads REQUIRED)
+target_link_libraries(exo_study PUBLIC exo_host_flags exo_app exo_plant exo_hal_loopback tomlplusplus::tomlplusplus
+  Threads::Threads)
 
 add_executable(exo-study study/exo_study.cpp)
 target_link_libraries(exo-study PRIVATE exo_study CLI11::CLI11)

@@ -2,6 +2,10 @@
 // exo-study: closed-loop runs of the firmware against the plant, in process.
 //   exo-study run --scenario FILE --controller NAME --out DIR
 //       timeseries.csv, metrics.json and plots (PNG, via gnuplot) in DIR
+//   exo-study paper --out DIR [--scenarios DIR] [--budget N] [--threads N] [--no-plots]
+//       every controller on s1-s3 with default and tuned gains; DIR/results.md
+//   exo-study tune --scenario FILE --controller NAME [--budget N]
+//       the fairness tuner alone; prints the tuned gains
 // Exit status 0 on success, 2 on bad usage or a bad scenario file, 1 if a run fails.
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -11,6 +15,8 @@
 #include <string>
 
 #include "closed_loop.hpp"
+#include "paper.hpp"
+#include "tuner.hpp"
 #include "report.hpp"
 #include "scenario.hpp"
 
@@ -60,10 +66,37 @@ int main(int argc, char** argv) {
   run->add_option("--scenario", scenario, "Scenario file (TOML)")->required();
   run->add_option("--controller", controller, "smc|fitsmc|afitsmc|passivity|afsmc|gravity|admittance")->required();
   run->add_option("--out", out, "Output directory")->required();
+  exo::study::PaperOptions paper_options;
+  CLI::App* paper = app.add_subcommand("paper", "Every controller on s1-s3, default and tuned gains, results.md");
+  paper->add_option("--out", paper_options.out_dir, "Output directory")->required();
+  paper->add_option("--scenarios", paper_options.scenarios_dir, "Directory with s1.toml s2.toml s3.toml tune.toml");
+  paper->add_option("--budget", paper_options.tune_budget, "Tuner evaluations per controller")->check(CLI::Range(1, 10000));
+  paper->add_option("--threads", paper_options.threads, "Worker threads (0: one per core)")->check(CLI::Range(0, 256));
+  bool no_plots = false;
+  paper->add_flag("--no-plots", no_plots, "Skip the PNG plots");
+  int budget = 30;
+  CLI::App* tune = app.add_subcommand("tune", "The fairness tuner on one scenario and controller");
+  tune->add_option("--scenario", scenario, "Tuning scenario (TOML)")->required();
+  tune->add_option("--controller", controller, "Controller name")->required();
+  tune->add_option("--budget", budget, "Evaluations")->check(CLI::Range(1, 10000));
   try {
     app.parse(argc, argv);
     if (run->parsed()) {
       return Run(scenario, controller, out);
+    }
+    if (paper->parsed()) {
+      paper_options.plots = !no_plots;
+      return exo::study::RunPaperStudy(paper_options);
+    }
+    if (tune->parsed()) {
+      const auto kind = ParseController(controller);
+      const auto result = exo::study::Tune(exo::study::LoadScenario(scenario), kind, budget, 1);
+      std::printf("tune: %s %d evaluations, objective %.6g (defaults %.6g)\n", controller.c_str(),
+                  result.evaluations, result.objective, result.default_objective);
+      for (const auto& [name, value] : result.gains) {
+        std::printf("tune: %s = %.6g\n", name.c_str(), value);
+      }
+      return 0;
     }
   } catch (const CLI::CallForHelp& help) {
     return app.exit(help);

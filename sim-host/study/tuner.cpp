@@ -1,0 +1,100 @@
+// SPDX-License-Identifier: MIT
+#include "tuner.hpp"
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <random>
+
+namespace exo::study {
+namespace {
+
+using Params = control::ControllerParams<double, 5>;
+using control::ControllerKind;
+
+struct Knob {
+  std::string name;
+  double low, high;  // searched log-uniformly
+  std::function<void(Params&, double)> set;
+};
+
+std::vector<Knob> KnobsFor(ControllerKind kind) {
+  std::vector<Knob> k;
+  auto alpha1 = Knob{"alpha1", 0.05, 10, [](Params& p, double v) { p.sliding.alpha1 = v; }};
+  auto alpha2 = Knob{"alpha2", 0.05, 10, [](Params& p, double v) { p.sliding.alpha2 = v; }};
+  auto k1 = Knob{"k1", 0.01, 10, [](Params& p, double v) { p.sliding.k1 = v; }};
+  auto k2 = Knob{"k2", 0.01, 5, [](Params& p, double v) { p.sliding.k2 = v; }};
+  auto k3 = Knob{"k3", 1.01, 2, [](Params& p, double v) { p.sliding.k3 = v; }};
+  switch (kind) {
+    case ControllerKind::kSmc: k = {alpha1, k1}; break;
+    case ControllerKind::kFitsmc: k = {alpha1, alpha2, k1, k2, k3}; break;
+    case ControllerKind::kAfitsmc:
+      k = {alpha1, alpha2, k3,
+           {"eta", 0.1, 50, [](Params& p, double v) { p.sliding.adapt_k1.rate = v; p.sliding.adapt_k2.rate = v; }},
+           {"k1_max", 0.2, 20, [](Params& p, double v) { p.sliding.adapt_k1.gain_max = v; p.sliding.adapt_k1.initial_gain = std::min(p.sliding.adapt_k1.initial_gain, v); }},
+           {"k2_max", 0.2, 10, [](Params& p, double v) { p.sliding.adapt_k2.gain_max = v; p.sliding.adapt_k2.initial_gain = std::min(p.sliding.adapt_k2.initial_gain, v); }}};
+      break;
+    case ControllerKind::kPassivity:
+      k = {{"lambda", 1, 30, [](Params& p, double v) { p.passivity.lambda = v; }},
+           {"kd", 0.3, 10, [](Params& p, double v) { p.passivity.damping = v; }},
+           {"virtual_damping", 0.05, 3, [](Params& p, double v) { p.passivity.virtual_damping.setConstant(v); }}};
+      break;
+    case ControllerKind::kAfsmc:
+      k = {{"lambda", 0.05, 10, [](Params& p, double v) { p.afsmc.lambda = v; }},
+           {"phi", 0.02, 2, [](Params& p, double v) { p.afsmc.boundary_layer_nm = v; }},
+           {"rate_gain", 0.05, 20, [](Params& p, double v) { p.afsmc.rate_gain = v; }},
+           {"rate_approximator", 0.1, 50, [](Params& p, double v) { p.afsmc.rate_approximator = v; }}};
+      break;
+    case ControllerKind::kAdmittance:
+      k = {{"kp", 3, 100, [](Params& p, double v) { p.admittance.stiffness = v; }},
+           {"kd", 0.3, 10, [](Params& p, double v) { p.admittance.damping = v; }},
+           {"virtual_damping", 0.05, 3, [](Params& p, double v) { p.admittance.virtual_damping.setConstant(v); }}};
+      break;
+    case ControllerKind::kGravity: break;  // nothing to tune
+  }
+  return k;
+}
+
+}  // namespace
+
+double TuneObjective(const Metrics& m) { return m.ise + 1e-5 * m.chatter; }
+
+TuneResult Tune(const Scenario& tuning, ControllerKind controller, int budget, std::uint64_t seed) {
+  TuneResult best;
+  best.controller = controller;
+  RunOptions options;
+  options.controller = controller;
+  options.keep_samples = false;
+  const RunResult first = RunInProcess(tuning, options);
+  best.default_objective = first.finite ? TuneObjective(first.metrics) : std::numeric_limits<double>::infinity();
+  best.objective = best.default_objective;
+  best.evaluations = 1;
+  const std::vector<Knob> knobs = KnobsFor(controller);
+  std::mt19937_64 random(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<double> best_values(knobs.size(), std::nan(""));
+  for (int e = 1; e < budget && !knobs.empty(); ++e) {
+    Params candidate{};
+    std::vector<double> values;
+    for (const Knob& knob : knobs) {
+      const double v = knob.low * std::pow(knob.high / knob.low, unit(random));
+      knob.set(candidate, v);
+      values.push_back(v);
+    }
+    options.params = candidate;
+    const RunResult r = RunInProcess(tuning, options);
+    ++best.evaluations;
+    const double j = r.finite ? TuneObjective(r.metrics) : std::numeric_limits<double>::infinity();
+    if (j < best.objective) {
+      best.objective = j;
+      best.params = candidate;
+      best_values = values;
+    }
+  }
+  for (std::size_t i = 0; i < knobs.size(); ++i) {
+    best.gains.emplace_back(knobs[i].name, best_values[i]);  // NaN: the defaults stayed best
+  }
+  return best;
+}
+
+}  // namespace exo::study
