@@ -62,3 +62,6 @@ exo_add_unit_test(controllers_test SOURCES unit/control/controllers_test.cpp LIB
 exo_add_bench(bench_controllers SOURCES bench/bench_controllers.cpp LIBRARIES exo_control)
 exo_add_unit_test(codecs_test SOURCES unit/drivers/codecs_test.cpp LIBRARIES exo_drivers)
 exo_add_unit_test(can_conformance_test SOURCES unit/hal/can_conformance_test.cpp LIBRARIES exo_hal_loopback)
+exo_add_unit_test(plant_test SOURCES unit/plant/plant_test.cpp LIBRARIES exo_plant)
+exo_add_unit_test(scenario_test SOURCES unit/study/scenario_test.cpp LIBRARIES exo_study)
+target_compile_definitions(scenario_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")

@@ -57,5 +57,18 @@ exo_cli_case(fk-count 2 "expected 5 comma-separated values, got 2" ${tool} fk --
 exo_cli_case(fk-not-number 2 "'x' is not a number" ${tool} fk --q 1,2,3,4,x)
 exo_cli_case(dyn-missing-qd 2 "qd" ${tool} dyn --q 0,0,0,0,0)
 exo_cli_case(dyn-not-finite 2 "not a finite number" ${tool} dyn --q 0,0,0,0,0 --qd 0,0,0,0,inf)
+set(study $<TARGET_FILE:exo-study>)
+set(scenarios ${PROJECT_SOURCE_DIR}/sim-host/scenarios)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad_key.toml "name = \"x\"\nspeed = 3\n")
+exo_cli_case(study-run 0 "^run: s3 gravity: ise" ${study} run --scenario ${scenarios}/s3.toml --controller gravity
+  --out ${CMAKE_CURRENT_BINARY_DIR}/study-run)
+exo_cli_case(study-bad-controller 2 "unknown controller 'afitsm'" ${study} run --scenario ${scenarios}/s1.toml
+  --controller afitsm --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
+exo_cli_case(study-bad-file 2 "bad_key.toml:2: unknown key 'speed'" ${study} run
+  --scenario ${CMAKE_CURRENT_BINARY_DIR}/bad_key.toml --controller smc --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
+exo_cli_case(study-missing-file 2 "cannot open scenario file" ${study} run --scenario /nonexistent.toml
+  --controller smc --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
+exo_cli_case(study-missing-option 2 "--out" ${study} run --scenario ${scenarios}/s1.toml --controller smc)
+exo_cli_case(study-bad-budget 2 "budget" ${study} paper --out ${CMAKE_CURRENT_BINARY_DIR}/unused --budget 0)
 exo_cli_case(no-subcommand 2 "subcommand"
   ${tool})

@@ -122,8 +122,10 @@ TEST_CASE("attaching a body adds inertia like KDL's rigid-body sum", "[unit][mod
     CHECK(std::fabs(sum.getCOG()(i) - ours.getCOG()(i)) < 1e-14);
   }
   // KDL stores the rotational inertia about the reference point; compare that.
-  const Eigen::Map<const Eigen::Matrix3d> a(sum.getRotationalInertia().data);
-  const Eigen::Map<const Eigen::Matrix3d> b(ours.getRotationalInertia().data);
+  const KDL::RotationalInertia kdl_sum = sum.getRotationalInertia();  // returned by value
+  const KDL::RotationalInertia kdl_ours = ours.getRotationalInertia();
+  const Eigen::Map<const Eigen::Matrix3d> a(kdl_sum.data);
+  const Eigen::Map<const Eigen::Matrix3d> b(kdl_ours.data);
   CHECK((a - b).cwiseAbs().maxCoeff() < 1e-14);
 }
 

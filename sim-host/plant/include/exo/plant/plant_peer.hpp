@@ -122,6 +122,8 @@ class PlantPeer {
       over_budget_ += over ? 1U : 0U;
       held_torque_ = MotorTorques();
       plant_->Advance(held_torque_, human_, layout_.period_us * 1e-6, substeps_);
+    } else {
+      bits_ = {};  // start-up traffic (motor mode, sensor start) is not a control tick
     }
     have_sync_ = true;
     last_sync_ = counter;
