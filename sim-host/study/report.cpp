@@ -74,18 +74,20 @@ bool WritePlots(const std::string& dir, const std::string& title) {
   if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
     return false;
   }
+  // Columns of timeseries.csv: t 1, q 2-6, qd 7-11, tau 12-16, e 17-21, fc 22-24, s 25-29,
+  // k1 30-34, k2 35-39.
   const std::string script = dir + "/plots.gp";
   {
     std::ofstream gp = Open(script);
     gp << "set datafile separator ','\nset terminal pngcairo size 1000,600 noenhanced\n"
        << "set key outside right\nset grid\nset xlabel 't [s]'\n"
        << "set output '" << dir << "/force.png'\nset title '" << title << ": cuff force f_c (truth)'\n"
-       << "set ylabel 'N'\nplot '" << dir << "/timeseries.csv' every ::1 using 1:27 with lines title 'fc_x', "
-       << "'' every ::1 using 1:28 with lines title 'fc_y', '' every ::1 using 1:29 with lines title 'fc_z'\n"
+       << "set ylabel 'N'\nplot '" << dir << "/timeseries.csv' every ::1 using 1:22 with lines title 'fc_x', "
+       << "'' every ::1 using 1:23 with lines title 'fc_y', '' every ::1 using 1:24 with lines title 'fc_z'\n"
        << "set output '" << dir << "/torque.png'\nset title '" << title << ": joint torques'\nset ylabel 'N m'\n"
        << "plot for [j=1:5] '" << dir << "/timeseries.csv' every ::1 using 1:(column(11+j)) with lines title sprintf('tau%d', j)\n"
        << "set output '" << dir << "/surface.png'\nset title '" << title << ": sliding variables'\nset ylabel 's'\n"
-       << "plot for [j=1:5] '" << dir << "/timeseries.csv' every ::1 using 1:(column(29+j)) with lines title sprintf('s%d', j)\n";
+       << "plot for [j=1:5] '" << dir << "/timeseries.csv' every ::1 using 1:(column(24+j)) with lines title sprintf('s%d', j)\n";
   }
   return std::system(("gnuplot '" + script + "'").c_str()) == 0;
 }
