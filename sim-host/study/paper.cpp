@@ -233,9 +233,9 @@ int RunPaperStudy(const PaperOptions& options) {
            << ".";
         const Metrics& floor = find(s, ControllerKind::kGravity, t);
         if (w == 0) {
-          md << " Against gravity compensation alone (ISE " << Fmt(floor.ise) << "), AFITSMC's ISE is "
-             << Percent(floor.ise, find(s, ControllerKind::kAfitsmc, t).ise) << " lower; the admittance reference "
-             << Percent(floor.ise, find(s, ControllerKind::kAdmittance, t).ise) << ".";
+          md << " Against gravity compensation alone (ISE " << Fmt(floor.ise) << "): AFITSMC "
+             << Percent(floor.ise, find(s, ControllerKind::kAfitsmc, t).ise) << ", the admittance reference "
+             << Percent(floor.ise, find(s, ControllerKind::kAdmittance, t).ise) << " (reduction of ISE).";
         }
         md << "\n";
       }
@@ -249,7 +249,7 @@ int RunPaperStudy(const PaperOptions& options) {
     for (const auto& [name, value] : t.gains) {
       md << " " << name << " = " << (std::isnan(value) ? std::string("default") : Fmt(value)) << ";";
     }
-    md << "\n";
+    md << " |\n";
   }
   std::ofstream(options.out_dir + "/results.md") << md.str();
   std::printf("paper: wrote %s/results.md and %zu runs under %s/runs\n", options.out_dir.c_str(), jobs.size(),
