@@ -26,3 +26,14 @@ target_link_libraries(exo_control_instances PRIVATE exo_control exo_fw_flags)
 
 add_library(exo_model_instances STATIC model/src/instances.cpp)
 target_link_libraries(exo_model_instances PRIVATE exo_model exo_fw_flags)
+
+add_library(exo_app INTERFACE)
+target_include_directories(exo_app INTERFACE app/include)
+target_link_libraries(exo_app INTERFACE exo_control exo_drivers)
+
+if(NOT EXO_TARGET_IS_MCU)
+  # The host board: the firmware application over SocketCAN (boards/host/main.cpp).
+  find_package(CLI11 REQUIRED)
+  add_executable(exo-fw boards/host/main.cpp)
+  target_link_libraries(exo-fw PRIVATE exo_app exo_hal_socketcan exo_host_flags CLI11::CLI11)
+endif()

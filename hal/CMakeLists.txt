@@ -8,3 +8,13 @@ target_include_directories(exo_hal INTERFACE ${PROJECT_SOURCE_DIR}/firmware/core
 add_library(exo_hal_loopback INTERFACE)
 target_include_directories(exo_hal_loopback INTERFACE backends/loopback/include)
 target_link_libraries(exo_hal_loopback INTERFACE exo_hal)
+
+if(NOT EXO_TARGET_IS_MCU)
+  add_library(exo_hal_host INTERFACE)
+  target_include_directories(exo_hal_host INTERFACE backends/host/include)
+  target_link_libraries(exo_hal_host INTERFACE exo_hal)
+
+  add_library(exo_hal_socketcan STATIC backends/socketcan/src/socketcan_bus.cpp)
+  target_include_directories(exo_hal_socketcan PUBLIC backends/socketcan/include)
+  target_link_libraries(exo_hal_socketcan PUBLIC exo_hal exo_hal_host PRIVATE exo_fw_flags)
+endif()

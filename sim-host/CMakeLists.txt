@@ -19,11 +19,6 @@ target_link_libraries(exo_plant INTERFACE exo_model)
 
 find_package(tomlplusplus REQUIRED)
 
-# Firmware application (header-only template) as the host links it.
-add_library(exo_app INTERFACE)
-target_include_directories(exo_app INTERFACE ${PROJECT_SOURCE_DIR}/firmware/app/include)
-target_link_libraries(exo_app INTERFACE exo_control exo_drivers)
-
 add_library(exo_study STATIC study/scenario.cpp study/closed_loop.cpp study/report.cpp study/tuner.cpp
   study/paper.cpp)
 target_include_directories(exo_study PUBLIC study)
@@ -33,3 +28,6 @@ target_link_libraries(exo_study PUBLIC exo_host_flags exo_app exo_plant exo_hal_
 
 add_executable(exo-study study/exo_study.cpp)
 target_link_libraries(exo-study PRIVATE exo_study CLI11::CLI11)
+
+add_executable(exo-plant plant/src/exo_plant.cpp)
+target_link_libraries(exo-plant PRIVATE exo_study exo_hal_socketcan CLI11::CLI11)

@@ -3,11 +3,13 @@
 
 #include <cmath>
 #include <memory>
+#include <stdexcept>
 
 #include "exo/hal/clock.hpp"
 #include "exo/hal/loopback_can.hpp"
 #include "exo/model/exo_model.hpp"
 #include "exo/plant/plant_peer.hpp"
+#include "exo/plant/truth_log.hpp"
 
 namespace exo::study {
 
@@ -69,8 +71,15 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
   (void)media[0].Attach(&plant0);
   (void)media[1].Attach(&fw1);
   (void)media[1].Attach(&plant1);
-  peer.AttachNode(0, &plant0);
-  peer.AttachNode(1, &plant1);
+  peer.AttachBus(0, &plant0);
+  peer.AttachBus(1, &plant1);
+  plant::TruthLog truth;
+  if (!options.truth_path.empty()) {
+    if (!truth.Open(options.truth_path)) {
+      throw std::runtime_error("cannot write " + options.truth_path);
+    }
+    peer.OnAdvance([&] { truth.Write(plant, peer.held_torque()); });
+  }
 
   hal::VirtualClock clock;
   // The controller state is large; keep it off the stack.

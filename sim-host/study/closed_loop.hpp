@@ -9,6 +9,7 @@
 
 #include "exo/app/control_loop.hpp"
 #include "exo/control/controller.hpp"
+#include "exo/plant/plant.hpp"
 #include "scenario.hpp"
 
 namespace exo::study {
@@ -37,6 +38,7 @@ struct RunOptions {
   control::ControllerParams<double, 5> params{};
   int substeps = 10;  // plant RK4 steps per control period (10 kHz at 1 kHz control)
   bool keep_samples = true;
+  std::string truth_path;  // if set: the plant's ground-truth log (plant/truth_log.hpp)
 };
 
 struct RunResult {
@@ -50,6 +52,10 @@ struct RunResult {
 };
 
 RunResult RunInProcess(const Scenario& scenario, const RunOptions& options);
+
+// The plant of a scenario: the nominal chain scaled as the scenario says, its friction, armature,
+// hand and cuff.
+plant::PlantParams<5> MakePlantParams(const Scenario& scenario);
 
 // The metrics of DESIGN.md section 4 from ground-truth samples (dt between samples constant).
 Metrics ComputeMetrics(const std::vector<Sample>& samples, double dt_s);

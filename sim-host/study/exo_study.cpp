@@ -35,10 +35,12 @@ exo::control::ControllerKind ParseController(const std::string& name) {
   return kind;
 }
 
-int Run(const std::string& scenario_path, const std::string& controller, const std::string& out) {
+int Run(const std::string& scenario_path, const std::string& controller, const std::string& out,
+        const std::string& truth) {
   const exo::study::Scenario scenario = exo::study::LoadScenario(scenario_path);
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
+  options.truth_path = truth;
   const auto start = std::chrono::steady_clock::now();
   const exo::study::RunResult result = exo::study::RunInProcess(scenario, options);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -61,11 +63,12 @@ int Run(const std::string& scenario_path, const std::string& controller, const s
 int main(int argc, char** argv) {
   CLI::App app{"exo-study: closed-loop zero-force runs of the exo-zf firmware against the plant"};
   app.require_subcommand(1);
-  std::string scenario, controller, out;
+  std::string scenario, controller, out, truth;
   CLI::App* run = app.add_subcommand("run", "One scenario with one controller");
   run->add_option("--scenario", scenario, "Scenario file (TOML)")->required();
   run->add_option("--controller", controller, "smc|fitsmc|afitsmc|passivity|afsmc|gravity|admittance")->required();
   run->add_option("--out", out, "Output directory")->required();
+  run->add_option("--truth", truth, "Also write the plant's ground-truth log (CSV) here");
   exo::study::PaperOptions paper_options;
   CLI::App* paper = app.add_subcommand("paper", "Every controller on s1-s3, default and tuned gains, results.md");
   paper->add_option("--out", paper_options.out_dir, "Output directory")->required();
@@ -82,7 +85,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (run->parsed()) {
-      return Run(scenario, controller, out);
+      return Run(scenario, controller, out, truth);
     }
     if (paper->parsed()) {
       paper_options.plots = !no_plots;

@@ -28,7 +28,7 @@ struct CanFrame {
   bool extended = false;
   bool remote = false;
   std::array<std::uint8_t, 8> data{};
-  std::uint64_t timestamp_us = 0;  // receive time on the backend's clock
+  std::uint64_t timestamp_ns = 0;  // receive time on the backend's clock (SocketCAN: kernel stamp)
 };
 
 // Passes when (frame.id & mask) == (id & mask) and the ID kinds agree.

@@ -124,19 +124,22 @@ class ControlLoop {
     std::array<int, kMaxBuses> next{};  // index into the bus's motor list
     for (int round = 0; round < kJoints; ++round) {
       bool sent_any = false;
+      std::array<int, kMaxBuses> expected{-1, -1};
       for (int b = 0; b < config_.buses; ++b) {
         const int j = NthMotorOnBus(b, next[b]);
         if (j >= 0) {
           SendOn(b, Command(j));
           ++next[b];
+          expected[b] = j;
           sent_any = true;
         }
       }
       if (!sent_any) {
         break;
       }
-      Collect(start_us + config_.reply_timeout_us * static_cast<std::uint32_t>(round + 1), &answered,
-              &report);
+      // The sensor's frames for this tick come right after SYNC: expect them in the first round.
+      Collect(start_us + config_.reply_timeout_us * static_cast<std::uint32_t>(round + 1), expected,
+              round == 0, &answered, &report);
     }
     report.replies_complete = true;
     for (const bool a : answered) {
@@ -197,14 +200,21 @@ class ControlLoop {
 
   void SendOn(int bus, const hal::CanFrame& frame) { (void)buses_[bus]->Send(frame); }
 
-  // Reads every bus until each has delivered what this round expects or the deadline passed.
-  void Collect(std::uint64_t deadline_us, std::array<bool, kJoints>* answered, TickReport* report) {
+  // Reads each bus until it has delivered what this round expects (the reply of motor
+  // expected[b], and on the sensor's bus the sensor sample if `want_sensor`) or the deadline
+  // passed. Frames that arrive meanwhile are dispatched too.
+  void Collect(std::uint64_t deadline_us, const std::array<int, kMaxBuses>& expected, bool want_sensor,
+               std::array<bool, kJoints>* answered, TickReport* report) {
     for (int b = 0; b < config_.buses; ++b) {
       hal::CanFrame frame;
       // Bounded: a bus cannot deliver more frames than its queue holds before the deadline.
       for (int guard = 0; guard < 64; ++guard) {
-        const Status status = buses_[b]->Receive(&frame, deadline_us);
-        if (status != Status::kOk) {
+        const bool reply_done = expected[b] < 0 || (*answered)[expected[b]];
+        const bool sensor_done = !want_sensor || b != config_.sensor_bus || sensor_fresh_;
+        if (reply_done && sensor_done) {
+          break;
+        }
+        if (buses_[b]->Receive(&frame, deadline_us) != Status::kOk) {
           break;
         }
         Dispatch(b, frame, answered, report);
@@ -212,10 +222,17 @@ class ControlLoop {
     }
   }
 
+  // Start and stop: read whatever answers arrive until the deadline.
   void DrainReplies() {
     std::array<bool, kJoints> ignored{};
     TickReport unused;
-    Collect(clock_->NowMicros() + config_.reply_timeout_us, &ignored, &unused);
+    const std::uint64_t deadline = clock_->NowMicros() + config_.reply_timeout_us;
+    for (int b = 0; b < config_.buses; ++b) {
+      hal::CanFrame frame;
+      for (int guard = 0; guard < 64 && buses_[b]->Receive(&frame, deadline) == Status::kOk; ++guard) {
+        Dispatch(b, frame, &ignored, &unused);
+      }
+    }
   }
 
   void Dispatch(int bus, const hal::CanFrame& frame, std::array<bool, kJoints>* answered,

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <random>
 
 #include "exo/app/control_loop.hpp"
@@ -39,13 +40,25 @@ class PlantPeer {
         substeps_(substeps), random_(sensor.seed), ports_{{{this, 0}, {this, 1}}} {}
 
   hal::FrameHandler* port(int bus) { return &ports_[bus]; }
-  void AttachNode(int bus, hal::LoopbackNode* node) { nodes_[bus] = node; }
+  // The bus the plant answers on (an in-memory node or a SocketCAN bus).
+  void AttachBus(int bus, hal::CanBus* node) { nodes_[bus] = node; }
+  // Called after every physics advance (t(k-1) -> t(k)), e.g. to log the ground truth.
+  void OnAdvance(std::function<void()> callback) { after_advance_ = std::move(callback); }
+  // For transports that deliver frames themselves (SocketCAN): feed one received frame.
+  void Feed(int bus, const hal::CanFrame& frame) { OnFrame(bus, frame); }
 
   // Bus-time accounting of the last completed tick, per bus [bits], and ticks over budget.
   int bits_last_tick(int bus) const { return bits_last_[bus]; }
   std::uint32_t ticks_over_budget() const { return over_budget_; }
   std::uint32_t unknown_frames() const { return unknown_frames_; }
   std::uint32_t syncs() const { return syncs_; }
+  // True once every actuator has entered motor mode and then left it again (the firmware's stop).
+  bool all_motors_released() const {
+    for (int j = 0; j < N; ++j) {
+      if (!ever_enabled_[j] || motor_mode_[j]) return false;
+    }
+    return true;
+  }
   const Vec<N>& held_torque() const { return held_torque_; }
 
  private:
@@ -90,7 +103,7 @@ class PlantPeer {
       }
       drivers::MitSpecial special{};
       if (drivers::IsMitSpecial(frame, &special)) {
-        if (special == drivers::MitSpecial::kEnterMotorMode) motor_mode_[j] = true;
+        if (special == drivers::MitSpecial::kEnterMotorMode) motor_mode_[j] = ever_enabled_[j] = true;
         if (special == drivers::MitSpecial::kExitMotorMode) {
           motor_mode_[j] = false;
           commands_[j] = drivers::MitCommand{};
@@ -122,6 +135,9 @@ class PlantPeer {
       over_budget_ += over ? 1U : 0U;
       held_torque_ = MotorTorques();
       plant_->Advance(held_torque_, human_, layout_.period_us * 1e-6, substeps_);
+      if (after_advance_) {
+        after_advance_();
+      }
     } else {
       bits_ = {};  // start-up traffic (motor mode, sensor start) is not a control tick
     }
@@ -190,9 +206,11 @@ class PlantPeer {
   int substeps_;
   std::mt19937_64 random_;
   std::array<Port, app::kMaxBuses> ports_;
-  std::array<hal::LoopbackNode*, app::kMaxBuses> nodes_{};
+  std::array<hal::CanBus*, app::kMaxBuses> nodes_{};
+  std::function<void()> after_advance_;
   std::array<drivers::MitCommand, N> commands_{};
   std::array<bool, N> motor_mode_{};
+  std::array<bool, N> ever_enabled_{};
   std::array<double, N> zero_offset_{};
   Vec<N> held_torque_ = Vec<N>::Zero();
   Vec3 tare_ = Vec3::Zero();

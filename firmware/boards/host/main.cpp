@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: MIT
+// exo-fw: the host board of the firmware. The same ControlLoop as the MCU image, with SocketCAN
+// buses and the host's monotonic clock; this file is the composition root.
+//   exo-fw [--controller afitsmc] [--bus0 vcan0] [--bus1 vcan1] [--rate 1000]
+//          [--mode lockstep|realtime] [--duration 10]
+// lockstep: the next tick starts as soon as the last one is done (plant time = SYNC count x dt).
+// realtime: SYNC paced by an absolute-deadline timer; period jitter and deadline misses reported.
+// SIGINT/SIGTERM end the run with zero torque and the exit frame sent to every actuator first.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "exo/app/control_loop.hpp"
+#include "exo/hal/host_clock.hpp"
+#include "exo/hal/socketcan_bus.hpp"
+#include "exo/model/exo_model.hpp"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void OnSignal(int) { g_stop = 1; }
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5))];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"exo-fw: the exo-zf firmware on the host, over SocketCAN"};
+  std::string controller_name = "afitsmc", bus0 = "vcan0", bus1 = "vcan1", mode = "lockstep";
+  int rate_hz = 1000;
+  int reply_timeout_us = 0;
+  double duration_s = 10.0;
+  app.add_option("--controller", controller_name, "smc|fitsmc|afitsmc|passivity|afsmc|gravity|admittance");
+  app.add_option("--bus0", bus0, "Interface of bus 0 (motors 1-3)");
+  app.add_option("--bus1", bus1, "Interface of bus 1 (motors 4-5, sensor)");
+  app.add_option("--rate", rate_hz, "Control rate [Hz]")->check(CLI::Range(10, 4000));
+  app.add_option("--mode", mode, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--duration", duration_s, "Run length [s]")->check(CLI::Range(0.001, 3600.0));
+  app.add_option("--reply-timeout-us", reply_timeout_us,
+                 "Deadline of each poll round (default: 1 s in lockstep, half a period in realtime)")
+      ->check(CLI::Range(50, 10000000));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& help) {
+    return app.exit(help);
+  } catch (const CLI::ParseError& error) {
+    std::fprintf(stderr, "exo-fw: %s\n", error.what());
+    return 2;
+  }
+  exo::control::ControllerKind kind{};
+  if (!exo::control::ParseControllerName(controller_name.c_str(), &kind)) {
+    std::fprintf(stderr, "exo-fw: --controller: unknown controller '%s'\n", controller_name.c_str());
+    return 2;
+  }
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+
+  static exo::hal::SocketCanBus buses[2];
+  static exo::hal::HostClock clock;
+  if (buses[0].Open(bus0.c_str()) != exo::Status::kOk || buses[1].Open(bus1.c_str()) != exo::Status::kOk) {
+    std::fprintf(stderr, "exo-fw: cannot open %s and %s (scripts/vcan-up, or run inside scripts/uml-run)\n",
+                 bus0.c_str(), bus1.c_str());
+    return 1;
+  }
+  // Only what the firmware listens to: replies, the sensor's data, nothing else.
+  const exo::hal::CanFilter motor_bus[] = {{0x000, 0x7FF, false}};
+  const exo::hal::CanFilter sensor_bus[] = {{0x000, 0x7FF, false}, {0x001, 0x7FF, false}, {0x002, 0x7FF, false}};
+  (void)buses[0].SetFilters(motor_bus, 1);
+  (void)buses[1].SetFilters(sensor_bus, 3);
+
+  exo::app::LoopConfig config;
+  config.period_us = static_cast<std::uint32_t>(1000000 / rate_hz);
+  // Lockstep is about determinism: a slow peer is waited for. Real time is about deadlines.
+  config.reply_timeout_us = static_cast<std::uint32_t>(
+      reply_timeout_us > 0 ? reply_timeout_us : (mode == "lockstep" ? 1000000 : 1000000 / rate_hz / 2));
+  static auto loop = std::make_unique<exo::app::ControlLoop<double>>(
+      std::array<exo::hal::CanBus*, 2>{&buses[0], &buses[1]}, &clock);
+  if (loop->Configure(config, kind, exo::model::MakeExoChain<double>(), {}) != exo::Status::kOk) {
+    std::fprintf(stderr, "exo-fw: configuration refused\n");
+    return 2;
+  }
+  loop->Start();
+  const auto ticks = static_cast<long>(duration_s * rate_hz + 0.5);
+  const bool realtime = mode == "realtime";
+  std::vector<double> jitter_us;
+  jitter_us.reserve(static_cast<std::size_t>(ticks));
+  long incomplete = 0, misses = 0;
+  const std::uint64_t start = clock.NowMicros();
+  const std::uint64_t first_deadline = start + config.period_us;
+  long k = 0;
+  for (; k < ticks && g_stop == 0; ++k) {
+    if (realtime) {
+      const std::uint64_t deadline = first_deadline + static_cast<std::uint64_t>(k) * config.period_us;
+      clock.SleepUntil(deadline);
+      jitter_us.push_back(static_cast<double>(clock.NowMicros() - deadline));
+    }
+    const std::uint64_t tick_start = clock.NowMicros();
+    const exo::app::TickReport report = loop->Tick();
+    incomplete += report.replies_complete ? 0 : 1;
+    misses += (clock.NowMicros() - tick_start > config.period_us) ? 1 : 0;
+  }
+  loop->Stop();
+  const double elapsed_s = static_cast<double>(clock.NowMicros() - start) * 1e-6;
+  std::printf("exo-fw: %s %s %ld ticks in %.3f s (%.2fx real time), %ld incomplete\n", controller_name.c_str(),
+              mode.c_str(), k, elapsed_s, (k / static_cast<double>(rate_hz)) / elapsed_s, incomplete);
+  if (realtime) {
+    std::printf("exo-fw: period jitter p50 %.1f us, p99 %.1f us, max %.1f us; deadline misses %ld\n",
+                Percentile(jitter_us, 0.5), Percentile(jitter_us, 0.99),
+                jitter_us.empty() ? 0.0 : *std::max_element(jitter_us.begin(), jitter_us.end()), misses);
+  }
+  return g_stop != 0 ? 130 : 0;
+}

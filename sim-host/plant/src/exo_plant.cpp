@@ -1,0 +1,131 @@
+// SPDX-License-Identifier: MIT
+// exo-plant: the plant behind five MIT-mode actuators and the cuff force sensor, on SocketCAN
+// (default vcan0 = motors 1-3, vcan1 = motors 4-5 + sensor). Runs until the firmware has sent
+// --ticks SYNCs, until the firmware has taken every actuator out of motor mode (its stop), or until
+// the buses are idle for --idle-ms after the first frame.
+//   exo-plant --scenario FILE [--bus0 vcan0] [--bus1 vcan1] [--truth FILE] [--ticks N]
+// Prints the bus-time accounting at the end. Exit 0, 2 on bad usage, 1 if a bus cannot be opened.
+#include <poll.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdio>
+
+#include "closed_loop.hpp"
+#include "exo/hal/host_clock.hpp"
+#include "exo/hal/socketcan_bus.hpp"
+#include "exo/plant/plant_peer.hpp"
+#include "exo/plant/truth_log.hpp"
+#include "scenario.hpp"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void OnSignal(int) { g_stop = 1; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"exo-plant: the exoskeleton, the arm and the sensor as CAN peers"};
+  std::string scenario_path, bus0 = "vcan0", bus1 = "vcan1", truth_path;
+  long ticks = 0;
+  int idle_ms = 2000;
+  int substeps = 10;
+  app.add_option("--scenario", scenario_path, "Scenario file (TOML)")->required();
+  app.add_option("--bus0", bus0, "Interface of bus 0 (motors 1-3)");
+  app.add_option("--bus1", bus1, "Interface of bus 1 (motors 4-5, sensor)");
+  app.add_option("--truth", truth_path, "Ground-truth log (CSV)");
+  app.add_option("--ticks", ticks, "Stop at the SYNC after this many (0: when the firmware stops)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--idle-ms", idle_ms, "Stop after this long without frames")->check(CLI::Range(10, 600000));
+  app.add_option("--substeps", substeps, "RK4 steps per control period")->check(CLI::Range(1, 1000));
+  exo::study::Scenario scenario;
+  try {
+    app.parse(argc, argv);
+    scenario = exo::study::LoadScenario(scenario_path);
+  } catch (const CLI::CallForHelp& help) {
+    return app.exit(help);
+  } catch (const CLI::ParseError& error) {
+    std::fprintf(stderr, "exo-plant: %s\n", error.what());
+    return 2;
+  } catch (const exo::study::ScenarioError& error) {
+    std::fprintf(stderr, "exo-plant: %s\n", error.what());
+    return 2;
+  }
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+
+  exo::hal::SocketCanBus buses[2];
+  if (buses[0].Open(bus0.c_str()) != exo::Status::kOk || buses[1].Open(bus1.c_str()) != exo::Status::kOk) {
+    std::fprintf(stderr, "exo-plant: cannot open %s and %s (scripts/vcan-up, or run inside scripts/uml-run)\n",
+                 bus0.c_str(), bus1.c_str());
+    return 1;
+  }
+  const exo::app::LoopConfig layout;
+  exo::plant::Plant<5> plant(exo::study::MakePlantParams(scenario));
+  plant.Reset(scenario.q0, scenario.qd0);
+  exo::plant::SensorParams sensor;
+  sensor.bias_n = scenario.sensor_bias_n;
+  sensor.noise_n = scenario.sensor_noise_n;
+  sensor.seed = scenario.seed;
+  exo::plant::PlantPeer peer(&plant, layout, sensor, [&](double t) { return scenario.VoluntaryForce(t); },
+                             substeps);
+  peer.AttachBus(0, &buses[0]);
+  peer.AttachBus(1, &buses[1]);
+  exo::plant::TruthLog truth;
+  if (!truth_path.empty() && !truth.Open(truth_path)) {
+    std::fprintf(stderr, "exo-plant: cannot write %s\n", truth_path.c_str());
+    return 1;
+  }
+  int worst_bits[2] = {0, 0};
+  peer.OnAdvance([&] {
+    truth.Write(plant, peer.held_torque());
+    for (int b = 0; b < 2; ++b) worst_bits[b] = std::max(worst_bits[b], peer.bits_last_tick(b));
+  });
+
+  std::printf("exo-plant: %s on %s, %s\n", scenario.name.c_str(), bus0.c_str(), bus1.c_str());
+  std::fflush(stdout);
+  // Frames are handled in the order they were sent, across both buses: one pending frame per
+  // bus, the earlier kernel timestamp first (vcan queues a frame to every reader before the
+  // sender's write returns, so an earlier frame on the other bus is always already there).
+  bool started = false;
+  std::uint64_t last_frame_us = exo::hal::MonotonicMicros();
+  exo::hal::CanFrame pending[2];
+  bool have[2] = {false, false};
+  while (g_stop == 0) {
+    if ((ticks > 0 && peer.syncs() > static_cast<std::uint32_t>(ticks)) || peer.all_motors_released()) {
+      break;
+    }
+    if (!have[0] && !have[1]) {
+      pollfd fds[2] = {{buses[0].native_handle(), POLLIN, 0}, {buses[1].native_handle(), POLLIN, 0}};
+      if (::poll(fds, 2, 50) <= 0) {
+        const std::uint64_t now = exo::hal::MonotonicMicros();
+        if (started && now - last_frame_us > static_cast<std::uint64_t>(idle_ms) * 1000U) break;
+        if (!started && now - last_frame_us > 60000000U) break;  // nobody came within a minute
+        continue;
+      }
+    }
+    const std::uint64_t now = exo::hal::MonotonicMicros();
+    for (int b = 0; b < 2; ++b) {
+      if (!have[b]) {
+        have[b] = buses[b].Receive(&pending[b], now) == exo::Status::kOk;  // look, do not wait
+      }
+    }
+    int next = -1;
+    if (have[0] && have[1]) {
+      next = pending[1].timestamp_ns < pending[0].timestamp_ns ? 1 : 0;
+    } else if (have[0] || have[1]) {
+      next = have[0] ? 0 : 1;
+    }
+    if (next >= 0) {
+      have[next] = false;
+      peer.Feed(next, pending[next]);
+      started = true;
+      last_frame_us = exo::hal::MonotonicMicros();
+    }
+  }
+  truth.Close();
+  std::printf("exo-plant: %u SYNCs, worst bus load %d / %d bits per tick (budget %u), %u ticks over budget, "
+              "%u unknown frames\n",
+              peer.syncs(), worst_bits[0], worst_bits[1], layout.period_us, peer.ticks_over_budget(),
+              peer.unknown_frames());
+  return 0;
+}
