@@ -65,3 +65,8 @@ exo_add_unit_test(can_conformance_test SOURCES unit/hal/can_conformance_test.cpp
 exo_add_unit_test(plant_test SOURCES unit/plant/plant_test.cpp LIBRARIES exo_plant)
 exo_add_unit_test(scenario_test SOURCES unit/study/scenario_test.cpp LIBRARIES exo_study)
 target_compile_definitions(scenario_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
+
+# Host-in-the-loop: exo-fw and exo-plant over vcan (natively, or inside user-mode Linux).
+add_test(NAME hil-vcan COMMAND ${PROJECT_SOURCE_DIR}/scripts/hil ${CMAKE_BINARY_DIR})
+set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RUN_SERIAL ON
+  PASS_REGULAR_EXPRESSION "hil: 5 passed, 0 failed")

@@ -93,9 +93,19 @@ int main(int argc, char** argv) {
   const std::uint64_t start = clock.NowMicros();
   const std::uint64_t first_deadline = start + config.period_us;
   long k = 0;
-  for (; k < ticks && g_stop == 0; ++k) {
+  long skipped = 0;
+  for (long slot = 0; slot < ticks && g_stop == 0; ++slot, ++k) {
     if (realtime) {
-      const std::uint64_t deadline = first_deadline + static_cast<std::uint64_t>(k) * config.period_us;
+      const std::uint64_t deadline = first_deadline + static_cast<std::uint64_t>(slot) * config.period_us;
+      // Behind by more than a period: those slots are lost (counted), as on a real overrun.
+      const std::uint64_t now = clock.NowMicros();
+      if (now > deadline + config.period_us) {
+        const long behind = static_cast<long>((now - deadline) / config.period_us);
+        skipped += behind;
+        slot += behind;
+        if (slot >= ticks) break;
+        continue;
+      }
       clock.SleepUntil(deadline);
       jitter_us.push_back(static_cast<double>(clock.NowMicros() - deadline));
     }
@@ -109,9 +119,10 @@ int main(int argc, char** argv) {
   std::printf("exo-fw: %s %s %ld ticks in %.3f s (%.2fx real time), %ld incomplete\n", controller_name.c_str(),
               mode.c_str(), k, elapsed_s, (k / static_cast<double>(rate_hz)) / elapsed_s, incomplete);
   if (realtime) {
-    std::printf("exo-fw: period jitter p50 %.1f us, p99 %.1f us, max %.1f us; deadline misses %ld\n",
+    std::printf("exo-fw: period jitter p50 %.1f us, p99 %.1f us, max %.1f us; deadline misses %ld, "
+                "periods skipped %ld\n",
                 Percentile(jitter_us, 0.5), Percentile(jitter_us, 0.99),
-                jitter_us.empty() ? 0.0 : *std::max_element(jitter_us.begin(), jitter_us.end()), misses);
+                jitter_us.empty() ? 0.0 : *std::max_element(jitter_us.begin(), jitter_us.end()), misses, skipped);
   }
   return g_stop != 0 ? 130 : 0;
 }
