@@ -62,8 +62,7 @@ class AfsmcController {
 
   ControlOutput<Scalar, N> Step(const Measurements<Scalar, N>& m, Scalar dt_s) {
     ControlOutput<Scalar, N> out;
-    if (!AllFinite(m) || !IsFinite(dt_s) || !(dt_s > Scalar(0))) {
-      out.status = Status::kNotFinite;
+    if (InvalidInput(m, dt_s, &out)) {
       return out;
     }
     const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
@@ -89,12 +88,7 @@ class AfsmcController {
       out.gain1[i] = gain_[i];
       out.gain2[i] = approximation;
     }
-    if (!u.allFinite()) {
-      out.status = Status::kNotFinite;
-      return out;
-    }
-    out.saturated = feedforward_.Limit(&u);
-    out.torque = u;
+    feedforward_.Emit(u, &out);
     return out;
   }
 

@@ -74,6 +74,50 @@ bool AllFinite(const Measurements<Scalar, N>& m) {
   return m.q.allFinite() && m.qd.allFinite() && m.cuff_force.allFinite();
 }
 
+// The first and last lines of every controller's Step():
+// InvalidInput() refuses non-finite measurements or dt (status kNotFinite, zero torque);
+// Emit() refuses a non-finite command the same way, else clamps it to the limits.
+template <typename Scalar, int N>
+bool InvalidInput(const Measurements<Scalar, N>& m, Scalar dt_s, ControlOutput<Scalar, N>* out) {
+  if (AllFinite(m) && IsFinite(dt_s) && dt_s > Scalar(0)) {
+    return false;
+  }
+  out->status = Status::kNotFinite;
+  return true;
+}
+
+// A reference that moves like a virtual mass-damper driven by the interaction torque,
+//   M_v q''_r + B_v q'_r = e  (per joint),
+// starting where the arm is at the first update after a reset. Used by the admittance reference
+// and by the passivity-based controller's admittance reference.
+template <typename Scalar, int N>
+class AdmittanceReference {
+ public:
+  void Reset() { started_ = false; }
+  // Returns q''_r; q_r and q'_r advance by explicit Euler over dt.
+  JointVector<Scalar, N> Update(const JointVector<Scalar, N>& error, const JointVector<Scalar, N>& q,
+                                const JointVector<Scalar, N>& qd, const JointVector<Scalar, N>& inertia,
+                                const JointVector<Scalar, N>& damping, Scalar dt_s) {
+    if (!started_) {
+      position_ = q;
+      velocity_ = qd;
+      started_ = true;
+    }
+    const JointVector<Scalar, N> acceleration =
+        ((error - damping.cwiseProduct(velocity_)).array() / inertia.array()).matrix();
+    velocity_ += acceleration * dt_s;
+    position_ += velocity_ * dt_s;
+    return acceleration;
+  }
+  const JointVector<Scalar, N>& position() const { return position_; }
+  const JointVector<Scalar, N>& velocity() const { return velocity_; }
+
+ private:
+  bool started_ = false;
+  JointVector<Scalar, N> position_ = JointVector<Scalar, N>::Zero();
+  JointVector<Scalar, N> velocity_ = JointVector<Scalar, N>::Zero();
+};
+
 template <typename Scalar, int N>
 class ModelFeedforward {
  public:
@@ -107,6 +151,17 @@ class ModelFeedforward {
     f.model_torque = params_.inertia_factor * (f.terms.mass * f.acceleration) + f.terms.coriolis +
                      f.terms.gravity + f.friction;
     return f;
+  }
+
+  // The command of a tick: zero and kNotFinite if any joint is not finite, else clamped.
+  void Emit(JointVector<Scalar, N> torque, ControlOutput<Scalar, N>* out) const {
+    if (!torque.allFinite()) {
+      out->torque.setZero();
+      out->status = Status::kNotFinite;
+      return;
+    }
+    out->saturated = Limit(&torque);
+    out->torque = torque;
   }
 
   // Clamps to the torque limit; true if any joint was clamped.

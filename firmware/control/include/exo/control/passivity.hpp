@@ -54,7 +54,7 @@ class PassivityController {
 
   void Reset() {
     feedforward_.Reset();
-    started_ = false;
+    reference_.Reset();
     link_scale_.setOnes();
     viscous_ = feedforward_.params().viscous_nms;
     coulomb_ = feedforward_.params().coulomb_nm;
@@ -62,25 +62,16 @@ class PassivityController {
 
   ControlOutput<Scalar, N> Step(const Measurements<Scalar, N>& m, Scalar dt_s) {
     ControlOutput<Scalar, N> out;
-    if (!AllFinite(m) || !IsFinite(dt_s) || !(dt_s > Scalar(0))) {
-      out.status = Status::kNotFinite;
+    if (InvalidInput(m, dt_s, &out)) {
       return out;
-    }
-    if (!started_) {  // the reference starts where the arm is
-      q_ref_ = m.q;
-      qd_ref_ = m.qd;
-      started_ = true;
     }
     const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
     out.error = f.error;
-    const JointVector<Scalar, N> qdd_ref =
-        ((f.error - params_.virtual_damping.cwiseProduct(qd_ref_)).array() /
-         params_.virtual_inertia.array()).matrix();
-    qd_ref_ += qdd_ref * dt_s;
-    q_ref_ += qd_ref_ * dt_s;
-    const JointVector<Scalar, N> position_error = m.q - q_ref_;
-    const JointVector<Scalar, N> velocity_error = m.qd - qd_ref_;
-    const JointVector<Scalar, N> qd_r = qd_ref_ - params_.lambda * position_error;
+    const JointVector<Scalar, N> qdd_ref = reference_.Update(
+        f.error, m.q, m.qd, params_.virtual_inertia, params_.virtual_damping, dt_s);
+    const JointVector<Scalar, N> position_error = m.q - reference_.position();
+    const JointVector<Scalar, N> velocity_error = m.qd - reference_.velocity();
+    const JointVector<Scalar, N> qd_r = reference_.velocity() - params_.lambda * position_error;
     const JointVector<Scalar, N> qdd_r = qdd_ref - params_.lambda * velocity_error;
     const JointVector<Scalar, N> s = m.qd - qd_r;
 
@@ -103,12 +94,10 @@ class PassivityController {
       viscous_[i] = Clamp(viscous_[i], Scalar(0), params_.viscous_max);
       coulomb_[i] = Clamp(coulomb_[i], Scalar(0), params_.coulomb_max);
     }
-    if (!u.allFinite()) {
-      out.status = Status::kNotFinite;
+    feedforward_.Emit(u, &out);
+    if (out.status != Status::kOk) {
       return out;
     }
-    out.saturated = feedforward_.Limit(&u);
-    out.torque = u;
     out.surface = s;
     out.gain1 = link_scale_;
     out.gain2 = coulomb_;
@@ -118,9 +107,7 @@ class PassivityController {
  private:
   PassivityParams<Scalar, N> params_{};
   ModelFeedforward<Scalar, N> feedforward_;
-  bool started_ = false;
-  JointVector<Scalar, N> q_ref_ = JointVector<Scalar, N>::Zero();
-  JointVector<Scalar, N> qd_ref_ = JointVector<Scalar, N>::Zero();
+  AdmittanceReference<Scalar, N> reference_;
   JointVector<Scalar, N> link_scale_ = JointVector<Scalar, N>::Ones();
   JointVector<Scalar, N> viscous_ = JointVector<Scalar, N>::Zero();
   JointVector<Scalar, N> coulomb_ = JointVector<Scalar, N>::Zero();

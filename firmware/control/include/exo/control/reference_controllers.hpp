@@ -32,15 +32,12 @@ class GravityCompensation {
 
   ControlOutput<Scalar, N> Step(const Measurements<Scalar, N>& m, Scalar dt_s) {
     ControlOutput<Scalar, N> out;
-    if (!AllFinite(m) || !IsFinite(dt_s) || !(dt_s > Scalar(0))) {
-      out.status = Status::kNotFinite;
+    if (InvalidInput(m, dt_s, &out)) {
       return out;
     }
     const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
     out.error = f.error;
-    JointVector<Scalar, N> u = f.terms.gravity + f.friction;
-    out.saturated = feedforward_.Limit(&u);
-    out.torque = u;
+    feedforward_.Emit(f.terms.gravity + f.friction, &out);
     return out;
   }
 
@@ -70,46 +67,30 @@ class AdmittanceController {
   }
   void Reset() {
     feedforward_.Reset();
-    started_ = false;
+    reference_.Reset();
   }
 
   ControlOutput<Scalar, N> Step(const Measurements<Scalar, N>& m, Scalar dt_s) {
     ControlOutput<Scalar, N> out;
-    if (!AllFinite(m) || !IsFinite(dt_s) || !(dt_s > Scalar(0))) {
-      out.status = Status::kNotFinite;
+    if (InvalidInput(m, dt_s, &out)) {
       return out;
-    }
-    if (!started_) {
-      q_ref_ = m.q;
-      qd_ref_ = m.qd;
-      started_ = true;
     }
     const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
     out.error = f.error;
-    const JointVector<Scalar, N> qdd_ref =
-        ((f.error - params_.virtual_damping.cwiseProduct(qd_ref_)).array() /
-         params_.virtual_inertia.array()).matrix();
-    qd_ref_ += qdd_ref * dt_s;
-    q_ref_ += qd_ref_ * dt_s;
-    JointVector<Scalar, N> u = f.terms.mass * qdd_ref + f.terms.coriolis + f.terms.gravity +
-                               f.friction + params_.stiffness * (q_ref_ - m.q) +
-                               params_.damping * (qd_ref_ - m.qd);
-    if (!u.allFinite()) {
-      out.status = Status::kNotFinite;
-      return out;
-    }
-    out.saturated = feedforward_.Limit(&u);
-    out.torque = u;
-    out.surface = qd_ref_ - m.qd;
+    const JointVector<Scalar, N> qdd_ref = reference_.Update(
+        f.error, m.q, m.qd, params_.virtual_inertia, params_.virtual_damping, dt_s);
+    feedforward_.Emit(f.terms.mass * qdd_ref + f.terms.coriolis + f.terms.gravity + f.friction +
+                          params_.stiffness * (reference_.position() - m.q) +
+                          params_.damping * (reference_.velocity() - m.qd),
+                      &out);
+    out.surface = reference_.velocity() - m.qd;
     return out;
   }
 
  private:
   AdmittanceParams<Scalar, N> params_{};
   ModelFeedforward<Scalar, N> feedforward_;
-  bool started_ = false;
-  JointVector<Scalar, N> q_ref_ = JointVector<Scalar, N>::Zero();
-  JointVector<Scalar, N> qd_ref_ = JointVector<Scalar, N>::Zero();
+  AdmittanceReference<Scalar, N> reference_;
 };
 
 }  // namespace exo::control

@@ -120,8 +120,7 @@ class SlidingModeController {
 
   ControlOutput<Scalar, N> Step(const Measurements<Scalar, N>& m, Scalar dt_s) {
     ControlOutput<Scalar, N> out;
-    if (!AllFinite(m) || !IsFinite(dt_s) || !(dt_s > Scalar(0))) {
-      out.status = Status::kNotFinite;
+    if (InvalidInput(m, dt_s, &out)) {
       return out;
     }
     const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
@@ -163,13 +162,7 @@ class SlidingModeController {
       out.gain2[i] = k2;
     }
     tick_ = tick_ + 1 >= params_.gain_update_divider ? 0 : tick_ + 1;
-    if (!u.allFinite()) {
-      out.torque.setZero();
-      out.status = Status::kNotFinite;
-      return out;
-    }
-    out.saturated = feedforward_.Limit(&u);
-    out.torque = u;
+    feedforward_.Emit(u, &out);
     return out;
   }
 
