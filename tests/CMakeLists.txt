@@ -69,4 +69,4 @@ target_compile_definitions(scenario_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOU
 # Host-in-the-loop: exo-fw and exo-plant over vcan (natively, or inside user-mode Linux).
 add_test(NAME hil-vcan COMMAND ${PROJECT_SOURCE_DIR}/scripts/hil ${CMAKE_BINARY_DIR})
 set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RUN_SERIAL ON
-  PASS_REGULAR_EXPRESSION "hil: 5 passed, 0 failed")
+  PASS_REGULAR_EXPRESSION "hil: 6 passed, 0 failed")

@@ -3,7 +3,7 @@
 // (default vcan0 = motors 1-3, vcan1 = motors 4-5 + sensor). Runs until the firmware has sent
 // --ticks SYNCs, until the firmware has taken every actuator out of motor mode (its stop), or until
 // the buses are idle for --idle-ms after the first frame.
-//   exo-plant --scenario FILE [--bus0 vcan0] [--bus1 vcan1] [--truth FILE] [--ticks N]
+//   exo-plant --scenario FILE [--bus0 vcan0] [--bus1 vcan1] [--truth FILE] [--candump FILE] [--ticks N]
 // Prints the bus-time accounting at the end. Exit 0, 2 on bad usage, 1 if a bus cannot be opened.
 #include <poll.h>
 
@@ -25,7 +25,7 @@ void OnSignal(int) { g_stop = 1; }
 
 int main(int argc, char** argv) {
   CLI::App app{"exo-plant: the exoskeleton, the arm and the sensor as CAN peers"};
-  std::string scenario_path, bus0 = "vcan0", bus1 = "vcan1", truth_path;
+  std::string scenario_path, bus0 = "vcan0", bus1 = "vcan1", truth_path, candump_path;
   long ticks = 0;
   int idle_ms = 2000;
   int substeps = 10;
@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--bus0", bus0, "Interface of bus 0 (motors 1-3)");
   app.add_option("--bus1", bus1, "Interface of bus 1 (motors 4-5, sensor)");
   app.add_option("--truth", truth_path, "Ground-truth log (CSV)");
+  app.add_option("--candump", candump_path, "Log every received frame in candump -L format (canplayer replays it)");
   app.add_option("--ticks", ticks, "Stop at the SYNC after this many (0: when the firmware stops)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--idle-ms", idle_ms, "Stop after this long without frames")->check(CLI::Range(10, 600000));
@@ -81,6 +82,20 @@ int main(int argc, char** argv) {
     for (int b = 0; b < 2; ++b) worst_bits[b] = std::max(worst_bits[b], peer.bits_last_tick(b));
   });
 
+  std::FILE* candump = nullptr;
+  if (!candump_path.empty() && (candump = std::fopen(candump_path.c_str(), "w")) == nullptr) {
+    std::fprintf(stderr, "exo-plant: cannot write %s\n", candump_path.c_str());
+    return 1;
+  }
+  const std::string names[2] = {bus0, bus1};
+  // candump -L: "(seconds.micros) interface ID#DATA", the format canplayer reads.
+  auto log_frame = [&](int bus, const exo::hal::CanFrame& f) {
+    if (candump == nullptr) return;
+    std::fprintf(candump, "(%llu.%06llu) %s %03X#", static_cast<unsigned long long>(f.timestamp_ns / 1000000000ULL),
+                 static_cast<unsigned long long>((f.timestamp_ns / 1000ULL) % 1000000ULL), names[bus].c_str(), f.id);
+    for (int i = 0; i < f.dlc; ++i) std::fprintf(candump, "%02X", f.data[i]);
+    std::fputc('\n', candump);
+  };
   std::printf("exo-plant: %s on %s, %s\n", scenario.name.c_str(), bus0.c_str(), bus1.c_str());
   std::fflush(stdout);
   // Frames are handled in the order they were sent, across both buses: one pending frame per
@@ -117,12 +132,14 @@ int main(int argc, char** argv) {
     }
     if (next >= 0) {
       have[next] = false;
+      log_frame(next, pending[next]);
       peer.Feed(next, pending[next]);
       started = true;
       last_frame_us = exo::hal::MonotonicMicros();
     }
   }
   truth.Close();
+  if (candump != nullptr) std::fclose(candump);
   std::printf("exo-plant: %u SYNCs, worst bus load %d / %d bits per tick (budget %u), %u ticks over budget, "
               "%u unknown frames\n",
               peer.syncs(), worst_bits[0], worst_bits[1], layout.period_us, peer.ticks_over_budget(),
