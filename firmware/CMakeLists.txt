@@ -31,6 +31,9 @@ add_library(exo_app INTERFACE)
 target_include_directories(exo_app INTERFACE app/include)
 target_link_libraries(exo_app INTERFACE exo_control exo_drivers)
 
+add_library(exo_app_instances STATIC app/src/instances.cpp)
+target_link_libraries(exo_app_instances PRIVATE exo_app exo_fw_flags)
+
 if(NOT EXO_TARGET_IS_MCU)
   # The host board: the firmware application over SocketCAN (boards/host/main.cpp).
   find_package(CLI11 REQUIRED)

@@ -1,0 +1,11 @@
+// SPDX-License-Identifier: MIT
+// The application instantiated under the firmware flags on every preset (no exceptions, no RTTI,
+// no heap): what the MCU image runs.
+#include "exo/app/control_loop.hpp"
+
+namespace exo::app {
+
+template class ControlLoop<float>;
+template class ControlLoop<double>;
+
+}  // namespace exo::app
