@@ -70,3 +70,5 @@ target_compile_definitions(scenario_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOU
 add_test(NAME hil-vcan COMMAND ${PROJECT_SOURCE_DIR}/scripts/hil ${CMAKE_BINARY_DIR})
 set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RUN_SERIAL ON
   PASS_REGULAR_EXPRESSION "hil: 6 passed, 0 failed")
+exo_add_unit_test(dbc_test SOURCES unit/drivers/dbc_test.cpp LIBRARIES exo_drivers)
+target_compile_definitions(dbc_test PRIVATE EXO_DBC_DIR="${PROJECT_SOURCE_DIR}/drivers/dbc")
