@@ -54,9 +54,10 @@ target_compile_definitions(exo_eigen_host INTERFACE EIGEN_RUNTIME_NO_MALLOC)
 # Sanitizers for the host-asan preset.
 add_library(exo_sanitizers INTERFACE)
 if(EXO_SANITIZE)
+  # No vptr check: it needs RTTI, and the firmware layers are built without it.
   target_compile_options(exo_sanitizers INTERFACE
-    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  target_link_options(exo_sanitizers INTERFACE -fsanitize=address,undefined)
+    -fsanitize=address,undefined -fno-sanitize=vptr -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(exo_sanitizers INTERFACE -fsanitize=address,undefined -fno-sanitize=vptr)
 endif()
 
 # What firmware-layer libraries link: dialect, warnings, Eigen, sanitizers when asked.

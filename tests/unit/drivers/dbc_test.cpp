@@ -7,7 +7,7 @@
 #include <fstream>
 #include <map>
 #include <random>
-#include <regex>
+#include <cstdio>
 #include <string>
 
 #include "exo/drivers/mit_motor.hpp"
@@ -26,24 +26,27 @@ using Message = std::map<std::string, Signal>;
 std::map<std::uint32_t, Message> LoadDbc(const std::string& path) {
   std::ifstream in(path);
   REQUIRE(in.good());
-  const std::regex message(R"(^BO_ (\d+) \w+: (\d+) \w+)");
-  const std::regex signal(R"(^ SG_ (\w+) : (\d+)\|(\d+)@([01])([+-]) \(([-0-9.eE]+),([-0-9.eE]+)\))");
   std::map<std::uint32_t, Message> dbc;
   std::uint32_t current = 0;
   for (std::string line; std::getline(in, line);) {
-    std::smatch m;
-    if (std::regex_search(line, m, message)) {
-      current = static_cast<std::uint32_t>(std::stoul(m[1]));
+    unsigned id = 0;
+    char name[64] = {};
+    int start = 0, length = 0, order = 0;
+    char sign = '+';
+    double factor = 0, offset = 0;
+    if (std::sscanf(line.c_str(), "BO_ %u %63[^:]:", &id, name) == 2) {
+      current = id;
       dbc[current];
-    } else if (std::regex_search(line, m, signal)) {
+    } else if (std::sscanf(line.c_str(), " SG_ %63s : %d|%d@%1d%c (%lf,%lf)", name, &start, &length, &order,
+                           &sign, &factor, &offset) == 7) {
       Signal s;
-      s.start = std::stoi(m[2]);
-      s.length = std::stoi(m[3]);
-      s.big_endian = m[4] == "0";
-      s.is_signed = m[5] == "-";
-      s.factor = std::stod(m[6]);
-      s.offset = std::stod(m[7]);
-      dbc[current][m[1]] = s;
+      s.start = start;
+      s.length = length;
+      s.big_endian = order == 0;
+      s.is_signed = sign == '-';
+      s.factor = factor;
+      s.offset = offset;
+      dbc[current][name] = s;
     }
   }
   return dbc;

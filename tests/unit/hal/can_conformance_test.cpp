@@ -78,7 +78,7 @@ TEST_CASE("acceptance filters pass only what they match", "[unit][can][hal]") {
   CHECK(b.SetFilters(&bad, 1) == Status::kInvalidArgument);
 }
 
-TEST_CASE("a full queue drops and counts; a bus taken down reports bus-off", "[unit][can][hal]") {
+TEST_CASE("a full queue drops and counts, a bus taken down reports bus-off", "[unit][can][hal]") {
   exo::hal::LoopbackMedium medium;
   exo::hal::LoopbackNode a(&medium), b(&medium);
   REQUIRE(medium.Attach(&a) == Status::kOk);
