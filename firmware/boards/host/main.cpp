@@ -6,6 +6,9 @@
 // lockstep: the next tick starts as soon as the last one is done (plant time = SYNC count x dt).
 // realtime: SYNC paced by an absolute-deadline timer; period jitter and deadline misses reported.
 // SIGINT/SIGTERM end the run with zero torque and the exit frame sent to every actuator first.
+// This is the host board only: its command line and statistics use the C++ library (CLI11,
+// std::string, std::vector); nothing in this file is part of an MCU image, and the control loop
+// it drives is the heap-free one.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <csignal>
