@@ -137,7 +137,8 @@ class ModelFeedforward {
   // Call with finite measurements only (AllFinite).
   Feedforward<Scalar, N> Evaluate(const Measurements<Scalar, N>& m, Scalar dt_s) {
     Feedforward<Scalar, N> f;
-    f.terms = model::EvaluateModel(chain_, m.q, m.qd);
+    model::ComputeKinematics(chain_, m.q, &kinematics_);
+    f.terms = model::EvaluateModel(chain_, kinematics_, m.qd);
     const Eigen::Matrix<Scalar, 3, 1> force_base = f.terms.tool_rotation * m.cuff_force;
     f.error = f.terms.jacobian.transpose() * force_base;
     f.acceleration = estimator_.Update(m.qd, dt_s);
@@ -177,10 +178,13 @@ class ModelFeedforward {
   }
 
   const model::Chain<Scalar, N>& chain() const { return chain_; }
+  // The kinematics of the last Evaluate(), for controllers that need more of the model.
+  const model::Kinematics<Scalar, N>& kinematics() const { return kinematics_; }
   const FeedforwardParams<Scalar, N>& params() const { return params_; }
 
  private:
   model::Chain<Scalar, N> chain_{};
+  model::Kinematics<Scalar, N> kinematics_{};
   FeedforwardParams<Scalar, N> params_{};
   AccelerationEstimator<Scalar, N> estimator_;
 };

@@ -75,9 +75,8 @@ class PassivityController {
     const JointVector<Scalar, N> qdd_r = qdd_ref - params_.lambda * velocity_error;
     const JointVector<Scalar, N> s = m.qd - qd_r;
 
-    const auto kin = model::ComputeKinematics(feedforward_.chain(), m.q);
     const model::MatrixN<Scalar, N> y =
-        model::LinkContributions(feedforward_.chain(), kin, m.qd, qd_r, qdd_r);
+        model::LinkContributions(feedforward_.chain(), feedforward_.kinematics(), m.qd, qd_r, qdd_r);
     JointVector<Scalar, N> coulomb_regressor;
     for (int i = 0; i < N; ++i) {
       coulomb_regressor[i] = std::tanh(m.qd[i] / params_.coulomb_width_rad_s);

@@ -38,9 +38,11 @@ struct Kinematics {
   Vector3<Scalar> axis(int i) const { return rotation[i].col(2); }
 };
 
+// Fills `out` in place (no copy of its 1-2 KiB: this runs every tick).
 template <typename Scalar, int N>
-Kinematics<Scalar, N> ComputeKinematics(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& q) {
-  Kinematics<Scalar, N> kin;
+void ComputeKinematics(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& q,
+                       Kinematics<Scalar, N>* out) {
+  Kinematics<Scalar, N>& kin = *out;
   kin.rotation[0].setIdentity();
   kin.origin[0].setZero();
   for (int i = 0; i < N; ++i) {
@@ -52,6 +54,12 @@ Kinematics<Scalar, N> ComputeKinematics(const Chain<Scalar, N>& chain, const Vec
     kin.inertia[i] = kin.rotation[i + 1] * link.inertia * kin.rotation[i + 1].transpose();
   }
   kin.tool = kin.origin[N] + kin.rotation[N] * chain.tool_point;
+}
+
+template <typename Scalar, int N>
+Kinematics<Scalar, N> ComputeKinematics(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& q) {
+  Kinematics<Scalar, N> kin;
+  ComputeKinematics(chain, q, &kin);
   return kin;
 }
 
@@ -226,10 +234,10 @@ struct ModelTerms {
   VectorN<Scalar, N> gravity;    // G(q) [N m]
 };
 
+// From kinematics already computed for this q (callers that need them too compute them once).
 template <typename Scalar, int N>
-ModelTerms<Scalar, N> EvaluateModel(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& q,
+ModelTerms<Scalar, N> EvaluateModel(const Chain<Scalar, N>& chain, const Kinematics<Scalar, N>& kin,
                                     const VectorN<Scalar, N>& qd) {
-  const Kinematics<Scalar, N> kin = ComputeKinematics(chain, q);
   const Composites<Scalar, N> composites = ComputeComposites(chain, kin);
   ModelTerms<Scalar, N> terms;
   terms.tool = kin.tool;
@@ -239,6 +247,12 @@ ModelTerms<Scalar, N> EvaluateModel(const Chain<Scalar, N>& chain, const VectorN
   terms.gravity = Gravity(chain, kin, composites);
   terms.coriolis = CoriolisTimesVelocity(chain, kin, qd);
   return terms;
+}
+
+template <typename Scalar, int N>
+ModelTerms<Scalar, N> EvaluateModel(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& q,
+                                    const VectorN<Scalar, N>& qd) {
+  return EvaluateModel(chain, ComputeKinematics(chain, q), qd);
 }
 
 }  // namespace exo::model
