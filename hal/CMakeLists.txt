@@ -9,6 +9,11 @@ add_library(exo_hal_loopback INTERFACE)
 target_include_directories(exo_hal_loopback INTERFACE backends/loopback/include)
 target_link_libraries(exo_hal_loopback INTERFACE exo_hal)
 
+# The MCU backend: the contract over a chip's peripheral driver (CanController).
+add_library(exo_hal_mcu INTERFACE)
+target_include_directories(exo_hal_mcu INTERFACE backends/mcu/include)
+target_link_libraries(exo_hal_mcu INTERFACE exo_hal)
+
 if(NOT EXO_TARGET_IS_MCU)
   add_library(exo_hal_host INTERFACE)
   target_include_directories(exo_hal_host INTERFACE backends/host/include)

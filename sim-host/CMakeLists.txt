@@ -31,3 +31,6 @@ target_link_libraries(exo-study PRIVATE exo_study CLI11::CLI11)
 
 add_executable(exo-plant plant/src/exo_plant.cpp)
 target_link_libraries(exo-plant PRIVATE exo_study exo_hal_socketcan CLI11::CLI11)
+
+add_executable(exo-canping tools/exo_canping.cpp)
+target_link_libraries(exo-canping PRIVATE exo_host_flags exo_hal_socketcan CLI11::CLI11)

@@ -64,7 +64,11 @@ exo_add_bench(bench_model SOURCES bench/bench_model.cpp LIBRARIES exo_model ${EX
 exo_add_unit_test(controllers_test SOURCES unit/control/controllers_test.cpp LIBRARIES exo_control exo_plant)
 exo_add_bench(bench_controllers SOURCES bench/bench_controllers.cpp LIBRARIES exo_control)
 exo_add_unit_test(codecs_test SOURCES unit/drivers/codecs_test.cpp LIBRARIES exo_drivers)
-exo_add_unit_test(can_conformance_test SOURCES unit/hal/can_conformance_test.cpp LIBRARIES exo_hal_loopback)
+exo_add_unit_test(can_conformance_test SOURCES unit/hal/can_conformance_test.cpp
+  LIBRARIES exo_hal_loopback exo_hal_mcu)
+# The same suite on SocketCAN: needs vcan, so the hil suite runs it (scripts/hil).
+add_executable(can_conformance_socketcan unit/hal/can_conformance_socketcan.cpp)
+target_link_libraries(can_conformance_socketcan PRIVATE Catch2::Catch2WithMain exo_hal_socketcan exo_host_flags)
 exo_add_unit_test(plant_test SOURCES unit/plant/plant_test.cpp LIBRARIES exo_plant)
 exo_add_unit_test(scenario_test SOURCES unit/study/scenario_test.cpp LIBRARIES exo_study)
 target_compile_definitions(scenario_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
@@ -72,6 +76,6 @@ target_compile_definitions(scenario_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOU
 # Host-in-the-loop: exo-fw and exo-plant over vcan (natively, or inside user-mode Linux).
 add_test(NAME hil-vcan COMMAND ${PROJECT_SOURCE_DIR}/scripts/hil ${CMAKE_BINARY_DIR})
 set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RUN_SERIAL ON
-  PASS_REGULAR_EXPRESSION "hil: 6 passed, 0 failed")
+  PASS_REGULAR_EXPRESSION "hil: 7 passed, 0 failed")
 exo_add_unit_test(dbc_test SOURCES unit/drivers/dbc_test.cpp LIBRARIES exo_drivers)
 target_compile_definitions(dbc_test PRIVATE EXO_DBC_DIR="${PROJECT_SOURCE_DIR}/drivers/dbc")

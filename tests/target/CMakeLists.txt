@@ -14,6 +14,11 @@ target_compile_definitions(smoke PRIVATE EXO_SMOKE_SCALAR=${EXO_SMOKE_SCALAR})
 add_test(NAME target-smoke COMMAND smoke)
 set_tests_properties(target-smoke PROPERTIES LABELS target TIMEOUT 300)
 
+exo_add_image(can_conformance SOURCES can_conformance_main.cpp LIBRARIES exo_hal_mcu)
+target_include_directories(can_conformance PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/unit/hal)
+add_test(NAME target-can-conformance COMMAND can_conformance)
+set_tests_properties(target-can-conformance PROPERTIES LABELS target TIMEOUT 300)
+
 include(reference_header.cmake)
 exo_generate_oustaloup_reference(${CMAKE_CURRENT_BINARY_DIR}/generated/oustaloup_reference.hpp)
 

@@ -112,15 +112,17 @@ int main(int argc, char** argv) {
       clock.SleepUntil(deadline);
       jitter_us.push_back(static_cast<double>(clock.NowMicros() - deadline));
     }
-    const std::uint64_t tick_start = clock.NowMicros();
+    const std::uint64_t tick_start = realtime ? clock.NowMicros() : 0;
     const exo::app::TickReport report = loop->Tick();
     incomplete += report.replies_complete ? 0 : 1;
-    misses += (clock.NowMicros() - tick_start > config.period_us) ? 1 : 0;
+    misses += (realtime && clock.NowMicros() - tick_start > config.period_us) ? 1 : 0;
   }
   loop->Stop();
   const double elapsed_s = static_cast<double>(clock.NowMicros() - start) * 1e-6;
   std::printf("exo-fw: %s %s %ld ticks in %.3f s (%.2fx real time), %ld incomplete\n", controller_name.c_str(),
               mode.c_str(), k, elapsed_s, (k / static_cast<double>(rate_hz)) / elapsed_s, incomplete);
+  std::printf("exo-fw: %d round trips per tick, %.1f us per tick\n", loop->RoundTripsPerTick(),
+              k > 0 ? elapsed_s * 1e6 / static_cast<double>(k) : 0.0);
   if (realtime) {
     std::printf("exo-fw: period jitter p50 %.1f us, p99 %.1f us, max %.1f us; deadline misses %ld, "
                 "periods skipped %ld\n",

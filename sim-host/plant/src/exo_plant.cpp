@@ -12,7 +12,6 @@
 #include <cstdio>
 
 #include "closed_loop.hpp"
-#include "exo/hal/host_clock.hpp"
 #include "exo/hal/socketcan_bus.hpp"
 #include "exo/plant/plant_peer.hpp"
 #include "exo/plant/truth_log.hpp"
@@ -101,42 +100,43 @@ int main(int argc, char** argv) {
   // Frames are handled in the order they were sent, across both buses: one pending frame per
   // bus, the earlier kernel timestamp first (vcan queues a frame to every reader before the
   // sender's write returns, so an earlier frame on the other bus is always already there).
+  // Frames are handled in the order they were sent across both buses (kernel timestamps). vcan
+  // queues a frame to every reader before the sender's write returns, so reading bus 0, bus 1,
+  // then bus 0 again and finding it empty leaves nothing unread that is older than what was read:
+  // the merged batch is a consistent prefix of the traffic. One system call per read.
+  constexpr int kBatch = 64;
+  constexpr int kPollMs = 50;
+  static exo::hal::CanFrame batch[2][kBatch];
   bool started = false;
-  std::uint64_t last_frame_us = exo::hal::MonotonicMicros();
-  exo::hal::CanFrame pending[2];
-  bool have[2] = {false, false};
+  int idle_waited_ms = 0;
   while (g_stop == 0) {
     if ((ticks > 0 && peer.syncs() > static_cast<std::uint32_t>(ticks)) || peer.all_motors_released()) {
       break;
     }
-    if (!have[0] && !have[1]) {
-      pollfd fds[2] = {{buses[0].native_handle(), POLLIN, 0}, {buses[1].native_handle(), POLLIN, 0}};
-      if (::poll(fds, 2, 50) <= 0) {
-        const std::uint64_t now = exo::hal::MonotonicMicros();
-        if (started && now - last_frame_us > static_cast<std::uint64_t>(idle_ms) * 1000U) break;
-        if (!started && now - last_frame_us > 60000000U) break;  // nobody came within a minute
-        continue;
-      }
+    // Wait first: after a batch the firmware has yet to answer, so a read now would find nothing.
+    pollfd fds[2] = {{buses[0].native_handle(), POLLIN, 0}, {buses[1].native_handle(), POLLIN, 0}};
+    if (::poll(fds, 2, kPollMs) <= 0) {
+      idle_waited_ms += kPollMs;
+      if (started && idle_waited_ms > idle_ms) break;
+      if (!started && idle_waited_ms > 60000) break;  // nobody came within a minute
+      continue;
     }
-    const std::uint64_t now = exo::hal::MonotonicMicros();
-    for (int b = 0; b < 2; ++b) {
-      if (!have[b]) {
-        have[b] = buses[b].Receive(&pending[b], now) == exo::Status::kOk;  // look, do not wait
-      }
+    int count[2] = {0, 0};
+    for (int read = 0, empty_after_other = 0; read < 8 && empty_after_other == 0; ++read) {
+      const int b = read % 2;
+      const int got = buses[b].TakeQueued(&batch[b][count[b]], kBatch - count[b]);
+      count[b] += got;
+      empty_after_other = (read > 0 && got == 0) ? 1 : 0;
     }
-    int next = -1;
-    if (have[0] && have[1]) {
-      next = pending[1].timestamp_ns < pending[0].timestamp_ns ? 1 : 0;
-    } else if (have[0] || have[1]) {
-      next = have[0] ? 0 : 1;
+    for (int i0 = 0, i1 = 0; i0 < count[0] || i1 < count[1];) {
+      const bool take1 = i0 == count[0] || (i1 < count[1] && batch[1][i1].timestamp_ns < batch[0][i0].timestamp_ns);
+      const int b = take1 ? 1 : 0;
+      const exo::hal::CanFrame& frame = take1 ? batch[1][i1++] : batch[0][i0++];
+      log_frame(b, frame);
+      peer.Feed(b, frame);
     }
-    if (next >= 0) {
-      have[next] = false;
-      log_frame(next, pending[next]);
-      peer.Feed(next, pending[next]);
-      started = true;
-      last_frame_us = exo::hal::MonotonicMicros();
-    }
+    started = true;
+    idle_waited_ms = 0;
   }
   truth.Close();
   if (candump != nullptr) std::fclose(candump);

@@ -74,10 +74,17 @@ Status SocketCanBus::DoReceive(CanFrame* frame, std::uint64_t deadline_us) {
   if (fd_ < 0) {
     return Status::kFailedPrecondition;
   }
-  for (;;) {
-    const std::uint64_t now = MonotonicMicros();
+  for (int attempt = 0;; ++attempt) {
+    if (ahead_next_ < ahead_count_) {
+      *frame = ahead_[ahead_next_++];
+      return Status::kOk;
+    }
     // Past the deadline the poll still looks once without waiting: a queued frame is not late.
+    const std::uint64_t now = deadline_us == 0 ? 0 : MonotonicMicros();  // 0: look, never wait
     const std::uint64_t wait_us = deadline_us > now ? deadline_us - now : 0;
+    if (attempt > 0 && wait_us == 0) {
+      return Status::kTimeout;  // only error frames or interrupted reads until the deadline
+    }
     timespec timeout{static_cast<time_t>(wait_us / 1000000ULL), static_cast<long>((wait_us % 1000000ULL) * 1000ULL)};
     pollfd p{fd_, POLLIN, 0};
     const int ready = ::ppoll(&p, 1, &timeout, nullptr);
@@ -90,56 +97,108 @@ Status SocketCanBus::DoReceive(CanFrame* frame, std::uint64_t deadline_us) {
       }
       return Status::kUnavailable;
     }
+    // Reading also consumes the error the kernel reports once when the interface went down.
+    const Status status = ReadAhead();
     if ((p.revents & (POLLERR | POLLHUP | POLLNVAL)) != 0 && (p.revents & POLLIN) == 0) {
       return Status::kBusOff;  // the interface went down
     }
-    can_frame raw{};
-    char control[CMSG_SPACE(sizeof(timespec))];
-    iovec io{&raw, sizeof raw};
-    msghdr message{};
-    message.msg_iov = &io;
-    message.msg_iovlen = 1;
-    message.msg_control = control;
-    message.msg_controllen = sizeof control;
-    const ssize_t got = ::recvmsg(fd_, &message, 0);
-    if (got < 0) {
-      if (errno == EINTR || errno == EAGAIN) {
-        continue;
+    if (status != Status::kOk) {
+      return status;
+    }
+  }
+}
+
+int SocketCanBus::TakeQueued(CanFrame* out, int capacity) {
+  int taken = 0;
+  // Each pass either fills `out` or finds the kernel's queue shorter than the read-ahead buffer.
+  for (int pass = 0; fd_ >= 0 && taken < capacity && pass <= capacity / kReadAhead; ++pass) {
+    if (ahead_next_ == ahead_count_) {
+      if (ReadAhead() != Status::kOk) {
+        mutable_counters().bus_off = true;
       }
-      return errno == ENETDOWN ? Status::kBusOff : Status::kUnavailable;
     }
-    if (got != static_cast<ssize_t>(sizeof raw) || raw.len > 8) {
-      return Status::kMalformed;
+    const bool queue_was_short = ahead_count_ < kReadAhead;
+    while (taken < capacity && ahead_next_ < ahead_count_) {
+      out[taken++] = ahead_[ahead_next_++];
+      ++mutable_counters().rx_frames;
     }
-    if ((raw.can_id & CAN_ERR_FLAG) != 0U) {
+    if (queue_was_short && ahead_next_ == ahead_count_) {
+      break;
+    }
+  }
+  return taken;
+}
+
+Status SocketCanBus::ReadAhead() {
+  std::array<can_frame, kReadAhead> raw{};
+  std::array<std::array<char, CMSG_SPACE(sizeof(timespec))>, kReadAhead> control{};
+  std::array<iovec, kReadAhead> io{};
+  std::array<mmsghdr, kReadAhead> messages{};
+  for (int i = 0; i < kReadAhead; ++i) {
+    io[i] = iovec{&raw[i], sizeof(can_frame)};
+    messages[i].msg_hdr.msg_iov = &io[i];
+    messages[i].msg_hdr.msg_iovlen = 1;
+    messages[i].msg_hdr.msg_control = control[i].data();
+    messages[i].msg_hdr.msg_controllen = control[i].size();
+  }
+  const int got = ::recvmmsg(fd_, messages.data(), kReadAhead, MSG_DONTWAIT, nullptr);
+  ahead_next_ = 0;
+  ahead_count_ = 0;
+  if (got < 0) {
+    if (errno == EINTR || errno == EAGAIN) {
+      return Status::kOk;
+    }
+    return errno == ENETDOWN ? Status::kBusOff : Status::kUnavailable;
+  }
+  Status status = Status::kOk;
+  for (int i = 0; i < got; ++i) {
+    const can_frame& r = raw[i];
+    if (messages[i].msg_len != sizeof(can_frame) || r.len > 8) {
+      ++mutable_counters().rx_malformed;  // dropped here: the frames after it are still good
+      continue;
+    }
+    if ((r.can_id & CAN_ERR_FLAG) != 0U) {
       ++mutable_counters().error_frames;
-      if ((raw.can_id & CAN_ERR_BUSOFF) != 0U) {
-        return Status::kBusOff;
+      if ((r.can_id & CAN_ERR_BUSOFF) != 0U) {
+        status = Status::kBusOff;
       }
       continue;
     }
-    frame->extended = (raw.can_id & CAN_EFF_FLAG) != 0U;
-    frame->remote = (raw.can_id & CAN_RTR_FLAG) != 0U;
-    frame->id = raw.can_id & (frame->extended ? CAN_EFF_MASK : CAN_SFF_MASK);
-    frame->dlc = raw.len;
-    std::memcpy(frame->data.data(), raw.data, 8);
-    frame->timestamp_ns = MonotonicMicros() * 1000ULL;
-    for (cmsghdr* c = CMSG_FIRSTHDR(&message); c != nullptr; c = CMSG_NXTHDR(&message, c)) {
+    CanFrame& frame = ahead_[ahead_count_++];
+    frame.extended = (r.can_id & CAN_EFF_FLAG) != 0U;
+    frame.remote = (r.can_id & CAN_RTR_FLAG) != 0U;
+    frame.id = r.can_id & (frame.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
+    frame.dlc = r.len;
+    std::memcpy(frame.data.data(), r.data, 8);
+    frame.timestamp_ns = 0;
+    msghdr& header = messages[i].msg_hdr;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&header); c != nullptr; c = CMSG_NXTHDR(&header, c)) {
       if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS) {
         timespec stamp{};
         std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
-        frame->timestamp_ns = static_cast<std::uint64_t>(stamp.tv_sec) * 1000000000ULL +
-                              static_cast<std::uint64_t>(stamp.tv_nsec);
+        frame.timestamp_ns = static_cast<std::uint64_t>(stamp.tv_sec) * 1000000000ULL +
+                             static_cast<std::uint64_t>(stamp.tv_nsec);
       }
     }
-    return Status::kOk;
+    if (frame.timestamp_ns == 0) {
+      frame.timestamp_ns = MonotonicMicros() * 1000ULL;
+    }
   }
+  return status;
 }
 
 Status SocketCanBus::DoSetFilters(const CanFilter* filters, int count) {
   if (fd_ < 0) {
     return Status::kFailedPrecondition;
   }
+  // Frames read ahead under the old filters meet the new ones here, as the kernel's queue does.
+  int kept = ahead_next_;
+  for (int i = ahead_next_; i < ahead_count_; ++i) {
+    if (FilterAccepts(filters, count, ahead_[i])) {
+      ahead_[kept++] = ahead_[i];
+    }
+  }
+  ahead_count_ = kept;
   can_filter raw[kMaxFilters];
   for (int i = 0; i < count; ++i) {
     raw[i].can_id = filters[i].id | (filters[i].extended ? CAN_EFF_FLAG : 0U);

@@ -176,6 +176,18 @@ class ControlLoop {
   std::uint32_t tick() const { return tick_; }
   const LoopConfig& config() const { return config_; }
 
+  // Waits for replies per tick: the motors of a bus share the reply ID, so they are polled one at
+  // a time, while the buses overlap; the bus with the most motors sets the count.
+  int RoundTripsPerTick() const {
+    int most = 0;
+    for (int b = 0; b < config_.buses; ++b) {
+      int on_bus = 0;
+      for (int n = 0; n < kJoints && NthMotorOnBus(b, n) >= 0; ++n) on_bus = n + 1;
+      most = on_bus > most ? on_bus : most;
+    }
+    return most;
+  }
+
  private:
   int NthMotorOnBus(int bus, int n) const {
     int seen = 0;

@@ -3,8 +3,12 @@
 // filters in the kernel (CAN_RAW_FILTER), error frames enabled (CAN_RAW_ERR_FILTER), receive
 // timestamps from SO_TIMESTAMPNS (wall clock, ns: they order frames across buses), and receive deadlines on CLOCK_MONOTONIC (ppoll, ns resolution).
 // Local loopback stays on: on vcan the other processes see our frames only through it.
+// Receive reads ahead: one recvmmsg takes up to kReadAhead queued frames into a fixed buffer that
+// later calls drain without a system call (a tick's replies and sensor frames arrive together;
+// each system call is what the transport costs, above all under user-mode Linux).
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "exo/hal/can.hpp"
@@ -24,12 +28,25 @@ class SocketCanBus final : public CanBus {
   bool is_open() const { return fd_ >= 0; }
   int native_handle() const { return fd_; }
 
+  // Host-side batch read: the frames already read ahead, then whatever the kernel holds right now,
+  // up to `capacity`, without waiting. Returns how many were written to `out` (0: none queued);
+  // fewer than `capacity` means the kernel's queue was empty when it was read. Error frames are
+  // counted and skipped as in Receive; the frames count as received.
+  int TakeQueued(CanFrame* out, int capacity);
+
  private:
   Status DoSend(const CanFrame& frame) override;
   Status DoReceive(CanFrame* frame, std::uint64_t deadline_us) override;
   Status DoSetFilters(const CanFilter* filters, int count) override;
 
+  // Takes what the kernel has queued (at most kReadAhead frames) into the read-ahead buffer.
+  Status ReadAhead();
+
+  static constexpr int kReadAhead = 16;
   int fd_ = -1;
+  std::array<CanFrame, kReadAhead> ahead_{};
+  int ahead_next_ = 0;
+  int ahead_count_ = 0;
 };
 
 }  // namespace exo::hal
