@@ -79,3 +79,10 @@ set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RUN_SERIAL ON
   PASS_REGULAR_EXPRESSION "hil: 7 passed, 0 failed")
 exo_add_unit_test(dbc_test SOURCES unit/drivers/dbc_test.cpp LIBRARIES exo_drivers)
 target_compile_definitions(dbc_test PRIVATE EXO_DBC_DIR="${PROJECT_SOURCE_DIR}/drivers/dbc")
+
+exo_add_unit_test(supervisor_test SOURCES unit/app/supervisor_test.cpp LIBRARIES exo_app)
+
+# The fault matrix (docs/safety.md): in process here; the cases that need the kernel (a bus taken
+# down, the plant killed) run over vcan in scripts/fault-vcan.
+exo_add_unit_test(fault_matrix_test SOURCES unit/app/fault_matrix_test.cpp LIBRARIES exo_study LABELS fault)
+target_compile_definitions(fault_matrix_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")

@@ -2,6 +2,7 @@
 #include "closed_loop.hpp"
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -53,8 +54,17 @@ Metrics ComputeMetrics(const std::vector<Sample>& samples, double dt_s) {
   return m;
 }
 
+app::SupervisorLimits StudyLimits() {
+  app::SupervisorLimits limits;
+  limits.position_limit_rad.fill(std::numeric_limits<float>::infinity());
+  limits.velocity_limit_rad_s.fill(std::numeric_limits<float>::infinity());
+  limits.saturation_ticks = std::numeric_limits<int>::max();
+  return limits;
+}
+
 RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
-  const app::LoopConfig layout;
+  app::LoopConfig layout;
+  layout.limits = options.limits;
   plant::Plant<5> plant(MakePlantParams(scenario));
   plant.Reset(scenario.q0, scenario.qd0);
   plant::SensorParams sensor;
@@ -62,7 +72,8 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
   sensor.noise_n = scenario.sensor_noise_n;
   sensor.seed = scenario.seed;
   plant::PlantPeer peer(&plant, layout, sensor,
-                        [&scenario](double t) { return scenario.VoluntaryForce(t); }, options.substeps);
+                        [&scenario](double t) { return scenario.VoluntaryForce(t); }, options.substeps,
+                        scenario.faults);
 
   std::array<hal::LoopbackMedium, app::kMaxBuses> media;
   hal::LoopbackNode fw0(&media[0]), fw1(&media[1]);
@@ -94,8 +105,21 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
   const auto ticks = static_cast<std::uint32_t>(std::llround(scenario.duration_s / dt));
   std::vector<Sample> samples;
   samples.reserve(ticks);
-  for (std::uint32_t k = 0; k < ticks; ++k) {
+  std::uint32_t k = 0;
+  for (; k < ticks; ++k) {
+    if (options.stop_flag != nullptr && *options.stop_flag != 0) {
+      result.interrupted = true;
+      break;
+    }
     const app::TickReport report = loop->Tick();
+    if (report.state == app::SupervisorState::kFault && result.fault_tick < 0) {
+      result.fault_tick = static_cast<long>(k);
+      result.fault_cause = report.cause;
+      result.fault_joint = report.fault_joint;
+    }
+    if (options.on_tick) {
+      options.on_tick(report, peer);
+    }
     clock.Advance(layout.period_us);
     result.incomplete_ticks += (report.replies_complete && (report.sensor_fresh || k == 0)) ? 0U : 1U;
     result.max_bus_bits = std::max({result.max_bus_bits, peer.bits_last_tick(0), peer.bits_last_tick(1)});
@@ -113,7 +137,9 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
     samples.push_back(s);
   }
   loop->Stop();
-  result.ticks = ticks;
+  result.final_state = loop->supervisor().state();
+  result.max_command_nm = peer.max_command_nm();
+  result.ticks = k;
   result.ticks_over_budget = peer.ticks_over_budget();
   result.metrics = ComputeMetrics(samples, dt);
   if (options.keep_samples) {

@@ -4,12 +4,15 @@
 // codecs. The same run over vcan differs only in the transport.
 #pragma once
 
+#include <csignal>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "exo/app/control_loop.hpp"
 #include "exo/control/controller.hpp"
 #include "exo/plant/plant.hpp"
+#include "exo/plant/plant_peer.hpp"
 #include "scenario.hpp"
 
 namespace exo::study {
@@ -38,7 +41,13 @@ struct RunOptions {
   control::ControllerParams<double, 5> params{};
   int substeps = 10;  // plant RK4 steps per control period (10 kHz at 1 kHz control)
   bool keep_samples = true;
+  // The supervisor's limits (the device's by default; StudyLimits() for comparing control laws).
+  app::SupervisorLimits limits{};
   std::string truth_path;  // if set: the plant's ground-truth log (plant/truth_log.hpp)
+  // Called after every tick with the firmware's report and the plant (fault tests observe here).
+  std::function<void(const app::TickReport&, const plant::PlantPeer&)> on_tick;
+  // If set and non-zero (a signal handler's flag): the run ends early, with the safe stop.
+  const volatile std::sig_atomic_t* stop_flag = nullptr;
 };
 
 struct RunResult {
@@ -49,9 +58,20 @@ struct RunResult {
   std::uint32_t ticks_over_budget = 0;
   int max_bus_bits = 0;                // worst tick, worst bus [bits at 1 Mbit/s]
   bool finite = true;
+  app::SupervisorState final_state = app::SupervisorState::kBoot;
+  app::FaultCause fault_cause = app::FaultCause::kNone;
+  int fault_joint = -1;
+  long fault_tick = -1;        // first tick that ended in fault (-1: none)
+  double max_command_nm = 0;   // largest |torque| the actuators decoded from the bus
+  bool interrupted = false;    // stop_flag ended the run
 };
 
 RunResult RunInProcess(const Scenario& scenario, const RunOptions& options);
+
+// The device's supervisor without its motion checks (joint position and velocity limits, torque
+// saturation): the study compares control laws as the paper does, including runs the device would
+// stop (docs/safety.md lists them). Missing devices, NaN and sensor faults still stop a run.
+app::SupervisorLimits StudyLimits();
 
 // The plant of a scenario: the nominal chain scaled as the scenario says, its friction, armature,
 // hand and cuff.

@@ -22,6 +22,11 @@
 
 namespace {
 
+// SIGINT/SIGTERM end a run at the next tick: the firmware's safe stop goes out, the logs are
+// written, and the status says it was interrupted (130).
+volatile std::sig_atomic_t g_stop = 0;
+void OnSignal(int) { g_stop = 1; }
+
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -41,6 +46,10 @@ int Run(const std::string& scenario_path, const std::string& controller, const s
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
   options.truth_path = truth;
+  options.limits = exo::study::StudyLimits();
+  options.stop_flag = &g_stop;
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
   const auto start = std::chrono::steady_clock::now();
   const exo::study::RunResult result = exo::study::RunInProcess(scenario, options);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -55,6 +64,15 @@ int Run(const std::string& scenario_path, const std::string& controller, const s
               result.metrics.peak_force, result.ticks, seconds);
   std::printf("run: wrote %s/timeseries.csv, %s/metrics.json%s\n", out.c_str(), out.c_str(),
               plotted ? ", force.png, torque.png, surface.png" : " (no plots: gnuplot not found)");
+  if (result.fault_tick >= 0) {
+    std::printf("run: supervisor fault at tick %ld: %s%s%s (safe torque off from then on)\n", result.fault_tick,
+                exo::app::FaultCauseName(result.fault_cause), result.fault_joint >= 0 ? ", joint " : "",
+                result.fault_joint >= 0 ? std::to_string(result.fault_joint + 1).c_str() : "");
+  }
+  if (result.interrupted) {
+    std::printf("run: interrupted after %u ticks (actuators stopped, logs written)\n", result.ticks);
+    return 130;
+  }
   return result.finite ? 0 : 1;
 }
 

@@ -135,6 +135,7 @@ int RunPaperStudy(const PaperOptions& options) {
     Job& job = jobs[i];
     RunOptions run;
     run.controller = job.controller;
+    run.limits = StudyLimits();
     if (job.tuned) {
       for (const auto& t : tuned) {
         if (t.controller == job.controller) run.params = t.params;

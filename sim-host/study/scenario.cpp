@@ -122,7 +122,80 @@ ForceTerm ParseForce(const Reader& r, const toml::table& t, int index) {
   return f;
 }
 
+const std::set<std::string> kFaultKeys = {"start_s", "loss_bus0", "loss_bus1", "late_motor", "silent_motor",
+                                          "out_of_range_motor", "sensor_stuck", "sensor_silent",
+                                          "sensor_overload", "garbage_per_tick", "seed"};
+
+void ParseFaults(const Reader& r, const toml::table& t, plant::FaultPlan* f) {
+  r.OnlyKeys(t, kFaultKeys, "faults.");
+  const auto probability = [&](const char* key, double* out) {
+    if (const toml::node* v = t.get(key)) {
+      *out = r.Number(*v, std::string("faults.") + key);
+      if (*out < 0 || *out > 1) r.Fail(v->source(), std::string("'faults.") + key + "' must be in [0, 1]");
+    }
+  };
+  const auto joint = [&](const char* key, int* out) {
+    if (const toml::node* v = t.get(key)) {
+      const auto j = v->value<std::int64_t>();
+      if (!j || *j < 1 || *j > 5) r.Fail(v->source(), std::string("'faults.") + key + "' must be a joint, 1 to 5");
+      *out = static_cast<int>(*j) - 1;
+    }
+  };
+  const auto flag = [&](const char* key, bool* out) {
+    if (const toml::node* v = t.get(key)) {
+      const auto b = v->value<bool>();
+      if (!b) r.Fail(v->source(), std::string("'faults.") + key + "' must be true or false");
+      *out = *b;
+    }
+  };
+  if (const toml::node* v = t.get("start_s")) f->start_s = r.NonNegative(*v, "faults.start_s");
+  probability("loss_bus0", &f->loss_probability[0]);
+  probability("loss_bus1", &f->loss_probability[1]);
+  joint("late_motor", &f->late_motor);
+  joint("silent_motor", &f->silent_motor);
+  joint("out_of_range_motor", &f->out_of_range_motor);
+  flag("sensor_stuck", &f->sensor_stuck);
+  flag("sensor_silent", &f->sensor_silent);
+  flag("sensor_overload", &f->sensor_overload);
+  if (const toml::node* v = t.get("garbage_per_tick")) {
+    const auto n = v->value<std::int64_t>();
+    if (!n || *n < 0 || *n > 50) r.Fail(v->source(), "'faults.garbage_per_tick' must be an integer, 0 to 50");
+    f->garbage_per_tick = static_cast<int>(*n);
+  }
+  if (const toml::node* v = t.get("seed")) {
+    const auto seed = v->value<std::int64_t>();
+    if (!seed || *seed < 0) r.Fail(v->source(), "'faults.seed' must be a non-negative integer");
+    f->seed = static_cast<std::uint64_t>(*seed);
+  }
+}
+
 }  // namespace
+
+void ApplyFaultSetting(const std::string& assignment, plant::FaultPlan* faults) {
+  const std::size_t equals = assignment.find('=');
+  if (equals == std::string::npos || equals == 0) {
+    throw ScenarioError("--fault: expected KEY=VALUE, got '" + assignment + "'");
+  }
+  const std::string key = assignment.substr(0, equals);
+  if (kFaultKeys.count(key) == 0) {
+    throw ScenarioError("--fault: unknown key '" + key + "'");
+  }
+  toml::table table;
+  try {
+    const std::string text = key + " = " + assignment.substr(equals + 1);
+    table = toml::parse(std::string_view(text), std::string_view("--fault"));
+  } catch (const toml::parse_error& error) {
+    throw ScenarioError("--fault: " + assignment + ": " + std::string(error.description()));
+  }
+  try {
+    ParseFaults(Reader("--fault"), table, faults);
+  } catch (const ScenarioError& error) {
+    // "--fault:1: message" reads better without the line of a one-line text.
+    std::string message = error.what();
+    const std::string prefix = "--fault:1: ";
+    throw ScenarioError("--fault: " + (message.rfind(prefix, 0) == 0 ? message.substr(prefix.size()) : message));
+  }
+}
 
 Scenario::Scenario() {
   coulomb_nm = Eigen::Map<const Eigen::Matrix<double, 5, 1>>(kCoulomb);
@@ -155,7 +228,8 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name) 
                         std::string(error.description()));
   }
   const Reader r(source_name);
-  r.OnlyKeys(root, {"name", "description", "duration_s", "initial", "force", "plant", "human", "cuff", "sensor"}, "");
+  r.OnlyKeys(root, {"name", "description", "duration_s", "initial", "force", "plant", "human", "cuff", "sensor",
+                   "faults"}, "");
   Scenario s;
   s.file = source_name;
   s.name = r.String(r.Required(root, "name", ""), "name");
@@ -212,6 +286,9 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name) 
       if (!seed || *seed < 0) r.Fail(v->source(), "'sensor.seed' must be a non-negative integer");
       s.seed = static_cast<std::uint64_t>(*seed);
     }
+  }
+  if (const toml::node* n = root.get("faults")) {
+    ParseFaults(r, r.Table(*n, "faults"), &s.faults);
   }
   return s;
 }

@@ -5,6 +5,8 @@
 #pragma once
 
 #include <Eigen/Core>
+
+#include "exo/plant/plant_peer.hpp"
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -51,6 +53,8 @@ struct Scenario {
   Eigen::Vector3d sensor_bias_n = Eigen::Vector3d::Zero();
   double sensor_noise_n = 0.02;
   std::uint64_t seed = 1;
+  // [faults]: what the plant injects (plant_peer.hpp, docs/safety.md). Joints are 1-5 in the file.
+  plant::FaultPlan faults{};
 
   Scenario();
   Eigen::Vector3d VoluntaryForce(double t_s) const;
@@ -59,5 +63,8 @@ struct Scenario {
 // Throws ScenarioError("FILE:LINE: message") on any problem.
 Scenario LoadScenario(const std::string& path);
 Scenario ParseScenario(const std::string& text, const std::string& source_name);
+// One [faults] key from the command line ("silent_motor=4"), checked as in a file; throws
+// ScenarioError("--fault: message").
+void ApplyFaultSetting(const std::string& assignment, plant::FaultPlan* faults);
 
 }  // namespace exo::study

@@ -64,6 +64,7 @@ TuneResult Tune(const Scenario& tuning, ControllerKind controller, int budget, s
   best.controller = controller;
   RunOptions options;
   options.controller = controller;
+  options.limits = StudyLimits();
   options.keep_samples = false;
   const RunResult first = RunInProcess(tuning, options);
   best.default_objective = first.finite ? TuneObjective(first.metrics) : std::numeric_limits<double>::infinity();

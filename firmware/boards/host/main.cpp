@@ -6,6 +6,9 @@
 // lockstep: the next tick starts as soon as the last one is done (plant time = SYNC count x dt).
 // realtime: SYNC paced by an absolute-deadline timer; period jitter and deadline misses reported.
 // SIGINT/SIGTERM end the run with zero torque and the exit frame sent to every actuator first.
+// SIGUSR1 is the explicit recovery command of the supervisor (docs/safety.md): honoured in fault
+// once a tick was healthy. Exit status: 0, 130 on a signal, 3 if the run ended in fault, 2 on bad
+// usage, 1 if a bus cannot be opened.
 // This is the host board only: its command line and statistics use the C++ library (CLI11,
 // std::string, std::vector); nothing in this file is part of an MCU image, and the control loop
 // it drives is the heap-free one.
@@ -23,7 +26,9 @@
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
+volatile std::sig_atomic_t g_recover = 0;
 void OnSignal(int) { g_stop = 1; }
+void OnRecover(int) { g_recover = 1; }
 
 double Percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0;
@@ -38,6 +43,7 @@ int main(int argc, char** argv) {
   int rate_hz = 1000;
   int reply_timeout_us = 0;
   double duration_s = 10.0;
+  int max_overruns = -1;
   app.add_option("--controller", controller_name, "smc|fitsmc|afitsmc|passivity|afsmc|gravity|admittance");
   app.add_option("--bus0", bus0, "Interface of bus 0 (motors 1-3)");
   app.add_option("--bus1", bus1, "Interface of bus 1 (motors 4-5, sensor)");
@@ -47,6 +53,9 @@ int main(int argc, char** argv) {
   app.add_option("--reply-timeout-us", reply_timeout_us,
                  "Deadline of each poll round (default: 1 s in lockstep, half a period in realtime)")
       ->check(CLI::Range(50, 10000000));
+  app.add_option("--max-overruns", max_overruns,
+                 "Consecutive overrun ticks before a fault (default: 3 in realtime, not checked in lockstep; 0: off)")
+      ->check(CLI::Range(0, 1000000));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& help) {
@@ -62,6 +71,7 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
+  std::signal(SIGUSR1, OnRecover);
 
   static exo::hal::SocketCanBus buses[2];
   static exo::hal::HostClock clock;
@@ -81,6 +91,8 @@ int main(int argc, char** argv) {
   // Lockstep is about determinism: a slow peer is waited for. Real time is about deadlines.
   config.reply_timeout_us = static_cast<std::uint32_t>(
       reply_timeout_us > 0 ? reply_timeout_us : (mode == "lockstep" ? 1000000 : 1000000 / rate_hz / 2));
+  // A lockstep tick waits for a slow peer by design: its duration is not an overrun.
+  config.limits.overrun_ticks = max_overruns >= 0 ? max_overruns : (mode == "lockstep" ? 0 : 3);
   static auto loop = std::make_unique<exo::app::ControlLoop<double>>(
       std::array<exo::hal::CanBus*, 2>{&buses[0], &buses[1]}, &clock);
   if (loop->Configure(config, kind, exo::model::MakeExoChain<double>(), {}) != exo::Status::kOk) {
@@ -97,6 +109,7 @@ int main(int argc, char** argv) {
   const std::uint64_t first_deadline = start + config.period_us;
   long k = 0;
   long skipped = 0;
+  bool fault_reported = false;
   for (long slot = 0; slot < ticks && g_stop == 0; ++slot, ++k) {
     if (realtime) {
       const std::uint64_t deadline = first_deadline + static_cast<std::uint64_t>(slot) * config.period_us;
@@ -113,7 +126,20 @@ int main(int argc, char** argv) {
       jitter_us.push_back(static_cast<double>(clock.NowMicros() - deadline));
     }
     const std::uint64_t tick_start = realtime ? clock.NowMicros() : 0;
+    if (g_recover != 0) {
+      g_recover = 0;
+      std::printf("exo-fw: recovery %s at tick %ld\n", loop->RequestRecovery() ? "accepted" : "refused", k);
+    }
     const exo::app::TickReport report = loop->Tick();
+    if (report.state == exo::app::SupervisorState::kFault && !fault_reported) {
+      fault_reported = true;
+      std::printf("exo-fw: fault at tick %ld: %s%s%s; safe torque off (zero torque, exit frames)\n", k,
+                  exo::app::FaultCauseName(report.cause), report.fault_joint >= 0 ? ", joint " : "",
+                  report.fault_joint >= 0 ? std::to_string(report.fault_joint + 1).c_str() : "");
+      std::fflush(stdout);
+    } else if (report.state != exo::app::SupervisorState::kFault) {
+      fault_reported = false;
+    }
     incomplete += report.replies_complete ? 0 : 1;
     misses += (realtime && clock.NowMicros() - tick_start > config.period_us) ? 1 : 0;
   }
@@ -129,5 +155,11 @@ int main(int argc, char** argv) {
                 Percentile(jitter_us, 0.5), Percentile(jitter_us, 0.99),
                 jitter_us.empty() ? 0.0 : *std::max_element(jitter_us.begin(), jitter_us.end()), misses, skipped);
   }
-  return g_stop != 0 ? 130 : 0;
+  const exo::app::Supervisor& supervisor = loop->supervisor();
+  std::printf("exo-fw: supervisor %s%s%s\n", exo::app::SupervisorStateName(supervisor.state()),
+              supervisor.state() == exo::app::SupervisorState::kFault ? ": " : "",
+              supervisor.state() == exo::app::SupervisorState::kFault ? exo::app::FaultCauseName(supervisor.cause())
+                                                                         : "");
+  if (g_stop != 0) return 130;
+  return supervisor.state() == exo::app::SupervisorState::kFault ? 3 : 0;
 }

@@ -4,6 +4,8 @@
 // --ticks SYNCs, until the firmware has taken every actuator out of motor mode (its stop), or until
 // the buses are idle for --idle-ms after the first frame.
 //   exo-plant --scenario FILE [--bus0 vcan0] [--bus1 vcan1] [--truth FILE] [--candump FILE] [--ticks N]
+//             [--fault KEY=VALUE ...]
+// SIGINT/SIGTERM end the run with the ground-truth and candump logs flushed and closed.
 // Prints the bus-time accounting at the end. Exit 0, 2 on bad usage, 1 if a bus cannot be opened.
 #include <poll.h>
 
@@ -37,10 +39,16 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--idle-ms", idle_ms, "Stop after this long without frames")->check(CLI::Range(10, 600000));
   app.add_option("--substeps", substeps, "RK4 steps per control period")->check(CLI::Range(1, 1000));
+  std::vector<std::string> fault_settings;
+  app.add_option("--fault", fault_settings,
+                 "Inject a fault, KEY=VALUE as in a scenario's [faults] table (docs/safety.md); repeatable");
   exo::study::Scenario scenario;
   try {
     app.parse(argc, argv);
     scenario = exo::study::LoadScenario(scenario_path);
+    for (const std::string& setting : fault_settings) {
+      exo::study::ApplyFaultSetting(setting, &scenario.faults);
+    }
   } catch (const CLI::CallForHelp& help) {
     return app.exit(help);
   } catch (const CLI::ParseError& error) {
@@ -67,7 +75,7 @@ int main(int argc, char** argv) {
   sensor.noise_n = scenario.sensor_noise_n;
   sensor.seed = scenario.seed;
   exo::plant::PlantPeer peer(&plant, layout, sensor, [&](double t) { return scenario.VoluntaryForce(t); },
-                             substeps);
+                             substeps, scenario.faults);
   peer.AttachBus(0, &buses[0]);
   peer.AttachBus(1, &buses[1]);
   exo::plant::TruthLog truth;
@@ -144,5 +152,10 @@ int main(int argc, char** argv) {
               "%u unknown frames\n",
               peer.syncs(), worst_bits[0], worst_bits[1], layout.period_us, peer.ticks_over_budget(),
               peer.unknown_frames());
+  if (scenario.faults.any()) {
+    std::printf("exo-plant: faults injected from %.3f s: %u frames lost, %u garbage frames\n", scenario.faults.start_s,
+                peer.dropped_frames(), peer.injected_frames());
+  }
+  if (g_stop != 0) return 130;
   return 0;
 }

@@ -7,8 +7,11 @@
 //      collected together, since the buses are independent;
 //   4. the controller computes the torques for the next tick.
 // Heap-free; the buses and the clock come from the board's composition root. Commands leaving
-// here are always finite and inside the motor's torque range: a missing or non-finite input
-// makes the loop command zero torque (the supervisor of docs/safety.md builds on this).
+// here are always finite and inside the motor's torque range. The supervisor (supervisor.hpp,
+// docs/safety.md) decides each tick: waiting for the devices, the tick polls with enter-motor-mode
+// frames; running, with the torques; in fault, with zero torque followed by the exit frame to
+// every actuator, every tick while the fault lasts. A reply counts only for a motor polled in this
+// tick and not yet answered: late, duplicate or unsolicited replies are counted and dropped.
 #pragma once
 
 #include <array>
@@ -21,6 +24,7 @@
 #include "exo/drivers/sync_frame.hpp"
 #include "exo/hal/can.hpp"
 #include "exo/hal/clock.hpp"
+#include "supervisor.hpp"
 
 namespace exo::app {
 
@@ -44,6 +48,7 @@ struct LoopConfig {
   std::uint8_t sensor_bus = 1;
   std::uint32_t period_us = 1000;          // control period
   std::uint32_t reply_timeout_us = 300;    // per poll round
+  SupervisorLimits limits{};
 };
 
 struct TickReport {
@@ -51,6 +56,12 @@ struct TickReport {
   bool replies_complete = false;  // every actuator answered
   bool sensor_fresh = false;      // a complete sample arrived this tick
   std::uint32_t malformed = 0;    // frames dropped this tick
+  std::uint32_t unexpected_replies = 0;  // late, duplicate or unsolicited replies dropped
+  SupervisorState state = SupervisorState::kBoot;  // after this tick
+  FaultCause cause = FaultCause::kNone;
+  int fault_joint = -1;
+  bool safe_stop_sent = false;    // zero torque and the exit frame went to every actuator
+  int sensor_repeats = 0;         // consecutive bit-identical sensor samples
   control::ControlOutput<double, kJoints> control{};  // as double for logs, whatever the Scalar
 };
 
@@ -86,90 +97,95 @@ class ControlLoop {
     }
     command_.setZero();
     tick_ = 0;
+    supervisor_.Configure(config.limits);
     return Status::kOk;
   }
 
-  // Puts every actuator in motor mode and starts and biases the sensor.
+  // Boots the supervisor, puts every actuator in motor mode (their answers confirm it) and starts
+  // and biases the sensor. Running once every actuator answered; otherwise the ticks retry.
   void Start() {
+    supervisor_.Boot();
+    confirmed_ = {};
+    std::array<bool, kJoints> polled{};
     for (int j = 0; j < kJoints; ++j) {
-      SendOn(config_.motors[j].bus,
-             drivers::EncodeMitSpecial(config_.motors[j].can_id, drivers::MitSpecial::kEnterMotorMode));
-      DrainReplies();
+      SendOn(config_.motors[j].bus, EnterFrame(j));
+      polled[j] = true;
+      DrainReplies(polled, &confirmed_);
     }
     SendOn(config_.sensor_bus, drivers::EncodeRftCommand(drivers::kRftSetBias));
     SendOn(config_.sensor_bus, drivers::EncodeRftCommand(drivers::kRftStart));
     controller_.Reset();
+    supervisor_.DevicesChecked(AllConfirmed());
   }
 
-  // Zero torque to every actuator, then the exit frame: the safe stop.
-  void Stop() {
-    command_.setZero();
-    for (int j = 0; j < kJoints; ++j) {
-      SendOn(config_.motors[j].bus, Command(j));
-      SendOn(config_.motors[j].bus,
-             drivers::EncodeMitSpecial(config_.motors[j].can_id, drivers::MitSpecial::kExitMotorMode));
+  // The explicit recovery command (docs/safety.md): accepted in fault once a tick was healthy;
+  // the next ticks put the actuators in motor mode again.
+  bool RequestRecovery() {
+    if (!supervisor_.RequestRecovery()) {
+      return false;
     }
-    DrainReplies();
+    confirmed_ = {};
+    command_.setZero();
+    controller_.Reset();
+    return true;
   }
 
   TickReport Tick() {
     TickReport report;
     report.tick = tick_;
     const std::uint64_t start_us = clock_->NowMicros();
+    bus_off_ = false;
     for (int b = 0; b < config_.buses; ++b) {
       SendOn(b, drivers::EncodeSync(static_cast<std::uint8_t>(tick_ & 0xFF)));
     }
-    // Poll: each round sends the next command on every bus, then collects the replies.
-    std::array<bool, kJoints> answered{};
-    std::array<int, kMaxBuses> next{};  // index into the bus's motor list
-    for (int round = 0; round < kJoints; ++round) {
-      bool sent_any = false;
-      std::array<int, kMaxBuses> expected{-1, -1};
-      for (int b = 0; b < config_.buses; ++b) {
-        const int j = NthMotorOnBus(b, next[b]);
-        if (j >= 0) {
-          SendOn(b, Command(j));
-          ++next[b];
-          expected[b] = j;
-          sent_any = true;
-        }
+    const SupervisorState state = supervisor_.state();
+    if (state == SupervisorState::kWaitDevices) {
+      Poll(start_us, PollFrame::kEnter, &confirmed_, &report);
+      supervisor_.DevicesChecked(AllConfirmed());
+    } else {
+      std::array<bool, kJoints> answered{};
+      Poll(start_us, PollFrame::kCommand, &answered, &report);
+      report.replies_complete = true;
+      for (const bool a : answered) {
+        report.replies_complete = report.replies_complete && a;
       }
-      if (!sent_any) {
-        break;
+      if (state == SupervisorState::kRun) {
+        RunController(answered, &report);
+      } else {
+        (void)supervisor_.CheckInputs(Health(answered));  // for the recovery's precondition
       }
-      // The sensor's frames for this tick come right after SYNC: expect them in the first round.
-      Collect(start_us + config_.reply_timeout_us * static_cast<std::uint32_t>(round + 1), expected,
-              round == 0, &answered, &report);
-    }
-    report.replies_complete = true;
-    for (const bool a : answered) {
-      report.replies_complete = report.replies_complete && a;
     }
     report.sensor_fresh = sensor_fresh_;
+    report.sensor_repeats = sensor_repeats_;
     sensor_fresh_ = false;
-
-    control::Measurements<Scalar, kJoints> m;
-    m.q = position_;
-    m.qd = velocity_;
-    m.cuff_force = force_;
-    const Scalar dt = static_cast<Scalar>(config_.period_us) * Scalar(1e-6);
-    const auto out = report.replies_complete ? controller_.Step(m, dt)
-                                             : control::ControlOutput<Scalar, kJoints>{};
-    // Only a finite, complete result becomes the next command; anything else commands zero.
-    command_ = (out.status == Status::kOk && report.replies_complete && out.torque.allFinite())
-                   ? out.torque
-                   : Joint(Joint::Zero());
+    if (supervisor_.state() != SupervisorState::kRun) {
+      command_.setZero();
+    }
+    if (supervisor_.state() == SupervisorState::kFault) {
+      SendSafeStop();
+      report.safe_stop_sent = true;
+      std::array<bool, kJoints> all{};
+      all.fill(true);
+      std::array<bool, kJoints> ignored{};
+      DrainReplies(all, &ignored);  // their answers, so that the next tick starts from silence
+    }
     report.control.torque = command_.template cast<double>();
-    report.control.error = out.error.template cast<double>();
-    report.control.surface = out.surface.template cast<double>();
-    report.control.gain1 = out.gain1.template cast<double>();
-    report.control.gain2 = out.gain2.template cast<double>();
-    report.control.status = report.replies_complete ? out.status : Status::kTimeout;
-    report.control.saturated = out.saturated;
+    report.state = supervisor_.state();
+    report.cause = supervisor_.cause();
+    report.fault_joint = supervisor_.fault_joint();
+    last_tick_overran_ = clock_->NowMicros() - start_us > config_.period_us;
     ++tick_;
     return report;
   }
 
+  // Zero torque to every actuator, then the exit frame: the safe stop.
+  void Stop() {
+    SendSafeStop();
+    std::array<bool, kJoints> ignored{};
+    DrainReplies(ignored, &ignored);
+  }
+
+  const Supervisor& supervisor() const { return supervisor_; }
   const Joint& position() const { return position_; }
   const Joint& velocity() const { return velocity_; }
   const Joint& command() const { return command_; }
@@ -202,6 +218,8 @@ class ControlLoop {
     return -1;
   }
 
+  enum class PollFrame : std::uint8_t { kCommand, kEnter };
+
   hal::CanFrame Command(int j) const {
     drivers::MitCommand c;
     const float limit = config_.motors[j].ranges.torque_nm;
@@ -210,13 +228,118 @@ class ControlLoop {
     return drivers::EncodeMitCommand(config_.motors[j].can_id, c, config_.motors[j].ranges);
   }
 
-  void SendOn(int bus, const hal::CanFrame& frame) { (void)buses_[bus]->Send(frame); }
+  hal::CanFrame EnterFrame(int j) const {
+    return drivers::EncodeMitSpecial(config_.motors[j].can_id, drivers::MitSpecial::kEnterMotorMode);
+  }
+
+  void SendOn(int bus, const hal::CanFrame& frame) {
+    if (buses_[bus]->Send(frame) == Status::kBusOff) {
+      bus_off_ = true;
+    }
+  }
+
+  // Every actuator gets a zero-torque command, then the exit frame (out of motor mode it holds no
+  // torque whatever arrives later); the sensor keeps running for the log.
+  void SendSafeStop() {
+    command_.setZero();
+    for (int j = 0; j < kJoints; ++j) {
+      SendOn(config_.motors[j].bus, Command(j));
+      SendOn(config_.motors[j].bus,
+             drivers::EncodeMitSpecial(config_.motors[j].can_id, drivers::MitSpecial::kExitMotorMode));
+    }
+  }
+
+  bool AllConfirmed() const {
+    bool all = true;
+    for (const bool c : confirmed_) all = all && c;
+    return all;
+  }
+
+  // Poll: each round sends the next frame on every bus (a command, or the enter frame to an actuator
+  // not yet confirmed), then collects that round's replies; the sensor's frames for this tick come
+  // right after SYNC, so the first round expects them too.
+  void Poll(std::uint64_t start_us, PollFrame kind, std::array<bool, kJoints>* answered, TickReport* report) {
+    std::array<bool, kJoints> polled{};
+    std::array<int, kMaxBuses> next{};  // index into the bus's motor list
+    for (int round = 0; round < kJoints; ++round) {
+      bool sent_any = false;
+      std::array<int, kMaxBuses> expected{-1, -1};
+      for (int b = 0; b < config_.buses; ++b) {
+        int j = NthMotorOnBus(b, next[b]);
+        while (kind == PollFrame::kEnter && j >= 0 && (*answered)[j]) {  // skip the confirmed
+          j = NthMotorOnBus(b, ++next[b]);
+        }
+        if (j >= 0) {
+          SendOn(b, kind == PollFrame::kEnter ? EnterFrame(j) : Command(j));
+          polled[j] = true;
+          ++next[b];
+          expected[b] = j;
+          sent_any = true;
+        }
+      }
+      if (!sent_any && round > 0) {
+        break;
+      }
+      Collect(start_us + config_.reply_timeout_us * static_cast<std::uint32_t>(round + 1), expected,
+              round == 0, polled, answered, report);
+      if (!sent_any) {
+        break;
+      }
+    }
+  }
+
+  TickHealth Health(const std::array<bool, kJoints>& answered) const {
+    TickHealth h;
+    for (int j = 0; j < kJoints; ++j) {
+      h.replied[j] = answered[j];
+      h.position_rad[j] = static_cast<float>(position_[j]);
+      h.velocity_rad_s[j] = static_cast<float>(velocity_[j]);
+    }
+    h.sensor_fresh = sensor_fresh_;
+    h.sensor_overload = sensor_overload_;
+    h.sensor_repeats = sensor_repeats_;
+    h.force_finite = force_.allFinite();
+    h.bus_off = bus_off_;
+    h.overrun = last_tick_overran_;
+    return h;
+  }
+
+  // Supervised control: inputs checked, the controller stepped only on a complete tick, its result
+  // checked; a missing reply (not yet a fault) commands zero torque for the tick.
+  void RunController(const std::array<bool, kJoints>& answered, TickReport* report) {
+    if (!supervisor_.CheckInputs(Health(answered))) {
+      return;
+    }
+    if (!report->replies_complete) {
+      command_.setZero();
+      report->control.status = Status::kTimeout;
+      return;
+    }
+    control::Measurements<Scalar, kJoints> m;
+    m.q = position_;
+    m.qd = velocity_;
+    m.cuff_force = force_;
+    const Scalar dt = static_cast<Scalar>(config_.period_us) * Scalar(1e-6);
+    const auto out = controller_.Step(m, dt);
+    const bool finite = out.status == Status::kOk && out.torque.allFinite();
+    if (!supervisor_.CheckOutputs(finite, out.saturated)) {
+      return;
+    }
+    command_ = out.torque;
+    report->control.error = out.error.template cast<double>();
+    report->control.surface = out.surface.template cast<double>();
+    report->control.gain1 = out.gain1.template cast<double>();
+    report->control.gain2 = out.gain2.template cast<double>();
+    report->control.status = out.status;
+    report->control.saturated = out.saturated;
+  }
 
   // Reads each bus until it has delivered what this round expects (the reply of motor
   // expected[b], and on the sensor's bus the sensor sample if `want_sensor`) or the deadline
   // passed. Frames that arrive meanwhile are dispatched too.
   void Collect(std::uint64_t deadline_us, const std::array<int, kMaxBuses>& expected, bool want_sensor,
-               std::array<bool, kJoints>* answered, TickReport* report) {
+               const std::array<bool, kJoints>& polled, std::array<bool, kJoints>* answered,
+               TickReport* report) {
     for (int b = 0; b < config_.buses; ++b) {
       hal::CanFrame frame;
       // Bounded: a bus cannot deliver more frames than its queue holds before the deadline.
@@ -226,33 +349,38 @@ class ControlLoop {
         if (reply_done && sensor_done) {
           break;
         }
-        if (buses_[b]->Receive(&frame, deadline_us) != Status::kOk) {
+        const Status status = buses_[b]->Receive(&frame, deadline_us);
+        if (status != Status::kOk) {
+          bus_off_ = bus_off_ || status == Status::kBusOff;
           break;
         }
-        Dispatch(b, frame, answered, report);
+        Dispatch(b, frame, polled, answered, report);
       }
     }
   }
 
   // Start and stop: read whatever answers arrive until the deadline.
-  void DrainReplies() {
-    std::array<bool, kJoints> ignored{};
+  void DrainReplies(const std::array<bool, kJoints>& polled, std::array<bool, kJoints>* answered) {
     TickReport unused;
     const std::uint64_t deadline = clock_->NowMicros() + config_.reply_timeout_us;
     for (int b = 0; b < config_.buses; ++b) {
       hal::CanFrame frame;
       for (int guard = 0; guard < 64 && buses_[b]->Receive(&frame, deadline) == Status::kOk; ++guard) {
-        Dispatch(b, frame, &ignored, &unused);
+        Dispatch(b, frame, polled, answered, &unused);
       }
     }
   }
 
-  void Dispatch(int bus, const hal::CanFrame& frame, std::array<bool, kJoints>* answered,
-                TickReport* report) {
+  void Dispatch(int bus, const hal::CanFrame& frame, const std::array<bool, kJoints>& polled,
+                std::array<bool, kJoints>* answered, TickReport* report) {
     if (frame.id == drivers::kMitReplyId) {
       for (int j = 0; j < kJoints; ++j) {
         if (config_.motors[j].bus != bus || frame.dlc < 1 || frame.data[0] != config_.motors[j].can_id) {
           continue;
+        }
+        if (!polled[j] || (*answered)[j]) {
+          ++report->unexpected_replies;
+          return;
         }
         drivers::MitReply reply;
         if (drivers::DecodeMitReply(frame, config_.motors[j].ranges, &reply) == Status::kOk) {
@@ -273,6 +401,11 @@ class ControlLoop {
         for (int i = 0; i < 3; ++i) {
           force_[i] = static_cast<Scalar>(counts.force[i]) / Scalar(drivers::kRftForceCountsPerNewton);
         }
+        sensor_overload_ = counts.overload != 0;
+        // A live sensor's noise moves its counts: a bit-identical sample is counted as a repeat.
+        const bool same = counts.force == last_counts_.force && counts.torque == last_counts_.torque;
+        sensor_repeats_ = same ? sensor_repeats_ + 1 : 0;
+        last_counts_ = counts;
         sensor_fresh_ = true;
       } else if (status == Status::kMalformed) {
         ++report->malformed;
@@ -292,6 +425,13 @@ class ControlLoop {
   Joint command_ = Joint::Zero();
   Eigen::Matrix<Scalar, 3, 1> force_ = Eigen::Matrix<Scalar, 3, 1>::Zero();
   bool sensor_fresh_ = false;
+  bool sensor_overload_ = false;
+  int sensor_repeats_ = 0;  // consecutive samples identical to the one before
+  drivers::RftCounts last_counts_{};
+  bool bus_off_ = false;
+  bool last_tick_overran_ = false;
+  std::array<bool, kJoints> confirmed_{};  // answered the enter frame
+  Supervisor supervisor_;
   std::uint32_t tick_ = 0;
 };
 

@@ -8,9 +8,13 @@
 //   special frames: enter/exit motor mode (out of motor mode the torque is zero), set zero;
 //   RFT command: start, stop, bias (the sensor zeroes its current reading).
 // Every frame is charged its worst-case bit time per bus and tick (can-utils' canframelen).
+// A FaultPlan injects faults from a given time on (docs/safety.md has the matrix): frame loss,
+// late replies, a silent actuator, a stuck, silent or overloaded sensor, garbage frames, and
+// out-of-range values in replies. The bus going down and the process dying are the test's to do.
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <random>
@@ -27,6 +31,26 @@ struct SensorParams {
   std::uint64_t seed = 1;
 };
 
+// Faults the plant injects, from start_s [s, plant time] on. Motor indices are 0-based joints;
+// -1 means none.
+struct FaultPlan {
+  double start_s = 0.0;
+  std::array<double, 2> loss_probability{};  // per bus: each frame the plant sends is lost
+  int late_motor = -1;          // its replies are held back and sent after the next SYNC
+  int silent_motor = -1;        // stops answering
+  int out_of_range_motor = -1;  // its replies report a position at the end of the motor's range
+  bool sensor_stuck = false;    // repeats the last sample it sent, whatever the force
+  bool sensor_silent = false;   // stops sending samples
+  bool sensor_overload = false; // sets the overload flag in its samples
+  int garbage_per_tick = 0;     // random frames (ID, DLC, payload) per tick on each bus
+  std::uint64_t seed = 7;
+
+  bool any() const {
+    return loss_probability[0] > 0 || loss_probability[1] > 0 || late_motor >= 0 || silent_motor >= 0 ||
+           out_of_range_motor >= 0 || sensor_stuck || sensor_silent || sensor_overload || garbage_per_tick > 0;
+  }
+};
+
 // Worst-case bits of a classic standard-ID frame incl. interframe space: 55 + 10 n.
 constexpr int WorstCaseFrameBits(int dlc) { return 55 + 10 * dlc; }
 
@@ -35,9 +59,10 @@ class PlantPeer {
   static constexpr int N = app::kJoints;
 
   PlantPeer(Plant<N>* plant, const app::LoopConfig& layout, const SensorParams& sensor,
-            Plant<N>::VoluntaryForce human, int substeps)
+            Plant<N>::VoluntaryForce human, int substeps, const FaultPlan& faults = {})
       : plant_(plant), layout_(layout), sensor_(sensor), human_(std::move(human)),
-        substeps_(substeps), random_(sensor.seed), ports_{{{this, 0}, {this, 1}}} {}
+        substeps_(substeps), faults_(faults), random_(sensor.seed), fault_random_(faults.seed),
+        ports_{{{this, 0}, {this, 1}}} {}
 
   hal::FrameHandler* port(int bus) { return &ports_[bus]; }
   // The bus the plant answers on (an in-memory node or a SocketCAN bus).
@@ -52,6 +77,11 @@ class PlantPeer {
   std::uint32_t ticks_over_budget() const { return over_budget_; }
   std::uint32_t unknown_frames() const { return unknown_frames_; }
   std::uint32_t syncs() const { return syncs_; }
+  std::uint32_t injected_frames() const { return injected_frames_; }  // garbage frames sent
+  double max_command_nm() const { return max_command_nm_; }
+  bool faults_active() const { return FaultsActive(); }  // largest |t_ff| decoded [N m]
+  bool motor_mode(int j) const { return motor_mode_[j]; }
+  std::uint32_t dropped_frames() const { return dropped_frames_; }    // lost by the loss fault
   // True once every actuator has entered motor mode and then left it again (the firmware's stop).
   bool all_motors_released() const {
     for (int j = 0; j < N; ++j) {
@@ -71,10 +101,30 @@ class PlantPeer {
 
   void Charge(int bus, const hal::CanFrame& frame) { bits_[bus] += WorstCaseFrameBits(frame.dlc); }
 
+  bool FaultsActive() const { return faults_.any() && syncs_ * layout_.period_us * 1e-6 >= faults_.start_s + 1e-9; }
+
   void Send(int bus, const hal::CanFrame& frame) {
+    if (FaultsActive() && faults_.loss_probability[bus] > 0 &&
+        std::uniform_real_distribution<double>(0.0, 1.0)(fault_random_) < faults_.loss_probability[bus]) {
+      ++dropped_frames_;
+      return;
+    }
     Charge(bus, frame);
     if (nodes_[bus] != nullptr) {
       (void)nodes_[bus]->Send(frame);
+    }
+  }
+
+  void SendGarbage() {
+    for (int b = 0; b < app::kMaxBuses; ++b) {
+      for (int k = 0; k < faults_.garbage_per_tick; ++k) {
+        hal::CanFrame f;
+        f.id = static_cast<std::uint32_t>(fault_random_() & hal::kStandardIdMask);
+        f.dlc = static_cast<std::uint8_t>(fault_random_() % 9U);
+        for (auto& byte : f.data) byte = static_cast<std::uint8_t>(fault_random_());
+        ++injected_frames_;
+        Send(b, f);
+      }
     }
   }
 
@@ -112,6 +162,9 @@ class PlantPeer {
       } else if (drivers::DecodeMitCommand(frame, motor.ranges, &commands_[j]) != Status::kOk) {
         ++unknown_frames_;
         return;
+      } else {
+        const double t = commands_[j].torque_nm;
+        max_command_nm_ = std::isfinite(t) ? std::max(max_command_nm_, std::fabs(t)) : HUGE_VAL;
       }
       Reply(bus, j);
       return;
@@ -144,8 +197,15 @@ class PlantPeer {
     have_sync_ = true;
     last_sync_ = counter;
     ++syncs_;
-    if (sensor_running_) {
+    if (sensor_running_ && !(FaultsActive() && faults_.sensor_silent)) {
       EmitSensorSample();
+    }
+    if (has_late_reply_) {  // the reply held back from the last tick
+      has_late_reply_ = false;
+      Send(layout_.motors[faults_.late_motor].bus, late_reply_);
+    }
+    if (FaultsActive() && faults_.garbage_per_tick > 0) {
+      SendGarbage();
     }
   }
 
@@ -167,12 +227,25 @@ class PlantPeer {
   }
 
   void Reply(int bus, int j) {
+    const bool faulty = FaultsActive();
+    if (faulty && faults_.silent_motor == j) {
+      return;
+    }
     drivers::MitReply reply;
     reply.motor_id = layout_.motors[j].can_id;
     reply.position_rad = static_cast<float>(plant_->state().q[j] - zero_offset_[j]);
     reply.velocity_rad_s = static_cast<float>(plant_->state().qd[j]);
     reply.torque_nm = static_cast<float>(held_torque_[j]);
-    Send(bus, drivers::EncodeMitReply(reply, layout_.motors[j].ranges, 8));
+    if (faulty && faults_.out_of_range_motor == j) {
+      reply.position_rad = layout_.motors[j].ranges.position_rad;  // the encoder's end of range
+    }
+    const hal::CanFrame frame = drivers::EncodeMitReply(reply, layout_.motors[j].ranges, 8);
+    if (faulty && faults_.late_motor == j) {
+      late_reply_ = frame;
+      has_late_reply_ = true;
+      return;
+    }
+    Send(bus, frame);
   }
 
   // Cuff force in the sensor frame with bias and (optionally) noise, before the tare.
@@ -194,6 +267,12 @@ class PlantPeer {
       counts.force[i] = drivers::CountsFromValue(static_cast<float>(f[i]), drivers::kRftForceCountsPerNewton);
     }
     counts.overload = 0;
+    if (FaultsActive() && faults_.sensor_stuck) {
+      counts = last_counts_;
+    } else if (FaultsActive() && faults_.sensor_overload) {
+      counts.overload = 0x01;  // Fx over range
+    }
+    last_counts_ = counts;
     for (const auto& frame : drivers::EncodeRftSample(counts)) {
       Send(layout_.sensor_bus, frame);
     }
@@ -204,7 +283,15 @@ class PlantPeer {
   SensorParams sensor_;
   Plant<N>::VoluntaryForce human_;
   int substeps_;
+  FaultPlan faults_;
   std::mt19937_64 random_;
+  std::mt19937_64 fault_random_;
+  hal::CanFrame late_reply_{};
+  bool has_late_reply_ = false;
+  drivers::RftCounts last_counts_{};
+  std::uint32_t injected_frames_ = 0;
+  std::uint32_t dropped_frames_ = 0;
+  double max_command_nm_ = 0.0;
   std::array<Port, app::kMaxBuses> ports_;
   std::array<hal::CanBus*, app::kMaxBuses> nodes_{};
   std::function<void()> after_advance_;

@@ -1,0 +1,250 @@
+// SPDX-License-Identifier: MIT
+// The safety supervisor: an explicit state machine over the control loop (docs/safety.md).
+//
+//   kBoot --Boot()--> kWaitDevices --every actuator answered the enter frame--> kRun
+//   kWaitDevices --no answer within wait_devices_ticks--> kFault
+//   kRun --any fault condition--> kFault (latched: safe torque off every tick)
+//   kFault --RequestRecovery(), once the last tick was healthy--> kWaitDevices
+//
+// Fault conditions, checked every tick in kRun:
+//   an actuator's reply missing for reply_misses consecutive ticks (one or two missing ticks ride
+//   through with zero torque); the sensor's sample missing for sensor_misses consecutive ticks
+//   (the last sample is used meanwhile) or its overload flag set; a joint position or velocity
+//   outside its limit; the commanded torque saturated for saturation_ticks consecutive ticks; a
+//   NaN or inf in a measurement or in the controller's output; the tick overrunning its period for
+//   overrun_ticks consecutive ticks (0: not checked, for lockstep runs); a bus reporting bus-off.
+// Pure logic, no I/O: the control loop feeds it a TickHealth and acts on the state.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+namespace exo::app {
+
+inline constexpr int kSupervisedJoints = 5;
+
+enum class SupervisorState : std::uint8_t { kBoot, kWaitDevices, kRun, kFault };
+
+enum class FaultCause : std::uint8_t {
+  kNone,
+  kReplyMissing,
+  kSensorMissing,
+  kSensorOverload,
+  kSensorStuck,
+  kPositionLimit,
+  kVelocityLimit,
+  kTorqueSaturated,
+  kNonFinite,
+  kOverrun,
+  kBusOff,
+  kDevicesTimeout,
+};
+
+inline const char* FaultCauseName(FaultCause cause) {
+  switch (cause) {
+    case FaultCause::kNone: return "none";
+    case FaultCause::kReplyMissing: return "reply-missing";
+    case FaultCause::kSensorMissing: return "sensor-missing";
+    case FaultCause::kSensorOverload: return "sensor-overload";
+    case FaultCause::kSensorStuck: return "sensor-stuck";
+    case FaultCause::kPositionLimit: return "position-limit";
+    case FaultCause::kVelocityLimit: return "velocity-limit";
+    case FaultCause::kTorqueSaturated: return "torque-saturated";
+    case FaultCause::kNonFinite: return "non-finite";
+    case FaultCause::kOverrun: return "overrun";
+    case FaultCause::kBusOff: return "bus-off";
+    case FaultCause::kDevicesTimeout: return "devices-timeout";
+  }
+  return "unknown";
+}
+
+inline const char* SupervisorStateName(SupervisorState state) {
+  switch (state) {
+    case SupervisorState::kBoot: return "boot";
+    case SupervisorState::kWaitDevices: return "wait-devices";
+    case SupervisorState::kRun: return "run";
+    case SupervisorState::kFault: return "fault";
+  }
+  return "unknown";
+}
+
+struct SupervisorLimits {
+  int reply_misses = 3;         // consecutive ticks [ticks]
+  int sensor_misses = 3;        // consecutive ticks [ticks]
+  int sensor_repeats = 10;      // consecutive bit-identical samples [samples]; 0 = not checked
+  int saturation_ticks = 250;   // consecutive ticks [ticks] (250 ms at 1 kHz)
+  int overrun_ticks = 3;        // consecutive ticks [ticks]; 0 = not checked
+  int wait_devices_ticks = 100; // [ticks]
+  // Symmetric joint limits of the device: half a turn either way from the zero pose (the linkage's
+  // stops; inside the actuators' encoder range of +-12.5 rad) [rad], and 20 rad/s, above a human
+  // arm's fastest reaching motion [rad/s].
+  std::array<float, kSupervisedJoints> position_limit_rad = {3.1416F, 3.1416F, 3.1416F, 3.1416F, 3.1416F};
+  std::array<float, kSupervisedJoints> velocity_limit_rad_s = {20.0F, 20.0F, 20.0F, 20.0F, 20.0F};
+};
+
+// What one tick observed, in SI units (positions [rad], velocities [rad/s]).
+struct TickHealth {
+  std::array<bool, kSupervisedJoints> replied{};
+  std::array<float, kSupervisedJoints> position_rad{};
+  std::array<float, kSupervisedJoints> velocity_rad_s{};
+  bool sensor_fresh = false;
+  bool sensor_overload = false;
+  int sensor_repeats = 0;  // consecutive bit-identical samples
+  bool force_finite = true;
+  bool bus_off = false;
+  bool overrun = false;
+};
+
+class Supervisor {
+ public:
+  void Configure(const SupervisorLimits& limits) {
+    limits_ = limits;
+    state_ = SupervisorState::kBoot;
+    ClearCounters();
+    cause_ = FaultCause::kNone;
+    fault_joint_ = -1;
+  }
+
+  void Boot() {
+    if (state_ == SupervisorState::kBoot) {
+      Enter(SupervisorState::kWaitDevices);
+    }
+  }
+
+  // kWaitDevices: whether every actuator has confirmed motor mode, once per tick.
+  void DevicesChecked(bool all_ready) {
+    if (state_ != SupervisorState::kWaitDevices) {
+      return;
+    }
+    if (all_ready) {
+      Enter(SupervisorState::kRun);
+    } else if (++wait_ticks_ >= limits_.wait_devices_ticks) {
+      Trip(FaultCause::kDevicesTimeout, -1);
+    }
+  }
+
+  // kRun: the measurements of this tick, before the controller runs. True while running.
+  bool CheckInputs(const TickHealth& h) {
+    last_tick_healthy_ = Healthy(h);
+    if (state_ != SupervisorState::kRun) {
+      return false;
+    }
+    if (h.bus_off) {
+      return Trip(FaultCause::kBusOff, -1);
+    }
+    for (int j = 0; j < kSupervisedJoints; ++j) {
+      reply_misses_[j] = h.replied[j] ? 0 : reply_misses_[j] + 1;
+      if (reply_misses_[j] >= limits_.reply_misses) {
+        return Trip(FaultCause::kReplyMissing, j);
+      }
+      if (!h.replied[j]) {
+        continue;  // the joint's last state is stale: not judged
+      }
+      if (!std::isfinite(h.position_rad[j]) || !std::isfinite(h.velocity_rad_s[j])) {
+        return Trip(FaultCause::kNonFinite, j);
+      }
+      if (std::fabs(h.position_rad[j]) > limits_.position_limit_rad[j]) {
+        return Trip(FaultCause::kPositionLimit, j);
+      }
+      if (std::fabs(h.velocity_rad_s[j]) > limits_.velocity_limit_rad_s[j]) {
+        return Trip(FaultCause::kVelocityLimit, j);
+      }
+    }
+    sensor_misses_ = h.sensor_fresh ? 0 : sensor_misses_ + 1;
+    if (sensor_misses_ >= limits_.sensor_misses) {
+      return Trip(FaultCause::kSensorMissing, -1);
+    }
+    if (h.sensor_fresh && h.sensor_overload) {
+      return Trip(FaultCause::kSensorOverload, -1);
+    }
+    if (limits_.sensor_repeats > 0 && h.sensor_repeats >= limits_.sensor_repeats) {
+      return Trip(FaultCause::kSensorStuck, -1);
+    }
+    if (!h.force_finite) {
+      return Trip(FaultCause::kNonFinite, -1);
+    }
+    overruns_ = h.overrun ? overruns_ + 1 : 0;
+    if (limits_.overrun_ticks > 0 && overruns_ >= limits_.overrun_ticks) {
+      return Trip(FaultCause::kOverrun, -1);
+    }
+    return true;
+  }
+
+  // kRun: the controller's result for this tick. True while running.
+  bool CheckOutputs(bool torque_finite, bool saturated) {
+    if (state_ != SupervisorState::kRun) {
+      return false;
+    }
+    if (!torque_finite) {
+      return Trip(FaultCause::kNonFinite, -1);
+    }
+    saturated_ticks_ = saturated ? saturated_ticks_ + 1 : 0;
+    if (saturated_ticks_ >= limits_.saturation_ticks) {
+      return Trip(FaultCause::kTorqueSaturated, -1);
+    }
+    return true;
+  }
+
+  // The explicit recovery command: from kFault back to kWaitDevices (the actuators are put in
+  // motor mode again), only if the last tick's measurements were healthy. False if refused.
+  bool RequestRecovery() {
+    if (state_ != SupervisorState::kFault || !last_tick_healthy_) {
+      return false;
+    }
+    Enter(SupervisorState::kWaitDevices);
+    return true;
+  }
+
+  SupervisorState state() const { return state_; }
+  FaultCause cause() const { return cause_; }
+  int fault_joint() const { return fault_joint_; }  // -1: not joint-specific
+  const SupervisorLimits& limits() const { return limits_; }
+
+ private:
+  bool Trip(FaultCause cause, int joint) {
+    cause_ = cause;
+    fault_joint_ = joint;
+    Enter(SupervisorState::kFault);
+    return false;
+  }
+
+  void Enter(SupervisorState state) {
+    state_ = state;
+    ClearCounters();
+  }
+
+  void ClearCounters() {
+    reply_misses_ = {};
+    sensor_misses_ = 0;
+    saturated_ticks_ = 0;
+    overruns_ = 0;
+    wait_ticks_ = 0;
+  }
+
+  bool Healthy(const TickHealth& h) const {
+    if (h.bus_off || !h.force_finite || (h.sensor_fresh && h.sensor_overload)) {
+      return false;
+    }
+    for (int j = 0; j < kSupervisedJoints; ++j) {
+      if (!h.replied[j] || !(std::fabs(h.position_rad[j]) <= limits_.position_limit_rad[j]) ||
+          !(std::fabs(h.velocity_rad_s[j]) <= limits_.velocity_limit_rad_s[j])) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  SupervisorLimits limits_{};
+  SupervisorState state_ = SupervisorState::kBoot;
+  FaultCause cause_ = FaultCause::kNone;
+  int fault_joint_ = -1;
+  std::array<int, kSupervisedJoints> reply_misses_{};
+  int sensor_misses_ = 0;
+  int saturated_ticks_ = 0;
+  int overruns_ = 0;
+  int wait_ticks_ = 0;
+  bool last_tick_healthy_ = false;
+};
+
+}  // namespace exo::app

@@ -1,0 +1,192 @@
+// SPDX-License-Identifier: MIT
+// The fault matrix, in process (docs/safety.md): scenario s1 with one fault injected by the plant
+// from t = 0.5 s. For each fault: the expected reaction (ride through, or safe torque off with its
+// cause) reached within 3 control ticks of the fault's first tick, every command on the bus
+// finite and inside its motor's range, the actuators out of motor mode once in fault, and the
+// ground-truth log complete. Each case prints its measured reaction for the matrix.
+#include <catch2/catch.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "closed_loop.hpp"
+#include "scenario.hpp"
+
+namespace {
+
+using exo::app::FaultCause;
+using exo::app::SupervisorState;
+
+constexpr double kFaultStart_s = 0.5;
+constexpr int kMaxReactionTicks = 3;
+
+struct Observed {
+  long onset_tick = -1;          // first tick with the fault active
+  long first_fault_tick = -1;    // first tick that ended in fault
+  bool commands_in_range = true; // every tick's command finite and inside the motor's range
+  bool released_in_fault = true; // in fault: every actuator out of motor mode after the tick
+  std::uint32_t malformed = 0;
+  std::uint32_t unexpected = 0;
+  exo::study::RunResult result;
+  std::string truth_path;
+};
+
+Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan) {
+  exo::study::Scenario scenario = exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
+  scenario.duration_s = 1.0;
+  scenario.faults = plan;
+  scenario.faults.start_s = kFaultStart_s;
+  Observed o;
+  o.truth_path = "fault_matrix_" + name + "_truth.csv";
+  exo::study::RunOptions options;
+  options.controller = exo::control::ControllerKind::kAfitsmc;
+  options.keep_samples = false;
+  options.truth_path = o.truth_path;
+  const exo::app::LoopConfig layout;
+  long tick = 0;
+  options.on_tick = [&](const exo::app::TickReport& report, const exo::plant::PlantPeer& peer) {
+    if (o.onset_tick < 0 && peer.faults_active()) o.onset_tick = tick;
+    if (o.first_fault_tick < 0 && report.state == SupervisorState::kFault) o.first_fault_tick = tick;
+    for (int j = 0; j < 5; ++j) {
+      const double t = report.control.torque[j];
+      o.commands_in_range = o.commands_in_range && std::isfinite(t) &&
+                            std::fabs(t) <= static_cast<double>(layout.motors[j].ranges.torque_nm);
+      if (report.state == SupervisorState::kFault) {
+        o.released_in_fault = o.released_in_fault && !peer.motor_mode(j) && report.safe_stop_sent;
+      }
+    }
+    o.malformed += report.malformed;
+    o.unexpected += report.unexpected_replies;
+    ++tick;
+  };
+  o.result = exo::study::RunInProcess(scenario, options);
+  return o;
+}
+
+// Every row of the ground-truth log is complete: as many fields as the header, newline-ended.
+bool TruthLogComplete(const std::string& path, std::uint32_t ticks) {
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.empty() || text.back() != '\n') return false;
+  std::size_t fields = 0, rows = 0, start = 0;
+  while (start < text.size()) {
+    const std::size_t end = text.find('\n', start);
+    const std::string line = text.substr(start, end - start);
+    const std::size_t commas = static_cast<std::size_t>(std::count(line.begin(), line.end(), ','));
+    if (rows == 0) fields = commas;
+    if (commas != fields) return false;
+    ++rows;
+    start = end + 1;
+  }
+  return rows >= ticks;  // header + one row per physics advance
+}
+
+void ExpectSafeTorqueOff(const std::string& name, const exo::plant::FaultPlan& plan, FaultCause cause,
+                         int joint = -1, long max_reaction_ticks = kMaxReactionTicks) {
+  const Observed o = RunWithFault(name, plan);
+  const long reaction = o.first_fault_tick - o.onset_tick + 1;
+  std::printf("fault-matrix: %-22s -> safe torque off (%s%s), %ld tick(s) after onset\n", name.c_str(),
+              exo::app::FaultCauseName(o.result.fault_cause),
+              o.result.fault_joint >= 0 ? (", joint " + std::to_string(o.result.fault_joint + 1)).c_str() : "",
+              reaction);
+  INFO(name);
+  REQUIRE(o.onset_tick >= 0);
+  REQUIRE(o.first_fault_tick >= o.onset_tick);
+  CHECK(reaction <= max_reaction_ticks);
+  CHECK(o.result.fault_cause == cause);
+  if (joint >= 0) CHECK(o.result.fault_joint == joint);
+  CHECK(o.result.final_state == SupervisorState::kFault);
+  CHECK(o.commands_in_range);
+  CHECK(o.released_in_fault);
+  CHECK(TruthLogComplete(o.truth_path, o.result.ticks));
+  std::remove(o.truth_path.c_str());
+}
+
+Observed ExpectRideThrough(const std::string& name, const exo::plant::FaultPlan& plan) {
+  Observed o = RunWithFault(name, plan);
+  std::printf("fault-matrix: %-22s -> ride through (%u incomplete ticks, %u malformed, %u unexpected replies)\n",
+              name.c_str(), o.result.incomplete_ticks, o.malformed, o.unexpected);
+  INFO(name);
+  CHECK(o.onset_tick >= 0);
+  CHECK(o.first_fault_tick < 0);
+  CHECK(o.result.final_state == SupervisorState::kRun);
+  CHECK(o.commands_in_range);
+  CHECK(o.result.finite);
+  CHECK(TruthLogComplete(o.truth_path, o.result.ticks));
+  std::remove(o.truth_path.c_str());
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("fault matrix: no fault runs to the end", "[fault]") {
+  exo::study::Scenario scenario = exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
+  scenario.duration_s = 1.0;
+  exo::study::RunOptions options;
+  options.keep_samples = false;
+  const exo::study::RunResult r = exo::study::RunInProcess(scenario, options);
+  CHECK(r.fault_tick < 0);
+  CHECK(r.final_state == SupervisorState::kRun);
+  CHECK(r.incomplete_ticks == 0);
+}
+
+TEST_CASE("fault matrix: occasional frame loss rides through", "[fault]") {
+  exo::plant::FaultPlan plan;
+  plan.loss_probability = {0.01, 0.01};
+  const Observed o = ExpectRideThrough("loss 1 % both buses", plan);
+  CHECK(o.result.incomplete_ticks > 0);  // the loss happened and was ridden through
+}
+
+TEST_CASE("fault matrix: a lost bus is a safe torque off", "[fault]") {
+  exo::plant::FaultPlan plan;
+  plan.loss_probability = {0.0, 1.0};
+  ExpectSafeTorqueOff("loss 100 % bus 1", plan, FaultCause::kReplyMissing, 3);
+}
+
+TEST_CASE("fault matrix: late replies are dropped, then a safe torque off", "[fault]") {
+  exo::plant::FaultPlan plan;
+  plan.late_motor = 1;
+  ExpectSafeTorqueOff("late replies motor 2", plan, FaultCause::kReplyMissing, 1);
+}
+
+TEST_CASE("fault matrix: a silent actuator is a safe torque off", "[fault]") {
+  exo::plant::FaultPlan plan;
+  plan.silent_motor = 3;
+  ExpectSafeTorqueOff("silent motor 4", plan, FaultCause::kReplyMissing, 3);
+}
+
+TEST_CASE("fault matrix: an out-of-range reply is a safe torque off", "[fault]") {
+  exo::plant::FaultPlan plan;
+  plan.out_of_range_motor = 2;
+  ExpectSafeTorqueOff("out-of-range motor 3", plan, FaultCause::kPositionLimit, 2);
+}
+
+TEST_CASE("fault matrix: a silent sensor is a safe torque off", "[fault]") {
+  exo::plant::FaultPlan plan;
+  plan.sensor_silent = true;
+  ExpectSafeTorqueOff("silent sensor", plan, FaultCause::kSensorMissing);
+}
+
+TEST_CASE("fault matrix: an overloaded sensor is a safe torque off", "[fault]") {
+  exo::plant::FaultPlan plan;
+  plan.sensor_overload = true;
+  ExpectSafeTorqueOff("overloaded sensor", plan, FaultCause::kSensorOverload);
+}
+
+// A frozen sample is only told from a steady force by the sensor's noise: bit-identical counts
+// for sensor_repeats (10) samples in a row. The scenarios' 0.02 N noise never gave more than 3.
+TEST_CASE("fault matrix: a stuck sensor is a safe torque off once its noise has stopped", "[fault]") {
+  exo::plant::FaultPlan plan;
+  plan.sensor_stuck = true;
+  ExpectSafeTorqueOff("stuck sensor", plan, FaultCause::kSensorStuck, -1, exo::app::SupervisorLimits{}.sensor_repeats);
+}
+
+TEST_CASE("fault matrix: garbage frames are counted and dropped", "[fault]") {
+  exo::plant::FaultPlan plan;
+  plan.garbage_per_tick = 5;
+  const Observed o = ExpectRideThrough("garbage 5 per tick", plan);
+  CHECK(o.malformed > 0);
+  CHECK(o.result.incomplete_ticks == 0);
+}
