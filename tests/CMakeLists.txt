@@ -6,6 +6,11 @@ if(EXO_TARGET_IS_MCU)
   add_subdirectory(target)
   return()
 endif()
+option(EXO_FUZZ "Build the libFuzzer targets only (preset host-fuzz)" OFF)
+if(EXO_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 
 find_package(Catch2 2.13 REQUIRED)
 include(Catch)
@@ -74,6 +79,9 @@ exo_add_unit_test(scenario_test SOURCES unit/study/scenario_test.cpp LIBRARIES e
 target_compile_definitions(scenario_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 
 # Host-in-the-loop: exo-fw and exo-plant over vcan (natively, or inside user-mode Linux).
+add_test(NAME fault-vcan COMMAND ${PROJECT_SOURCE_DIR}/scripts/fault-vcan ${CMAKE_BINARY_DIR})
+set_tests_properties(fault-vcan PROPERTIES LABELS "fault;hil" TIMEOUT 600 RUN_SERIAL ON
+  PASS_REGULAR_EXPRESSION "fault-vcan: 7 passed, 0 failed")
 add_test(NAME hil-vcan COMMAND ${PROJECT_SOURCE_DIR}/scripts/hil ${CMAKE_BINARY_DIR})
 set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RUN_SERIAL ON
   PASS_REGULAR_EXPRESSION "hil: 7 passed, 0 failed")

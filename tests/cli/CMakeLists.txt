@@ -72,3 +72,28 @@ exo_cli_case(study-missing-option 2 "--out" ${study} run --scenario ${scenarios}
 exo_cli_case(study-bad-budget 2 "budget" ${study} paper --out ${CMAKE_CURRENT_BINARY_DIR}/unused --budget 0)
 exo_cli_case(no-subcommand 2 "subcommand"
   ${tool})
+
+# The firmware's host board and the plant: bad options and files are refused before any bus is
+# touched (status 2); a missing bus is status 1 with the way out in the message.
+set(fw $<TARGET_FILE:exo-fw>)
+set(plant $<TARGET_FILE:exo-plant>)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad_fault.toml
+  "name = \"x\"\nforce = []\n[initial]\nq = [0,0,0,0,0]\nqd = [0,0,0,0,0]\n[faults]\nsilent_motor = 6\n")
+exo_cli_case(fw-bad-controller 2 "unknown controller 'pid'" ${fw} --controller pid)
+exo_cli_case(fw-bad-mode 2 "--mode" ${fw} --mode fast)
+exo_cli_case(fw-bad-rate 2 "--rate" ${fw} --rate 0)
+exo_cli_case(fw-bad-overruns 2 "--max-overruns" ${fw} --max-overruns -1)
+exo_cli_case(fw-no-bus 1 "cannot open nocan0 and nocan1" ${fw} --bus0 nocan0 --bus1 nocan1)
+exo_cli_case(plant-no-scenario 2 "--scenario" ${plant})
+exo_cli_case(plant-bad-scenario 2 "bad_key.toml:2: unknown key 'speed'" ${plant}
+  --scenario ${CMAKE_CURRENT_BINARY_DIR}/bad_key.toml)
+exo_cli_case(plant-bad-fault-file 2 "bad_fault.toml:7: 'faults.silent_motor' must be a joint, 1 to 5" ${plant}
+  --scenario ${CMAKE_CURRENT_BINARY_DIR}/bad_fault.toml)
+exo_cli_case(plant-bad-fault-key 2 "--fault: unknown key 'explode'" ${plant}
+  --scenario ${scenarios}/s1.toml --fault explode=1)
+exo_cli_case(plant-bad-fault-value 2 "--fault: 'faults.loss_bus1' must be in \\[0, 1\\]" ${plant}
+  --scenario ${scenarios}/s1.toml --fault loss_bus1=1.5)
+exo_cli_case(plant-bad-fault-syntax 2 "--fault: expected KEY=VALUE" ${plant}
+  --scenario ${scenarios}/s1.toml --fault silent_motor)
+exo_cli_case(plant-no-bus 1 "cannot open nocan0 and nocan1" ${plant} --scenario ${scenarios}/s1.toml
+  --bus0 nocan0 --bus1 nocan1)

@@ -6,6 +6,7 @@
 // lockstep: the next tick starts as soon as the last one is done (plant time = SYNC count x dt).
 // realtime: SYNC paced by an absolute-deadline timer; period jitter and deadline misses reported.
 // SIGINT/SIGTERM end the run with zero torque and the exit frame sent to every actuator first.
+// In fault the safe stop repeats every tick; after --fault-linger-ticks of it the run ends.
 // SIGUSR1 is the explicit recovery command of the supervisor (docs/safety.md): honoured in fault
 // once a tick was healthy. Exit status: 0, 130 on a signal, 3 if the run ended in fault, 2 on bad
 // usage, 1 if a bus cannot be opened.
@@ -44,6 +45,7 @@ int main(int argc, char** argv) {
   int reply_timeout_us = 0;
   double duration_s = 10.0;
   int max_overruns = -1;
+  long fault_linger_ticks = 50;
   app.add_option("--controller", controller_name, "smc|fitsmc|afitsmc|passivity|afsmc|gravity|admittance");
   app.add_option("--bus0", bus0, "Interface of bus 0 (motors 1-3)");
   app.add_option("--bus1", bus1, "Interface of bus 1 (motors 4-5, sensor)");
@@ -56,6 +58,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-overruns", max_overruns,
                  "Consecutive overrun ticks before a fault (default: 3 in realtime, not checked in lockstep; 0: off)")
       ->check(CLI::Range(0, 1000000));
+  app.add_option("--fault-linger-ticks", fault_linger_ticks,
+                 "After a fault: ticks of safe torque off before the run ends (0: run to --duration)")
+      ->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& help) {
@@ -110,6 +115,8 @@ int main(int argc, char** argv) {
   long k = 0;
   long skipped = 0;
   bool fault_reported = false;
+  long last_complete = -1;
+  long fault_since = 0;
   for (long slot = 0; slot < ticks && g_stop == 0; ++slot, ++k) {
     if (realtime) {
       const std::uint64_t deadline = first_deadline + static_cast<std::uint64_t>(slot) * config.period_us;
@@ -133,14 +140,20 @@ int main(int argc, char** argv) {
     const exo::app::TickReport report = loop->Tick();
     if (report.state == exo::app::SupervisorState::kFault && !fault_reported) {
       fault_reported = true;
-      std::printf("exo-fw: fault at tick %ld: %s%s%s; safe torque off (zero torque, exit frames)\n", k,
-                  exo::app::FaultCauseName(report.cause), report.fault_joint >= 0 ? ", joint " : "",
-                  report.fault_joint >= 0 ? std::to_string(report.fault_joint + 1).c_str() : "");
+      std::printf("exo-fw: fault at tick %ld: %s%s%s; safe torque off (zero torque, exit frames), "
+                  "%ld tick(s) after the last complete tick\n",
+                  k, exo::app::FaultCauseName(report.cause), report.fault_joint >= 0 ? ", joint " : "",
+                  report.fault_joint >= 0 ? std::to_string(report.fault_joint + 1).c_str() : "", k - last_complete);
       std::fflush(stdout);
+      fault_since = k;
     } else if (report.state != exo::app::SupervisorState::kFault) {
       fault_reported = false;
     }
+    if (fault_reported && fault_linger_ticks > 0 && k - fault_since >= fault_linger_ticks) {
+      break;  // the safe stop has been repeated long enough; Stop() sends it once more
+    }
     incomplete += report.replies_complete ? 0 : 1;
+    last_complete = report.replies_complete && report.state == exo::app::SupervisorState::kRun ? k : last_complete;
     misses += (realtime && clock.NowMicros() - tick_start > config.period_us) ? 1 : 0;
   }
   loop->Stop();

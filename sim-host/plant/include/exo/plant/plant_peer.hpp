@@ -163,7 +163,7 @@ class PlantPeer {
         ++unknown_frames_;
         return;
       } else {
-        const double t = commands_[j].torque_nm;
+        const double t = static_cast<double>(commands_[j].torque_nm);
         max_command_nm_ = std::isfinite(t) ? std::max(max_command_nm_, std::fabs(t)) : HUGE_VAL;
       }
       Reply(bus, j);
@@ -218,9 +218,10 @@ class PlantPeer {
       }
       const auto& c = commands_[j];
       const double q = plant_->state().q[j] - zero_offset_[j];
-      const double kp = c.kp, kd = c.kd, p = c.position_rad, v = c.velocity_rad_s, t = c.torque_nm;
+      const auto d = [](float x) { return static_cast<double>(x); };
+      const double kp = d(c.kp), kd = d(c.kd), p = d(c.position_rad), v = d(c.velocity_rad_s), t = d(c.torque_nm);
       tau[j] = kp * (p - q) + kd * (v - plant_->state().qd[j]) + t;
-      const double limit = layout_.motors[j].ranges.torque_nm;
+      const double limit = static_cast<double>(layout_.motors[j].ranges.torque_nm);
       tau[j] = std::max(-limit, std::min(limit, tau[j]));
     }
     return tau;
