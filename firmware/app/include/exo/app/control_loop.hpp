@@ -106,11 +106,11 @@ class ControlLoop {
   void Start() {
     supervisor_.Boot();
     confirmed_ = {};
-    std::array<bool, kJoints> polled{};
     for (int j = 0; j < kJoints; ++j) {
       SendOn(config_.motors[j].bus, EnterFrame(j));
-      polled[j] = true;
-      DrainReplies(polled, &confirmed_);
+      std::array<bool, kJoints> only_j{};
+      only_j[j] = true;
+      DrainOneReply(config_.motors[j].bus, only_j);
     }
     SendOn(config_.sensor_bus, drivers::EncodeRftCommand(drivers::kRftSetBias));
     SendOn(config_.sensor_bus, drivers::EncodeRftCommand(drivers::kRftStart));
@@ -167,7 +167,7 @@ class ControlLoop {
       std::array<bool, kJoints> all{};
       all.fill(true);
       std::array<bool, kJoints> ignored{};
-      DrainReplies(all, &ignored);  // their answers, so that the next tick starts from silence
+      DrainReplies(all, &ignored, 2 * kJoints);  // their answers: the next tick starts from silence
     }
     report.control.torque = command_.template cast<double>();
     report.state = supervisor_.state();
@@ -181,8 +181,10 @@ class ControlLoop {
   // Zero torque to every actuator, then the exit frame: the safe stop.
   void Stop() {
     SendSafeStop();
+    std::array<bool, kJoints> all{};
+    all.fill(true);
     std::array<bool, kJoints> ignored{};
-    DrainReplies(ignored, &ignored);
+    DrainReplies(all, &ignored, 2 * kJoints);
   }
 
   const Supervisor& supervisor() const { return supervisor_; }
@@ -359,16 +361,48 @@ class ControlLoop {
     }
   }
 
-  // Start and stop: read whatever answers arrive until the deadline.
-  void DrainReplies(const std::array<bool, kJoints>& polled, std::array<bool, kJoints>* answered) {
+  // Start, stop and the safe stop: read answers until `replies` motor replies have arrived or the
+  // deadline passed (a dead peer costs one reply timeout, a live one a round trip).
+  void DrainReplies(const std::array<bool, kJoints>& polled, std::array<bool, kJoints>* answered, int replies) {
     TickReport unused;
     const std::uint64_t deadline = clock_->NowMicros() + config_.reply_timeout_us;
     for (int b = 0; b < config_.buses; ++b) {
       hal::CanFrame frame;
-      for (int guard = 0; guard < 64 && buses_[b]->Receive(&frame, deadline) == Status::kOk; ++guard) {
+      int seen = 0;
+      const int wanted = replies * MotorsOnBus(b) / kJoints;
+      for (int guard = 0; guard < 64 && seen < wanted && buses_[b]->Receive(&frame, deadline) == Status::kOk;
+           ++guard) {
+        seen += frame.id == drivers::kMitReplyId ? 1 : 0;
         Dispatch(b, frame, polled, answered, &unused);
       }
     }
+  }
+
+  // Start: the answer of the one actuator just sent its enter frame (it confirms motor mode).
+  void DrainOneReply(int bus, const std::array<bool, kJoints>& polled) {
+    TickReport unused;
+    const std::uint64_t deadline = clock_->NowMicros() + config_.reply_timeout_us;
+    hal::CanFrame frame;
+    for (int guard = 0; guard < 64 && buses_[bus]->Receive(&frame, deadline) == Status::kOk; ++guard) {
+      const bool was_confirmed = AllConfirmedOf(polled);
+      Dispatch(bus, frame, polled, &confirmed_, &unused);
+      if (!was_confirmed && AllConfirmedOf(polled)) {
+        return;
+      }
+    }
+  }
+
+  bool AllConfirmedOf(const std::array<bool, kJoints>& polled) const {
+    for (int j = 0; j < kJoints; ++j) {
+      if (polled[j] && !confirmed_[j]) return false;
+    }
+    return true;
+  }
+
+  int MotorsOnBus(int bus) const {
+    int count = 0;
+    for (const MotorConfig& m : config_.motors) count += m.bus == bus ? 1 : 0;
+    return count;
   }
 
   void Dispatch(int bus, const hal::CanFrame& frame, const std::array<bool, kJoints>& polled,
