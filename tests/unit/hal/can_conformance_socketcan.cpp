@@ -2,11 +2,10 @@
 // The CAN bus contract (can_conformance.hpp) on the SocketCAN backend: two raw sockets on one vcan
 // interface (EXO_CONFORMANCE_IF, default vcan0). Needs the interface and root (the bus-off case
 // takes the link down and up with ip); the hil suite runs it, natively or inside user-mode Linux.
-#include <catch2/catch.hpp>
 #include <cstdlib>
 #include <string>
 
-#include "can_conformance.hpp"
+#include "can_conformance_catch.hpp"
 #include "exo/hal/host_clock.hpp"
 #include "exo/hal/socketcan_bus.hpp"
 
@@ -38,25 +37,12 @@ class SocketCanHarness {
   exo::hal::SocketCanBus a_, b_;
 };
 
-struct CatchCheck {
-  void operator()(bool passed, const char* what, int line) const {
-    INFO("can_conformance.hpp:" << line << ": " << what);
-    CHECK(passed);
-  }
-};
-
 }  // namespace
 
 #define EXO_CONFORMANCE_CASE(name, function)               \
   TEST_CASE("socketcan: " name, "[hil][can][hal]") {       \
     SocketCanHarness harness;                              \
-    exo::hal::conformance::function(harness, CatchCheck{}); \
+    exo::hal::conformance::function(harness, exo::hal::conformance::CatchCheck{}); \
   }
 
-EXO_CONFORMANCE_CASE("frames reach the other nodes, not the sender", DeliversToOthersNotSender)
-EXO_CONFORMANCE_CASE("invalid frames are refused and counted", RefusesInvalidFrames)
-EXO_CONFORMANCE_CASE("extended, remote and empty frames arrive intact", CarriesEveryFrameKind)
-EXO_CONFORMANCE_CASE("frames arrive in order with non-decreasing timestamps", KeepsOrderAndTimestamps)
-EXO_CONFORMANCE_CASE("acceptance filters pass only what they match", FiltersPassOnlyWhatTheyMatch)
-EXO_CONFORMANCE_CASE("receive honours its absolute deadline", HonoursTheDeadline)
-EXO_CONFORMANCE_CASE("a bus taken down reports bus-off, and works again when it is back", ReportsBusOffAndRecovers)
+EXO_CAN_CONFORMANCE_CASES(EXO_CONFORMANCE_CASE)

@@ -2,9 +2,8 @@
 // The CAN bus contract (can_conformance.hpp) on the in-memory loopback and on the MCU backend over
 // a simulated peripheral; the SocketCAN backend runs the same cases in the hil suite
 // (can_conformance_socketcan.cpp), where a vcan interface exists. Then what only one backend has.
-#include <catch2/catch.hpp>
 
-#include "can_conformance.hpp"
+#include "can_conformance_catch.hpp"
 #include "exo/hal/loopback_can.hpp"
 #include "fake_can_controller.hpp"
 
@@ -33,28 +32,15 @@ class LoopbackHarness {
   exo::hal::LoopbackNode a_{&medium_}, b_{&medium_};
 };
 
-struct CatchCheck {
-  void operator()(bool passed, const char* what, int line) const {
-    INFO("can_conformance.hpp:" << line << ": " << what);
-    CHECK(passed);
-  }
-};
-
 }  // namespace
 
 #define EXO_CONFORMANCE_CASE(name, function)                                                    \
   TEMPLATE_TEST_CASE(name, "[unit][can][hal]", LoopbackHarness, exo::hal::testing::McuHarness) { \
     TestType harness;                                                                           \
-    exo::hal::conformance::function(harness, CatchCheck{});                                     \
+    exo::hal::conformance::function(harness, exo::hal::conformance::CatchCheck{}); \
   }
 
-EXO_CONFORMANCE_CASE("frames reach the other nodes, not the sender", DeliversToOthersNotSender)
-EXO_CONFORMANCE_CASE("invalid frames are refused and counted", RefusesInvalidFrames)
-EXO_CONFORMANCE_CASE("extended, remote and empty frames arrive intact", CarriesEveryFrameKind)
-EXO_CONFORMANCE_CASE("frames arrive in order with non-decreasing timestamps", KeepsOrderAndTimestamps)
-EXO_CONFORMANCE_CASE("acceptance filters pass only what they match", FiltersPassOnlyWhatTheyMatch)
-EXO_CONFORMANCE_CASE("receive honours its absolute deadline", HonoursTheDeadline)
-EXO_CONFORMANCE_CASE("a bus taken down reports bus-off, and works again when it is back", ReportsBusOffAndRecovers)
+EXO_CAN_CONFORMANCE_CASES(EXO_CONFORMANCE_CASE)
 
 TEST_CASE("loopback: a full queue drops and counts, the medium has a node capacity", "[unit][can][hal]") {
   exo::hal::LoopbackMedium medium;
