@@ -83,7 +83,7 @@ class AfsmcController {
         theta_[i][j] = Clamp(theta_[i][j] + dt_s * params_.rate_approximator * s * xi[j],
                              -params_.approximator_max_nm, params_.approximator_max_nm);
       }
-      gain_[i] = Clamp(gain_[i] + dt_s * params_.rate_gain * std::fabs(s), Scalar(0), params_.gain_max);
+      gain_[i] = Clamp(gain_[i] + dt_s * params_.rate_gain * Abs(s), Scalar(0), params_.gain_max);
       out.surface[i] = s;
       out.gain1[i] = gain_[i];
       out.gain2[i] = approximation;

@@ -27,7 +27,7 @@ class AccelerationEstimator {
     if (primed_ && dt_s > Scalar(0)) {
       const JointVector<Scalar, N> raw = (qd - previous_) / dt_s;
       // Exact discretisation of a first-order lag: alpha = 1 - exp(-2 pi fc dt).
-      const Scalar alpha = Scalar(1) - std::exp(-Scalar(2) * Scalar(3.14159265358979) * cutoff_hz_ * dt_s);
+      const Scalar alpha = Scalar(1) - Exp(-Scalar(2) * Scalar(3.14159265358979) * cutoff_hz_ * dt_s);
       estimate_ += alpha * (raw - estimate_);
     }
     previous_ = qd;
@@ -146,7 +146,7 @@ class ModelFeedforward {
     if (params_.friction) {
       for (int i = 0; i < N; ++i) {
         f.friction[i] = params_.viscous_nms[i] * m.qd[i] +
-                        params_.coulomb_nm[i] * std::tanh(m.qd[i] / params_.coulomb_width_rad_s);
+                        params_.coulomb_nm[i] * Tanh(m.qd[i] / params_.coulomb_width_rad_s);
       }
     }
     f.model_torque = params_.inertia_factor * (f.terms.mass * f.acceleration) + f.terms.coriolis +

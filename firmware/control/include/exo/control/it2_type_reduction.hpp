@@ -294,7 +294,7 @@ class CentreOfSets {
       const auto& x = left ? yl_ : yr_;
       // Wu-Mendel's initial switch: N/2.4 for the left end, N/1.7 for the right (as counts).
       const Scalar n = static_cast<Scalar>(rules_);
-      int k = static_cast<int>(std::floor(n / (left ? Scalar(2.4) : Scalar(1.7)) + Scalar(0.5)));
+      int k = static_cast<int>(Floor(n / (left ? Scalar(2.4) : Scalar(1.7)) + Scalar(0.5)));
       Scalar a(0), b(0);
       for (int i = 0; i < rules_; ++i) {
         const int r = order[i];

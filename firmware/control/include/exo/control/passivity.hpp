@@ -79,7 +79,7 @@ class PassivityController {
         model::LinkContributions(feedforward_.chain(), feedforward_.kinematics(), m.qd, qd_r, qdd_r);
     JointVector<Scalar, N> coulomb_regressor;
     for (int i = 0; i < N; ++i) {
-      coulomb_regressor[i] = std::tanh(m.qd[i] / params_.coulomb_width_rad_s);
+      coulomb_regressor[i] = Tanh(m.qd[i] / params_.coulomb_width_rad_s);
     }
     JointVector<Scalar, N> u = y * link_scale_ + viscous_.cwiseProduct(qd_r) +
                                coulomb_.cwiseProduct(coulomb_regressor) - params_.damping * s;

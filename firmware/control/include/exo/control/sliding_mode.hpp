@@ -75,10 +75,10 @@ class SlidingModeController {
     params_ = params;
     // Constants of the exponential term: K3^|s| = exp(|s| ln K3), |s| capped where the term alone
     // reaches the joint's torque limit.
-    log_k3_ = params.k3 > Scalar(1) ? std::log(params.k3) : Scalar(0);
+    log_k3_ = params.k3 > Scalar(1) ? Log(params.k3) : Scalar(0);
     for (int i = 0; i < N; ++i) {
       exponential_cap_[i] =
-          log_k3_ > Scalar(0) ? std::log(Scalar(1) + feedforward.torque_limit_nm[i]) / log_k3_ : Scalar(0);
+          log_k3_ > Scalar(0) ? Log(Scalar(1) + feedforward.torque_limit_nm[i]) / log_k3_ : Scalar(0);
     }
     if (kind != ControllerKind::kSmc) {
       for (int i = 0; i < N; ++i) {
@@ -179,9 +179,9 @@ class SlidingModeController {
     if (kind_ == ControllerKind::kSmc) {
       return k1 * sign;
     }
-    const Scalar magnitude = std::fabs(s);
+    const Scalar magnitude = Abs(s);
     const Scalar exponential = Exp((magnitude < cap ? magnitude : cap) * log_k3_) - Scalar(1);
-    return (k1 + k2 * std::sqrt(magnitude) + exponential) * sign;
+    return (k1 + k2 * Sqrt(magnitude) + exponential) * sign;
   }
 
   ControllerKind kind_ = ControllerKind::kFitsmc;

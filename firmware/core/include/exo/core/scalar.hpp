@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Scalar helpers the kernels use for every scalar type (double, float; the fixed-point type adds
-// its own overloads). Each one is total: defined, finite and odd where it should be, at zero too.
+// its own overloads in fixed.hpp). Each one is total: defined, finite and odd where it should be,
+// at zero too. Kernels call the math unqualified (Sqrt(x), not std::sqrt(x)) so that the
+// overload of the scalar type is found, the fixed-point one included.
 #pragma once
 
 #include <cmath>
@@ -18,6 +20,23 @@ inline bool IsFinite(Scalar x) {
   return std::isfinite(x);
 }
 
+inline double Abs(double x) { return std::fabs(x); }
+inline float Abs(float x) { return std::fabs(x); }
+inline double Sqrt(double x) { return std::sqrt(x); }
+inline float Sqrt(float x) { return std::sqrt(x); }
+inline double Sin(double x) { return std::sin(x); }
+inline float Sin(float x) { return std::sin(x); }
+inline double Cos(double x) { return std::cos(x); }
+inline float Cos(float x) { return std::cos(x); }
+inline double Log(double x) { return std::log(x); }
+inline float Log(float x) { return std::log(x); }
+inline double Tanh(double x) { return std::tanh(x); }
+inline float Tanh(float x) { return std::tanh(x); }
+inline double Floor(double x) { return std::floor(x); }
+inline float Floor(float x) { return std::floor(x); }
+inline double Pow(double x, double p) { return std::pow(x, p); }
+inline float Pow(float x, float p) { return std::pow(x, p); }
+
 // sign(x) with sign(0) = 0.
 template <typename Scalar>
 inline Scalar Sign(Scalar x) {
@@ -28,7 +47,7 @@ inline Scalar Sign(Scalar x) {
 // square root instead of exp(p log x), and exactly 0 at x = 0.
 template <typename Scalar>
 inline Scalar PowAbs(Scalar x, Scalar p) {
-  const Scalar a = std::fabs(x);
+  const Scalar a = Abs(x);
   if (a == Scalar(0)) {
     return Scalar(0);
   }
@@ -36,15 +55,15 @@ inline Scalar PowAbs(Scalar x, Scalar p) {
     return a;
   }
   if (p == Scalar(0.5)) {
-    return std::sqrt(a);
+    return Sqrt(a);
   }
   if (p == Scalar(1.5)) {
-    return a * std::sqrt(a);
+    return a * Sqrt(a);
   }
   if (p == Scalar(2)) {
     return a * a;
   }
-  return std::pow(a, p);
+  return Pow(a, p);
 }
 
 // |x|^p sign(x), the odd power of the terminal sliding surface and reaching laws; 0 at x = 0 for

@@ -65,8 +65,8 @@ Matrix3<Scalar> ParallelAxis(const Vector3<Scalar>& r) {
 // Rz(angle) [rad].
 template <typename Scalar>
 Matrix3<Scalar> RotationZ(Scalar angle_rad) {
-  const Scalar c = std::cos(angle_rad);
-  const Scalar s = std::sin(angle_rad);
+  const Scalar c = Cos(angle_rad);
+  const Scalar s = Sin(angle_rad);
   Matrix3<Scalar> r;
   r << c, -s, Scalar(0), s, c, Scalar(0), Scalar(0), Scalar(0), Scalar(1);
   return r;
@@ -74,8 +74,8 @@ Matrix3<Scalar> RotationZ(Scalar angle_rad) {
 
 template <typename Scalar>
 Matrix3<Scalar> RotationX(Scalar angle_rad) {
-  const Scalar c = std::cos(angle_rad);
-  const Scalar s = std::sin(angle_rad);
+  const Scalar c = Cos(angle_rad);
+  const Scalar s = Sin(angle_rad);
   Matrix3<Scalar> r;
   r << Scalar(1), Scalar(0), Scalar(0), Scalar(0), c, -s, Scalar(0), s, c;
   return r;
@@ -83,8 +83,8 @@ Matrix3<Scalar> RotationX(Scalar angle_rad) {
 
 template <typename Scalar>
 Matrix3<Scalar> RotationY(Scalar angle_rad) {
-  const Scalar c = std::cos(angle_rad);
-  const Scalar s = std::sin(angle_rad);
+  const Scalar c = Cos(angle_rad);
+  const Scalar s = Sin(angle_rad);
   Matrix3<Scalar> r;
   r << c, Scalar(0), s, Scalar(0), Scalar(1), Scalar(0), -s, Scalar(0), c;
   return r;

@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: MIT
+// The fixed-point scalar against double: arithmetic and saturation, conversions, each math
+// function over a dense grid of its domain with the bound stated in fixed.hpp, and Eigen use.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <functional>
+
+#include "exo/core/fixed.hpp"
+#include "exo/core/scalar.hpp"
+
+using Q = exo::Q20;
+
+namespace {
+
+constexpr double kLsb = 1.0 / (1 << 20);
+
+// Largest |f_fixed(x) - f(x)| minus the allowed relative part, over n points in [lo, hi].
+double WorstExcess(double lo, double hi, int n, const std::function<Q(Q)>& fixed,
+                   const std::function<double(double)>& reference, double relative) {
+  double worst = -1.0;
+  for (int i = 0; i <= n; ++i) {
+    const Q x(lo + (hi - lo) * i / n);
+    const double exact = reference(static_cast<double>(x));  // the function at the fixed input
+    const double error = std::fabs(static_cast<double>(fixed(x)) - exact) - relative * std::fabs(exact);
+    worst = std::max(worst, error);
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("fixed: conversions round to nearest and saturate", "[unit][core][fixed]") {
+  CHECK(Q(1.5).raw() == 3 << 19);
+  CHECK(Q(-0.25).raw() == -(1 << 18));
+  CHECK(Q(kLsb * 0.49).raw() == 0);
+  CHECK(Q(kLsb * 0.51).raw() == 1);
+  CHECK(Q(1e9) == Q::Highest());
+  CHECK(Q(-1e9) == Q::Lowest());
+  CHECK(Q(std::nan("")).raw() == 0);
+  CHECK(Q(3) == Q(3.0));
+  CHECK(static_cast<double>(Q(2047.5)) == 2047.5);
+  CHECK(static_cast<float>(Q(-1.25)) == -1.25F);
+  CHECK(static_cast<int>(Q(-2.75)) == -2);
+  CHECK(static_cast<int>(Q(2.75)) == 2);
+  CHECK(Q(0.1F) == Q(0.1));
+}
+
+TEST_CASE("fixed: arithmetic is exact or rounded, and saturates instead of wrapping", "[unit][core][fixed]") {
+  CHECK(Q(1.5) + Q(2.25) == Q(3.75));
+  CHECK(Q(1.5) - Q(2.25) == Q(-0.75));
+  CHECK(Q(1.5) * Q(-2.5) == Q(-3.75));
+  CHECK(Q(7.5) / Q(2.5) == Q(3));
+  CHECK(Q(2000) + Q(2000) == Q::Highest());
+  CHECK(Q(-2000) - Q(2000) == Q::Lowest());
+  CHECK(Q(100) * Q(100) == Q::Highest());
+  CHECK(Q(-100) * Q(100) == Q::Lowest());
+  CHECK(Q(1) / Q(0) == Q::Highest());
+  CHECK(Q(-1) / Q(0) == Q::Lowest());
+  CHECK(Q(0) / Q(0) == Q(0));
+  CHECK(-Q::Lowest() == Q::Highest());
+  // Rounded product: 3 LSB x 0.5 = 1.5 LSB -> 2 LSB.
+  CHECK((Q::FromRaw(3) * Q(0.5)).raw() == 2);
+  CHECK(exo::Floor(Q(-1.25)) == Q(-2));
+  CHECK(exo::Floor(Q(1.75)) == Q(1));
+  CHECK(exo::Abs(Q(-3.5)) == Q(3.5));
+}
+
+TEST_CASE("fixed: math functions within their stated bounds", "[unit][core][fixed]") {
+  const auto sqrt_fixed = [](Q x) { return exo::Sqrt(x); };
+  const auto exp_fixed = [](Q x) { return exo::Exp(x); };
+  const auto log_fixed = [](Q x) { return exo::Log(x); };
+  const auto sin_fixed = [](Q x) { return exo::Sin(x); };
+  const auto cos_fixed = [](Q x) { return exo::Cos(x); };
+  const auto tanh_fixed = [](Q x) { return exo::Tanh(x); };
+  CHECK(WorstExcess(0, 2047, 200000, sqrt_fixed, [](double x) { return std::sqrt(x); }, 0) <= 1 * kLsb);
+  CHECK(WorstExcess(0, 1e-3, 20000, sqrt_fixed, [](double x) { return std::sqrt(x); }, 0) <= 1 * kLsb);
+  CHECK(WorstExcess(-16, 7.6, 200000, exp_fixed, [](double x) { return std::exp(x); }, 2e-8) <= 2 * kLsb);
+  CHECK(WorstExcess(1e-5, 2047, 200000, log_fixed, [](double x) { return std::log(x); }, 0) <= 3 * kLsb);
+  CHECK(WorstExcess(-2047, 2047, 400000, sin_fixed, [](double x) { return std::sin(x); }, 0) <= 2 * kLsb);
+  CHECK(WorstExcess(-2047, 2047, 400000, cos_fixed, [](double x) { return std::cos(x); }, 0) <= 2 * kLsb);
+  CHECK(WorstExcess(-10, 10, 200000, tanh_fixed, [](double x) { return std::tanh(x); }, 0) <= 3 * kLsb);
+  // The exponents PowAbs takes the general path for.
+  for (const double p : {0.3, 0.8, 1.2, 1.7}) {
+    const double worst = WorstExcess(
+        1e-3, 50, 50000, [p](Q x) { return exo::PowAbs(x, Q(p)); },
+        [p](double x) { return std::pow(x, static_cast<double>(Q(p))); }, 4e-7 * 40);
+    INFO("p = " << p);
+    CHECK(worst <= 4 * kLsb);
+  }
+  CHECK(exo::Exp(Q(-20)) == Q(0));
+  CHECK(exo::Exp(Q(8)) == Q::Highest());
+  CHECK(exo::Log(Q(0)) == Q::Lowest());
+  CHECK(exo::Sqrt(Q(-1)) == Q(0));
+  CHECK(exo::PowAbs(Q(0), Q(0.3)) == Q(0));
+}
+
+TEST_CASE("fixed: an Eigen scalar (fixed-size products, transpose, norms)", "[unit][core][fixed]") {
+  Eigen::Matrix<double, 5, 5> a;
+  Eigen::Matrix<double, 5, 1> x;
+  for (int i = 0; i < 5; ++i) {
+    x[i] = 0.3 * i - 0.7;
+    for (int j = 0; j < 5; ++j) a(i, j) = std::sin(1.0 + i * 5 + j);
+  }
+  const Eigen::Matrix<Q, 5, 5> a_fixed = a.cast<Q>();
+  const Eigen::Matrix<Q, 5, 1> x_fixed = x.cast<Q>();
+  const Eigen::Matrix<double, 5, 1> y = (a_fixed.transpose() * x_fixed).cast<double>();
+  const Eigen::Matrix<double, 5, 1> y_exact = a.cast<Q>().cast<double>().transpose() * x.cast<Q>().cast<double>();
+  CHECK((y - y_exact).cwiseAbs().maxCoeff() <= 5 * kLsb);  // one rounding per product term
+  CHECK(std::fabs(static_cast<double>(x_fixed.norm()) - x.cast<Q>().cast<double>().norm()) <= 8 * kLsb);
+  CHECK(x_fixed.allFinite());
+  CHECK(Eigen::Matrix<Q, 3, 1>::Zero().squaredNorm() == Q(0));
+}
