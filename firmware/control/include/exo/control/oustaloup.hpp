@@ -279,3 +279,6 @@ class FractionalOperator {
 };
 
 }  // namespace exo::control
+
+// The fixed-point realisation (64-bit states) specialises FractionalOperator for Fixed<F>.
+#include "exo/control/oustaloup_fixed.hpp"
