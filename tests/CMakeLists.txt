@@ -78,6 +78,8 @@ add_executable(can_conformance_socketcan unit/hal/can_conformance_socketcan.cpp)
 target_link_libraries(can_conformance_socketcan PRIVATE Catch2::Catch2WithMain exo_hal_socketcan exo_host_flags)
 exo_add_unit_test(plant_test SOURCES unit/plant/plant_test.cpp LIBRARIES exo_plant)
 exo_add_unit_test(scenario_test SOURCES unit/study/scenario_test.cpp LIBRARIES exo_study)
+exo_add_unit_test(closed_loop_fixed_test SOURCES unit/study/closed_loop_fixed_test.cpp LIBRARIES exo_study)
+target_compile_definitions(closed_loop_fixed_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 target_compile_definitions(scenario_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 
 # Host-in-the-loop: exo-fw and exo-plant over vcan (natively, or inside user-mode Linux).

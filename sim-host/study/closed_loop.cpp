@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "exo/core/fixed.hpp"
 #include "exo/hal/clock.hpp"
 #include "exo/hal/loopback_can.hpp"
 #include "exo/model/exo_model.hpp"
@@ -62,44 +63,13 @@ app::SupervisorLimits StudyLimits() {
   return limits;
 }
 
-RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
-  app::LoopConfig layout;
-  layout.limits = options.limits;
-  plant::Plant<5> plant(MakePlantParams(scenario));
-  plant.Reset(scenario.q0, scenario.qd0);
-  plant::SensorParams sensor;
-  sensor.bias_n = scenario.sensor_bias_n;
-  sensor.noise_n = scenario.sensor_noise_n;
-  sensor.seed = scenario.seed;
-  plant::PlantPeer peer(&plant, layout, sensor,
-                        [&scenario](double t) { return scenario.VoluntaryForce(t); }, options.substeps,
-                        scenario.faults);
+namespace {
 
-  std::array<hal::LoopbackMedium, app::kMaxBuses> media;
-  hal::LoopbackNode fw0(&media[0]), fw1(&media[1]);
-  hal::LoopbackNode plant0(&media[0], peer.port(0)), plant1(&media[1], peer.port(1));
-  (void)media[0].Attach(&fw0);
-  (void)media[0].Attach(&plant0);
-  (void)media[1].Attach(&fw1);
-  (void)media[1].Attach(&plant1);
-  peer.AttachBus(0, &plant0);
-  peer.AttachBus(1, &plant1);
-  plant::TruthLog truth;
-  if (!options.truth_path.empty()) {
-    if (!truth.Open(options.truth_path)) {
-      throw std::runtime_error("cannot write " + options.truth_path);
-    }
-    peer.OnAdvance([&] { truth.Write(plant, peer.held_torque()); });
-  }
-
-  hal::VirtualClock clock;
-  // The controller state is large; keep it off the stack.
-  auto loop = std::make_unique<app::ControlLoop<double>>(std::array<hal::CanBus*, 2>{&fw0, &fw1}, &clock);
-  RunResult result;
-  if (loop->Configure(layout, options.controller, model::MakeExoChain<double>(), options.params) != Status::kOk) {
-    result.finite = false;
-    return result;
-  }
+template <typename Loop>
+void RunTicks(const Scenario& scenario, const RunOptions& options, const app::LoopConfig& layout,
+              plant::Plant<5>& plant, plant::PlantPeer& peer, hal::VirtualClock& clock, Loop* loop,
+              RunResult* out) {
+  RunResult& result = *out;
   loop->Start();
   const double dt = layout.period_us * 1e-6;
   const auto ticks = static_cast<std::uint32_t>(std::llround(scenario.duration_s / dt));
@@ -144,6 +114,66 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
   result.metrics = ComputeMetrics(samples, dt);
   if (options.keep_samples) {
     result.samples = std::move(samples);
+  }
+}
+
+}  // namespace
+
+RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
+  app::LoopConfig layout;
+  layout.limits = options.limits;
+  plant::Plant<5> plant(MakePlantParams(scenario));
+  plant.Reset(scenario.q0, scenario.qd0);
+  plant::SensorParams sensor;
+  sensor.bias_n = scenario.sensor_bias_n;
+  sensor.noise_n = scenario.sensor_noise_n;
+  sensor.seed = scenario.seed;
+  plant::PlantPeer peer(&plant, layout, sensor,
+                        [&scenario](double t) { return scenario.VoluntaryForce(t); }, options.substeps,
+                        scenario.faults);
+
+  std::array<hal::LoopbackMedium, app::kMaxBuses> media;
+  hal::LoopbackNode fw0(&media[0]), fw1(&media[1]);
+  hal::LoopbackNode plant0(&media[0], peer.port(0)), plant1(&media[1], peer.port(1));
+  (void)media[0].Attach(&fw0);
+  (void)media[0].Attach(&plant0);
+  (void)media[1].Attach(&fw1);
+  (void)media[1].Attach(&plant1);
+  peer.AttachBus(0, &plant0);
+  peer.AttachBus(1, &plant1);
+  plant::TruthLog truth;
+  if (!options.truth_path.empty()) {
+    if (!truth.Open(options.truth_path)) {
+      throw std::runtime_error("cannot write " + options.truth_path);
+    }
+    peer.OnAdvance([&] { truth.Write(plant, peer.held_torque()); });
+  }
+
+  hal::VirtualClock clock;
+  RunResult result;
+  if (options.scalar == RunScalar::kFixed) {
+    // The controller state is large; keep it off the stack.
+    auto loop = std::make_unique<app::ControlLoop<Q20>>(std::array<hal::CanBus*, 2>{&fw0, &fw1}, &clock);
+    // The nominal model is built in double and rounded once, as a configuration tool would.
+    if (loop->Configure(layout, options.controller, model::MakeExoChain<double>().Cast<Q20>(), {}) != Status::kOk) {
+      result.finite = false;
+      return result;
+    }
+    RunTicks(scenario, options, layout, plant, peer, clock, loop.get(), &result);
+  } else if (options.scalar == RunScalar::kFloat) {
+    auto loop = std::make_unique<app::ControlLoop<float>>(std::array<hal::CanBus*, 2>{&fw0, &fw1}, &clock);
+    if (loop->Configure(layout, options.controller, model::MakeExoChain<float>(), {}) != Status::kOk) {
+      result.finite = false;
+      return result;
+    }
+    RunTicks(scenario, options, layout, plant, peer, clock, loop.get(), &result);
+  } else {
+    auto loop = std::make_unique<app::ControlLoop<double>>(std::array<hal::CanBus*, 2>{&fw0, &fw1}, &clock);
+    if (loop->Configure(layout, options.controller, model::MakeExoChain<double>(), options.params) != Status::kOk) {
+      result.finite = false;
+      return result;
+    }
+    RunTicks(scenario, options, layout, plant, peer, clock, loop.get(), &result);
   }
   return result;
 }

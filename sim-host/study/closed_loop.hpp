@@ -36,8 +36,14 @@ struct Metrics {
   double peak_force = 0;  // max |f_c|                 [N]
 };
 
+// The firmware's scalar in a run: the double reference, the float build (Cortex-M4F), or the
+// fixed-point build of FPU-less cores (Q11.20). float and fixed take the default controller
+// parameters: `params` is for double only.
+enum class RunScalar : std::uint8_t { kDouble, kFloat, kFixed };
+
 struct RunOptions {
   control::ControllerKind controller = control::ControllerKind::kAfitsmc;
+  RunScalar scalar = RunScalar::kDouble;
   control::ControllerParams<double, 5> params{};
   int substeps = 10;  // plant RK4 steps per control period (10 kHz at 1 kHz control)
   bool keep_samples = true;

@@ -27,6 +27,11 @@ target_include_directories(kernels PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_C
 add_test(NAME target-kernels COMMAND kernels)
 set_tests_properties(target-kernels PROPERTIES LABELS target TIMEOUT 300)
 
+exo_add_image(fixed_step SOURCES fixed_step_main.cpp LIBRARIES exo_control exo_model)
+target_include_directories(fixed_step PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_test(NAME target-fixed-step COMMAND fixed_step)
+set_tests_properties(target-fixed-step PROPERTIES LABELS target TIMEOUT 600)
+
 # Negative tests of the link-time heap trap: these images ask for the heap and must not link.
 foreach(probe malloc new)
   exo_add_image(heap_probe_${probe} SOURCES heap_probe_${probe}.cpp)
@@ -46,6 +51,7 @@ add_test(NAME bench-kernels COMMAND bench_kernels)
 set_tests_properties(bench-kernels PROPERTIES LABELS bench TIMEOUT 600)
 
 exo_add_image(bench_controllers SOURCES bench_controllers_main.cpp LIBRARIES exo_control exo_model)
-target_compile_definitions(bench_controllers PRIVATE EXO_BENCH_DOUBLE=$<STREQUAL:${EXO_SCALAR},double>)
+target_compile_definitions(bench_controllers PRIVATE EXO_BENCH_DOUBLE=$<STREQUAL:${EXO_SCALAR},double>
+  EXO_BENCH_FIXED=$<STREQUAL:${EXO_SCALAR},fixed>)
 add_test(NAME bench-controllers COMMAND bench_controllers)
 set_tests_properties(bench-controllers PROPERTIES LABELS bench TIMEOUT 600)

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // One full control step of each controller (model + fractional operators + FIS + adaptation) on
-// this core, in emulated instructions. The board's scalar: float on Cortex-M4F, double on M7.
+// this core, in emulated instructions. The board's scalar: float on Cortex-M4F, double on M7,
+// Q11.20 fixed point on the FPU-less M3 (which also reports AFITSMC in software float beside it).
 #include "exo/control/controller.hpp"
+#include "exo/core/fixed.hpp"
 #include "exo/model/exo_model.hpp"
 #include "exo/target/bench.hpp"
 
@@ -9,6 +11,8 @@ namespace {
 
 #if EXO_BENCH_DOUBLE
 using Scalar = double;
+#elif EXO_BENCH_FIXED
+using Scalar = exo::Q20;
 #else
 using Scalar = float;
 #endif
@@ -19,19 +23,23 @@ exo::control::Controller<Scalar, 5> g_controller;
 }  // namespace
 
 exo::control::Controller<Scalar, 5, 10> g_controller_m10;
+#if EXO_BENCH_FIXED
+exo::control::Controller<float, 5> g_soft_float;
+#endif
 
-template <typename C>
+template <typename C, typename S = Scalar>
 double MeasureStep(C& controller, double per_tick) {
+  using Scalar = S;
   exo::control::Measurements<Scalar, 5> m;
   m.q << Scalar(0.4), Scalar(0.4), Scalar(-0.1), Scalar(-0.1), Scalar(0.1);
   m.qd << Scalar(-0.4), Scalar(0.6), Scalar(-1.5), Scalar(-1.5), Scalar(1);
-  volatile Scalar sink = 0;
+  volatile float sink = 0;  // keeps the step from being optimised away
   Scalar phase = 0;
   return exo::target::InstructionsPer(
       [&] {
         m.cuff_force << Scalar(0.8) * phase, Scalar(-0.3), Scalar(0.2);
         phase = phase > Scalar(1) ? Scalar(-1) : phase + Scalar(0.01);
-        sink = controller.Step(m, Scalar(1e-3)).torque[1];
+        sink = static_cast<float>(controller.Step(m, Scalar(1e-3)).torque[1]);
       },
       200, per_tick);
 }
@@ -69,5 +77,13 @@ int main() {
     }
     exo::target::PrintBench(what, cost, "instructions");
   }
+#if EXO_BENCH_FIXED
+  if (g_soft_float.Configure(exo::control::ControllerKind::kAfitsmc, exo::model::MakeExoChain<double>().Cast<float>(),
+                             {}) != exo::Status::kOk) {
+    return 1;
+  }
+  exo::target::PrintBench("afitsmc step (software float)", MeasureStep<decltype(g_soft_float), float>(g_soft_float, per_tick),
+                          "instructions");
+#endif
   return 0;
 }

@@ -5,6 +5,7 @@
 #include "exo/control/controller.hpp"
 #include "exo/control/it2_fis.hpp"
 #include "exo/control/oustaloup.hpp"
+#include "exo/core/fixed.hpp"
 
 namespace exo::control {
 
@@ -12,6 +13,7 @@ template class FractionalOperator<float, 21>;
 template class FractionalOperator<double, 21>;
 template class FractionalOperator<float, 10>;
 template class FractionalOperator<double, 10>;
+template class FractionalOperator<Q20, 21>;
 template OustaloupCheck DesignOustaloup<21>(const OustaloupSpec&, OustaloupDesign<21>*);
 
 template class CentreOfSets<float, 5>;
@@ -20,9 +22,13 @@ template class It2Fis<float, 1, 5, 5>;
 template class It2Fis<double, 1, 5, 5>;
 template class AdaptiveGain<float, 5>;
 template class AdaptiveGain<double, 5>;
+template class CentreOfSets<Q20, 5>;
+template class It2Fis<Q20, 1, 5, 5>;
+template class AdaptiveGain<Q20, 5>;
 
 template class Controller<float, 5>;
 template class Controller<double, 5>;
 template class Controller<float, 5, 10>;
+template class Controller<Q20, 5>;
 
 }  // namespace exo::control

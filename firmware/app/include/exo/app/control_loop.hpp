@@ -91,6 +91,8 @@ class ControlLoop {
       }
     }
     config_ = config;
+    // Once, in double: 1e-6 alone is about one LSB of a Q11.20 scalar.
+    period_s_ = static_cast<Scalar>(static_cast<double>(config.period_us) * 1e-6);
     const Status status = controller_.Configure(kind, nominal, params);
     if (status != Status::kOk) {
       return status;
@@ -321,7 +323,7 @@ class ControlLoop {
     m.q = position_;
     m.qd = velocity_;
     m.cuff_force = force_;
-    const Scalar dt = static_cast<Scalar>(config_.period_us) * Scalar(1e-6);
+    const Scalar dt = period_s_;
     const auto out = controller_.Step(m, dt);
     const bool finite = out.status == Status::kOk && out.torque.allFinite();
     if (!supervisor_.CheckOutputs(finite, out.saturated)) {
@@ -466,6 +468,7 @@ class ControlLoop {
   bool last_tick_overran_ = false;
   std::array<bool, kJoints> confirmed_{};  // answered the enter frame
   Supervisor supervisor_;
+  Scalar period_s_ = Scalar(0);  // control period [s]
   std::uint32_t tick_ = 0;
 };
 

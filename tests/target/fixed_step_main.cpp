@@ -1,0 +1,75 @@
+// SPDX-License-Identifier: MIT
+// The fixed-point control kernel on the target (the cm3 board's scalar, built on every board):
+// the Q11.20 Oustaloup operator against the reference step samples, and AFITSMC in Q11.20 against
+// the double controller on the same measurement sequence (open loop, 500 ticks), torque by torque.
+// On the Cortex-M3 the double reference runs in software floating point.
+#include "exo/control/controller.hpp"
+#include "exo/core/fixed.hpp"
+#include "exo/model/exo_model.hpp"
+#include "oustaloup_reference.hpp"
+#include "target_check.hpp"
+
+namespace {
+
+using exo::Q20;
+
+exo::control::Controller<Q20, 5> g_fixed;
+exo::control::Controller<double, 5> g_double;
+
+void CheckOperator(double order, const exo::test::StepSample* samples) {
+  exo::control::FractionalOperator<Q20, 21> op;
+  EXO_CHECK(op.Configure(exo::control::OustaloupSpec{order, 21, 1e-3, 1e3, 1e-3}) ==
+            exo::control::OustaloupCheck::kOk);
+  int next = 0;
+  for (int n = 1; n <= 1000 && next < 7; ++n) {
+    const Q20 y = op.Step(Q20(1));
+    if (n == samples[next].n) {
+      EXO_CHECK_NEAR(static_cast<double>(y), samples[next].y, 3e-6);  // 2 LSB + the table's rounding
+      ++next;
+    }
+  }
+  EXO_CHECK(next == 7);
+}
+
+// Largest |tau_fixed - tau_double| [N m] over the sequence, both on the same quantised inputs,
+// away from the switching surface (|s| >= 1e-3): on it, sgn(s) of a surface that is 0 in fixed
+// point and +-1e-17 in double legitimately differs by the whole switching term.
+double CompareAfitsmc() {
+  const auto chain = exo::model::MakeExoChain<double>();
+  EXO_CHECK(g_fixed.Configure(exo::control::ControllerKind::kAfitsmc, chain.Cast<Q20>(), {}) == exo::Status::kOk);
+  EXO_CHECK(g_double.Configure(exo::control::ControllerKind::kAfitsmc, chain, {}) == exo::Status::kOk);
+  exo::control::Measurements<Q20, 5> mf;
+  exo::control::Measurements<double, 5> md;
+  double worst = 0;
+  for (int k = 0; k < 500; ++k) {
+    const double t = k * 1e-3;
+    for (int j = 0; j < 5; ++j) {
+      mf.q[j] = Q20(0.3 * __builtin_sin(2.0 * t + j));
+      mf.qd[j] = Q20(0.6 * __builtin_cos(2.0 * t + j));
+    }
+    mf.cuff_force << Q20(2.0 * __builtin_sin(3.0 * t)), Q20(-1.0 + t), Q20(0.5);
+    md.q = mf.q.cast<double>();
+    md.qd = mf.qd.cast<double>();
+    md.cuff_force = mf.cuff_force.cast<double>();
+    const auto out_fixed = g_fixed.Step(mf, Q20(1e-3));
+    const auto out_double = g_double.Step(md, 1e-3);
+    for (int j = 0; j < 5; ++j) {
+      const double d = __builtin_fabs(static_cast<double>(out_fixed.torque[j]) - out_double.torque[j]);
+      if (__builtin_fabs(out_double.surface[j]) >= 1e-3 && d > worst) worst = d;
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+int main() {
+  CheckOperator(-0.5, exo::test::kOustaloupStepSamples);
+  CheckOperator(-0.8, exo::test::kOustaloupStepSamples + 7);
+  const double worst = CompareAfitsmc();
+  exo::target::Print("fixed-step: AFITSMC Q11.20 vs double, 500 ticks, |s| >= 1e-3: max |dtau| = ");
+  exo::target::PrintDouble(worst, 4);
+  exo::target::Print(" N m\n");
+  EXO_CHECK_NEAR(worst, 0.0, 0.01);
+  return exo::test::Finish("fixed-step");
+}
