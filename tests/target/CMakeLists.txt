@@ -32,6 +32,13 @@ target_include_directories(fixed_step PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAK
 add_test(NAME target-fixed-step COMMAND fixed_step)
 set_tests_properties(target-fixed-step PROPERTIES LABELS target TIMEOUT 600)
 
+exo_add_image(afitsmc_image SOURCES afitsmc_image_main.cpp LIBRARIES exo_control exo_model)
+target_include_directories(afitsmc_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(afitsmc_image PRIVATE EXO_IMAGE_DOUBLE=$<STREQUAL:${EXO_SCALAR},double>
+  EXO_IMAGE_FIXED=$<STREQUAL:${EXO_SCALAR},fixed>)
+add_test(NAME target-afitsmc-image COMMAND afitsmc_image)
+set_tests_properties(target-afitsmc-image PROPERTIES LABELS target TIMEOUT 300)
+
 # Negative tests of the link-time heap trap: these images ask for the heap and must not link.
 foreach(probe malloc new)
   exo_add_image(heap_probe_${probe} SOURCES heap_probe_${probe}.cpp)
