@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // exo-study: closed-loop runs of the firmware against the plant, in process.
-//   exo-study run --scenario FILE --controller NAME --out DIR
+//   exo-study run --scenario FILE --controller NAME --out DIR [--scalar double|float|fixed]
 //       timeseries.csv, metrics.json and plots (PNG, via gnuplot) in DIR
 //   exo-study paper --out DIR [--scenarios DIR] [--budget N] [--threads N] [--no-plots]
 //       every controller on s1-s3 with default and tuned gains; DIR/results.md
@@ -41,10 +41,12 @@ exo::control::ControllerKind ParseController(const std::string& name) {
 }
 
 int Run(const std::string& scenario_path, const std::string& controller, const std::string& out,
-        const std::string& truth) {
+        const std::string& truth, const std::string& scalar) {
   const exo::study::Scenario scenario = exo::study::LoadScenario(scenario_path);
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
+  options.scalar = scalar == "fixed" ? exo::study::RunScalar::kFixed
+                                     : (scalar == "float" ? exo::study::RunScalar::kFloat : exo::study::RunScalar::kDouble);
   options.truth_path = truth;
   options.limits = exo::study::StudyLimits();
   options.stop_flag = &g_stop;
@@ -87,6 +89,9 @@ int main(int argc, char** argv) {
   run->add_option("--controller", controller, "smc|fitsmc|afitsmc|passivity|afsmc|gravity|admittance")->required();
   run->add_option("--out", out, "Output directory")->required();
   run->add_option("--truth", truth, "Also write the plant's ground-truth log (CSV) here");
+  std::string scalar = "double";
+  run->add_option("--scalar", scalar, "The firmware's scalar: double, float (Cortex-M4F) or fixed (Q11.20, Cortex-M3)")
+      ->check(CLI::IsMember({"double", "float", "fixed"}));
   exo::study::PaperOptions paper_options;
   CLI::App* paper = app.add_subcommand("paper", "Every controller on s1-s3, default and tuned gains, results.md");
   paper->add_option("--out", paper_options.out_dir, "Output directory")->required();
@@ -103,7 +108,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (run->parsed()) {
-      return Run(scenario, controller, out, truth);
+      return Run(scenario, controller, out, truth, scalar);
     }
     if (paper->parsed()) {
       paper_options.plots = !no_plots;

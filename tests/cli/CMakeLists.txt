@@ -97,3 +97,7 @@ exo_cli_case(plant-bad-fault-syntax 2 "--fault: expected KEY=VALUE" ${plant}
   --scenario ${scenarios}/s1.toml --fault silent_motor)
 exo_cli_case(plant-no-bus 1 "cannot open nocan0 and nocan1" ${plant} --scenario ${scenarios}/s1.toml
   --bus0 nocan0 --bus1 nocan1)
+exo_cli_case(study-run-fixed 0 "^run: s3 afitsmc: ise" ${study} run --scenario ${scenarios}/s3.toml --controller afitsmc
+  --scalar fixed --out ${CMAKE_CURRENT_BINARY_DIR}/study-run-fixed)
+exo_cli_case(study-bad-scalar 2 "--scalar" ${study} run --scenario ${scenarios}/s3.toml --controller afitsmc
+  --scalar half --out ${CMAKE_CURRENT_BINARY_DIR}/unused)

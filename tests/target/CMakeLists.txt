@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: MIT
 # Target images, run in QEMU by ctest through the CROSSCOMPILING_EMULATOR property.
 
-# The board's scalar for kernels that have no fixed-point instantiation yet.
+# The smoke test's 5 x 5 solve needs a floating scalar: on the fixed-point board (cm3) it runs in
+# software float; the fixed-point kernels have their own images (fixed_step, afitsmc_image).
 if(EXO_SCALAR STREQUAL "fixed")
   set(EXO_SMOKE_SCALAR float)
 else()

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "alloc_counter.hpp"
+#include "exo/core/fixed.hpp"
 #include "one_dof.hpp"
 
 using exo::Status;
@@ -187,6 +188,30 @@ TEST_CASE("100 000 control steps allocate nothing", "[unit][controllers]") {
     INFO(ControllerName(kind));
     CHECK(allocations == 0);
     CHECK(std::isfinite(sum));
+  }
+}
+
+TEST_CASE("10 000 fixed-point (Q11.20) control steps allocate nothing", "[unit][controllers][fixed]") {
+  using Q = exo::Q20;
+  const auto chain = exo::model::MakeExoChain<double>().Cast<Q>();
+  for (const auto kind : exo::control::kAllControllers) {
+    static exo::control::Controller<Q, 5> controller;
+    REQUIRE(controller.Configure(kind, chain, {}) == Status::kOk);
+    exo::control::Measurements<Q, 5> m;
+    m.q << Q(0.4), Q(0.4), Q(-0.1), Q(-0.1), Q(0.1);
+    double peak = 0;
+    exo::test::AllocationScope scope;
+    for (int k = 0; k < 10000; ++k) {
+      m.cuff_force << Q(std::sin(1e-3 * k)), Q(0.3), Q(-0.2 * std::cos(2e-3 * k));
+      m.qd[1] = Q(0.1 * std::sin(1e-3 * k));
+      const auto out = controller.Step(m, Q(1e-3));
+      peak = std::max(peak, static_cast<double>(out.torque.cwiseAbs().maxCoeff()));
+    }
+    const auto allocations = scope.Allocations();
+    INFO(ControllerName(kind));
+    CHECK(allocations == 0);
+    CHECK(peak > 0.0);
+    CHECK(peak <= 18.0);
   }
 }
 
