@@ -101,3 +101,15 @@ exo_cli_case(study-run-fixed 0 "^run: s3 afitsmc: ise" ${study} run --scenario $
   --scalar fixed --out ${CMAKE_CURRENT_BINARY_DIR}/study-run-fixed)
 exo_cli_case(study-bad-scalar 2 "--scalar" ${study} run --scenario ${scenarios}/s3.toml --controller afitsmc
   --scalar half --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
+
+# SIGINT/SIGTERM end a run at the next tick, with the firmware's safe stop and the outputs written.
+file(READ ${scenarios}/s3.toml long_s3_text)
+string(REGEX REPLACE "duration_s = [0-9.]+" "duration_s = 600" long_s3 "${long_s3_text}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/long_s3.toml "${long_s3}")
+foreach(signal INT TERM)
+  add_test(NAME cli-study-sig${signal}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/expect_signal ${signal} 1.5 ${CMAKE_CURRENT_BINARY_DIR}/sig${signal} --
+            ${study} run --scenario ${CMAKE_CURRENT_BINARY_DIR}/long_s3.toml --controller gravity
+            --out ${CMAKE_CURRENT_BINARY_DIR}/sig${signal})
+  set_tests_properties(cli-study-sig${signal} PROPERTIES LABELS "unit;cli" TIMEOUT 120)
+endforeach()
