@@ -177,6 +177,29 @@ inline SectionCoefficients DiscretizeSection(double zero_rad_s, double pole_rad_
   return c;
 }
 
+// Designs the operator and discretises every section, slow to fast: `store(k, coefficients)` keeps
+// section k in the realisation's own number format and returns false if that format cannot hold
+// it (then kBandInvalid). On success *input_gain = K times the sections' DC matches.
+template <int kMaxSections, typename Store>
+OustaloupCheck DiscretizeOustaloup(const OustaloupSpec& spec, double* input_gain, Store&& store) {
+  OustaloupDesign<kMaxSections> design;
+  const OustaloupCheck check = DesignOustaloup(spec, &design);
+  if (check != OustaloupCheck::kOk) {
+    return check;
+  }
+  double gain = design.gain;
+  for (int k = 0; k < design.sections; ++k) {
+    const SectionCoefficients c = DiscretizeSection(design.zeros_rad_s[k], design.poles_rad_s[k],
+                                                    spec.sample_time_s, spec.discretization);
+    if (!store(k, c)) {
+      return OustaloupCheck::kBandInvalid;
+    }
+    gain *= c.dc_match;
+  }
+  *input_gain = gain;
+  return OustaloupCheck::kOk;
+}
+
 // The realisation. Capacity kMaxSections is a compile-time bound; the section count is set at
 // configuration. Compensation defaults on for float, where it is needed, and off for double,
 // where it buys nothing measurable (docs/fractional.md).
@@ -188,22 +211,20 @@ class FractionalOperator {
   // Designs, discretises and resets. On a refused specification the operator keeps its previous
   // configuration and state.
   OustaloupCheck Configure(const OustaloupSpec& spec) {
-    OustaloupDesign<kMaxSections> design;
-    const OustaloupCheck check = DesignOustaloup(spec, &design);
+    std::array<Section, kMaxSections> sections{};
+    double input_gain = 1.0;
+    const OustaloupCheck check = DiscretizeOustaloup<kMaxSections>(
+        spec, &input_gain, [&sections](int k, const SectionCoefficients& c) {
+          sections[k] = {static_cast<Scalar>(c.beta), static_cast<Scalar>(c.delta), static_cast<Scalar>(c.residue)};
+          return true;
+        });
     if (check != OustaloupCheck::kOk) {
       return check;
     }
-    tustin_ = spec.discretization == Discretization::kTustin;
-    sections_ = design.sections;
-    double input_gain = design.gain;
-    for (int k = 0; k < sections_; ++k) {
-      const SectionCoefficients c = DiscretizeSection(design.zeros_rad_s[k], design.poles_rad_s[k],
-                                                      spec.sample_time_s, spec.discretization);
-      coefficients_[k] = {static_cast<Scalar>(c.beta), static_cast<Scalar>(c.delta),
-                          static_cast<Scalar>(c.residue)};
-      input_gain *= c.dc_match;
-    }
+    coefficients_ = sections;
     input_gain_ = static_cast<Scalar>(input_gain);
+    sections_ = spec.sections;
+    tustin_ = spec.discretization == Discretization::kTustin;
     Reset();
     return OustaloupCheck::kOk;
   }

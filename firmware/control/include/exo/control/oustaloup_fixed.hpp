@@ -70,30 +70,24 @@ class FractionalOperator<Fixed<F>, kMaxSections, kCompensated> {
 
  public:
   OustaloupCheck Configure(const OustaloupSpec& spec) {
-    OustaloupDesign<kMaxSections> design;
-    const OustaloupCheck check = DesignOustaloup(spec, &design);
+    std::array<Section, kMaxSections> sections{};
+    double input_gain = 1.0;
+    const OustaloupCheck check = DiscretizeOustaloup<kMaxSections>(
+        spec, &input_gain, [&sections](int k, const SectionCoefficients& c) {
+          return fixed_operator::MakeCoefficient(c.beta, &sections[k].beta) &&
+                 fixed_operator::MakeCoefficient(c.delta, &sections[k].delta) &&
+                 fixed_operator::MakeCoefficient(c.residue, &sections[k].residue);
+        });
+    Coefficient gain;
     if (check != OustaloupCheck::kOk) {
       return check;
     }
-    std::array<Section, kMaxSections> sections{};
-    double input_gain = design.gain;
-    for (int k = 0; k < design.sections; ++k) {
-      const SectionCoefficients c = DiscretizeSection(design.zeros_rad_s[k], design.poles_rad_s[k],
-                                                      spec.sample_time_s, spec.discretization);
-      if (!fixed_operator::MakeCoefficient(c.beta, &sections[k].beta) ||
-          !fixed_operator::MakeCoefficient(c.delta, &sections[k].delta) ||
-          !fixed_operator::MakeCoefficient(c.residue, &sections[k].residue)) {
-        return OustaloupCheck::kBandInvalid;
-      }
-      input_gain *= c.dc_match;
-    }
-    Coefficient gain;
     if (!fixed_operator::MakeCoefficient(input_gain, &gain)) {
       return OustaloupCheck::kBandInvalid;
     }
     coefficients_ = sections;
     input_gain_ = gain;
-    sections_ = design.sections;
+    sections_ = spec.sections;
     tustin_ = spec.discretization == Discretization::kTustin;
     Reset();
     return OustaloupCheck::kOk;
