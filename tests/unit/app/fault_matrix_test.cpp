@@ -29,6 +29,8 @@ struct Observed {
   bool released_in_fault = true; // in fault: every actuator out of motor mode after the tick
   std::uint32_t malformed = 0;
   std::uint32_t unexpected = 0;
+  int fault_bus_bits = 0;        // worst bus load of a tick in fault [bits]
+  int steady_fault_bus_bits = 0; // the last tick's, once the fault has lasted
   exo::study::RunResult result;
   std::string truth_path;
 };
@@ -55,6 +57,8 @@ Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan
                             std::fabs(t) <= static_cast<double>(layout.motors[j].ranges.torque_nm);
       if (report.state == SupervisorState::kFault) {
         o.released_in_fault = o.released_in_fault && !peer.motor_mode(j) && report.safe_stop_sent;
+        o.fault_bus_bits = std::max({o.fault_bus_bits, peer.bits_last_tick(0), peer.bits_last_tick(1)});
+        o.steady_fault_bus_bits = std::max(peer.bits_last_tick(0), peer.bits_last_tick(1));
       }
     }
     o.malformed += report.malformed;
@@ -87,10 +91,11 @@ void ExpectSafeTorqueOff(const std::string& name, const exo::plant::FaultPlan& p
                          int joint = -1, long max_reaction_ticks = kMaxReactionTicks) {
   const Observed o = RunWithFault(name, plan);
   const long reaction = o.first_fault_tick - o.onset_tick + 1;
-  std::printf("fault-matrix: %-22s -> safe torque off (%s%s), %ld tick(s) after onset\n", name.c_str(),
-              exo::app::FaultCauseName(o.result.fault_cause),
+  std::printf("fault-matrix: %-22s -> safe torque off (%s%s), %ld tick(s) after onset; bus load in fault "
+              "up to %d bits per tick, then %d\n",
+              name.c_str(), exo::app::FaultCauseName(o.result.fault_cause),
               o.result.fault_joint >= 0 ? (", joint " + std::to_string(o.result.fault_joint + 1)).c_str() : "",
-              reaction);
+              reaction, o.fault_bus_bits, o.steady_fault_bus_bits);
   INFO(name);
   REQUIRE(o.onset_tick >= 0);
   REQUIRE(o.first_fault_tick >= o.onset_tick);

@@ -164,12 +164,15 @@ class ControlLoop {
       command_.setZero();
     }
     if (supervisor_.state() == SupervisorState::kFault) {
-      SendSafeStop();
+      // Already in fault, the poll has just sent zero torque: the exit frames follow. Tripped in
+      // this tick, the poll sent the last torques: zero torque goes out first.
+      const bool zero_sent = state == SupervisorState::kFault;
+      SendSafeStop(!zero_sent);
       report.safe_stop_sent = true;
       std::array<bool, kJoints> all{};
       all.fill(true);
       std::array<bool, kJoints> ignored{};
-      DrainReplies(all, &ignored, 2 * kJoints);  // their answers: the next tick starts from silence
+      DrainReplies(all, &ignored, (zero_sent ? 1 : 2) * kJoints);  // the next tick starts from silence
     }
     report.control.torque = command_.template cast<double>();
     report.state = supervisor_.state();
@@ -182,7 +185,7 @@ class ControlLoop {
 
   // Zero torque to every actuator, then the exit frame: the safe stop.
   void Stop() {
-    SendSafeStop();
+    SendSafeStop(true);
     std::array<bool, kJoints> all{};
     all.fill(true);
     std::array<bool, kJoints> ignored{};
@@ -242,12 +245,15 @@ class ControlLoop {
     }
   }
 
-  // Every actuator gets a zero-torque command, then the exit frame (out of motor mode it holds no
-  // torque whatever arrives later); the sensor keeps running for the log.
-  void SendSafeStop() {
+  // Every actuator gets a zero-torque command (unless the tick's poll just sent one), then the exit
+  // frame (out of motor mode it holds no torque whatever arrives later); the sensor keeps running
+  // for the log.
+  void SendSafeStop(bool zero_torque_first) {
     command_.setZero();
     for (int j = 0; j < kJoints; ++j) {
-      SendOn(config_.motors[j].bus, Command(j));
+      if (zero_torque_first) {
+        SendOn(config_.motors[j].bus, Command(j));
+      }
       SendOn(config_.motors[j].bus,
              drivers::EncodeMitSpecial(config_.motors[j].can_id, drivers::MitSpecial::kExitMotorMode));
     }
