@@ -12,6 +12,8 @@
 #include <string>
 
 #include "closed_loop.hpp"
+#include "exo/hal/loopback_can.hpp"
+#include "exo/model/exo_model.hpp"
 #include "scenario.hpp"
 
 namespace {
@@ -194,4 +196,52 @@ TEST_CASE("fault matrix: garbage frames are counted and dropped", "[fault]") {
   const Observed o = ExpectRideThrough("garbage 5 per tick", plan);
   CHECK(o.malformed > 0);
   CHECK(o.result.incomplete_ticks == 0);
+}
+
+// Recovery by command, on the real loop: the medium taken down trips bus-off, the fault holds when
+// the bus is back, the command is refused while unhealthy and accepted after a healthy tick, the
+// actuators are put in motor mode again and control resumes.
+TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "[fault]") {
+  exo::study::Scenario scenario = exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
+  const exo::app::LoopConfig layout;
+  exo::plant::Plant<5> plant(exo::study::MakePlantParams(scenario));
+  plant.Reset(scenario.q0, scenario.qd0);
+  exo::plant::PlantPeer peer(&plant, layout, {}, [&](double t) { return scenario.VoluntaryForce(t); }, 10);
+  std::array<exo::hal::LoopbackMedium, 2> media;
+  exo::hal::LoopbackNode fw0(&media[0]), fw1(&media[1]);
+  exo::hal::LoopbackNode plant0(&media[0], peer.port(0)), plant1(&media[1], peer.port(1));
+  REQUIRE(media[0].Attach(&fw0) == exo::Status::kOk);
+  REQUIRE(media[0].Attach(&plant0) == exo::Status::kOk);
+  REQUIRE(media[1].Attach(&fw1) == exo::Status::kOk);
+  REQUIRE(media[1].Attach(&plant1) == exo::Status::kOk);
+  peer.AttachBus(0, &plant0);
+  peer.AttachBus(1, &plant1);
+  exo::hal::VirtualClock clock;
+  static exo::app::ControlLoop<double> loop({&fw0, &fw1}, &clock);
+  REQUIRE(loop.Configure(layout, exo::control::ControllerKind::kAfitsmc, exo::model::MakeExoChain<double>(), {}) ==
+          exo::Status::kOk);
+  loop.Start();
+  const auto tick = [&] {
+    const exo::app::TickReport r = loop.Tick();
+    clock.Advance(layout.period_us);
+    return r;
+  };
+  for (int k = 0; k < 100; ++k) REQUIRE(tick().state == SupervisorState::kRun);
+  media[1].SetDown(true);
+  CHECK(tick().cause == FaultCause::kBusOff);
+  CHECK_FALSE(loop.RequestRecovery());  // the last tick was not healthy
+  media[1].SetDown(false);
+  const exo::app::TickReport healthy = tick();
+  CHECK(healthy.state == SupervisorState::kFault);  // latched: the bus coming back is not enough
+  for (int j = 0; j < 5; ++j) CHECK_FALSE(peer.motor_mode(j));
+  REQUIRE(loop.RequestRecovery());
+  CHECK(tick().state == SupervisorState::kRun);  // the enter frames were answered at once
+  for (int j = 0; j < 5; ++j) CHECK(peer.motor_mode(j));
+  double peak = 0;
+  for (int k = 0; k < 50; ++k) {
+    const exo::app::TickReport r = tick();
+    REQUIRE(r.state == SupervisorState::kRun);
+    peak = std::max(peak, r.control.torque.cwiseAbs().maxCoeff());
+  }
+  CHECK(peak > 0.1);  // control resumed
 }
