@@ -106,6 +106,7 @@ void ExpectSafeTorqueOff(const std::string& name, const exo::plant::FaultPlan& p
   if (joint >= 0) CHECK(o.result.fault_joint == joint);
   CHECK(o.result.final_state == SupervisorState::kFault);
   CHECK(o.commands_in_range);
+  CHECK(o.result.max_command_nm <= 18.0);  // what the actuators decoded: inside the AK80-9's range
   CHECK(o.released_in_fault);
   CHECK(TruthLogComplete(o.truth_path, o.result.ticks));
   std::remove(o.truth_path.c_str());
@@ -120,6 +121,7 @@ Observed ExpectRideThrough(const std::string& name, const exo::plant::FaultPlan&
   CHECK(o.first_fault_tick < 0);
   CHECK(o.result.final_state == SupervisorState::kRun);
   CHECK(o.commands_in_range);
+  CHECK(o.result.max_command_nm <= 18.0);
   CHECK(o.result.finite);
   CHECK(TruthLogComplete(o.truth_path, o.result.ticks));
   std::remove(o.truth_path.c_str());
