@@ -129,7 +129,9 @@ inline constexpr bool kIsFixedPoint = IsFixedPoint<T>::value;
 
 namespace fixed_detail {
 
-// Q2.30 helpers for the polynomial kernels: values in (-2, 2), products rounded.
+// Q2.30 helpers for the polynomial kernels: values in (-2, 2), products rounded. Signed values
+// are scaled up by multiplying (a left shift of a negative value is undefined before C++20) and
+// down by an arithmetic right shift (floor; what GCC and Clang do, and the rounding assumes).
 inline constexpr int kQ30 = 30;
 constexpr std::int32_t MulQ30(std::int32_t a, std::int32_t b) {
   return static_cast<std::int32_t>((static_cast<std::int64_t>(a) * b + (std::int64_t{1} << 29)) >> kQ30);
@@ -190,7 +192,7 @@ constexpr Fixed<F> Exp(Fixed<F> x) {
   if (x < Fixed<F>(-(F + 1) * kLn2)) return Fixed<F>(0);
   if (x > Fixed<F>(static_cast<double>(31 - F) * kLn2 - 1e-6)) return Fixed<F>::Highest();
   // n = round(x / ln 2), r = x - n ln 2 in [-ln2/2, ln2/2], in Q2.30.
-  const std::int64_t x_q30 = static_cast<std::int64_t>(x.raw()) << (kQ30 - F);
+  const std::int64_t x_q30 = static_cast<std::int64_t>(x.raw()) * (std::int64_t{1} << (kQ30 - F));
   const std::int64_t ln2_q30 = Q30(kLn2);
   const std::int64_t n = (x_q30 >= 0 ? x_q30 + ln2_q30 / 2 : x_q30 - ln2_q30 / 2) / ln2_q30;
   const std::int32_t r = static_cast<std::int32_t>(x_q30 - n * ln2_q30);
@@ -271,7 +273,7 @@ constexpr Fixed<F> Sin(Fixed<F> x) {
   constexpr double kPi = 3.14159265358979323846;
   // Reduce x to [-pi, pi] in Q(2^-40) precision: x - round(x / 2 pi) 2 pi.
   constexpr std::int64_t kTwoPiQ40 = static_cast<std::int64_t>(2.0 * kPi * 1099511627776.0 + 0.5);
-  const std::int64_t x_q40 = static_cast<std::int64_t>(x.raw()) << (40 - F);
+  const std::int64_t x_q40 = static_cast<std::int64_t>(x.raw()) * (std::int64_t{1} << (40 - F));
   std::int64_t turns = x_q40 / kTwoPiQ40;
   std::int64_t rest = x_q40 - turns * kTwoPiQ40;
   if (rest > kTwoPiQ40 / 2) rest -= kTwoPiQ40;
