@@ -151,29 +151,23 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
 
   hal::VirtualClock clock;
   RunResult result;
-  if (options.scalar == RunScalar::kFixed) {
+  // One firmware, three scalars; the nominal model is built in double and rounded once, as a
+  // configuration tool would. float and fixed take the default parameters.
+  const auto run = [&](auto scalar_tag, const auto& params) {
+    using Scalar = decltype(scalar_tag);
     // The controller state is large; keep it off the stack.
-    auto loop = std::make_unique<app::ControlLoop<Q20>>(std::array<hal::CanBus*, 2>{&fw0, &fw1}, &clock);
-    // The nominal model is built in double and rounded once, as a configuration tool would.
-    if (loop->Configure(layout, options.controller, model::MakeExoChain<double>().Cast<Q20>(), {}) != Status::kOk) {
+    auto loop = std::make_unique<app::ControlLoop<Scalar>>(std::array<hal::CanBus*, 2>{&fw0, &fw1}, &clock);
+    if (loop->Configure(layout, options.controller, model::MakeExoChain<double>().Cast<Scalar>(), params) !=
+        Status::kOk) {
       result.finite = false;
-      return result;
+      return;
     }
     RunTicks(scenario, options, layout, plant, peer, clock, loop.get(), &result);
-  } else if (options.scalar == RunScalar::kFloat) {
-    auto loop = std::make_unique<app::ControlLoop<float>>(std::array<hal::CanBus*, 2>{&fw0, &fw1}, &clock);
-    if (loop->Configure(layout, options.controller, model::MakeExoChain<float>(), {}) != Status::kOk) {
-      result.finite = false;
-      return result;
-    }
-    RunTicks(scenario, options, layout, plant, peer, clock, loop.get(), &result);
-  } else {
-    auto loop = std::make_unique<app::ControlLoop<double>>(std::array<hal::CanBus*, 2>{&fw0, &fw1}, &clock);
-    if (loop->Configure(layout, options.controller, model::MakeExoChain<double>(), options.params) != Status::kOk) {
-      result.finite = false;
-      return result;
-    }
-    RunTicks(scenario, options, layout, plant, peer, clock, loop.get(), &result);
+  };
+  switch (options.scalar) {
+    case RunScalar::kFixed: run(Q20{}, control::ControllerParams<Q20, 5>{}); break;
+    case RunScalar::kFloat: run(float{}, control::ControllerParams<float, 5>{}); break;
+    case RunScalar::kDouble: run(double{}, options.params); break;
   }
   return result;
 }

@@ -3,20 +3,14 @@
 // alone, in the board's scalar (float on Cortex-M4F, double on M7, Q11.20 on M3), configured with
 // the paper's parameters and stepped for 1 s of control. The test checks the steps ran and stayed
 // inside the torque range.
+#include "board_scalar.hpp"
 #include "exo/control/controller.hpp"
-#include "exo/core/fixed.hpp"
 #include "exo/model/exo_model.hpp"
 #include "target_check.hpp"
 
 namespace {
 
-#if EXO_IMAGE_DOUBLE
-using Scalar = double;
-#elif EXO_IMAGE_FIXED
-using Scalar = exo::Q20;
-#else
-using Scalar = float;
-#endif
+using Scalar = exo::test::BoardScalar;
 
 exo::control::Controller<Scalar, 5> g_controller;
 

@@ -2,20 +2,14 @@
 // One full control step of each controller (model + fractional operators + FIS + adaptation) on
 // this core, in emulated instructions. The board's scalar: float on Cortex-M4F, double on M7,
 // Q11.20 fixed point on the FPU-less M3 (which also reports AFITSMC in software float beside it).
+#include "board_scalar.hpp"
 #include "exo/control/controller.hpp"
-#include "exo/core/fixed.hpp"
 #include "exo/model/exo_model.hpp"
 #include "exo/target/bench.hpp"
 
 namespace {
 
-#if EXO_BENCH_DOUBLE
-using Scalar = double;
-#elif EXO_BENCH_FIXED
-using Scalar = exo::Q20;
-#else
-using Scalar = float;
-#endif
+using Scalar = exo::test::BoardScalar;
 
 // Static: 12-24 KiB of controller state does not belong on the stack.
 exo::control::Controller<Scalar, 5> g_controller;
@@ -23,7 +17,7 @@ exo::control::Controller<Scalar, 5> g_controller;
 }  // namespace
 
 exo::control::Controller<Scalar, 5, 10> g_controller_m10;
-#if EXO_BENCH_FIXED
+#if EXO_BOARD_SCALAR_FIXED
 exo::control::Controller<float, 5> g_soft_float;
 #endif
 
@@ -77,7 +71,7 @@ int main() {
     }
     exo::target::PrintBench(what, cost, "instructions");
   }
-#if EXO_BENCH_FIXED
+#if EXO_BOARD_SCALAR_FIXED
   if (g_soft_float.Configure(exo::control::ControllerKind::kAfitsmc, exo::model::MakeExoChain<double>().Cast<float>(),
                              {}) != exo::Status::kOk) {
     return 1;

@@ -1,0 +1,18 @@
+// SPDX-License-Identifier: MIT
+// The board's scalar for target images: float on Cortex-M4F, double on M7, Q11.20 fixed point on
+// the FPU-less M3 (EXO_BOARD_SCALAR_DOUBLE / _FIXED come from tests/target/CMakeLists.txt).
+#pragma once
+
+#include "exo/core/fixed.hpp"
+
+namespace exo::test {
+
+#if EXO_BOARD_SCALAR_DOUBLE
+using BoardScalar = double;
+#elif EXO_BOARD_SCALAR_FIXED
+using BoardScalar = exo::Q20;
+#else
+using BoardScalar = float;
+#endif
+
+}  // namespace exo::test
