@@ -11,7 +11,7 @@
 
 add_library(exo_core INTERFACE)
 target_include_directories(exo_core INTERFACE core/include)
-target_link_libraries(exo_core INTERFACE exo_cxx exo_eigen)
+target_link_libraries(exo_core INTERFACE exo_cxx exo_eigen exo_status)
 
 add_library(exo_model INTERFACE)
 target_include_directories(exo_model INTERFACE model/include)
@@ -19,7 +19,7 @@ target_link_libraries(exo_model INTERFACE exo_core)
 
 add_library(exo_control INTERFACE)
 target_include_directories(exo_control INTERFACE control/include)
-target_link_libraries(exo_control INTERFACE exo_core exo_model)
+target_link_libraries(exo_control INTERFACE exo_core exo_model exo_drivers)
 
 add_library(exo_control_instances STATIC control/src/instances.cpp)
 target_link_libraries(exo_control_instances PRIVATE exo_control exo_fw_flags)
@@ -34,7 +34,9 @@ target_link_libraries(exo_app INTERFACE exo_control exo_drivers)
 add_library(exo_app_instances STATIC app/src/instances.cpp)
 target_link_libraries(exo_app_instances PRIVATE exo_app exo_fw_flags)
 
-if(NOT EXO_TARGET_IS_MCU)
+if(EXO_TARGET_IS_MCU)
+  add_subdirectory(boards/mps2)
+else()
   # The host board: the firmware application over SocketCAN (boards/host/main.cpp).
   find_package(CLI11 REQUIRED)
   add_executable(exo-fw boards/host/main.cpp)

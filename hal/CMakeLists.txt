@@ -1,9 +1,15 @@
 # SPDX-License-Identifier: MIT
-# Interfaces (include/) and backends. The interfaces depend on firmware/core only.
+# The bottom floor. status: the status codes every layer returns (exo/status.hpp). include/: the
+# CAN bus and clock interfaces. backends/: their implementations. testing/: the test doubles that
+# ship with the HAL (the CAN conformance suite and a simulated CAN peripheral), linked by the host
+# tests and the target images alike.
+add_library(exo_status INTERFACE)
+target_include_directories(exo_status INTERFACE status/include)
+target_link_libraries(exo_status INTERFACE exo_cxx)
+
 add_library(exo_hal INTERFACE)
 target_include_directories(exo_hal INTERFACE include)
-target_link_libraries(exo_hal INTERFACE exo_cxx)
-target_include_directories(exo_hal INTERFACE ${PROJECT_SOURCE_DIR}/firmware/core/include)
+target_link_libraries(exo_hal INTERFACE exo_cxx exo_status)
 
 add_library(exo_hal_loopback INTERFACE)
 target_include_directories(exo_hal_loopback INTERFACE backends/loopback/include)
@@ -13,6 +19,16 @@ target_link_libraries(exo_hal_loopback INTERFACE exo_hal)
 add_library(exo_hal_mcu INTERFACE)
 target_include_directories(exo_hal_mcu INTERFACE backends/mcu/include)
 target_link_libraries(exo_hal_mcu INTERFACE exo_hal)
+
+# Test doubles: the conformance suite (any backend) and FakeCanController (a CanController).
+add_library(exo_hal_testing INTERFACE)
+target_include_directories(exo_hal_testing INTERFACE testing/include)
+target_link_libraries(exo_hal_testing INTERFACE exo_hal exo_hal_mcu)
+
+# Compiled under the firmware flags on every preset, so the interfaces and the embedded backends
+# never need the heap, exceptions or RTTI.
+add_library(exo_hal_instances STATIC src/instances.cpp)
+target_link_libraries(exo_hal_instances PRIVATE exo_hal_loopback exo_hal_mcu exo_fw_flags)
 
 if(NOT EXO_TARGET_IS_MCU)
   add_library(exo_hal_host INTERFACE)

@@ -1,36 +1,39 @@
 # SPDX-License-Identifier: MIT
-# Host-only programs: the plant simulator, the study and the command-line tools. These may use the
-# heap, exceptions and the standard library; nothing in firmware/, drivers/ or hal/include depends
-# on them.
+# Host-only floors, bottom up: plant (the truth model and the plant as CAN peers), scenarios (the
+# scenario files and the plant they give), study (closed loop, metrics, tuner, the paper's tables),
+# programs (exo-plant, exo-study, exo-tool, exo-canping). These may use the heap, exceptions and
+# the standard library; nothing in firmware/, drivers/ or hal/ depends on them.
 find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(Threads REQUIRED)
 
-add_executable(exo-tool
-  tools/exo_tool.cpp
-  tools/oustaloup_command.cpp
-  tools/it2_command.cpp
-  tools/model_command.cpp)
-target_include_directories(exo-tool PRIVATE tools)
-target_link_libraries(exo-tool PRIVATE exo_host_flags exo_control exo_model CLI11::CLI11)
-
-# The truth model: exoskeleton, hand, cuff (header-only templates on the joint count).
+# The truth model: exoskeleton, hand, cuff (header-only templates on the joint count), and the
+# devices it stands in for, speaking the drivers' codecs.
 add_library(exo_plant INTERFACE)
 target_include_directories(exo_plant INTERFACE plant/include)
-target_link_libraries(exo_plant INTERFACE exo_model)
+target_link_libraries(exo_plant INTERFACE exo_model exo_drivers exo_hal_loopback)
 
-find_package(tomlplusplus REQUIRED)
+add_library(exo_scenario STATIC scenarios/src/scenario.cpp)
+target_include_directories(exo_scenario PUBLIC scenarios/include)
+target_link_libraries(exo_scenario PUBLIC exo_host_flags exo_plant PRIVATE tomlplusplus::tomlplusplus)
 
-add_library(exo_study STATIC study/scenario.cpp study/closed_loop.cpp study/report.cpp study/tuner.cpp
-  study/paper.cpp)
+add_library(exo_study STATIC study/closed_loop.cpp study/report.cpp study/tuner.cpp study/paper.cpp)
 target_include_directories(exo_study PUBLIC study)
-find_package(Threads REQUIRED)
-target_link_libraries(exo_study PUBLIC exo_host_flags exo_app exo_plant exo_hal_loopback tomlplusplus::tomlplusplus
+target_link_libraries(exo_study PUBLIC exo_host_flags exo_app exo_scenario exo_plant exo_hal_loopback
   Threads::Threads)
 
-add_executable(exo-study study/exo_study.cpp)
+add_executable(exo-study programs/exo_study.cpp)
 target_link_libraries(exo-study PRIVATE exo_study CLI11::CLI11)
 
-add_executable(exo-plant plant/src/exo_plant.cpp)
-target_link_libraries(exo-plant PRIVATE exo_study exo_hal_socketcan CLI11::CLI11)
+add_executable(exo-plant programs/exo_plant.cpp)
+target_link_libraries(exo-plant PRIVATE exo_scenario exo_plant exo_hal_socketcan CLI11::CLI11)
 
-add_executable(exo-canping tools/exo_canping.cpp)
+add_executable(exo-tool
+  programs/exo_tool.cpp
+  programs/oustaloup_command.cpp
+  programs/it2_command.cpp
+  programs/model_command.cpp)
+target_link_libraries(exo-tool PRIVATE exo_host_flags exo_control exo_model CLI11::CLI11)
+
+add_executable(exo-canping programs/exo_canping.cpp)
 target_link_libraries(exo-canping PRIVATE exo_host_flags exo_hal_socketcan CLI11::CLI11)

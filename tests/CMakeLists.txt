@@ -72,10 +72,11 @@ exo_add_unit_test(controllers_test SOURCES unit/control/controllers_test.cpp LIB
 exo_add_bench(bench_controllers SOURCES bench/bench_controllers.cpp LIBRARIES exo_control)
 exo_add_unit_test(codecs_test SOURCES unit/drivers/codecs_test.cpp LIBRARIES exo_drivers)
 exo_add_unit_test(can_conformance_test SOURCES unit/hal/can_conformance_test.cpp
-  LIBRARIES exo_hal_loopback exo_hal_mcu)
+  LIBRARIES exo_hal_loopback exo_hal_testing)
 # The same suite on SocketCAN: needs vcan, so the hil suite runs it (scripts/hil).
 add_executable(can_conformance_socketcan unit/hal/can_conformance_socketcan.cpp)
-target_link_libraries(can_conformance_socketcan PRIVATE Catch2::Catch2WithMain exo_hal_socketcan exo_host_flags)
+target_link_libraries(can_conformance_socketcan PRIVATE Catch2::Catch2WithMain exo_hal_socketcan exo_hal_testing
+  exo_host_flags)
 exo_add_unit_test(plant_test SOURCES unit/plant/plant_test.cpp LIBRARIES exo_plant)
 exo_add_unit_test(scenario_test SOURCES unit/study/scenario_test.cpp LIBRARIES exo_study)
 exo_add_unit_test(closed_loop_fixed_test SOURCES unit/study/closed_loop_fixed_test.cpp LIBRARIES exo_study)
@@ -98,3 +99,10 @@ exo_add_unit_test(supervisor_test SOURCES unit/app/supervisor_test.cpp LIBRARIES
 # down, the plant killed) run over vcan in scripts/fault-vcan.
 exo_add_unit_test(fault_matrix_test SOURCES unit/app/fault_matrix_test.cpp LIBRARIES exo_study LABELS fault)
 target_compile_definitions(fault_matrix_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
+
+# The floors of the house (docs/architecture.md): no include runs upward, and the check itself can
+# fail (on a tree with an upward include).
+add_test(NAME layering COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layering ${PROJECT_SOURCE_DIR})
+add_test(NAME layering-check-fails-on-upward-include
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/layering_check_test ${PROJECT_SOURCE_DIR}/scripts/check-layering)
+set_tests_properties(layering layering-check-fails-on-upward-include PROPERTIES LABELS unit)

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
-# Board selection. EXO_BOARD (set by the presets) picks the CPU flags, the startup code, the
-# linker script and the QEMU machine that runs the images.
+# Board selection. EXO_BOARD (set by the presets) picks the CPU flags, the scalar and the QEMU
+# machine that runs the images; the board's own code (startup, linker script, composition root)
+# is firmware/boards/<board>.
 #   host        x86-64 Linux, natively
 #   mps2-an386  Cortex-M4F, single-precision FPU   (qemu-system-arm -M mps2-an386)
 #   mps2-an500  Cortex-M7, double-precision FPU    (qemu-system-arm -M mps2-an500)
@@ -41,7 +42,8 @@ if(EXO_TARGET_IS_MCU)
   target_compile_options(exo_cpu INTERFACE ${EXO_CPU_FLAGS})
   target_link_options(exo_cpu INTERFACE ${EXO_CPU_FLAGS})
 
-  # Every heap entry point newlib and libstdc++ offer; see boards/mps2/no_heap.cpp.
+  # Every heap entry point newlib and libstdc++ offer, wrapped at link time so that a reference
+  # fails the link (firmware/boards/mps2/no_heap.cpp).
   set(EXO_HEAP_SYMBOLS
     malloc free calloc realloc memalign aligned_alloc posix_memalign
     _malloc_r _free_r _calloc_r _realloc_r _sbrk _sbrk_r
@@ -49,23 +51,6 @@ if(EXO_TARGET_IS_MCU)
     _ZdlPv _ZdaPv _ZdlPvj _ZdaPvj _ZdlPvSt11align_val_t _ZdaPvSt11align_val_t
     _ZdlPvjSt11align_val_t _ZdaPvjSt11align_val_t)
   list(TRANSFORM EXO_HEAP_SYMBOLS PREPEND "LINKER:--wrap=")
-
-  set(EXO_BOARD_DIR ${CMAKE_CURRENT_LIST_DIR}/boards/mps2)
-  # An OBJECT library, not an archive: the vector table and the heap traps are always linked.
-  add_library(exo_target_runtime OBJECT
-    ${EXO_BOARD_DIR}/startup.cpp
-    ${EXO_BOARD_DIR}/semihost.cpp
-    ${EXO_BOARD_DIR}/cycle_counter.cpp
-    ${EXO_BOARD_DIR}/no_heap.cpp)
-  target_include_directories(exo_target_runtime PUBLIC ${EXO_BOARD_DIR}/include)
-  target_link_libraries(exo_target_runtime PUBLIC exo_cpu exo_cxx exo_warnings exo_embedded)
-  # The short core name benchmarks print (cm4f, cm7, cm3).
-  target_compile_definitions(exo_target_runtime PUBLIC EXO_CORE_NAME="${EXO_CORE_NAME}")
-  target_link_options(exo_target_runtime INTERFACE
-    -T${EXO_BOARD_DIR}/mps2.ld
-    --specs=nano.specs -nostartfiles
-    LINKER:--gc-sections
-    ${EXO_HEAP_SYMBOLS})
 
   set(EXO_QEMU_RUN ${CMAKE_CURRENT_LIST_DIR}/qemu-run ${EXO_BOARD})
 endif()

@@ -3,7 +3,6 @@
 #include "exo/drivers/mit_motor.hpp"
 #include "exo/drivers/rft_sensor.hpp"
 #include "exo/drivers/sync_frame.hpp"
-#include "exo/hal/loopback_can.hpp"
 
 namespace exo::drivers {
 
@@ -16,8 +15,6 @@ Status CompileAllCodecs(hal::CanFrame* frame) {
   RftCounts counts;
   RftAssembler assembler;
   std::uint8_t byte = 0;
-  hal::LoopbackMedium medium;
-  hal::LoopbackNode node(&medium);
   *frame = EncodeMitCommand(1, command, kAk80_9);
   (void)DecodeMitCommand(*frame, kAk80_9, &command);
   *frame = EncodeMitReply(reply, kAk80_9);
@@ -25,7 +22,7 @@ Status CompileAllCodecs(hal::CanFrame* frame) {
   const auto halves = EncodeRftSample(counts);
   (void)assembler.Feed(halves[0], &counts);
   (void)DecodeRftCommand(EncodeRftCommand(kRftStart), &byte);
-  (void)node.Send(EncodeSync(byte));
+  *frame = EncodeSync(byte);
   return DecodeSync(*frame, &byte);
 }
 

@@ -15,20 +15,6 @@
 
 namespace exo::study {
 
-plant::PlantParams<5> MakePlantParams(const Scenario& s) {
-  plant::PlantParams<5> p;
-  p.chain = model::ScaleChain(model::MakeExoChain<double>(), model::ChainScaling{s.length_scale, s.mass_scale});
-  p.armature_kgm2 = s.armature_kgm2;
-  p.viscous_nms = s.viscous_nms;
-  p.coulomb_nm = s.coulomb_nm;
-  p.hand_mass_kg = s.hand_mass_kg;
-  p.hand_damping_nsm = s.hand_damping_nsm;
-  p.hand_stiffness_nm = s.hand_stiffness_nm;
-  p.cuff_stiffness_nm = s.cuff_stiffness_nm;
-  p.cuff_damping_nsm = s.cuff_damping_nsm;
-  return p;
-}
-
 Metrics ComputeMetrics(const std::vector<Sample>& samples, double dt_s) {
   Metrics m;
   if (samples.empty()) {
@@ -124,11 +110,7 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
   layout.limits = options.limits;
   plant::Plant<5> plant(MakePlantParams(scenario));
   plant.Reset(scenario.q0, scenario.qd0);
-  plant::SensorParams sensor;
-  sensor.bias_n = scenario.sensor_bias_n;
-  sensor.noise_n = scenario.sensor_noise_n;
-  sensor.seed = scenario.seed;
-  plant::PlantPeer peer(&plant, layout, sensor,
+  plant::PlantPeer peer(&plant, layout.layout, layout.period_us, MakeSensorParams(scenario),
                         [&scenario](double t) { return scenario.VoluntaryForce(t); }, options.substeps,
                         scenario.faults);
 

@@ -13,7 +13,7 @@
 #include "exo/control/controller.hpp"
 #include "exo/plant/plant.hpp"
 #include "exo/plant/plant_peer.hpp"
-#include "scenario.hpp"
+#include "exo/scenario/scenario.hpp"
 
 namespace exo::study {
 
@@ -78,10 +78,6 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options);
 // saturation): the study compares control laws as the paper does, including runs the device would
 // stop (docs/safety.md lists them). Missing devices, NaN and sensor faults still stop a run.
 app::SupervisorLimits StudyLimits();
-
-// The plant of a scenario: the nominal chain scaled as the scenario says, its friction, armature,
-// hand and cuff.
-plant::PlantParams<5> MakePlantParams(const Scenario& scenario);
 
 // The metrics of DESIGN.md section 4 from ground-truth samples (dt between samples constant).
 Metrics ComputeMetrics(const std::vector<Sample>& samples, double dt_s);

@@ -25,6 +25,11 @@ exo_add_fuzzer(fuzz_mit_reply SOURCES fuzz_mit_reply.cpp LIBRARIES exo_drivers)
 exo_add_fuzzer(fuzz_mit_command SOURCES fuzz_mit_command.cpp LIBRARIES exo_drivers)
 exo_add_fuzzer(fuzz_rft SOURCES fuzz_rft.cpp LIBRARIES exo_drivers)
 exo_add_fuzzer(fuzz_sync SOURCES fuzz_sync.cpp LIBRARIES exo_drivers)
-exo_add_fuzzer(fuzz_scenario SOURCES fuzz_scenario.cpp ${PROJECT_SOURCE_DIR}/sim-host/study/scenario.cpp
-  LIBRARIES exo_plant exo_app exo_hal_loopback tomlplusplus::tomlplusplus)
-target_include_directories(fuzz_scenario PRIVATE ${PROJECT_SOURCE_DIR}/sim-host/study)
+# The parser's source is compiled into the fuzzer so that it is instrumented with it.
+get_target_property(exo_scenario_sources exo_scenario SOURCES)
+get_target_property(exo_scenario_dir exo_scenario SOURCE_DIR)
+list(TRANSFORM exo_scenario_sources PREPEND ${exo_scenario_dir}/)
+exo_add_fuzzer(fuzz_scenario SOURCES fuzz_scenario.cpp ${exo_scenario_sources}
+  LIBRARIES exo_plant tomlplusplus::tomlplusplus)
+get_target_property(exo_scenario_includes exo_scenario INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(fuzz_scenario PRIVATE ${exo_scenario_includes})

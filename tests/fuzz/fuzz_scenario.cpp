@@ -4,7 +4,7 @@
 #include <cstring>
 #include <string>
 
-#include "scenario.hpp"
+#include "exo/scenario/scenario.hpp"
 #include "fuzz_frame.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

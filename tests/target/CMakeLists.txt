@@ -9,18 +9,14 @@ else()
   set(EXO_SMOKE_SCALAR ${EXO_SCALAR})
 endif()
 
-# What board_scalar.hpp reads.
-set(exo_board_scalar EXO_BOARD_SCALAR_DOUBLE=$<STREQUAL:${EXO_SCALAR},double>
-  EXO_BOARD_SCALAR_FIXED=$<STREQUAL:${EXO_SCALAR},fixed>)
-
 exo_add_image(smoke SOURCES smoke_main.cpp)
 target_include_directories(smoke PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(smoke PRIVATE EXO_SMOKE_SCALAR=${EXO_SMOKE_SCALAR})
 add_test(NAME target-smoke COMMAND smoke)
 set_tests_properties(target-smoke PROPERTIES LABELS target TIMEOUT 300)
 
-exo_add_image(can_conformance SOURCES can_conformance_main.cpp LIBRARIES exo_hal_mcu)
-target_include_directories(can_conformance PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/unit/hal)
+exo_add_image(can_conformance SOURCES can_conformance_main.cpp LIBRARIES exo_hal_testing)
+target_include_directories(can_conformance PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME target-can-conformance COMMAND can_conformance)
 set_tests_properties(target-can-conformance PROPERTIES LABELS target TIMEOUT 300)
 
@@ -37,9 +33,8 @@ target_include_directories(fixed_step PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAK
 add_test(NAME target-fixed-step COMMAND fixed_step)
 set_tests_properties(target-fixed-step PROPERTIES LABELS target TIMEOUT 600)
 
-exo_add_image(afitsmc_image SOURCES afitsmc_image_main.cpp LIBRARIES exo_control exo_model)
+exo_add_image(afitsmc_image SOURCES afitsmc_image_main.cpp LIBRARIES exo_control exo_model exo_board_scalar)
 target_include_directories(afitsmc_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(afitsmc_image PRIVATE ${exo_board_scalar})
 add_test(NAME target-afitsmc-image COMMAND afitsmc_image)
 set_tests_properties(target-afitsmc-image PROPERTIES LABELS target TIMEOUT 300)
 
@@ -61,8 +56,8 @@ exo_add_image(bench_kernels SOURCES bench_kernels_main.cpp LIBRARIES exo_control
 add_test(NAME bench-kernels COMMAND bench_kernels)
 set_tests_properties(bench-kernels PROPERTIES LABELS bench TIMEOUT 600)
 
-exo_add_image(bench_controllers SOURCES bench_controllers_main.cpp LIBRARIES exo_control exo_model)
-target_compile_definitions(bench_controllers PRIVATE ${exo_board_scalar})
+exo_add_image(bench_controllers SOURCES bench_controllers_main.cpp LIBRARIES exo_control exo_model
+  exo_board_scalar)
 target_include_directories(bench_controllers PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME bench-controllers COMMAND bench_controllers)
 set_tests_properties(bench-controllers PROPERTIES LABELS bench TIMEOUT 600)

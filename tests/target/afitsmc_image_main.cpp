@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
-// The controller as a board would ship it, for flash and RAM figures (scripts/size): AFITSMC
+// The production controller on its own, open loop, for its flash and RAM figures (scripts/size): AFITSMC
 // alone, in the board's scalar (float on Cortex-M4F, double on M7, Q11.20 on M3), configured with
 // the paper's parameters and stepped for 1 s of control. The test checks the steps ran and stayed
 // inside the torque range.
-#include "board_scalar.hpp"
+#include "exo/boards/board_scalar.hpp"
 #include "exo/control/controller.hpp"
 #include "exo/model/exo_model.hpp"
 #include "target_check.hpp"

@@ -2,7 +2,7 @@
 // One full control step of each controller (model + fractional operators + FIS + adaptation) on
 // this core, in emulated instructions. The board's scalar: float on Cortex-M4F, double on M7,
 // Q11.20 fixed point on the FPU-less M3 (which also reports AFITSMC in software float beside it).
-#include "board_scalar.hpp"
+#include "exo/boards/board_scalar.hpp"
 #include "exo/control/controller.hpp"
 #include "exo/model/exo_model.hpp"
 #include "exo/target/bench.hpp"

@@ -14,7 +14,7 @@
 #include "closed_loop.hpp"
 #include "exo/hal/loopback_can.hpp"
 #include "exo/model/exo_model.hpp"
-#include "scenario.hpp"
+#include "exo/scenario/scenario.hpp"
 
 namespace {
 
@@ -56,7 +56,7 @@ Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan
     for (int j = 0; j < 5; ++j) {
       const double t = report.control.torque[j];
       o.commands_in_range = o.commands_in_range && std::isfinite(t) &&
-                            std::fabs(t) <= static_cast<double>(layout.motors[j].ranges.torque_nm);
+                            std::fabs(t) <= static_cast<double>(layout.layout.actuators[j].ranges.torque_nm);
       if (report.state == SupervisorState::kFault) {
         o.released_in_fault = o.released_in_fault && !peer.motor_mode(j) && report.safe_stop_sent;
         o.fault_bus_bits = std::max({o.fault_bus_bits, peer.bits_last_tick(0), peer.bits_last_tick(1)});
@@ -208,7 +208,7 @@ TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "
   const exo::app::LoopConfig layout;
   exo::plant::Plant<5> plant(exo::study::MakePlantParams(scenario));
   plant.Reset(scenario.q0, scenario.qd0);
-  exo::plant::PlantPeer peer(&plant, layout, {}, [&](double t) { return scenario.VoluntaryForce(t); }, 10);
+  exo::plant::PlantPeer peer(&plant, layout.layout, layout.period_us, {}, [&](double t) { return scenario.VoluntaryForce(t); }, 10);
   std::array<exo::hal::LoopbackMedium, 2> media;
   exo::hal::LoopbackNode fw0(&media[0]), fw1(&media[1]);
   exo::hal::LoopbackNode plant0(&media[0], peer.port(0)), plant1(&media[1], peer.port(1));

@@ -5,7 +5,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "can_conformance.hpp"
+#include "exo/hal/testing/can_conformance.hpp"
 
 namespace exo::hal::conformance {
 

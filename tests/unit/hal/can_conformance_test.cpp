@@ -5,7 +5,7 @@
 
 #include "can_conformance_catch.hpp"
 #include "exo/hal/loopback_can.hpp"
-#include "fake_can_controller.hpp"
+#include "exo/hal/testing/fake_can_controller.hpp"
 
 using exo::Status;
 using exo::hal::CanFrame;

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "closed_loop.hpp"
-#include "scenario.hpp"
+#include "exo/scenario/scenario.hpp"
 
 namespace {
 

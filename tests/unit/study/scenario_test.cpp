@@ -5,7 +5,7 @@
 #include <string>
 
 #include "closed_loop.hpp"
-#include "scenario.hpp"
+#include "exo/scenario/scenario.hpp"
 
 using exo::study::ParseScenario;
 using exo::study::ScenarioError;

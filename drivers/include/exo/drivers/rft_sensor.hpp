@@ -12,7 +12,7 @@
 #include <array>
 #include <cstdint>
 
-#include "exo/core/status.hpp"
+#include "exo/status.hpp"
 #include "exo/hal/can.hpp"
 
 namespace exo::drivers {

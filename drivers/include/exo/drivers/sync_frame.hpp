@@ -4,7 +4,7 @@
 
 #include <cstdint>
 
-#include "exo/core/status.hpp"
+#include "exo/status.hpp"
 #include "exo/hal/can.hpp"
 
 namespace exo::drivers {

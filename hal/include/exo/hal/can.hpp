@@ -15,7 +15,7 @@
 #include <array>
 #include <cstdint>
 
-#include "exo/core/status.hpp"
+#include "exo/status.hpp"
 
 namespace exo::hal {
 

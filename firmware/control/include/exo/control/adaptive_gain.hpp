@@ -17,7 +17,7 @@
 
 #include "exo/control/it2_type_reduction.hpp"
 #include "exo/core/scalar.hpp"
-#include "exo/core/status.hpp"
+#include "exo/status.hpp"
 
 namespace exo::control {
 

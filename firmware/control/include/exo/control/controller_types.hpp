@@ -11,7 +11,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 
-#include "exo/core/status.hpp"
+#include "exo/status.hpp"
 
 namespace exo::control {
 

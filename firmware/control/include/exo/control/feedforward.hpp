@@ -8,6 +8,7 @@
 
 #include "exo/control/controller_types.hpp"
 #include "exo/core/scalar.hpp"
+#include "exo/drivers/bus_layout.hpp"
 #include "exo/model/dynamics.hpp"
 
 namespace exo::control {
@@ -43,6 +44,17 @@ class AccelerationEstimator {
   JointVector<Scalar, N> estimate_ = JointVector<Scalar, N>::Zero();
 };
 
+// The motors' torque ranges as command limits [N m]: joint i gets actuator i's range (a chain
+// longer than the layout repeats the last actuator's).
+template <typename Scalar, int N>
+JointVector<Scalar, N> ActuatorTorqueLimits(const drivers::BusLayout& layout = {}) {
+  JointVector<Scalar, N> limits;
+  for (int i = 0; i < N; ++i) {
+    limits[i] = static_cast<Scalar>(layout.TorqueLimitNm(i < drivers::kJoints ? i : drivers::kJoints - 1));
+  }
+  return limits;
+}
+
 template <typename Scalar, int N>
 struct FeedforwardParams {
   // Fraction of M(q) q''^ fed forward. A measured acceleration fed back through the inertia is
@@ -55,8 +67,9 @@ struct FeedforwardParams {
   JointVector<Scalar, N> viscous_nms = JointVector<Scalar, N>::Constant(Scalar(0.005));
   JointVector<Scalar, N> coulomb_nm = JointVector<Scalar, N>::Constant(Scalar(0.2));
   Scalar coulomb_width_rad_s{0.05};
-  // Command limit per joint [N m]; defaults: AK80-9 on joints 1-4 (18 N m MIT field), AK60-6 on 5.
-  JointVector<Scalar, N> torque_limit_nm = JointVector<Scalar, N>::Constant(Scalar(18));
+  // Command limit per joint [N m]: the default layout's motors (AK80-9 on joints 1-4, 18 N m;
+  // AK60-6 on joint 5, 15 N m). ControlLoop sets it from its own layout.
+  JointVector<Scalar, N> torque_limit_nm = ActuatorTorqueLimits<Scalar, N>();
 };
 
 // Everything derived from the measurements in one tick.

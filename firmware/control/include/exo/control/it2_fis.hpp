@@ -9,7 +9,7 @@
 
 #include "exo/control/it2_membership.hpp"
 #include "exo/control/it2_type_reduction.hpp"
-#include "exo/core/status.hpp"
+#include "exo/status.hpp"
 
 namespace exo::control {
 

@@ -18,7 +18,7 @@
 #include <cstdint>
 
 #include "exo/core/scalar.hpp"
-#include "exo/core/status.hpp"
+#include "exo/status.hpp"
 
 namespace exo::control {
 

@@ -19,7 +19,10 @@
 #include <functional>
 #include <random>
 
-#include "exo/app/control_loop.hpp"
+#include "exo/drivers/bus_layout.hpp"
+#include "exo/drivers/mit_motor.hpp"
+#include "exo/drivers/rft_sensor.hpp"
+#include "exo/drivers/sync_frame.hpp"
 #include "exo/hal/loopback_can.hpp"
 #include "exo/plant/plant.hpp"
 
@@ -56,11 +59,12 @@ constexpr int WorstCaseFrameBits(int dlc) { return 55 + 10 * dlc; }
 
 class PlantPeer {
  public:
-  static constexpr int N = app::kJoints;
+  static constexpr int N = drivers::kJoints;
 
-  PlantPeer(Plant<N>* plant, const app::LoopConfig& layout, const SensorParams& sensor,
+  // The plant steps `period_us` per SYNC; the devices sit where `layout` says.
+  PlantPeer(Plant<N>* plant, const drivers::BusLayout& layout, std::uint32_t period_us, const SensorParams& sensor,
             Plant<N>::VoluntaryForce human, int substeps, const FaultPlan& faults = {})
-      : plant_(plant), layout_(layout), sensor_(sensor), human_(std::move(human)),
+      : plant_(plant), layout_(layout), period_us_(period_us), sensor_(sensor), human_(std::move(human)),
         substeps_(substeps), faults_(faults), random_(sensor.seed), fault_random_(faults.seed),
         ports_{{{this, 0}, {this, 1}}} {}
 
@@ -101,7 +105,7 @@ class PlantPeer {
 
   void Charge(int bus, const hal::CanFrame& frame) { bits_[bus] += WorstCaseFrameBits(frame.dlc); }
 
-  bool FaultsActive() const { return faults_.any() && syncs_ * layout_.period_us * 1e-6 >= faults_.start_s + 1e-9; }
+  bool FaultsActive() const { return faults_.any() && syncs_ * period_us_ * 1e-6 >= faults_.start_s + 1e-9; }
 
   void Send(int bus, const hal::CanFrame& frame) {
     if (FaultsActive() && faults_.loss_probability[bus] > 0 &&
@@ -116,7 +120,7 @@ class PlantPeer {
   }
 
   void SendGarbage() {
-    for (int b = 0; b < app::kMaxBuses; ++b) {
+    for (int b = 0; b < drivers::kMaxBuses; ++b) {
       for (int k = 0; k < faults_.garbage_per_tick; ++k) {
         hal::CanFrame f;
         f.id = static_cast<std::uint32_t>(fault_random_() & hal::kStandardIdMask);
@@ -147,7 +151,7 @@ class PlantPeer {
       return;
     }
     for (int j = 0; j < N; ++j) {
-      const app::MotorConfig& motor = layout_.motors[j];
+      const drivers::MitActuator& motor = layout_.actuators[j];
       if (motor.bus != bus || frame.id != motor.can_id || frame.extended) {
         continue;
       }
@@ -178,16 +182,16 @@ class PlantPeer {
     }
     if (have_sync_) {
       // Close the last tick's bus accounting, then advance t(k-1) -> t(k).
-      const double budget_bits = layout_.period_us;  // 1 Mbit/s: one bit per microsecond
+      const double budget_bits = period_us_;  // 1 Mbit/s: one bit per microsecond
       bool over = false;
-      for (int b = 0; b < app::kMaxBuses; ++b) {
+      for (int b = 0; b < drivers::kMaxBuses; ++b) {
         bits_last_[b] = bits_[b];
         over = over || bits_[b] > budget_bits;
         bits_[b] = 0;
       }
       over_budget_ += over ? 1U : 0U;
       held_torque_ = MotorTorques();
-      plant_->Advance(held_torque_, human_, layout_.period_us * 1e-6, substeps_);
+      plant_->Advance(held_torque_, human_, period_us_ * 1e-6, substeps_);
       if (after_advance_) {
         after_advance_();
       }
@@ -202,7 +206,7 @@ class PlantPeer {
     }
     if (has_late_reply_) {  // the reply held back from the last tick
       has_late_reply_ = false;
-      Send(layout_.motors[faults_.late_motor].bus, late_reply_);
+      Send(layout_.actuators[faults_.late_motor].bus, late_reply_);
     }
     if (FaultsActive() && faults_.garbage_per_tick > 0) {
       SendGarbage();
@@ -221,7 +225,7 @@ class PlantPeer {
       const auto d = [](float x) { return static_cast<double>(x); };
       const double kp = d(c.kp), kd = d(c.kd), p = d(c.position_rad), v = d(c.velocity_rad_s), t = d(c.torque_nm);
       tau[j] = kp * (p - q) + kd * (v - plant_->state().qd[j]) + t;
-      const double limit = static_cast<double>(layout_.motors[j].ranges.torque_nm);
+      const double limit = static_cast<double>(layout_.actuators[j].ranges.torque_nm);
       tau[j] = std::max(-limit, std::min(limit, tau[j]));
     }
     return tau;
@@ -233,14 +237,14 @@ class PlantPeer {
       return;
     }
     drivers::MitReply reply;
-    reply.motor_id = layout_.motors[j].can_id;
+    reply.motor_id = layout_.actuators[j].can_id;
     reply.position_rad = static_cast<float>(plant_->state().q[j] - zero_offset_[j]);
     reply.velocity_rad_s = static_cast<float>(plant_->state().qd[j]);
     reply.torque_nm = static_cast<float>(held_torque_[j]);
     if (faulty && faults_.out_of_range_motor == j) {
-      reply.position_rad = layout_.motors[j].ranges.position_rad;  // the encoder's end of range
+      reply.position_rad = layout_.actuators[j].ranges.position_rad;  // the encoder's end of range
     }
-    const hal::CanFrame frame = drivers::EncodeMitReply(reply, layout_.motors[j].ranges, 8);
+    const hal::CanFrame frame = drivers::EncodeMitReply(reply, layout_.actuators[j].ranges, 8);
     if (faulty && faults_.late_motor == j) {
       late_reply_ = frame;
       has_late_reply_ = true;
@@ -280,7 +284,8 @@ class PlantPeer {
   }
 
   Plant<N>* plant_;
-  app::LoopConfig layout_;
+  drivers::BusLayout layout_;
+  std::uint32_t period_us_;
   SensorParams sensor_;
   Plant<N>::VoluntaryForce human_;
   int substeps_;
@@ -293,8 +298,8 @@ class PlantPeer {
   std::uint32_t injected_frames_ = 0;
   std::uint32_t dropped_frames_ = 0;
   double max_command_nm_ = 0.0;
-  std::array<Port, app::kMaxBuses> ports_;
-  std::array<hal::CanBus*, app::kMaxBuses> nodes_{};
+  std::array<Port, drivers::kMaxBuses> ports_;
+  std::array<hal::CanBus*, drivers::kMaxBuses> nodes_{};
   std::function<void()> after_advance_;
   std::array<drivers::MitCommand, N> commands_{};
   std::array<bool, N> motor_mode_{};
@@ -306,8 +311,8 @@ class PlantPeer {
   bool have_sync_ = false;
   std::uint8_t last_sync_ = 0;
   std::uint32_t syncs_ = 0;
-  std::array<int, app::kMaxBuses> bits_{};
-  std::array<int, app::kMaxBuses> bits_last_{};
+  std::array<int, drivers::kMaxBuses> bits_{};
+  std::array<int, drivers::kMaxBuses> bits_last_{};
   std::uint32_t over_budget_ = 0;
   std::uint32_t unknown_frames_ = 0;
 };

@@ -5,12 +5,13 @@
 #pragma once
 
 #include <Eigen/Core>
-
-#include "exo/plant/plant_peer.hpp"
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "exo/plant/plant.hpp"
+#include "exo/plant/plant_peer.hpp"
 
 namespace exo::study {
 
@@ -66,5 +67,10 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name);
 // One [faults] key from the command line ("silent_motor=4"), checked as in a file; throws
 // ScenarioError("--fault: message").
 void ApplyFaultSetting(const std::string& assignment, plant::FaultPlan* faults);
+
+// The plant of a scenario: the nominal chain scaled as the scenario says, its friction, armature,
+// hand and cuff; and its force sensor's bias, noise and seed.
+plant::PlantParams<5> MakePlantParams(const Scenario& scenario);
+plant::SensorParams MakeSensorParams(const Scenario& scenario);
 
 }  // namespace exo::study

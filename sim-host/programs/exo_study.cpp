@@ -18,7 +18,7 @@
 #include "paper.hpp"
 #include "tuner.hpp"
 #include "report.hpp"
-#include "scenario.hpp"
+#include "exo/scenario/scenario.hpp"
 
 namespace {
 

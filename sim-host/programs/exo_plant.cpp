@@ -13,11 +13,10 @@
 #include <csignal>
 #include <cstdio>
 
-#include "closed_loop.hpp"
 #include "exo/hal/socketcan_bus.hpp"
 #include "exo/plant/plant_peer.hpp"
 #include "exo/plant/truth_log.hpp"
-#include "scenario.hpp"
+#include "exo/scenario/scenario.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -67,14 +66,11 @@ int main(int argc, char** argv) {
                  bus0.c_str(), bus1.c_str());
     return 1;
   }
-  const exo::app::LoopConfig layout;
+  const exo::drivers::BusLayout layout;
+  constexpr std::uint32_t kPeriodUs = 1000;  // the firmware's control period (exo-fw --rate 1000)
   exo::plant::Plant<5> plant(exo::study::MakePlantParams(scenario));
   plant.Reset(scenario.q0, scenario.qd0);
-  exo::plant::SensorParams sensor;
-  sensor.bias_n = scenario.sensor_bias_n;
-  sensor.noise_n = scenario.sensor_noise_n;
-  sensor.seed = scenario.seed;
-  exo::plant::PlantPeer peer(&plant, layout, sensor, [&](double t) { return scenario.VoluntaryForce(t); },
+  exo::plant::PlantPeer peer(&plant, layout, kPeriodUs, exo::study::MakeSensorParams(scenario), [&](double t) { return scenario.VoluntaryForce(t); },
                              substeps, scenario.faults);
   peer.AttachBus(0, &buses[0]);
   peer.AttachBus(1, &buses[1]);
@@ -150,7 +146,7 @@ int main(int argc, char** argv) {
   if (candump != nullptr) std::fclose(candump);
   std::printf("exo-plant: %u SYNCs, worst bus load %d / %d bits per tick (budget %u), %u ticks over budget, "
               "%u unknown frames\n",
-              peer.syncs(), worst_bits[0], worst_bits[1], layout.period_us, peer.ticks_over_budget(),
+              peer.syncs(), worst_bits[0], worst_bits[1], kPeriodUs, peer.ticks_over_budget(),
               peer.unknown_frames());
   if (scenario.faults.any()) {
     std::printf("exo-plant: faults injected from %.3f s: %u frames lost, %u garbage frames\n", scenario.faults.start_s,

@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: MIT
-#include "scenario.hpp"
+#include "exo/scenario/scenario.hpp"
 
 #include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
+
+#include "exo/model/exo_model.hpp"
 
 namespace exo::study {
 namespace {
@@ -301,6 +303,28 @@ Scenario LoadScenario(const std::string& path) {
   std::stringstream text;
   text << in.rdbuf();
   return ParseScenario(text.str(), path);
+}
+
+plant::PlantParams<5> MakePlantParams(const Scenario& s) {
+  plant::PlantParams<5> p;
+  p.chain = model::ScaleChain(model::MakeExoChain<double>(), model::ChainScaling{s.length_scale, s.mass_scale});
+  p.armature_kgm2 = s.armature_kgm2;
+  p.viscous_nms = s.viscous_nms;
+  p.coulomb_nm = s.coulomb_nm;
+  p.hand_mass_kg = s.hand_mass_kg;
+  p.hand_damping_nsm = s.hand_damping_nsm;
+  p.hand_stiffness_nm = s.hand_stiffness_nm;
+  p.cuff_stiffness_nm = s.cuff_stiffness_nm;
+  p.cuff_damping_nsm = s.cuff_damping_nsm;
+  return p;
+}
+
+plant::SensorParams MakeSensorParams(const Scenario& s) {
+  plant::SensorParams sensor;
+  sensor.bias_n = s.sensor_bias_n;
+  sensor.noise_n = s.sensor_noise_n;
+  sensor.seed = s.seed;
+  return sensor;
 }
 
 }  // namespace exo::study

@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: MIT
+// Which device sits where: the joints' actuators (bus, CAN ID, motor model) and the bus of the
+// cuff force sensor. The default is the exoskeleton of DESIGN.md section 2: bus 0 carries motors
+// 1-3 (AK80-9), bus 1 motors 4 (AK80-9) and 5 (AK60-6) and the sensor.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "exo/drivers/mit_actuator.hpp"
+
+namespace exo::drivers {
+
+inline constexpr int kJoints = 5;
+inline constexpr int kMaxBuses = 2;
+
+struct BusLayout {
+  int buses = 2;
+  std::array<MitActuator, kJoints> actuators = {{{0, 1, kAk80_9},
+                                                 {0, 2, kAk80_9},
+                                                 {0, 3, kAk80_9},
+                                                 {1, 4, kAk80_9},
+                                                 {1, 5, kAk60_6}}};
+  std::uint8_t sensor_bus = 1;
+
+  // Every device on an existing bus, every actuator with a valid standard ID.
+  bool Valid() const {
+    if (buses < 1 || buses > kMaxBuses || sensor_bus >= buses) {
+      return false;
+    }
+    for (const MitActuator& a : actuators) {
+      if (a.bus >= buses || a.can_id == 0 || a.can_id > 0x7F || !(a.ranges.torque_nm > 0.0F)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // The joint of the n-th actuator on `bus` (in joint order), or -1.
+  int NthActuatorOnBus(int bus, int n) const {
+    int seen = 0;
+    for (int j = 0; j < kJoints; ++j) {
+      if (actuators[j].bus == bus) {
+        if (seen == n) {
+          return j;
+        }
+        ++seen;
+      }
+    }
+    return -1;
+  }
+
+  int ActuatorsOnBus(int bus) const {
+    int count = 0;
+    for (const MitActuator& a : actuators) count += a.bus == bus ? 1 : 0;
+    return count;
+  }
+
+  // Waits for replies per tick: the motors of a bus share the reply ID, so they are polled one at
+  // a time while the buses overlap; the bus with the most motors sets the count.
+  int RoundTripsPerTick() const {
+    int most = 0;
+    for (int b = 0; b < buses; ++b) {
+      const int on_bus = ActuatorsOnBus(b);
+      most = on_bus > most ? on_bus : most;
+    }
+    return most;
+  }
+
+  // The controllers' torque limit of joint j: the motor's own range [N m].
+  float TorqueLimitNm(int j) const { return actuators[j].ranges.torque_nm; }
+};
+
+}  // namespace exo::drivers
