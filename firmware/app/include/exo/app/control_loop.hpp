@@ -42,7 +42,8 @@ struct TickReport {
   control::ControlOutput<double, kJoints> control{};  // as double for logs, whatever the Scalar
 };
 
-template <typename Scalar>
+// kReducers: the IT2 type reducers compiled in (a board ships control::kFirmwareReducers).
+template <typename Scalar, control::ReducerSet kReducers = control::kAllReducers>
 class ControlLoop {
  public:
   using Joint = Eigen::Matrix<Scalar, kJoints, 1>;
@@ -214,7 +215,7 @@ class ControlLoop {
   Schedule bus_;
   hal::Clock* clock_;
   LoopConfig config_{};
-  control::Controller<Scalar, kJoints> controller_;
+  control::Controller<Scalar, kJoints, 21, kReducers> controller_;
   Joint command_ = Joint::Zero();
   bool last_tick_overran_ = false;
   JointFlags confirmed_{};  // answered the enter frame

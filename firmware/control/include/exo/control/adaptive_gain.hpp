@@ -30,7 +30,7 @@ struct AdaptiveGainParams {
   Scalar initial_gain{10};   // K^ at reset: every centre starts at initial_gain / 2
 };
 
-template <typename Scalar, int kRules>
+template <typename Scalar, int kRules, ReducerSet kReducers = kAllReducers>
 class AdaptiveGain {
  public:
   using Firing = std::array<Scalar, kRules>;
@@ -42,7 +42,7 @@ class AdaptiveGain {
           params.initial_gain >= params.gain_min && params.initial_gain <= params.gain_max)) {
       return Status::kInvalidArgument;
     }
-    if (!HasWeights(reducer)) {
+    if (!HasWeights(reducer) || !CentreOfSets<Scalar, kRules, kReducers>::Supports(reducer)) {
       return Status::kInvalidArgument;  // the law needs zeta vectors
     }
     params_ = params;
@@ -102,7 +102,7 @@ class AdaptiveGain {
  private:
   AdaptiveGainParams<Scalar> params_{};
   TypeReducer reducer_ = TypeReducer::kPaper;
-  CentreOfSets<Scalar, kRules> rules_;
+  CentreOfSets<Scalar, kRules, kReducers> rules_;
   Reduction<Scalar, kRules> reduction_{};
   std::array<Scalar, kRules> upper_{};
   std::array<Scalar, kRules> lower_{};

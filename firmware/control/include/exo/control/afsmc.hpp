@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "exo/control/feedforward.hpp"
+#include "exo/control/model_based_controller.hpp"
 
 namespace exo::control {
 
@@ -30,29 +31,23 @@ struct AfsmcParams {
 };
 
 template <typename Scalar, int N>
-class AfsmcController {
+class AfsmcController : public ModelBasedController<AfsmcController<Scalar, N>, Scalar, N, AfsmcParams<Scalar>> {
+  using Base = ModelBasedController<AfsmcController<Scalar, N>, Scalar, N, AfsmcParams<Scalar>>;
+  friend Base;
+  using Base::params_;
+
  public:
   static constexpr int kSets = 5;
 
-  Status Configure(const model::Chain<Scalar, N>& nominal, const FeedforwardParams<Scalar, N>& ff,
-                   const AfsmcParams<Scalar>& p) {
-    if (!(p.lambda >= Scalar(0) && p.boundary_layer_nm > Scalar(0) && p.rate_approximator >= Scalar(0) &&
-          p.rate_gain >= Scalar(0) && p.gain_initial >= Scalar(0) && p.gain_max >= p.gain_initial &&
-          p.approximator_max_nm >= Scalar(0) && p.rate_scale_rad_s > Scalar(0) &&
-          p.integral_limit_nms > Scalar(0))) {
-      return Status::kInvalidArgument;
-    }
-    const Status status = feedforward_.Configure(nominal, ff);
-    if (status != Status::kOk) {
-      return status;
-    }
-    params_ = p;
-    Reset();
-    return Status::kOk;
+ private:
+  static bool Valid(const AfsmcParams<Scalar>& p) {
+    return p.lambda >= Scalar(0) && p.boundary_layer_nm > Scalar(0) && p.rate_approximator >= Scalar(0) &&
+           p.rate_gain >= Scalar(0) && p.gain_initial >= Scalar(0) && p.gain_max >= p.gain_initial &&
+           p.approximator_max_nm >= Scalar(0) && p.rate_scale_rad_s > Scalar(0) &&
+           p.integral_limit_nms > Scalar(0);
   }
 
-  void Reset() {
-    feedforward_.Reset();
+  void ResetLaw() {
     integral_.setZero();
     gain_.setConstant(params_.gain_initial);
     for (auto& theta : theta_) {
@@ -60,13 +55,8 @@ class AfsmcController {
     }
   }
 
-  ControlOutput<Scalar, N> Step(const Measurements<Scalar, N>& m, Scalar dt_s) {
-    ControlOutput<Scalar, N> out;
-    if (InvalidInput(m, dt_s, &out)) {
-      return out;
-    }
-    const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
-    out.error = f.error;
+  JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f, Scalar dt_s,
+                             ControlOutput<Scalar, N>* out) {
     JointVector<Scalar, N> u = f.model_torque;
     for (int i = 0; i < N; ++i) {
       const Scalar e = f.error[i];
@@ -84,15 +74,13 @@ class AfsmcController {
                              -params_.approximator_max_nm, params_.approximator_max_nm);
       }
       gain_[i] = Clamp(gain_[i] + dt_s * params_.rate_gain * Abs(s), Scalar(0), params_.gain_max);
-      out.surface[i] = s;
-      out.gain1[i] = gain_[i];
-      out.gain2[i] = approximation;
+      out->surface[i] = s;
+      out->gain1[i] = gain_[i];
+      out->gain2[i] = approximation;
     }
-    feedforward_.Emit(u, &out);
-    return out;
+    return u;
   }
 
- private:
   // Normalised Gaussian firing on the joint rate; at least one set always fires (the outer sets
   // are one-sided), so the normalisation never divides by zero.
   std::array<Scalar, kSets> Firing(Scalar rate) const {
@@ -112,8 +100,6 @@ class AfsmcController {
     return xi;
   }
 
-  AfsmcParams<Scalar> params_{};
-  ModelFeedforward<Scalar, N> feedforward_;
   JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
   JointVector<Scalar, N> gain_ = JointVector<Scalar, N>::Zero();
   std::array<std::array<Scalar, kSets>, N> theta_{};

@@ -22,7 +22,9 @@ struct ControllerParams {
   AdmittanceParams<Scalar, N> admittance{};
 };
 
-template <typename Scalar, int N, int kSections = 21>
+// kSections: the fractional operators' capacity; kReducers: the type reducers compiled in (the
+// firmware image carries kFirmwareReducers only).
+template <typename Scalar, int N, int kSections = 21, ReducerSet kReducers = kAllReducers>
 class Controller {
  public:
   Status Configure(ControllerKind kind, const model::Chain<Scalar, N>& nominal,
@@ -41,7 +43,7 @@ class Controller {
         status = afsmc_.Configure(nominal, params.feedforward, params.afsmc);
         break;
       case ControllerKind::kGravity:
-        status = gravity_.Configure(nominal, params.feedforward);
+        status = gravity_.Configure(nominal, params.feedforward, NoParams{});
         break;
       case ControllerKind::kAdmittance:
         status = admittance_.Configure(nominal, params.feedforward, params.admittance);
@@ -91,7 +93,7 @@ class Controller {
  private:
   ControllerKind kind_ = ControllerKind::kGravity;
   bool configured_ = false;
-  SlidingModeController<Scalar, N, kSections> sliding_;
+  SlidingModeController<Scalar, N, kSections, kReducers> sliding_;
   PassivityController<Scalar, N> passivity_;
   AfsmcController<Scalar, N> afsmc_;
   GravityCompensation<Scalar, N> gravity_;

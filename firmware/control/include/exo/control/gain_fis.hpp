@@ -13,8 +13,8 @@ namespace exo::control {
 constexpr int kGainFisSets = 5;
 constexpr int kGainFisRules = 5;
 
-template <typename Scalar>
-using GainFis = It2Fis<Scalar, 1, kGainFisSets, kGainFisRules>;
+template <typename Scalar, ReducerSet kReducers = kAllReducers>
+using GainFis = It2Fis<Scalar, 1, kGainFisSets, kGainFisRules, kReducers>;
 
 template <typename Scalar>
 typename GainFis<Scalar>::Sets MakeGainFisSets(Scalar error_scale_nm) {

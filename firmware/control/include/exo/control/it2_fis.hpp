@@ -13,7 +13,7 @@
 
 namespace exo::control {
 
-template <typename Scalar, int kInputs, int kSets, int kRules>
+template <typename Scalar, int kInputs, int kSets, int kRules, ReducerSet kReducers = kAllReducers>
 class It2Fis {
  public:
   using Sets = std::array<std::array<It2Membership<Scalar>, kSets>, kInputs>;
@@ -40,6 +40,9 @@ class It2Fis {
         }
       }
     }
+    if (!CentreOfSets<Scalar, kRules, kReducers>::Supports(reducer)) {
+      return Status::kInvalidArgument;  // not compiled into this object
+    }
     const Status status =
         rules_.Configure(consequent_lower.data(), consequent_upper.data(), kRules, omega);
     if (status != Status::kOk) {
@@ -64,12 +67,12 @@ class It2Fis {
   }
 
   TypeReducer reducer() const { return reducer_; }
-  const CentreOfSets<Scalar, kRules>& rule_base() const { return rules_; }
+  const CentreOfSets<Scalar, kRules, kReducers>& rule_base() const { return rules_; }
 
  private:
   Sets sets_{};
   Antecedents antecedents_{};
-  CentreOfSets<Scalar, kRules> rules_;
+  CentreOfSets<Scalar, kRules, kReducers> rules_;
   TypeReducer reducer_ = TypeReducer::kPaper;
 };
 

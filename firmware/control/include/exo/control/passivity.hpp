@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "exo/control/feedforward.hpp"
+#include "exo/control/model_based_controller.hpp"
 
 namespace exo::control {
 
@@ -33,40 +34,28 @@ struct PassivityParams {
 };
 
 template <typename Scalar, int N>
-class PassivityController {
- public:
-  Status Configure(const model::Chain<Scalar, N>& nominal, const FeedforwardParams<Scalar, N>& ff,
-                   const PassivityParams<Scalar, N>& p) {
-    if (!((p.virtual_inertia.array() > Scalar(0)).all() &&
-          (p.virtual_damping.array() >= Scalar(0)).all() && p.lambda >= Scalar(0) &&
-          p.damping >= Scalar(0) && p.rate_links >= Scalar(0) && p.scale_min > Scalar(0) &&
-          p.scale_max >= p.scale_min && p.coulomb_width_rad_s > Scalar(0))) {
-      return Status::kInvalidArgument;
-    }
-    const Status status = feedforward_.Configure(nominal, ff);
-    if (status != Status::kOk) {
-      return status;
-    }
-    params_ = p;
-    Reset();
-    return Status::kOk;
+class PassivityController
+    : public ModelBasedController<PassivityController<Scalar, N>, Scalar, N, PassivityParams<Scalar, N>> {
+  using Base = ModelBasedController<PassivityController<Scalar, N>, Scalar, N, PassivityParams<Scalar, N>>;
+  friend Base;
+  using Base::feedforward_;
+  using Base::params_;
+
+  static bool Valid(const PassivityParams<Scalar, N>& p) {
+    return (p.virtual_inertia.array() > Scalar(0)).all() && (p.virtual_damping.array() >= Scalar(0)).all() &&
+           p.lambda >= Scalar(0) && p.damping >= Scalar(0) && p.rate_links >= Scalar(0) &&
+           p.scale_min > Scalar(0) && p.scale_max >= p.scale_min && p.coulomb_width_rad_s > Scalar(0);
   }
 
-  void Reset() {
-    feedforward_.Reset();
+  void ResetLaw() {
     reference_.Reset();
     link_scale_.setOnes();
     viscous_ = feedforward_.params().viscous_nms;
     coulomb_ = feedforward_.params().coulomb_nm;
   }
 
-  ControlOutput<Scalar, N> Step(const Measurements<Scalar, N>& m, Scalar dt_s) {
-    ControlOutput<Scalar, N> out;
-    if (InvalidInput(m, dt_s, &out)) {
-      return out;
-    }
-    const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
-    out.error = f.error;
+  JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f, Scalar dt_s,
+                             ControlOutput<Scalar, N>* out) {
     const JointVector<Scalar, N> qdd_ref = reference_.Update(
         f.error, m.q, m.qd, params_.virtual_inertia, params_.virtual_damping, dt_s);
     const JointVector<Scalar, N> position_error = m.q - reference_.position();
@@ -81,8 +70,8 @@ class PassivityController {
     for (int i = 0; i < N; ++i) {
       coulomb_regressor[i] = Tanh(m.qd[i] / params_.coulomb_width_rad_s);
     }
-    JointVector<Scalar, N> u = y * link_scale_ + viscous_.cwiseProduct(qd_r) +
-                               coulomb_.cwiseProduct(coulomb_regressor) - params_.damping * s;
+    const JointVector<Scalar, N> u = y * link_scale_ + viscous_.cwiseProduct(qd_r) +
+                                     coulomb_.cwiseProduct(coulomb_regressor) - params_.damping * s;
 
     // Gradient adaptation, then projection onto the box of admissible parameters.
     link_scale_ -= dt_s * params_.rate_links * (y.transpose() * s);
@@ -93,19 +82,12 @@ class PassivityController {
       viscous_[i] = Clamp(viscous_[i], Scalar(0), params_.viscous_max);
       coulomb_[i] = Clamp(coulomb_[i], Scalar(0), params_.coulomb_max);
     }
-    feedforward_.Emit(u, &out);
-    if (out.status != Status::kOk) {
-      return out;
-    }
-    out.surface = s;
-    out.gain1 = link_scale_;
-    out.gain2 = coulomb_;
-    return out;
+    out->surface = s;
+    out->gain1 = link_scale_;
+    out->gain2 = coulomb_;
+    return u;
   }
 
- private:
-  PassivityParams<Scalar, N> params_{};
-  ModelFeedforward<Scalar, N> feedforward_;
   AdmittanceReference<Scalar, N> reference_;
   JointVector<Scalar, N> link_scale_ = JointVector<Scalar, N>::Ones();
   JointVector<Scalar, N> viscous_ = JointVector<Scalar, N>::Zero();

@@ -9,6 +9,7 @@
 #pragma once
 
 #include "exo/control/feedforward.hpp"
+#include "exo/control/model_based_controller.hpp"
 
 namespace exo::control {
 
@@ -20,76 +21,53 @@ struct AdmittanceParams {
   Scalar damping{2};     // K_d [N m s/rad]
 };
 
+// Both references compensate the nominal friction.
 template <typename Scalar, int N>
-class GravityCompensation {
- public:
-  Status Configure(const model::Chain<Scalar, N>& nominal, const FeedforwardParams<Scalar, N>& ff) {
-    FeedforwardParams<Scalar, N> with_friction = ff;
-    with_friction.friction = true;
-    return feedforward_.Configure(nominal, with_friction);
-  }
-  void Reset() { feedforward_.Reset(); }
+FeedforwardParams<Scalar, N> WithFriction(FeedforwardParams<Scalar, N> p) {
+  p.friction = true;
+  return p;
+}
 
-  ControlOutput<Scalar, N> Step(const Measurements<Scalar, N>& m, Scalar dt_s) {
-    ControlOutput<Scalar, N> out;
-    if (InvalidInput(m, dt_s, &out)) {
-      return out;
-    }
-    const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
-    out.error = f.error;
-    feedforward_.Emit(f.terms.gravity + f.friction, &out);
-    return out;
-  }
+template <typename Scalar, int N>
+class GravityCompensation : public ModelBasedController<GravityCompensation<Scalar, N>, Scalar, N, NoParams> {
+  using Base = ModelBasedController<GravityCompensation<Scalar, N>, Scalar, N, NoParams>;
+  friend Base;
 
- private:
-  ModelFeedforward<Scalar, N> feedforward_;
+  static bool Valid(const NoParams&) { return true; }
+  static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) {
+    return WithFriction(p);
+  }
+  JointVector<Scalar, N> Law(const Measurements<Scalar, N>&, const Feedforward<Scalar, N>& f, Scalar,
+                             ControlOutput<Scalar, N>*) {
+    return f.terms.gravity + f.friction;
+  }
 };
 
 template <typename Scalar, int N>
-class AdmittanceController {
- public:
-  Status Configure(const model::Chain<Scalar, N>& nominal, const FeedforwardParams<Scalar, N>& ff,
-                   const AdmittanceParams<Scalar, N>& p) {
-    if (!((p.virtual_inertia.array() > Scalar(0)).all() &&
-          (p.virtual_damping.array() >= Scalar(0)).all() && p.stiffness >= Scalar(0) &&
-          p.damping >= Scalar(0))) {
-      return Status::kInvalidArgument;
-    }
-    FeedforwardParams<Scalar, N> with_friction = ff;
-    with_friction.friction = true;
-    const Status status = feedforward_.Configure(nominal, with_friction);
-    if (status != Status::kOk) {
-      return status;
-    }
-    params_ = p;
-    Reset();
-    return Status::kOk;
-  }
-  void Reset() {
-    feedforward_.Reset();
-    reference_.Reset();
-  }
+class AdmittanceController
+    : public ModelBasedController<AdmittanceController<Scalar, N>, Scalar, N, AdmittanceParams<Scalar, N>> {
+  using Base = ModelBasedController<AdmittanceController<Scalar, N>, Scalar, N, AdmittanceParams<Scalar, N>>;
+  friend Base;
+  using Base::params_;
 
-  ControlOutput<Scalar, N> Step(const Measurements<Scalar, N>& m, Scalar dt_s) {
-    ControlOutput<Scalar, N> out;
-    if (InvalidInput(m, dt_s, &out)) {
-      return out;
-    }
-    const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
-    out.error = f.error;
+  static bool Valid(const AdmittanceParams<Scalar, N>& p) {
+    return (p.virtual_inertia.array() > Scalar(0)).all() && (p.virtual_damping.array() >= Scalar(0)).all() &&
+           p.stiffness >= Scalar(0) && p.damping >= Scalar(0);
+  }
+  static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) {
+    return WithFriction(p);
+  }
+  void ResetLaw() { reference_.Reset(); }
+
+  JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f, Scalar dt_s,
+                             ControlOutput<Scalar, N>* out) {
     const JointVector<Scalar, N> qdd_ref = reference_.Update(
         f.error, m.q, m.qd, params_.virtual_inertia, params_.virtual_damping, dt_s);
-    feedforward_.Emit(f.terms.mass * qdd_ref + f.terms.coriolis + f.terms.gravity + f.friction +
-                          params_.stiffness * (reference_.position() - m.q) +
-                          params_.damping * (reference_.velocity() - m.qd),
-                      &out);
-    out.surface = reference_.velocity() - m.qd;
-    return out;
+    out->surface = reference_.velocity() - m.qd;
+    return f.terms.mass * qdd_ref + f.terms.coriolis + f.terms.gravity + f.friction +
+           params_.stiffness * (reference_.position() - m.q) + params_.damping * (reference_.velocity() - m.qd);
   }
 
- private:
-  AdmittanceParams<Scalar, N> params_{};
-  ModelFeedforward<Scalar, N> feedforward_;
   AdmittanceReference<Scalar, N> reference_;
 };
 

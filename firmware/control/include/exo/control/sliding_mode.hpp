@@ -16,6 +16,7 @@
 #include "exo/control/adaptive_gain.hpp"
 #include "exo/control/feedforward.hpp"
 #include "exo/control/gain_fis.hpp"
+#include "exo/control/model_based_controller.hpp"
 #include "exo/control/oustaloup.hpp"
 
 namespace exo::control {
@@ -51,63 +52,74 @@ struct SlidingModeParams {
   int gain_update_divider = 1;
 };
 
-template <typename Scalar, int N, int kSections = 21>
-class SlidingModeController {
+template <typename Scalar, int N, int kSections = 21, ReducerSet kReducers = kAllReducers>
+class SlidingModeController
+    : public ModelBasedController<SlidingModeController<Scalar, N, kSections, kReducers>, Scalar, N,
+                                  SlidingModeParams<Scalar>> {
+  using Base = ModelBasedController<SlidingModeController<Scalar, N, kSections, kReducers>, Scalar, N,
+                                    SlidingModeParams<Scalar>>;
+  friend Base;
+  using Base::feedforward_;
+  using Base::params_;
+
  public:
   Status Configure(ControllerKind kind, const model::Chain<Scalar, N>& nominal,
-                   const FeedforwardParams<Scalar, N>& feedforward,
-                   const SlidingModeParams<Scalar>& params) {
-    if (kind != ControllerKind::kSmc && kind != ControllerKind::kFitsmc &&
-        kind != ControllerKind::kAfitsmc) {
+                   const FeedforwardParams<Scalar, N>& feedforward, const SlidingModeParams<Scalar>& params) {
+    if (kind != ControllerKind::kSmc && kind != ControllerKind::kFitsmc && kind != ControllerKind::kAfitsmc) {
       return Status::kInvalidArgument;
     }
-    if (!(params.alpha1 >= Scalar(0) && params.alpha2 >= Scalar(0) && params.gamma > Scalar(0) &&
-          params.gamma < Scalar(2) && params.k1 >= Scalar(0) && params.k2 >= Scalar(0) &&
-          params.k3 >= Scalar(1) && params.integral_limit_nms > Scalar(0) &&
-          params.fis_error_scale_nm > Scalar(0) && params.gain_update_divider >= 1)) {
-      return Status::kInvalidArgument;
-    }
-    Status status = feedforward_.Configure(nominal, feedforward);
-    if (status != Status::kOk) {
-      return status;
-    }
+    const ControllerKind previous = kind_;
     kind_ = kind;
-    params_ = params;
+    const Status status = Base::Configure(nominal, feedforward, params);
+    if (status != Status::kOk) {
+      kind_ = previous;
+    }
+    return status;
+  }
+
+ private:
+  static bool Valid(const SlidingModeParams<Scalar>& params) {
+    return params.alpha1 >= Scalar(0) && params.alpha2 >= Scalar(0) && params.gamma > Scalar(0) &&
+           params.gamma < Scalar(2) && params.k1 >= Scalar(0) && params.k2 >= Scalar(0) &&
+           params.k3 >= Scalar(1) && params.integral_limit_nms > Scalar(0) &&
+           params.fis_error_scale_nm > Scalar(0) && params.gain_update_divider >= 1;
+  }
+
+  Status ConfigureLaw() {
     // Constants of the exponential term: K3^|s| = exp(|s| ln K3), |s| capped where the term alone
     // reaches the joint's torque limit.
-    log_k3_ = params.k3 > Scalar(1) ? Log(params.k3) : Scalar(0);
+    log_k3_ = params_.k3 > Scalar(1) ? Log(params_.k3) : Scalar(0);
     for (int i = 0; i < N; ++i) {
-      exponential_cap_[i] =
-          log_k3_ > Scalar(0) ? Log(Scalar(1) + feedforward.torque_limit_nm[i]) / log_k3_ : Scalar(0);
+      exponential_cap_[i] = log_k3_ > Scalar(0)
+                                ? Log(Scalar(1) + feedforward_.params().torque_limit_nm[i]) / log_k3_
+                                : Scalar(0);
     }
-    if (kind != ControllerKind::kSmc) {
+    if (kind_ != ControllerKind::kSmc) {
       for (int i = 0; i < N; ++i) {
-        if (operator1_[i].Configure(Spec(params.order1)) != OustaloupCheck::kOk ||
-            operator2_[i].Configure(Spec(params.order2)) != OustaloupCheck::kOk) {
+        if (operator1_[i].Configure(Spec(params_.order1)) != OustaloupCheck::kOk ||
+            operator2_[i].Configure(Spec(params_.order2)) != OustaloupCheck::kOk) {
           return Status::kInvalidArgument;
         }
       }
     }
-    if (kind == ControllerKind::kAfitsmc) {
+    if (kind_ == ControllerKind::kAfitsmc) {
       const std::array<Scalar, kGainFisRules> unused{};
-      status = fis_.Configure(MakeGainFisSets<Scalar>(params.fis_error_scale_nm),
-                              MakeGainFisRules(), unused, unused, params.reducer);
+      const Status status = fis_.Configure(MakeGainFisSets<Scalar>(params_.fis_error_scale_nm),
+                                           MakeGainFisRules(), unused, unused, params_.reducer);
       if (status != Status::kOk) {
         return status;
       }
       for (int i = 0; i < N; ++i) {
-        if (gain1_[i].Configure(params.adapt_k1, params.reducer) != Status::kOk ||
-            gain2_[i].Configure(params.adapt_k2, params.reducer) != Status::kOk) {
+        if (gain1_[i].Configure(params_.adapt_k1, params_.reducer) != Status::kOk ||
+            gain2_[i].Configure(params_.adapt_k2, params_.reducer) != Status::kOk) {
           return Status::kInvalidArgument;
         }
       }
     }
-    Reset();
     return Status::kOk;
   }
 
-  void Reset() {
-    feedforward_.Reset();
+  void ResetLaw() {
     integral_.setZero();
     tick_ = 0;
     for (int i = 0; i < N; ++i) {
@@ -118,20 +130,14 @@ class SlidingModeController {
     }
   }
 
-  ControlOutput<Scalar, N> Step(const Measurements<Scalar, N>& m, Scalar dt_s) {
-    ControlOutput<Scalar, N> out;
-    if (InvalidInput(m, dt_s, &out)) {
-      return out;
-    }
-    const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
-    out.error = f.error;
+  JointVector<Scalar, N> Law(const Measurements<Scalar, N>&, const Feedforward<Scalar, N>& f, Scalar dt_s,
+                             ControlOutput<Scalar, N>* out) {
     JointVector<Scalar, N> u = f.model_torque;
     for (int i = 0; i < N; ++i) {
       const Scalar e = f.error[i];
       Scalar feedback(0);
       if (kind_ == ControllerKind::kSmc) {
-        integral_[i] = Clamp(integral_[i] + e * dt_s, -params_.integral_limit_nms,
-                             params_.integral_limit_nms);
+        integral_[i] = Clamp(integral_[i] + e * dt_s, -params_.integral_limit_nms, params_.integral_limit_nms);
         feedback = params_.alpha1 * integral_[i];
       } else {
         feedback = params_.alpha1 * operator1_[i].Step(e) +
@@ -142,7 +148,7 @@ class SlidingModeController {
       Scalar k2 = params_.k2;
       const bool update_gains = kind_ == ControllerKind::kAfitsmc && tick_ == 0;
       if (update_gains) {
-        typename GainFis<Scalar>::Firing lower, upper;
+        typename GainFis<Scalar, kReducers>::Firing lower, upper;
         fis_.Fire({e}, &lower, &upper);
         gain1_[i].Evaluate(lower, upper);
         gain2_[i].Evaluate(lower, upper);
@@ -157,16 +163,14 @@ class SlidingModeController {
         gain1_[i].Adapt(s, period);
         gain2_[i].Adapt(s, period);
       }
-      out.surface[i] = s;
-      out.gain1[i] = k1;
-      out.gain2[i] = k2;
+      out->surface[i] = s;
+      out->gain1[i] = k1;
+      out->gain2[i] = k2;
     }
     tick_ = tick_ + 1 >= params_.gain_update_divider ? 0 : tick_ + 1;
-    feedforward_.Emit(u, &out);
-    return out;
+    return u;
   }
 
- private:
   OustaloupSpec Spec(double order) const {
     return OustaloupSpec{order, params_.sections, params_.band_low_rad_s, params_.band_high_rad_s,
                          params_.sample_time_s, Discretization::kTustin};
@@ -185,13 +189,11 @@ class SlidingModeController {
   }
 
   ControllerKind kind_ = ControllerKind::kFitsmc;
-  SlidingModeParams<Scalar> params_{};
-  ModelFeedforward<Scalar, N> feedforward_;
   std::array<FractionalOperator<Scalar, kSections>, N> operator1_{};
   std::array<FractionalOperator<Scalar, kSections>, N> operator2_{};
-  GainFis<Scalar> fis_;
-  std::array<AdaptiveGain<Scalar, kGainFisRules>, N> gain1_{};
-  std::array<AdaptiveGain<Scalar, kGainFisRules>, N> gain2_{};
+  GainFis<Scalar, kReducers> fis_;
+  std::array<AdaptiveGain<Scalar, kGainFisRules, kReducers>, N> gain1_{};
+  std::array<AdaptiveGain<Scalar, kGainFisRules, kReducers>, N> gain2_{};
   JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
   JointVector<Scalar, N> exponential_cap_ = JointVector<Scalar, N>::Zero();
   Scalar log_k3_{0};

@@ -19,7 +19,7 @@ inline constexpr control::ControllerKind kProductionController = control::Contro
 
 class Mps2Firmware {
  public:
-  using Loop = app::ControlLoop<BoardScalar>;
+  using Loop = app::ControlLoop<BoardScalar, control::kFirmwareReducers>;
 
   // `can0`, `can1`: the peripheral drivers of bus 0 and bus 1.
   Mps2Firmware(hal::CanController* can0, hal::CanController* can1)
