@@ -70,10 +70,12 @@ void Report(const char* what, std::vector<double>* samples_us) {
   double sum = 0.0;
   for (const double t : *samples_us) sum += t;
   std::sort(samples_us->begin(), samples_us->end());
-  const auto at = [&](double p) { return (*samples_us)[static_cast<std::size_t>(p * (samples_us->size() - 1))]; };
+  const auto at = [&](double p) {
+    return (*samples_us)[static_cast<std::size_t>(p * (samples_us->size() - 1))];
+  };
   std::printf("bench: can %s = %.1f us\n", what, sum / static_cast<double>(samples_us->size()));
-  std::printf("exo-canping: %zu x %s, p50 %.1f us, p99 %.1f us, max %.1f us\n", samples_us->size(), what, at(0.5),
-              at(0.99), samples_us->back());
+  std::printf("exo-canping: %zu x %s, p50 %.1f us, p99 %.1f us, max %.1f us\n", samples_us->size(),
+              what, at(0.5), at(0.99), samples_us->back());
 }
 
 int TickPattern(exo::hal::SocketCanBus (&buses)[2], int count) {
@@ -93,7 +95,8 @@ int TickPattern(exo::hal::SocketCanBus (&buses)[2], int count) {
     bool ok = buses[0].Send(sync) == exo::Status::kOk && buses[1].Send(sync) == exo::Status::kOk;
     for (int round = 0; round < 3 && ok; ++round) {
       const bool bus1_polled = round < 2;
-      ok = buses[0].Send(ping) == exo::Status::kOk && (!bus1_polled || buses[1].Send(ping) == exo::Status::kOk) &&
+      ok = buses[0].Send(ping) == exo::Status::kOk &&
+           (!bus1_polled || buses[1].Send(ping) == exo::Status::kOk) &&
            Await(&buses[0], 1, 0, deadline_us) &&
            (!bus1_polled || Await(&buses[1], 1, round == 0 ? 2 : 0, deadline_us));
     }
@@ -122,9 +125,11 @@ int Ping(exo::hal::SocketCanBus* bus, int count) {
     frame.data[0] = static_cast<std::uint8_t>(k);
     const std::uint64_t sent_us = exo::hal::MonotonicMicros();
     exo::hal::CanFrame reply;
-    if (bus->Send(frame) != exo::Status::kOk || bus->Receive(&reply, sent_us + 1000000U) != exo::Status::kOk ||
+    if (bus->Send(frame) != exo::Status::kOk ||
+        bus->Receive(&reply, sent_us + 1000000U) != exo::Status::kOk ||
         reply.data[0] != frame.data[0]) {
-      std::fprintf(stderr, "exo-canping: no echo for frame %d (is exo-canping --echo running?)\n", k);
+      std::fprintf(stderr, "exo-canping: no echo for frame %d (is exo-canping --echo running?)\n",
+                   k);
       return 1;
     }
     if (k >= 0) {
@@ -146,9 +151,11 @@ int main(int argc, char** argv) {
   app.add_option("--bus", bus_name, "CAN interface");
   app.add_option("--bus1", bus1_name, "Second CAN interface (echo and tick pattern)");
   app.add_flag("--echo", echo, "Answer pings instead of sending them");
-  app.add_flag("--tick-pattern", tick_pattern, "Time the frame pattern of one control tick over both buses");
+  app.add_flag("--tick-pattern", tick_pattern,
+               "Time the frame pattern of one control tick over both buses");
   app.add_option("--count", count, "Round trips to time")->check(CLI::Range(1, 10000000));
-  app.add_option("--idle-ms", idle_ms, "Echo: stop after this long without a ping")->check(CLI::Range(10, 600000));
+  app.add_option("--idle-ms", idle_ms, "Echo: stop after this long without a ping")
+      ->check(CLI::Range(10, 600000));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& help) {
@@ -161,8 +168,10 @@ int main(int argc, char** argv) {
   const bool two_buses = echo || tick_pattern;
   if (buses[0].Open(bus_name.c_str()) != exo::Status::kOk ||
       (two_buses && buses[1].Open(bus1_name.c_str()) != exo::Status::kOk)) {
-    std::fprintf(stderr, "exo-canping: cannot open %s%s%s (scripts/vcan-up, or run inside scripts/uml-run)\n",
-                 bus_name.c_str(), two_buses ? " and " : "", two_buses ? bus1_name.c_str() : "");
+    std::fprintf(
+        stderr,
+        "exo-canping: cannot open %s%s%s (scripts/vcan-up, or run inside scripts/uml-run)\n",
+        bus_name.c_str(), two_buses ? " and " : "", two_buses ? bus1_name.c_str() : "");
     return 1;
   }
   if (echo) return Echo(buses, idle_ms);

@@ -3,7 +3,8 @@
 // (default vcan0 = motors 1-3, vcan1 = motors 4-5 + sensor). Runs until the firmware has sent
 // --ticks SYNCs, until the firmware has taken every actuator out of motor mode (its stop), or until
 // the buses are idle for --idle-ms after the first frame.
-//   exo-plant --scenario FILE [--bus0 vcan0] [--bus1 vcan1] [--truth FILE] [--candump FILE] [--ticks N]
+//   exo-plant --scenario FILE [--bus0 vcan0] [--bus1 vcan1] [--truth FILE] [--candump FILE]
+//   [--ticks N]
 //             [--fault KEY=VALUE ...]
 // SIGINT/SIGTERM end the run with the ground-truth and candump logs flushed and closed.
 // Prints the bus-time accounting at the end. Exit 0, 2 on bad usage, 1 if a bus cannot be opened.
@@ -20,7 +21,9 @@
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
-void OnSignal(int) { g_stop = 1; }
+void OnSignal(int) {
+  g_stop = 1;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -33,14 +36,18 @@ int main(int argc, char** argv) {
   app.add_option("--bus0", bus0, "Interface of bus 0 (motors 1-3)");
   app.add_option("--bus1", bus1, "Interface of bus 1 (motors 4-5, sensor)");
   app.add_option("--truth", truth_path, "Ground-truth log (CSV)");
-  app.add_option("--candump", candump_path, "Log every received frame in candump -L format (canplayer replays it)");
+  app.add_option("--candump", candump_path,
+                 "Log every received frame in candump -L format (canplayer replays it)");
   app.add_option("--ticks", ticks, "Stop at the SYNC after this many (0: when the firmware stops)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--idle-ms", idle_ms, "Stop after this long without frames")->check(CLI::Range(10, 600000));
-  app.add_option("--substeps", substeps, "RK4 steps per control period")->check(CLI::Range(1, 1000));
+  app.add_option("--idle-ms", idle_ms, "Stop after this long without frames")
+      ->check(CLI::Range(10, 600000));
+  app.add_option("--substeps", substeps, "RK4 steps per control period")
+      ->check(CLI::Range(1, 1000));
   std::vector<std::string> fault_settings;
-  app.add_option("--fault", fault_settings,
-                 "Inject a fault, KEY=VALUE as in a scenario's [faults] table (docs/safety.md); repeatable");
+  app.add_option(
+      "--fault", fault_settings,
+      "Inject a fault, KEY=VALUE as in a scenario's [faults] table (docs/safety.md); repeatable");
   exo::study::Scenario scenario;
   try {
     app.parse(argc, argv);
@@ -61,17 +68,21 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, OnSignal);
 
   exo::hal::SocketCanBus buses[2];
-  if (buses[0].Open(bus0.c_str()) != exo::Status::kOk || buses[1].Open(bus1.c_str()) != exo::Status::kOk) {
-    std::fprintf(stderr, "exo-plant: cannot open %s and %s (scripts/vcan-up, or run inside scripts/uml-run)\n",
-                 bus0.c_str(), bus1.c_str());
+  if (buses[0].Open(bus0.c_str()) != exo::Status::kOk ||
+      buses[1].Open(bus1.c_str()) != exo::Status::kOk) {
+    std::fprintf(
+        stderr,
+        "exo-plant: cannot open %s and %s (scripts/vcan-up, or run inside scripts/uml-run)\n",
+        bus0.c_str(), bus1.c_str());
     return 1;
   }
   const exo::drivers::BusLayout layout;
   constexpr std::uint32_t kPeriodUs = 1000;  // the firmware's control period (exo-fw --rate 1000)
   exo::plant::Plant<5> plant(exo::study::MakePlantParams(scenario));
   plant.Reset(scenario.q0, scenario.qd0);
-  exo::plant::PlantPeer peer(&plant, layout, kPeriodUs, exo::study::MakeSensorParams(scenario), [&](double t) { return scenario.VoluntaryForce(t); },
-                             substeps, scenario.faults);
+  exo::plant::PlantPeer peer(
+      &plant, layout, kPeriodUs, exo::study::MakeSensorParams(scenario),
+      [&](double t) { return scenario.VoluntaryForce(t); }, substeps, scenario.faults);
   peer.AttachBus(0, &buses[0]);
   peer.AttachBus(1, &buses[1]);
   exo::plant::TruthLog truth;
@@ -94,8 +105,10 @@ int main(int argc, char** argv) {
   // candump -L: "(seconds.micros) interface ID#DATA", the format canplayer reads.
   auto log_frame = [&](int bus, const exo::hal::CanFrame& f) {
     if (candump == nullptr) return;
-    std::fprintf(candump, "(%llu.%06llu) %s %03X#", static_cast<unsigned long long>(f.timestamp_ns / 1000000000ULL),
-                 static_cast<unsigned long long>((f.timestamp_ns / 1000ULL) % 1000000ULL), names[bus].c_str(), f.id);
+    std::fprintf(candump, "(%llu.%06llu) %s %03X#",
+                 static_cast<unsigned long long>(f.timestamp_ns / 1000000000ULL),
+                 static_cast<unsigned long long>((f.timestamp_ns / 1000ULL) % 1000000ULL),
+                 names[bus].c_str(), f.id);
     for (int i = 0; i < f.dlc; ++i) std::fprintf(candump, "%02X", f.data[i]);
     std::fputc('\n', candump);
   };
@@ -114,7 +127,8 @@ int main(int argc, char** argv) {
   bool started = false;
   int idle_waited_ms = 0;
   while (g_stop == 0) {
-    if ((ticks > 0 && peer.syncs() > static_cast<std::uint32_t>(ticks)) || peer.all_motors_released()) {
+    if ((ticks > 0 && peer.syncs() > static_cast<std::uint32_t>(ticks)) ||
+        peer.all_motors_released()) {
       break;
     }
     // Wait first: after a batch the firmware has yet to answer, so a read now would find nothing.
@@ -133,7 +147,8 @@ int main(int argc, char** argv) {
       empty_after_other = (read > 0 && got == 0) ? 1 : 0;
     }
     for (int i0 = 0, i1 = 0; i0 < count[0] || i1 < count[1];) {
-      const bool take1 = i0 == count[0] || (i1 < count[1] && batch[1][i1].timestamp_ns < batch[0][i0].timestamp_ns);
+      const bool take1 = i0 == count[0] ||
+                         (i1 < count[1] && batch[1][i1].timestamp_ns < batch[0][i0].timestamp_ns);
       const int b = take1 ? 1 : 0;
       const exo::hal::CanFrame& frame = take1 ? batch[1][i1++] : batch[0][i0++];
       log_frame(b, frame);
@@ -144,13 +159,15 @@ int main(int argc, char** argv) {
   }
   truth.Close();
   if (candump != nullptr) std::fclose(candump);
-  std::printf("exo-plant: %u SYNCs, worst bus load %d / %d bits per tick (budget %u), %u ticks over budget, "
-              "%u unknown frames\n",
-              peer.syncs(), worst_bits[0], worst_bits[1], kPeriodUs, peer.ticks_over_budget(),
-              peer.unknown_frames());
+  std::printf(
+      "exo-plant: %u SYNCs, worst bus load %d / %d bits per tick (budget %u), %u ticks over "
+      "budget, "
+      "%u unknown frames\n",
+      peer.syncs(), worst_bits[0], worst_bits[1], kPeriodUs, peer.ticks_over_budget(),
+      peer.unknown_frames());
   if (scenario.faults.any()) {
-    std::printf("exo-plant: faults injected from %.3f s: %u frames lost, %u garbage frames\n", scenario.faults.start_s,
-                peer.dropped_frames(), peer.injected_frames());
+    std::printf("exo-plant: faults injected from %.3f s: %u frames lost, %u garbage frames\n",
+                scenario.faults.start_s, peer.dropped_frames(), peer.injected_frames());
   }
   if (g_stop != 0) return 130;
   return 0;

@@ -15,17 +15,19 @@
 #include <string>
 
 #include "closed_loop.hpp"
-#include "paper.hpp"
-#include "tuner.hpp"
-#include "report.hpp"
 #include "exo/scenario/scenario.hpp"
+#include "paper.hpp"
+#include "report.hpp"
+#include "tuner.hpp"
 
 namespace {
 
 // SIGINT/SIGTERM end a run at the next tick: the firmware's safe stop goes out, the logs are
 // written, and the status says it was interrupted (130).
 volatile std::sig_atomic_t g_stop = 0;
-void OnSignal(int) { g_stop = 1; }
+void OnSignal(int) {
+  g_stop = 1;
+}
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -46,7 +48,8 @@ int Run(const std::string& scenario_path, const std::string& controller, const s
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
   options.scalar = scalar == "fixed" ? exo::study::RunScalar::kFixed
-                                     : (scalar == "float" ? exo::study::RunScalar::kFloat : exo::study::RunScalar::kDouble);
+                                     : (scalar == "float" ? exo::study::RunScalar::kFloat
+                                                          : exo::study::RunScalar::kDouble);
   options.truth_path = truth;
   options.limits = exo::study::StudyLimits();
   options.stop_flag = &g_stop;
@@ -54,25 +57,29 @@ int Run(const std::string& scenario_path, const std::string& controller, const s
   std::signal(SIGTERM, OnSignal);
   const auto start = std::chrono::steady_clock::now();
   const exo::study::RunResult result = exo::study::RunInProcess(scenario, options);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::filesystem::create_directories(out);
   exo::study::WriteTimeSeries(out + "/timeseries.csv", result.samples);
   exo::study::WriteMetricsJson(out + "/metrics.json", scenario.name, controller, result);
   const bool plotted = exo::study::WritePlots(out, scenario.name + " / " + controller);
-  std::printf("run: %s %s: ise %.6g itse %.6g ce %.6g acm %.6g chatter %.6g rms_force %.4g peak_force %.4g "
-              "(%u ticks in %.2f s)\n",
-              scenario.name.c_str(), controller.c_str(), result.metrics.ise, result.metrics.itse,
-              result.metrics.ce, result.metrics.acm, result.metrics.chatter, result.metrics.rms_force,
-              result.metrics.peak_force, result.ticks, seconds);
+  std::printf(
+      "run: %s %s: ise %.6g itse %.6g ce %.6g acm %.6g chatter %.6g rms_force %.4g peak_force %.4g "
+      "(%u ticks in %.2f s)\n",
+      scenario.name.c_str(), controller.c_str(), result.metrics.ise, result.metrics.itse,
+      result.metrics.ce, result.metrics.acm, result.metrics.chatter, result.metrics.rms_force,
+      result.metrics.peak_force, result.ticks, seconds);
   std::printf("run: wrote %s/timeseries.csv, %s/metrics.json%s\n", out.c_str(), out.c_str(),
               plotted ? ", force.png, torque.png, surface.png" : " (no plots: gnuplot not found)");
   if (result.fault_tick >= 0) {
-    std::printf("run: supervisor fault at tick %ld: %s%s%s (safe torque off from then on)\n", result.fault_tick,
-                exo::app::FaultCauseName(result.fault_cause), result.fault_joint >= 0 ? ", joint " : "",
+    std::printf("run: supervisor fault at tick %ld: %s%s%s (safe torque off from then on)\n",
+                result.fault_tick, exo::app::FaultCauseName(result.fault_cause),
+                result.fault_joint >= 0 ? ", joint " : "",
                 result.fault_joint >= 0 ? std::to_string(result.fault_joint + 1).c_str() : "");
   }
   if (result.interrupted) {
-    std::printf("run: interrupted after %u ticks (actuators stopped, logs written)\n", result.ticks);
+    std::printf("run: interrupted after %u ticks (actuators stopped, logs written)\n",
+                result.ticks);
     return 130;
   }
   return result.finite ? 0 : 1;
@@ -86,18 +93,25 @@ int main(int argc, char** argv) {
   std::string scenario, controller, out, truth;
   CLI::App* run = app.add_subcommand("run", "One scenario with one controller");
   run->add_option("--scenario", scenario, "Scenario file (TOML)")->required();
-  run->add_option("--controller", controller, "smc|fitsmc|afitsmc|passivity|afsmc|gravity|admittance")->required();
+  run->add_option("--controller", controller,
+                  "smc|fitsmc|afitsmc|passivity|afsmc|gravity|admittance")
+      ->required();
   run->add_option("--out", out, "Output directory")->required();
   run->add_option("--truth", truth, "Also write the plant's ground-truth log (CSV) here");
   std::string scalar = "double";
-  run->add_option("--scalar", scalar, "The firmware's scalar: double, float (Cortex-M4F) or fixed (Q11.20, Cortex-M3)")
+  run->add_option("--scalar", scalar,
+                  "The firmware's scalar: double, float (Cortex-M4F) or fixed (Q11.20, Cortex-M3)")
       ->check(CLI::IsMember({"double", "float", "fixed"}));
   exo::study::PaperOptions paper_options;
-  CLI::App* paper = app.add_subcommand("paper", "Every controller on s1-s3, default and tuned gains, results.md");
+  CLI::App* paper =
+      app.add_subcommand("paper", "Every controller on s1-s3, default and tuned gains, results.md");
   paper->add_option("--out", paper_options.out_dir, "Output directory")->required();
-  paper->add_option("--scenarios", paper_options.scenarios_dir, "Directory with s1.toml s2.toml s3.toml tune.toml");
-  paper->add_option("--budget", paper_options.tune_budget, "Tuner evaluations per controller")->check(CLI::Range(1, 10000));
-  paper->add_option("--threads", paper_options.threads, "Worker threads (0: one per core)")->check(CLI::Range(0, 256));
+  paper->add_option("--scenarios", paper_options.scenarios_dir,
+                    "Directory with s1.toml s2.toml s3.toml tune.toml");
+  paper->add_option("--budget", paper_options.tune_budget, "Tuner evaluations per controller")
+      ->check(CLI::Range(1, 10000));
+  paper->add_option("--threads", paper_options.threads, "Worker threads (0: one per core)")
+      ->check(CLI::Range(0, 256));
   bool no_plots = false;
   paper->add_flag("--no-plots", no_plots, "Skip the PNG plots");
   int budget = 30;

@@ -56,7 +56,8 @@ void RunFk(const ModelOptions& options) {
 void RunDyn(const ModelOptions& options) {
   const Vec5 q = ParseJointVector("--q", options.q);
   const Vec5 qd = ParseJointVector("--qd", options.qd);
-  const Vec5 qdd = options.qdd.empty() ? Vec5(Vec5::Zero()) : ParseJointVector("--qdd", options.qdd);
+  const Vec5 qdd =
+      options.qdd.empty() ? Vec5(Vec5::Zero()) : ParseJointVector("--qdd", options.qdd);
   const auto chain = model::MakeExoChain<double>();
   const auto terms = model::EvaluateModel(chain, q, qd);
   for (int r = 0; r < model::kExoJoints; ++r) {

@@ -55,7 +55,8 @@ void PrintCoefficients(const control::OustaloupSpec& spec) {
 }
 
 template <typename Scalar>
-void PrintResponse(const control::OustaloupSpec& spec, bool sine, double frequency_hz, long samples) {
+void PrintResponse(const control::OustaloupSpec& spec, bool sine, double frequency_hz,
+                   long samples) {
   control::FractionalOperator<Scalar, kCapacity> op;
   (void)op.Configure(spec);  // validated by ToSpec
   std::printf("n,y\n");
@@ -102,11 +103,13 @@ void Run(const OustaloupOptions& options) {
 void RegisterOustaloupCommand(CLI::App& app) {
   auto options = std::make_shared<OustaloupOptions>();
   CLI::App* command = app.add_subcommand(
-      "oustaloup", "Design an Oustaloup fractional operator s^r and print its sections or response");
+      "oustaloup",
+      "Design an Oustaloup fractional operator s^r and print its sections or response");
   command->add_option("--order", options->order, "Fractional order r in (-2, 2); r < 0 integrates")
       ->required();
-  command->add_option("--sections", options->sections,
-                      "Number M of first-order sections (FOMCON's N gives M = 2N + 1)")
+  command
+      ->add_option("--sections", options->sections,
+                   "Number M of first-order sections (FOMCON's N gives M = 2N + 1)")
       ->required();
   command->add_option("--band", options->band, "Band WB WH in rad/s")->expected(2)->required();
   command->add_option("--ts", options->sample_time_s, "Sample time in s")->required();

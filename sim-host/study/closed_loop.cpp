@@ -77,8 +77,10 @@ void RunTicks(const Scenario& scenario, const RunOptions& options, const app::Lo
       options.on_tick(report, peer);
     }
     clock.Advance(layout.period_us);
-    result.incomplete_ticks += (report.replies_complete && (report.sensor_fresh || k == 0)) ? 0U : 1U;
-    result.max_bus_bits = std::max({result.max_bus_bits, peer.bits_last_tick(0), peer.bits_last_tick(1)});
+    result.incomplete_ticks +=
+        (report.replies_complete && (report.sensor_fresh || k == 0)) ? 0U : 1U;
+    result.max_bus_bits =
+        std::max({result.max_bus_bits, peer.bits_last_tick(0), peer.bits_last_tick(1)});
     Sample s;
     s.t_s = plant.time_s();
     s.q = plant.state().q;
@@ -110,9 +112,10 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
   layout.limits = options.limits;
   plant::Plant<5> plant(MakePlantParams(scenario));
   plant.Reset(scenario.q0, scenario.qd0);
-  plant::PlantPeer peer(&plant, layout.layout, layout.period_us, MakeSensorParams(scenario),
-                        [&scenario](double t) { return scenario.VoluntaryForce(t); }, options.substeps,
-                        scenario.faults);
+  plant::PlantPeer peer(
+      &plant, layout.layout, layout.period_us, MakeSensorParams(scenario),
+      [&scenario](double t) { return scenario.VoluntaryForce(t); }, options.substeps,
+      scenario.faults);
 
   std::array<hal::LoopbackMedium, app::kMaxBuses> media;
   hal::LoopbackNode fw0(&media[0]), fw1(&media[1]);
@@ -138,18 +141,25 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
   const auto run = [&](auto scalar_tag, const auto& params) {
     using Scalar = decltype(scalar_tag);
     // The controller state is large; keep it off the stack.
-    auto loop = std::make_unique<app::ControlLoop<Scalar>>(std::array<hal::CanBus*, 2>{&fw0, &fw1}, &clock);
-    if (loop->Configure(layout, options.controller, model::MakeExoChain<double>().Cast<Scalar>(), params) !=
-        Status::kOk) {
+    auto loop =
+        std::make_unique<app::ControlLoop<Scalar>>(std::array<hal::CanBus*, 2>{&fw0, &fw1}, &clock);
+    if (loop->Configure(layout, options.controller, model::MakeExoChain<double>().Cast<Scalar>(),
+                        params) != Status::kOk) {
       result.finite = false;
       return;
     }
     RunTicks(scenario, options, layout, plant, peer, clock, loop.get(), &result);
   };
   switch (options.scalar) {
-    case RunScalar::kFixed: run(Q20{}, control::ControllerParams<Q20, 5>{}); break;
-    case RunScalar::kFloat: run(float{}, control::ControllerParams<float, 5>{}); break;
-    case RunScalar::kDouble: run(double{}, options.params); break;
+    case RunScalar::kFixed:
+      run(Q20{}, control::ControllerParams<Q20, 5>{});
+      break;
+    case RunScalar::kFloat:
+      run(float{}, control::ControllerParams<float, 5>{});
+      break;
+    case RunScalar::kDouble:
+      run(double{}, options.params);
+      break;
   }
   return result;
 }

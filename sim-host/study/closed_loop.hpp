@@ -19,10 +19,10 @@ namespace exo::study {
 
 struct Sample {
   double t_s = 0;
-  Eigen::Matrix<double, 5, 1> q, qd;   // plant truth
-  Eigen::Matrix<double, 5, 1> torque;  // applied by the actuators over [t, t + dt)
-  Eigen::Matrix<double, 5, 1> error;   // true interaction torque J^T f_c
-  Eigen::Vector3d cuff_force;          // true f_c, base frame [N]
+  Eigen::Matrix<double, 5, 1> q, qd;                  // plant truth
+  Eigen::Matrix<double, 5, 1> torque;                 // applied by the actuators over [t, t + dt)
+  Eigen::Matrix<double, 5, 1> error;                  // true interaction torque J^T f_c
+  Eigen::Vector3d cuff_force;                         // true f_c, base frame [N]
   Eigen::Matrix<double, 5, 1> surface, gain1, gain2;  // controller diagnostics
 };
 
@@ -62,14 +62,14 @@ struct RunResult {
   std::uint32_t ticks = 0;
   std::uint32_t incomplete_ticks = 0;  // a reply or the sensor missing
   std::uint32_t ticks_over_budget = 0;
-  int max_bus_bits = 0;                // worst tick, worst bus [bits at 1 Mbit/s]
+  int max_bus_bits = 0;  // worst tick, worst bus [bits at 1 Mbit/s]
   bool finite = true;
   app::SupervisorState final_state = app::SupervisorState::kBoot;
   app::FaultCause fault_cause = app::FaultCause::kNone;
   int fault_joint = -1;
-  long fault_tick = -1;        // first tick that ended in fault (-1: none)
-  double max_command_nm = 0;   // largest |torque| the actuators decoded from the bus
-  bool interrupted = false;    // stop_flag ended the run
+  long fault_tick = -1;       // first tick that ended in fault (-1: none)
+  double max_command_nm = 0;  // largest |torque| the actuators decoded from the bus
+  bool interrupted = false;   // stop_flag ended the run
 };
 
 RunResult RunInProcess(const Scenario& scenario, const RunOptions& options);

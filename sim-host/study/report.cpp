@@ -55,18 +55,19 @@ void WriteTimeSeries(const std::string& path, const std::vector<Sample>& samples
   }
 }
 
-void WriteMetricsJson(const std::string& path, const std::string& scenario, const std::string& controller,
-                      const RunResult& r) {
+void WriteMetricsJson(const std::string& path, const std::string& scenario,
+                      const std::string& controller, const RunResult& r) {
   std::ofstream out = Open(path);
   char buffer[1024];
-  std::snprintf(buffer, sizeof buffer,
-                "{\n  \"scenario\": \"%s\",\n  \"controller\": \"%s\",\n  \"ise\": %.9g,\n  \"itse\": %.9g,\n"
-                "  \"ce\": %.9g,\n  \"acm\": %.9g,\n  \"chatter\": %.9g,\n  \"rms_force\": %.9g,\n"
-                "  \"peak_force\": %.9g,\n  \"ticks\": %u,\n  \"incomplete_ticks\": %u,\n"
-                "  \"ticks_over_budget\": %u,\n  \"max_bus_bits_per_tick\": %d,\n  \"finite\": %s\n}\n",
-                scenario.c_str(), controller.c_str(), r.metrics.ise, r.metrics.itse, r.metrics.ce, r.metrics.acm,
-                r.metrics.chatter, r.metrics.rms_force, r.metrics.peak_force, r.ticks, r.incomplete_ticks,
-                r.ticks_over_budget, r.max_bus_bits, r.finite ? "true" : "false");
+  std::snprintf(
+      buffer, sizeof buffer,
+      "{\n  \"scenario\": \"%s\",\n  \"controller\": \"%s\",\n  \"ise\": %.9g,\n  \"itse\": %.9g,\n"
+      "  \"ce\": %.9g,\n  \"acm\": %.9g,\n  \"chatter\": %.9g,\n  \"rms_force\": %.9g,\n"
+      "  \"peak_force\": %.9g,\n  \"ticks\": %u,\n  \"incomplete_ticks\": %u,\n"
+      "  \"ticks_over_budget\": %u,\n  \"max_bus_bits_per_tick\": %d,\n  \"finite\": %s\n}\n",
+      scenario.c_str(), controller.c_str(), r.metrics.ise, r.metrics.itse, r.metrics.ce,
+      r.metrics.acm, r.metrics.chatter, r.metrics.rms_force, r.metrics.peak_force, r.ticks,
+      r.incomplete_ticks, r.ticks_over_budget, r.max_bus_bits, r.finite ? "true" : "false");
   out << buffer;
 }
 
@@ -81,13 +82,20 @@ bool WritePlots(const std::string& dir, const std::string& title) {
     std::ofstream gp = Open(script);
     gp << "set datafile separator ','\nset terminal pngcairo size 1000,600 noenhanced\n"
        << "set key outside right\nset grid\nset xlabel 't [s]'\n"
-       << "set output '" << dir << "/force.png'\nset title '" << title << ": cuff force f_c (truth)'\n"
-       << "set ylabel 'N'\nplot '" << dir << "/timeseries.csv' every ::1 using 1:22 with lines title 'fc_x', "
-       << "'' every ::1 using 1:23 with lines title 'fc_y', '' every ::1 using 1:24 with lines title 'fc_z'\n"
-       << "set output '" << dir << "/torque.png'\nset title '" << title << ": joint torques'\nset ylabel 'N m'\n"
-       << "plot for [j=1:5] '" << dir << "/timeseries.csv' every ::1 using 1:(column(11+j)) with lines title sprintf('tau%d', j)\n"
-       << "set output '" << dir << "/surface.png'\nset title '" << title << ": sliding variables'\nset ylabel 's'\n"
-       << "plot for [j=1:5] '" << dir << "/timeseries.csv' every ::1 using 1:(column(24+j)) with lines title sprintf('s%d', j)\n";
+       << "set output '" << dir << "/force.png'\nset title '" << title
+       << ": cuff force f_c (truth)'\n"
+       << "set ylabel 'N'\nplot '" << dir
+       << "/timeseries.csv' every ::1 using 1:22 with lines title 'fc_x', "
+       << "'' every ::1 using 1:23 with lines title 'fc_y', '' every ::1 using 1:24 with lines "
+          "title 'fc_z'\n"
+       << "set output '" << dir << "/torque.png'\nset title '" << title
+       << ": joint torques'\nset ylabel 'N m'\n"
+       << "plot for [j=1:5] '" << dir
+       << "/timeseries.csv' every ::1 using 1:(column(11+j)) with lines title sprintf('tau%d', j)\n"
+       << "set output '" << dir << "/surface.png'\nset title '" << title
+       << ": sliding variables'\nset ylabel 's'\n"
+       << "plot for [j=1:5] '" << dir
+       << "/timeseries.csv' every ::1 using 1:(column(24+j)) with lines title sprintf('s%d', j)\n";
   }
   return std::system(("gnuplot '" + script + "'").c_str()) == 0;
 }

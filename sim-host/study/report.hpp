@@ -10,8 +10,8 @@
 namespace exo::study {
 
 void WriteTimeSeries(const std::string& path, const std::vector<Sample>& samples);
-void WriteMetricsJson(const std::string& path, const std::string& scenario, const std::string& controller,
-                      const RunResult& result);
+void WriteMetricsJson(const std::string& path, const std::string& scenario,
+                      const std::string& controller, const RunResult& result);
 // Plots of the time series in `dir`; false if gnuplot is not available (nothing written).
 bool WritePlots(const std::string& dir, const std::string& title);
 

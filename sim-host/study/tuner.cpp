@@ -26,38 +26,61 @@ std::vector<Knob> KnobsFor(ControllerKind kind) {
   auto k2 = Knob{"k2", 0.01, 5, [](Params& p, double v) { p.sliding.k2 = v; }};
   auto k3 = Knob{"k3", 1.01, 2, [](Params& p, double v) { p.sliding.k3 = v; }};
   switch (kind) {
-    case ControllerKind::kSmc: k = {alpha1, k1}; break;
-    case ControllerKind::kFitsmc: k = {alpha1, alpha2, k1, k2, k3}; break;
+    case ControllerKind::kSmc:
+      k = {alpha1, k1};
+      break;
+    case ControllerKind::kFitsmc:
+      k = {alpha1, alpha2, k1, k2, k3};
+      break;
     case ControllerKind::kAfitsmc:
-      k = {alpha1, alpha2, k3,
-           {"eta", 0.1, 50, [](Params& p, double v) { p.sliding.adapt_k1.rate = v; p.sliding.adapt_k2.rate = v; }},
-           {"k1_max", 0.2, 20, [](Params& p, double v) { p.sliding.adapt_k1.gain_max = v; p.sliding.adapt_k1.initial_gain = std::min(p.sliding.adapt_k1.initial_gain, v); }},
-           {"k2_max", 0.2, 10, [](Params& p, double v) { p.sliding.adapt_k2.gain_max = v; p.sliding.adapt_k2.initial_gain = std::min(p.sliding.adapt_k2.initial_gain, v); }}};
+      k = {alpha1,
+           alpha2,
+           k3,
+           {"eta", 0.1, 50,
+            [](Params& p, double v) {
+              p.sliding.adapt_k1.rate = v;
+              p.sliding.adapt_k2.rate = v;
+            }},
+           {"k1_max", 0.2, 20,
+            [](Params& p, double v) {
+              p.sliding.adapt_k1.gain_max = v;
+              p.sliding.adapt_k1.initial_gain = std::min(p.sliding.adapt_k1.initial_gain, v);
+            }},
+           {"k2_max", 0.2, 10, [](Params& p, double v) {
+              p.sliding.adapt_k2.gain_max = v;
+              p.sliding.adapt_k2.initial_gain = std::min(p.sliding.adapt_k2.initial_gain, v);
+            }}};
       break;
     case ControllerKind::kPassivity:
       k = {{"lambda", 1, 30, [](Params& p, double v) { p.passivity.lambda = v; }},
            {"kd", 0.3, 10, [](Params& p, double v) { p.passivity.damping = v; }},
-           {"virtual_damping", 0.05, 3, [](Params& p, double v) { p.passivity.virtual_damping.setConstant(v); }}};
+           {"virtual_damping", 0.05, 3,
+            [](Params& p, double v) { p.passivity.virtual_damping.setConstant(v); }}};
       break;
     case ControllerKind::kAfsmc:
       k = {{"lambda", 0.05, 10, [](Params& p, double v) { p.afsmc.lambda = v; }},
            {"phi", 0.02, 2, [](Params& p, double v) { p.afsmc.boundary_layer_nm = v; }},
            {"rate_gain", 0.05, 20, [](Params& p, double v) { p.afsmc.rate_gain = v; }},
-           {"rate_approximator", 0.1, 50, [](Params& p, double v) { p.afsmc.rate_approximator = v; }}};
+           {"rate_approximator", 0.1, 50,
+            [](Params& p, double v) { p.afsmc.rate_approximator = v; }}};
       break;
     case ControllerKind::kAdmittance:
       k = {{"kp", 3, 100, [](Params& p, double v) { p.admittance.stiffness = v; }},
            {"kd", 0.3, 10, [](Params& p, double v) { p.admittance.damping = v; }},
-           {"virtual_damping", 0.05, 3, [](Params& p, double v) { p.admittance.virtual_damping.setConstant(v); }}};
+           {"virtual_damping", 0.05, 3,
+            [](Params& p, double v) { p.admittance.virtual_damping.setConstant(v); }}};
       break;
-    case ControllerKind::kGravity: break;  // nothing to tune
+    case ControllerKind::kGravity:
+      break;  // nothing to tune
   }
   return k;
 }
 
 }  // namespace
 
-double TuneObjective(const Metrics& m) { return m.ise + 1e-5 * m.chatter; }
+double TuneObjective(const Metrics& m) {
+  return m.ise + 1e-5 * m.chatter;
+}
 
 TuneResult Tune(const Scenario& tuning, ControllerKind controller, int budget, std::uint64_t seed) {
   TuneResult best;
@@ -67,7 +90,8 @@ TuneResult Tune(const Scenario& tuning, ControllerKind controller, int budget, s
   options.limits = StudyLimits();
   options.keep_samples = false;
   const RunResult first = RunInProcess(tuning, options);
-  best.default_objective = first.finite ? TuneObjective(first.metrics) : std::numeric_limits<double>::infinity();
+  best.default_objective =
+      first.finite ? TuneObjective(first.metrics) : std::numeric_limits<double>::infinity();
   best.objective = best.default_objective;
   best.evaluations = 1;
   const std::vector<Knob> knobs = KnobsFor(controller);

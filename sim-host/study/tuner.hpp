@@ -25,6 +25,7 @@ struct TuneResult {
 double TuneObjective(const Metrics& m);
 
 // `budget` evaluations (the default parameters count as the first).
-TuneResult Tune(const Scenario& tuning, control::ControllerKind controller, int budget, std::uint64_t seed);
+TuneResult Tune(const Scenario& tuning, control::ControllerKind controller, int budget,
+                std::uint64_t seed);
 
 }  // namespace exo::study

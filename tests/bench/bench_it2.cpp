@@ -21,8 +21,8 @@ void BenchFis(TypeReducer reducer, const char* what) {
     lower[i] = Scalar(1) + Scalar(i);
     upper[i] = lower[i] + Scalar(0.5);
   }
-  if (fis.Configure(exo::control::MakeGainFisSets<Scalar>(Scalar(1)), exo::control::MakeGainFisRules(),
-                    lower, upper, reducer) != exo::Status::kOk) {
+  if (fis.Configure(exo::control::MakeGainFisSets<Scalar>(Scalar(1)),
+                    exo::control::MakeGainFisRules(), lower, upper, reducer) != exo::Status::kOk) {
     std::exit(1);
   }
   volatile Scalar sink = 0;

@@ -58,7 +58,8 @@ void PrecisionStudy() {
   exo::bench::Report("oustaloup 1000 s step max error float residual", e_res, "(output)");
   exo::bench::Report("oustaloup 1000 s step max error float direct form", e_df1, "(output)");
   exo::bench::Report("oustaloup 1000 s step max error double direct form", e_ddf1, "(output)");
-  exo::bench::Report("oustaloup 1000 s step max error double residual + kahan", e_dcomp, "(output)");
+  exo::bench::Report("oustaloup 1000 s step max error double residual + kahan", e_dcomp,
+                     "(output)");
 
   // M = 10 vs M = 21 against the exact t^0.5 / Gamma(1.5) at 1, 10, 100 s (discrete, 1 kHz).
   for (const int sections : {10, 21}) {

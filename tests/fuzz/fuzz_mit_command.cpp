@@ -16,8 +16,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const exo::drivers::MitRanges& ranges = exo::drivers::kAk80_9;
   exo::drivers::MitCommand c;
   if (exo::drivers::DecodeMitCommand(frame, ranges, &c) == exo::Status::kOk) {
-    exo::fuzz::Expect(std::isfinite(c.position_rad) && std::fabs(c.position_rad) <= ranges.position_rad);
-    exo::fuzz::Expect(std::isfinite(c.velocity_rad_s) && std::fabs(c.velocity_rad_s) <= ranges.velocity_rad_s);
+    exo::fuzz::Expect(std::isfinite(c.position_rad) &&
+                      std::fabs(c.position_rad) <= ranges.position_rad);
+    exo::fuzz::Expect(std::isfinite(c.velocity_rad_s) &&
+                      std::fabs(c.velocity_rad_s) <= ranges.velocity_rad_s);
     exo::fuzz::Expect(std::isfinite(c.torque_nm) && std::fabs(c.torque_nm) <= ranges.torque_nm);
     exo::fuzz::Expect(std::isfinite(c.kp) && c.kp >= 0.0F && c.kd >= 0.0F && std::isfinite(c.kd));
   }

@@ -12,9 +12,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     exo::drivers::MitReply reply;
     if (exo::drivers::DecodeMitReply(frame, ranges, &reply) == exo::Status::kOk) {
       exo::fuzz::Expect(frame.dlc >= 6);
-      exo::fuzz::Expect(std::isfinite(reply.position_rad) && std::fabs(reply.position_rad) <= ranges.position_rad);
-      exo::fuzz::Expect(std::isfinite(reply.velocity_rad_s) && std::fabs(reply.velocity_rad_s) <= ranges.velocity_rad_s);
-      exo::fuzz::Expect(std::isfinite(reply.torque_nm) && std::fabs(reply.torque_nm) <= ranges.torque_nm);
+      exo::fuzz::Expect(std::isfinite(reply.position_rad) &&
+                        std::fabs(reply.position_rad) <= ranges.position_rad);
+      exo::fuzz::Expect(std::isfinite(reply.velocity_rad_s) &&
+                        std::fabs(reply.velocity_rad_s) <= ranges.velocity_rad_s);
+      exo::fuzz::Expect(std::isfinite(reply.torque_nm) &&
+                        std::fabs(reply.torque_nm) <= ranges.torque_nm);
     }
   }
   return 0;

@@ -9,9 +9,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   exo::drivers::RftAssembler assembler;
   constexpr std::size_t kChunk = 10;
   for (std::size_t at = 0; at + kChunk <= size && at < 64 * kChunk; at += kChunk) {
-    const std::uint32_t ids[4] = {exo::drivers::kRftFirstId, exo::drivers::kRftSecondId, exo::drivers::kRftCommandId,
-                                  data[at] & 0x7FFU};
-    const exo::hal::CanFrame frame = exo::fuzz::FrameFrom(data + at + 1, kChunk - 1, ids[data[at] % 4U]);
+    const std::uint32_t ids[4] = {exo::drivers::kRftFirstId, exo::drivers::kRftSecondId,
+                                  exo::drivers::kRftCommandId, data[at] & 0x7FFU};
+    const exo::hal::CanFrame frame =
+        exo::fuzz::FrameFrom(data + at + 1, kChunk - 1, ids[data[at] % 4U]);
     exo::drivers::RftCounts counts;
     const exo::Status status = assembler.Feed(frame, &counts);
     if (status == exo::Status::kOk) {

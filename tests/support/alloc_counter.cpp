@@ -37,7 +37,9 @@ void* CountedAllocateAligned(std::size_t bytes, std::align_val_t alignment) {
 }  // namespace
 
 namespace exo::test {
-std::uint64_t AllocationsSoFar() { return g_allocations.load(std::memory_order_relaxed); }
+std::uint64_t AllocationsSoFar() {
+  return g_allocations.load(std::memory_order_relaxed);
+}
 }  // namespace exo::test
 
 extern "C" {
@@ -55,8 +57,12 @@ void* __wrap_realloc(void* block, std::size_t bytes) {
 }
 }
 
-void* operator new(std::size_t bytes) { return CountedAllocate(bytes); }
-void* operator new[](std::size_t bytes) { return CountedAllocate(bytes); }
+void* operator new(std::size_t bytes) {
+  return CountedAllocate(bytes);
+}
+void* operator new[](std::size_t bytes) {
+  return CountedAllocate(bytes);
+}
 void* operator new(std::size_t bytes, const std::nothrow_t&) noexcept {
   try {
     return CountedAllocate(bytes);
@@ -77,11 +83,27 @@ void* operator new(std::size_t bytes, std::align_val_t alignment) {
 void* operator new[](std::size_t bytes, std::align_val_t alignment) {
   return CountedAllocateAligned(bytes, alignment);
 }
-void operator delete(void* block) noexcept { std::free(block); }
-void operator delete[](void* block) noexcept { std::free(block); }
-void operator delete(void* block, std::size_t) noexcept { std::free(block); }
-void operator delete[](void* block, std::size_t) noexcept { std::free(block); }
-void operator delete(void* block, std::align_val_t) noexcept { std::free(block); }
-void operator delete[](void* block, std::align_val_t) noexcept { std::free(block); }
-void operator delete(void* block, std::size_t, std::align_val_t) noexcept { std::free(block); }
-void operator delete[](void* block, std::size_t, std::align_val_t) noexcept { std::free(block); }
+void operator delete(void* block) noexcept {
+  std::free(block);
+}
+void operator delete[](void* block) noexcept {
+  std::free(block);
+}
+void operator delete(void* block, std::size_t) noexcept {
+  std::free(block);
+}
+void operator delete[](void* block, std::size_t) noexcept {
+  std::free(block);
+}
+void operator delete(void* block, std::align_val_t) noexcept {
+  std::free(block);
+}
+void operator delete[](void* block, std::align_val_t) noexcept {
+  std::free(block);
+}
+void operator delete(void* block, std::size_t, std::align_val_t) noexcept {
+  std::free(block);
+}
+void operator delete[](void* block, std::size_t, std::align_val_t) noexcept {
+  std::free(block);
+}

@@ -116,8 +116,8 @@ std::vector<StepRow> LoadContinuousStep(const std::string& label) {
   std::vector<StepRow> rows;
   for (++i; i < lines.size(); ++i) {
     StepRow row{};
-    if (std::sscanf(lines[i].c_str(), " t= %lf exact %lf approx %lf rel.err %lf", &row.t, &row.exact,
-                    &row.approx, &row.relative_error_percent) != 4) {
+    if (std::sscanf(lines[i].c_str(), " t= %lf exact %lf approx %lf rel.err %lf", &row.t,
+                    &row.exact, &row.approx, &row.relative_error_percent) != 4) {
       break;
     }
     rows.push_back(row);

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-// The production controller on its own, open loop, for its flash and RAM figures (scripts/size): AFITSMC
-// alone, in the board's scalar (float on Cortex-M4F, double on M7, Q11.20 on M3), configured with
-// the paper's parameters and stepped for 1 s of control. The test checks the steps ran and stayed
-// inside the torque range.
+// The production controller on its own, open loop, for its flash and RAM figures (scripts/size):
+// AFITSMC alone, in the board's scalar (float on Cortex-M4F, double on M7, Q11.20 on M3),
+// configured with the paper's parameters and stepped for 1 s of control. The test checks the steps
+// ran and stayed inside the torque range.
 #include "exo/boards/board_scalar.hpp"
 #include "exo/control/controller.hpp"
 #include "exo/model/exo_model.hpp"
@@ -10,7 +10,7 @@
 
 namespace {
 
-using Scalar = exo::test::BoardScalar;
+using Scalar = exo::boards::BoardScalar;
 
 exo::control::Controller<Scalar, 5> g_controller;
 
@@ -18,7 +18,8 @@ exo::control::Controller<Scalar, 5> g_controller;
 
 int main() {
   EXO_CHECK(g_controller.Configure(exo::control::ControllerKind::kAfitsmc,
-                                   exo::model::MakeExoChain<double>().Cast<Scalar>(), {}) == exo::Status::kOk);
+                                   exo::model::MakeExoChain<double>().Cast<Scalar>(),
+                                   {}) == exo::Status::kOk);
   exo::control::Measurements<Scalar, 5> m;
   m.q << Scalar(0.4), Scalar(0.4), Scalar(-0.1), Scalar(-0.1), Scalar(0.1);
   double peak = 0;

@@ -9,7 +9,7 @@
 
 namespace {
 
-using Scalar = exo::test::BoardScalar;
+using Scalar = exo::boards::BoardScalar;
 
 // Static: 12-24 KiB of controller state does not belong on the stack.
 exo::control::Controller<Scalar, 5> g_controller;
@@ -49,8 +49,8 @@ int main() {
       exo::Status::kOk) {
     return 1;
   }
-  exo::target::PrintBench("afitsmc step (M=10, gains at 250 Hz)", MeasureStep(g_controller_m10, per_tick),
-                          "instructions");
+  exo::target::PrintBench("afitsmc step (M=10, gains at 250 Hz)",
+                          MeasureStep(g_controller_m10, per_tick), "instructions");
   for (const auto kind : exo::control::kAllControllers) {
     if (g_controller.Configure(kind, chain, exo::control::ControllerParams<Scalar, 5>{}) !=
         exo::Status::kOk) {
@@ -72,11 +72,13 @@ int main() {
     exo::target::PrintBench(what, cost, "instructions");
   }
 #if EXO_BOARD_SCALAR_FIXED
-  if (g_soft_float.Configure(exo::control::ControllerKind::kAfitsmc, exo::model::MakeExoChain<double>().Cast<float>(),
+  if (g_soft_float.Configure(exo::control::ControllerKind::kAfitsmc,
+                             exo::model::MakeExoChain<double>().Cast<float>(),
                              {}) != exo::Status::kOk) {
     return 1;
   }
-  exo::target::PrintBench("afitsmc step (software float)", MeasureStep<decltype(g_soft_float), float>(g_soft_float, per_tick),
+  exo::target::PrintBench("afitsmc step (software float)",
+                          MeasureStep<decltype(g_soft_float), float>(g_soft_float, per_tick),
                           "instructions");
 #endif
   return 0;

@@ -24,7 +24,8 @@ void CheckOperator(double order, const exo::test::StepSample* samples) {
   for (int n = 1; n <= 1000 && next < 7; ++n) {
     const Q20 y = op.Step(Q20(1));
     if (n == samples[next].n) {
-      EXO_CHECK_NEAR(static_cast<double>(y), samples[next].y, 3e-6);  // 2 LSB + the table's rounding
+      EXO_CHECK_NEAR(static_cast<double>(y), samples[next].y,
+                     3e-6);  // 2 LSB + the table's rounding
       ++next;
     }
   }
@@ -36,8 +37,10 @@ void CheckOperator(double order, const exo::test::StepSample* samples) {
 // point and +-1e-17 in double legitimately differs by the whole switching term.
 double CompareAfitsmc() {
   const auto chain = exo::model::MakeExoChain<double>();
-  EXO_CHECK(g_fixed.Configure(exo::control::ControllerKind::kAfitsmc, chain.Cast<Q20>(), {}) == exo::Status::kOk);
-  EXO_CHECK(g_double.Configure(exo::control::ControllerKind::kAfitsmc, chain, {}) == exo::Status::kOk);
+  EXO_CHECK(g_fixed.Configure(exo::control::ControllerKind::kAfitsmc, chain.Cast<Q20>(), {}) ==
+            exo::Status::kOk);
+  EXO_CHECK(g_double.Configure(exo::control::ControllerKind::kAfitsmc, chain, {}) ==
+            exo::Status::kOk);
   exo::control::Measurements<Q20, 5> mf;
   exo::control::Measurements<double, 5> md;
   double worst = 0;
@@ -54,7 +57,8 @@ double CompareAfitsmc() {
     const auto out_fixed = g_fixed.Step(mf, Q20(1e-3));
     const auto out_double = g_double.Step(md, 1e-3);
     for (int j = 0; j < 5; ++j) {
-      const double d = __builtin_fabs(static_cast<double>(out_fixed.torque[j]) - out_double.torque[j]);
+      const double d =
+          __builtin_fabs(static_cast<double>(out_fixed.torque[j]) - out_double.torque[j]);
       if (__builtin_fabs(out_double.surface[j]) >= 1e-3 && d > worst) worst = d;
     }
   }

@@ -58,9 +58,10 @@ void CheckFiveRuleCase(double tolerance) {
     EXO_CHECK_NEAR(r.y_l, -17.0 / 40.0, tolerance);
     EXO_CHECK_NEAR(r.y_r, 5.0 / 22.0, tolerance);
   }
-  EXO_CHECK_NEAR(rules.Reduce(TypeReducer::kNieTan, lower, upper).y, -0.1008928571, tolerance + 1e-10);
-  EXO_CHECK(rules.Reduce(TypeReducer::kPaper, std::array<Scalar, 5>{}, std::array<Scalar, 5>{})
-                .fallback);
+  EXO_CHECK_NEAR(rules.Reduce(TypeReducer::kNieTan, lower, upper).y, -0.1008928571,
+                 tolerance + 1e-10);
+  EXO_CHECK(
+      rules.Reduce(TypeReducer::kPaper, std::array<Scalar, 5>{}, std::array<Scalar, 5>{}).fallback);
 }
 
 // Model properties that hold exactly: the hanging posture's closed-form cuff position, inverse

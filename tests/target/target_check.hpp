@@ -33,8 +33,8 @@ inline void ReportFailure(const char* file, int line, const char* what, double a
   exo::target::Print("\n");
 }
 
-inline void CheckNear(const char* file, int line, const char* what, double actual,
-                      double expected, double tolerance) {
+inline void CheckNear(const char* file, int line, const char* what, double actual, double expected,
+                      double tolerance) {
   ++g_tally.checks;
   // Written so that a NaN fails the check.
   if (!(std::fabs(actual - expected) <= tolerance)) {
@@ -63,7 +63,6 @@ inline int Finish(const char* suite) {
 }  // namespace exo::test
 
 #define EXO_CHECK(condition) ::exo::test::CheckTrue(__FILE__, __LINE__, #condition, (condition))
-#define EXO_CHECK_NEAR(actual, expected, tolerance)                                         \
-  ::exo::test::CheckNear(__FILE__, __LINE__, #actual " ~ " #expected,                       \
-                         static_cast<double>(actual), static_cast<double>(expected),        \
-                         static_cast<double>(tolerance))
+#define EXO_CHECK_NEAR(actual, expected, tolerance)                                                \
+  ::exo::test::CheckNear(__FILE__, __LINE__, #actual " ~ " #expected, static_cast<double>(actual), \
+                         static_cast<double>(expected), static_cast<double>(tolerance))

@@ -28,8 +28,12 @@
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
 volatile std::sig_atomic_t g_recover = 0;
-void OnSignal(int) { g_stop = 1; }
-void OnRecover(int) { g_recover = 1; }
+void OnSignal(int) {
+  g_stop = 1;
+}
+void OnRecover(int) {
+  g_recover = 1;
+}
 
 double Percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0;
@@ -46,20 +50,25 @@ int main(int argc, char** argv) {
   double duration_s = 10.0;
   int max_overruns = -1;
   long fault_linger_ticks = 50;
-  app.add_option("--controller", controller_name, "smc|fitsmc|afitsmc|passivity|afsmc|gravity|admittance");
+  app.add_option("--controller", controller_name,
+                 "smc|fitsmc|afitsmc|passivity|afsmc|gravity|admittance");
   app.add_option("--bus0", bus0, "Interface of bus 0 (motors 1-3)");
   app.add_option("--bus1", bus1, "Interface of bus 1 (motors 4-5, sensor)");
   app.add_option("--rate", rate_hz, "Control rate [Hz]")->check(CLI::Range(10, 4000));
-  app.add_option("--mode", mode, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--mode", mode, "lockstep or realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--duration", duration_s, "Run length [s]")->check(CLI::Range(0.001, 3600.0));
-  app.add_option("--reply-timeout-us", reply_timeout_us,
-                 "Deadline of each poll round (default: 1 s in lockstep, half a period in realtime)")
+  app.add_option(
+         "--reply-timeout-us", reply_timeout_us,
+         "Deadline of each poll round (default: 1 s in lockstep, half a period in realtime)")
       ->check(CLI::Range(50, 10000000));
   app.add_option("--max-overruns", max_overruns,
-                 "Consecutive overrun ticks before a fault (default: 3 in realtime, not checked in lockstep; 0: off)")
+                 "Consecutive overrun ticks before a fault (default: 3 in realtime, not checked in "
+                 "lockstep; 0: off)")
       ->check(CLI::Range(0, 1000000));
-  app.add_option("--fault-linger-ticks", fault_linger_ticks,
-                 "After a fault: ticks of safe torque off before the run ends (0: run to --duration)")
+  app.add_option(
+         "--fault-linger-ticks", fault_linger_ticks,
+         "After a fault: ticks of safe torque off before the run ends (0: run to --duration)")
       ->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
@@ -71,7 +80,8 @@ int main(int argc, char** argv) {
   }
   exo::control::ControllerKind kind{};
   if (!exo::control::ParseControllerName(controller_name.c_str(), &kind)) {
-    std::fprintf(stderr, "exo-fw: --controller: unknown controller '%s'\n", controller_name.c_str());
+    std::fprintf(stderr, "exo-fw: --controller: unknown controller '%s'\n",
+                 controller_name.c_str());
     return 2;
   }
   std::signal(SIGINT, OnSignal);
@@ -80,14 +90,17 @@ int main(int argc, char** argv) {
 
   static exo::hal::SocketCanBus buses[2];
   static exo::hal::HostClock clock;
-  if (buses[0].Open(bus0.c_str()) != exo::Status::kOk || buses[1].Open(bus1.c_str()) != exo::Status::kOk) {
-    std::fprintf(stderr, "exo-fw: cannot open %s and %s (scripts/vcan-up, or run inside scripts/uml-run)\n",
+  if (buses[0].Open(bus0.c_str()) != exo::Status::kOk ||
+      buses[1].Open(bus1.c_str()) != exo::Status::kOk) {
+    std::fprintf(stderr,
+                 "exo-fw: cannot open %s and %s (scripts/vcan-up, or run inside scripts/uml-run)\n",
                  bus0.c_str(), bus1.c_str());
     return 1;
   }
   // Only what the firmware listens to: replies, the sensor's data, nothing else.
   const exo::hal::CanFilter motor_bus[] = {{0x000, 0x7FF, false}};
-  const exo::hal::CanFilter sensor_bus[] = {{0x000, 0x7FF, false}, {0x001, 0x7FF, false}, {0x002, 0x7FF, false}};
+  const exo::hal::CanFilter sensor_bus[] = {
+      {0x000, 0x7FF, false}, {0x001, 0x7FF, false}, {0x002, 0x7FF, false}};
   (void)buses[0].SetFilters(motor_bus, 1);
   (void)buses[1].SetFilters(sensor_bus, 3);
 
@@ -95,7 +108,8 @@ int main(int argc, char** argv) {
   config.period_us = static_cast<std::uint32_t>(1000000 / rate_hz);
   // Lockstep is about determinism: a slow peer is waited for. Real time is about deadlines.
   config.reply_timeout_us = static_cast<std::uint32_t>(
-      reply_timeout_us > 0 ? reply_timeout_us : (mode == "lockstep" ? 1000000 : 1000000 / rate_hz / 2));
+      reply_timeout_us > 0 ? reply_timeout_us
+                           : (mode == "lockstep" ? 1000000 : 1000000 / rate_hz / 2));
   // A lockstep tick waits for a slow peer by design: its duration is not an overrun.
   config.limits.overrun_ticks = max_overruns >= 0 ? max_overruns : (mode == "lockstep" ? 0 : 3);
   static auto loop = std::make_unique<exo::app::ControlLoop<double>>(
@@ -119,7 +133,8 @@ int main(int argc, char** argv) {
   long fault_since = 0;
   for (long slot = 0; slot < ticks && g_stop == 0; ++slot, ++k) {
     if (realtime) {
-      const std::uint64_t deadline = first_deadline + static_cast<std::uint64_t>(slot) * config.period_us;
+      const std::uint64_t deadline =
+          first_deadline + static_cast<std::uint64_t>(slot) * config.period_us;
       // Behind by more than a period: those slots are lost (counted), as on a real overrun.
       const std::uint64_t now = clock.NowMicros();
       if (now > deadline + config.period_us) {
@@ -135,15 +150,18 @@ int main(int argc, char** argv) {
     const std::uint64_t tick_start = realtime ? clock.NowMicros() : 0;
     if (g_recover != 0) {
       g_recover = 0;
-      std::printf("exo-fw: recovery %s at tick %ld\n", loop->RequestRecovery() ? "accepted" : "refused", k);
+      std::printf("exo-fw: recovery %s at tick %ld\n",
+                  loop->RequestRecovery() ? "accepted" : "refused", k);
     }
     const exo::app::TickReport report = loop->Tick();
     if (report.state == exo::app::SupervisorState::kFault && !fault_reported) {
       fault_reported = true;
-      std::printf("exo-fw: fault at tick %ld: %s%s%s; safe torque off (zero torque, exit frames), "
-                  "%ld tick(s) after the last complete tick\n",
-                  k, exo::app::FaultCauseName(report.cause), report.fault_joint >= 0 ? ", joint " : "",
-                  report.fault_joint >= 0 ? std::to_string(report.fault_joint + 1).c_str() : "", k - last_complete);
+      std::printf(
+          "exo-fw: fault at tick %ld: %s%s%s; safe torque off (zero torque, exit frames), "
+          "%ld tick(s) after the last complete tick\n",
+          k, exo::app::FaultCauseName(report.cause), report.fault_joint >= 0 ? ", joint " : "",
+          report.fault_joint >= 0 ? std::to_string(report.fault_joint + 1).c_str() : "",
+          k - last_complete);
       std::fflush(stdout);
       fault_since = k;
     } else if (report.state != exo::app::SupervisorState::kFault) {
@@ -153,26 +171,32 @@ int main(int argc, char** argv) {
       break;  // the safe stop has been repeated long enough; Stop() sends it once more
     }
     incomplete += report.replies_complete ? 0 : 1;
-    last_complete = report.replies_complete && report.state == exo::app::SupervisorState::kRun ? k : last_complete;
+    last_complete = report.replies_complete && report.state == exo::app::SupervisorState::kRun
+                        ? k
+                        : last_complete;
     misses += (realtime && clock.NowMicros() - tick_start > config.period_us) ? 1 : 0;
   }
   loop->Stop();
   const double elapsed_s = static_cast<double>(clock.NowMicros() - start) * 1e-6;
-  std::printf("exo-fw: %s %s %ld ticks in %.3f s (%.2fx real time), %ld incomplete\n", controller_name.c_str(),
-              mode.c_str(), k, elapsed_s, (k / static_cast<double>(rate_hz)) / elapsed_s, incomplete);
+  std::printf("exo-fw: %s %s %ld ticks in %.3f s (%.2fx real time), %ld incomplete\n",
+              controller_name.c_str(), mode.c_str(), k, elapsed_s,
+              (k / static_cast<double>(rate_hz)) / elapsed_s, incomplete);
   std::printf("exo-fw: %d round trips per tick, %.1f us per tick\n", loop->RoundTripsPerTick(),
               k > 0 ? elapsed_s * 1e6 / static_cast<double>(k) : 0.0);
   if (realtime) {
-    std::printf("exo-fw: period jitter p50 %.1f us, p99 %.1f us, max %.1f us; deadline misses %ld, "
-                "periods skipped %ld\n",
-                Percentile(jitter_us, 0.5), Percentile(jitter_us, 0.99),
-                jitter_us.empty() ? 0.0 : *std::max_element(jitter_us.begin(), jitter_us.end()), misses, skipped);
+    std::printf(
+        "exo-fw: period jitter p50 %.1f us, p99 %.1f us, max %.1f us; deadline misses %ld, "
+        "periods skipped %ld\n",
+        Percentile(jitter_us, 0.5), Percentile(jitter_us, 0.99),
+        jitter_us.empty() ? 0.0 : *std::max_element(jitter_us.begin(), jitter_us.end()), misses,
+        skipped);
   }
   const exo::app::Supervisor& supervisor = loop->supervisor();
   std::printf("exo-fw: supervisor %s%s%s\n", exo::app::SupervisorStateName(supervisor.state()),
               supervisor.state() == exo::app::SupervisorState::kFault ? ": " : "",
-              supervisor.state() == exo::app::SupervisorState::kFault ? exo::app::FaultCauseName(supervisor.cause())
-                                                                         : "");
+              supervisor.state() == exo::app::SupervisorState::kFault
+                  ? exo::app::FaultCauseName(supervisor.cause())
+                  : "");
   if (g_stop != 0) return 130;
   return supervisor.state() == exo::app::SupervisorState::kFault ? 3 : 0;
 }

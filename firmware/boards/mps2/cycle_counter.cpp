@@ -64,4 +64,6 @@ double CycleCounter::Calibrate(std::uint32_t iterations) {
 
 }  // namespace exo::target
 
-extern "C" void SysTick_Handler() { exo::target::g_wraps = exo::target::g_wraps + 1U; }
+extern "C" void SysTick_Handler() {
+  exo::target::g_wraps = exo::target::g_wraps + 1U;
+}

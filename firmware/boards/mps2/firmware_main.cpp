@@ -19,8 +19,11 @@ class UnconnectedCan final : public exo::hal::CanController {
     ++transmitted_;
     return exo::Status::kOk;
   }
-  exo::Status ConfigureFilters(const exo::hal::CanFilter*, int) override { return exo::Status::kOk; }
-  void WaitForInterrupt() override { __asm volatile("wfi"); }
+  exo::Status ConfigureFilters(const exo::hal::CanFilter*, int) override {
+    return exo::Status::kOk;
+  }
+  // Nothing will interrupt: return and let the bus poll its deadline on the clock.
+  void WaitForInterrupt() override {}
   void RequestBusOffRecovery() override {}
   std::uint32_t transmitted() const { return transmitted_; }
 
@@ -62,8 +65,9 @@ int main() {
   exo::target::PrintInt(g_can1.transmitted());
   exo::target::Print("\n");
   const bool safe = report.state == exo::app::SupervisorState::kFault &&
-                    report.cause == exo::app::FaultCause::kDevicesTimeout && report.safe_stop_sent &&
-                    tick <= allowed_ticks;
-  exo::target::Print(safe ? "firmware: safe state reached\n" : "firmware: safe state NOT reached\n");
+                    report.cause == exo::app::FaultCause::kDevicesTimeout &&
+                    report.safe_stop_sent && tick <= allowed_ticks;
+  exo::target::Print(safe ? "firmware: safe state reached\n"
+                          : "firmware: safe state NOT reached\n");
   return safe ? 0 : 1;
 }

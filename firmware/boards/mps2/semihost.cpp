@@ -30,7 +30,9 @@ char* FormatUnsigned(std::uint64_t value, char* end) {
 
 }  // namespace
 
-void Print(const char* text) { SemihostCall(kSysWrite0, text); }
+void Print(const char* text) {
+  SemihostCall(kSysWrite0, text);
+}
 
 void PrintInt(std::int64_t value) {
   char buffer[24];

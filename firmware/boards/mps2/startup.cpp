@@ -19,7 +19,9 @@ void SysTick_Handler();
 
 // C++ runtime hooks: static destructors never run on an MCU, pure virtual calls are a bug.
 void* __dso_handle = nullptr;
-int __cxa_atexit(void (*)(void*), void*, void*) { return 0; }
+int __cxa_atexit(void (*)(void*), void*, void*) {
+  return 0;
+}
 [[noreturn]] void __cxa_pure_virtual() {
   exo::target::Print("fatal: pure virtual call\n");
   exo::target::Exit(4);
@@ -76,12 +78,15 @@ using Vector = void (*)();
 extern "C" __attribute__((section(".isr_vector"), used)) const Vector g_vector_table[16] = {
     reinterpret_cast<Vector>(&__stack_top),
     Reset_Handler,
-    FaultHandler,         // NMI
-    FaultHandler,         // HardFault
-    FaultHandler,         // MemManage
-    FaultHandler,         // BusFault
-    FaultHandler,         // UsageFault
-    nullptr, nullptr, nullptr, nullptr,
+    FaultHandler,  // NMI
+    FaultHandler,  // HardFault
+    FaultHandler,  // MemManage
+    FaultHandler,  // BusFault
+    FaultHandler,  // UsageFault
+    nullptr,
+    nullptr,
+    nullptr,
+    nullptr,
     UnexpectedInterrupt,  // SVCall
     UnexpectedInterrupt,  // DebugMonitor
     nullptr,

@@ -7,7 +7,8 @@ namespace exo::model {
 
 template ExoChain<float> MakeExoChain<float>(const ExoGeometry&, const ExoMassBudget&);
 template ExoChain<double> MakeExoChain<double>(const ExoGeometry&, const ExoMassBudget&);
-template ModelTerms<float, 5> EvaluateModel<float, 5>(const Chain<float, 5>&, const VectorN<float, 5>&,
+template ModelTerms<float, 5> EvaluateModel<float, 5>(const Chain<float, 5>&,
+                                                      const VectorN<float, 5>&,
                                                       const VectorN<float, 5>&);
 template ModelTerms<double, 5> EvaluateModel<double, 5>(const Chain<double, 5>&,
                                                         const VectorN<double, 5>&,

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 #include "exo/scenario/scenario.hpp"
 
+#include <toml++/toml.h>
+
 #include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "exo/model/exo_model.hpp"
 
@@ -108,38 +109,50 @@ ForceTerm ParseForce(const Reader& r, const toml::table& t, int index) {
   r.OnlyKeys(t, {"axis", "kind", "amplitude_n", "frequency_rad_s", "phase_rad", "start_s"}, at);
   ForceTerm f;
   const std::string axis = r.String(r.Required(t, "axis", at), at + "axis");
-  if (axis == "x") f.axis = 0;
-  else if (axis == "y") f.axis = 1;
-  else if (axis == "z") f.axis = 2;
-  else r.Fail(t.get("axis")->source(), "'" + at + "axis' must be \"x\", \"y\" or \"z\"");
+  if (axis == "x")
+    f.axis = 0;
+  else if (axis == "y")
+    f.axis = 1;
+  else if (axis == "z")
+    f.axis = 2;
+  else
+    r.Fail(t.get("axis")->source(), "'" + at + "axis' must be \"x\", \"y\" or \"z\"");
   const std::string kind = r.String(r.Required(t, "kind", at), at + "kind");
-  if (kind == "sin") f.kind = ForceTerm::Kind::kSin;
-  else if (kind == "step") f.kind = ForceTerm::Kind::kStep;
-  else if (kind == "constant") f.kind = ForceTerm::Kind::kConstant;
-  else r.Fail(t.get("kind")->source(), "'" + at + "kind' must be \"sin\", \"step\" or \"constant\"");
+  if (kind == "sin")
+    f.kind = ForceTerm::Kind::kSin;
+  else if (kind == "step")
+    f.kind = ForceTerm::Kind::kStep;
+  else if (kind == "constant")
+    f.kind = ForceTerm::Kind::kConstant;
+  else
+    r.Fail(t.get("kind")->source(), "'" + at + "kind' must be \"sin\", \"step\" or \"constant\"");
   f.amplitude_n = r.Number(r.Required(t, "amplitude_n", at), at + "amplitude_n");
-  if (const toml::node* n = t.get("frequency_rad_s")) f.frequency_rad_s = r.Number(*n, at + "frequency_rad_s");
+  if (const toml::node* n = t.get("frequency_rad_s"))
+    f.frequency_rad_s = r.Number(*n, at + "frequency_rad_s");
   if (const toml::node* n = t.get("phase_rad")) f.phase_rad = r.Number(*n, at + "phase_rad");
   if (const toml::node* n = t.get("start_s")) f.start_s = r.NonNegative(*n, at + "start_s");
   return f;
 }
 
-const std::set<std::string> kFaultKeys = {"start_s", "loss_bus0", "loss_bus1", "late_motor", "silent_motor",
-                                          "out_of_range_motor", "sensor_stuck", "sensor_silent",
-                                          "sensor_overload", "garbage_per_tick", "seed"};
+const std::set<std::string> kFaultKeys = {"start_s",          "loss_bus0",     "loss_bus1",
+                                          "late_motor",       "silent_motor",  "out_of_range_motor",
+                                          "sensor_stuck",     "sensor_silent", "sensor_overload",
+                                          "garbage_per_tick", "seed"};
 
 void ParseFaults(const Reader& r, const toml::table& t, plant::FaultPlan* f) {
   r.OnlyKeys(t, kFaultKeys, "faults.");
   const auto probability = [&](const char* key, double* out) {
     if (const toml::node* v = t.get(key)) {
       *out = r.Number(*v, std::string("faults.") + key);
-      if (*out < 0 || *out > 1) r.Fail(v->source(), std::string("'faults.") + key + "' must be in [0, 1]");
+      if (*out < 0 || *out > 1)
+        r.Fail(v->source(), std::string("'faults.") + key + "' must be in [0, 1]");
     }
   };
   const auto joint = [&](const char* key, int* out) {
     if (const toml::node* v = t.get(key)) {
       const auto j = v->value<std::int64_t>();
-      if (!j || *j < 1 || *j > 5) r.Fail(v->source(), std::string("'faults.") + key + "' must be a joint, 1 to 5");
+      if (!j || *j < 1 || *j > 5)
+        r.Fail(v->source(), std::string("'faults.") + key + "' must be a joint, 1 to 5");
       *out = static_cast<int>(*j) - 1;
     }
   };
@@ -161,7 +174,8 @@ void ParseFaults(const Reader& r, const toml::table& t, plant::FaultPlan* f) {
   flag("sensor_overload", &f->sensor_overload);
   if (const toml::node* v = t.get("garbage_per_tick")) {
     const auto n = v->value<std::int64_t>();
-    if (!n || *n < 0 || *n > 50) r.Fail(v->source(), "'faults.garbage_per_tick' must be an integer, 0 to 50");
+    if (!n || *n < 0 || *n > 50)
+      r.Fail(v->source(), "'faults.garbage_per_tick' must be an integer, 0 to 50");
     f->garbage_per_tick = static_cast<int>(*n);
   }
   if (const toml::node* v = t.get("seed")) {
@@ -195,7 +209,8 @@ void ApplyFaultSetting(const std::string& assignment, plant::FaultPlan* faults) 
     // "--fault:1: message" reads better without the line of a one-line text.
     std::string message = error.what();
     const std::string prefix = "--fault:1: ";
-    throw ScenarioError("--fault: " + (message.rfind(prefix, 0) == 0 ? message.substr(prefix.size()) : message));
+    throw ScenarioError("--fault: " +
+                        (message.rfind(prefix, 0) == 0 ? message.substr(prefix.size()) : message));
   }
 }
 
@@ -211,10 +226,16 @@ Eigen::Vector3d Scenario::VoluntaryForce(double t_s) const {
     double value = 0;
     switch (term.kind) {
       case ForceTerm::Kind::kSin:
-        value = t_s >= term.start_s ? term.amplitude_n * std::sin(term.frequency_rad_s * t_s + term.phase_rad) : 0;
+        value = t_s >= term.start_s
+                    ? term.amplitude_n * std::sin(term.frequency_rad_s * t_s + term.phase_rad)
+                    : 0;
         break;
-      case ForceTerm::Kind::kStep: value = t_s >= term.start_s ? term.amplitude_n : 0; break;
-      case ForceTerm::Kind::kConstant: value = term.amplitude_n; break;
+      case ForceTerm::Kind::kStep:
+        value = t_s >= term.start_s ? term.amplitude_n : 0;
+        break;
+      case ForceTerm::Kind::kConstant:
+        value = term.amplitude_n;
+        break;
     }
     f[term.axis] += value;
   }
@@ -230,8 +251,10 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name) 
                         std::string(error.description()));
   }
   const Reader r(source_name);
-  r.OnlyKeys(root, {"name", "description", "duration_s", "initial", "force", "plant", "human", "cuff", "sensor",
-                   "faults"}, "");
+  r.OnlyKeys(root,
+             {"name", "description", "duration_s", "initial", "force", "plant", "human", "cuff",
+              "sensor", "faults"},
+             "");
   Scenario s;
   s.file = source_name;
   s.name = r.String(r.Required(root, "name", ""), "name");
@@ -254,12 +277,18 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name) 
 
   if (const toml::node* n = root.get("plant")) {
     const toml::table& plant = r.Table(*n, "plant");
-    r.OnlyKeys(plant, {"length_scale", "mass_scale", "coulomb_nm", "viscous_nms", "armature_kgm2"}, "plant.");
-    if (const toml::node* v = plant.get("length_scale")) s.length_scale = r.Positive(*v, "plant.length_scale");
-    if (const toml::node* v = plant.get("mass_scale")) s.mass_scale = r.Positive(*v, "plant.mass_scale");
-    if (const toml::node* v = plant.get("coulomb_nm")) s.coulomb_nm = r.Vector<5>(*v, "plant.coulomb_nm");
-    if (const toml::node* v = plant.get("viscous_nms")) s.viscous_nms = r.Vector<5>(*v, "plant.viscous_nms");
-    if (const toml::node* v = plant.get("armature_kgm2")) s.armature_kgm2 = r.Vector<5>(*v, "plant.armature_kgm2");
+    r.OnlyKeys(plant, {"length_scale", "mass_scale", "coulomb_nm", "viscous_nms", "armature_kgm2"},
+               "plant.");
+    if (const toml::node* v = plant.get("length_scale"))
+      s.length_scale = r.Positive(*v, "plant.length_scale");
+    if (const toml::node* v = plant.get("mass_scale"))
+      s.mass_scale = r.Positive(*v, "plant.mass_scale");
+    if (const toml::node* v = plant.get("coulomb_nm"))
+      s.coulomb_nm = r.Vector<5>(*v, "plant.coulomb_nm");
+    if (const toml::node* v = plant.get("viscous_nms"))
+      s.viscous_nms = r.Vector<5>(*v, "plant.viscous_nms");
+    if (const toml::node* v = plant.get("armature_kgm2"))
+      s.armature_kgm2 = r.Vector<5>(*v, "plant.armature_kgm2");
     if ((s.coulomb_nm.array() < 0).any() || (s.viscous_nms.array() < 0).any() ||
         (s.armature_kgm2.array() < 0).any()) {
       r.Fail(plant.source(), "plant friction and armature must not be negative");
@@ -268,21 +297,28 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name) 
   if (const toml::node* n = root.get("human")) {
     const toml::table& human = r.Table(*n, "human");
     r.OnlyKeys(human, {"mass_kg", "damping_nsm", "stiffness_nm"}, "human.");
-    if (const toml::node* v = human.get("mass_kg")) s.hand_mass_kg = r.Positive(*v, "human.mass_kg");
-    if (const toml::node* v = human.get("damping_nsm")) s.hand_damping_nsm = r.NonNegative(*v, "human.damping_nsm");
-    if (const toml::node* v = human.get("stiffness_nm")) s.hand_stiffness_nm = r.NonNegative(*v, "human.stiffness_nm");
+    if (const toml::node* v = human.get("mass_kg"))
+      s.hand_mass_kg = r.Positive(*v, "human.mass_kg");
+    if (const toml::node* v = human.get("damping_nsm"))
+      s.hand_damping_nsm = r.NonNegative(*v, "human.damping_nsm");
+    if (const toml::node* v = human.get("stiffness_nm"))
+      s.hand_stiffness_nm = r.NonNegative(*v, "human.stiffness_nm");
   }
   if (const toml::node* n = root.get("cuff")) {
     const toml::table& cuff = r.Table(*n, "cuff");
     r.OnlyKeys(cuff, {"stiffness_nm", "damping_nsm"}, "cuff.");
-    if (const toml::node* v = cuff.get("stiffness_nm")) s.cuff_stiffness_nm = r.Positive(*v, "cuff.stiffness_nm");
-    if (const toml::node* v = cuff.get("damping_nsm")) s.cuff_damping_nsm = r.NonNegative(*v, "cuff.damping_nsm");
+    if (const toml::node* v = cuff.get("stiffness_nm"))
+      s.cuff_stiffness_nm = r.Positive(*v, "cuff.stiffness_nm");
+    if (const toml::node* v = cuff.get("damping_nsm"))
+      s.cuff_damping_nsm = r.NonNegative(*v, "cuff.damping_nsm");
   }
   if (const toml::node* n = root.get("sensor")) {
     const toml::table& sensor = r.Table(*n, "sensor");
     r.OnlyKeys(sensor, {"bias_n", "noise_n", "seed"}, "sensor.");
-    if (const toml::node* v = sensor.get("bias_n")) s.sensor_bias_n = r.Vector<3>(*v, "sensor.bias_n");
-    if (const toml::node* v = sensor.get("noise_n")) s.sensor_noise_n = r.NonNegative(*v, "sensor.noise_n");
+    if (const toml::node* v = sensor.get("bias_n"))
+      s.sensor_bias_n = r.Vector<3>(*v, "sensor.bias_n");
+    if (const toml::node* v = sensor.get("noise_n"))
+      s.sensor_noise_n = r.NonNegative(*v, "sensor.noise_n");
     if (const toml::node* v = sensor.get("seed")) {
       const auto seed = v->value<std::int64_t>();
       if (!seed || *seed < 0) r.Fail(v->source(), "'sensor.seed' must be a non-negative integer");
@@ -307,7 +343,8 @@ Scenario LoadScenario(const std::string& path) {
 
 plant::PlantParams<5> MakePlantParams(const Scenario& s) {
   plant::PlantParams<5> p;
-  p.chain = model::ScaleChain(model::MakeExoChain<double>(), model::ChainScaling{s.length_scale, s.mass_scale});
+  p.chain = model::ScaleChain(model::MakeExoChain<double>(),
+                              model::ChainScaling{s.length_scale, s.mass_scale});
   p.armature_kgm2 = s.armature_kgm2;
   p.viscous_nms = s.viscous_nms;
   p.coulomb_nm = s.coulomb_nm;

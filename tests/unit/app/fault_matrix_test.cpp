@@ -4,8 +4,8 @@
 // cause) reached within 3 control ticks of the fault's first tick, every command on the bus
 // finite and inside its motor's range, the actuators out of motor mode once in fault, and the
 // ground-truth log complete. Each case prints its measured reaction for the matrix.
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -25,20 +25,21 @@ constexpr double kFaultStart_s = 0.5;
 constexpr int kMaxReactionTicks = 3;
 
 struct Observed {
-  long onset_tick = -1;          // first tick with the fault active
-  long first_fault_tick = -1;    // first tick that ended in fault
-  bool commands_in_range = true; // every tick's command finite and inside the motor's range
-  bool released_in_fault = true; // in fault: every actuator out of motor mode after the tick
+  long onset_tick = -1;           // first tick with the fault active
+  long first_fault_tick = -1;     // first tick that ended in fault
+  bool commands_in_range = true;  // every tick's command finite and inside the motor's range
+  bool released_in_fault = true;  // in fault: every actuator out of motor mode after the tick
   std::uint32_t malformed = 0;
   std::uint32_t unexpected = 0;
-  int fault_bus_bits = 0;        // worst bus load of a tick in fault [bits]
-  int steady_fault_bus_bits = 0; // the last tick's, once the fault has lasted
+  int fault_bus_bits = 0;         // worst bus load of a tick in fault [bits]
+  int steady_fault_bus_bits = 0;  // the last tick's, once the fault has lasted
   exo::study::RunResult result;
   std::string truth_path;
 };
 
 Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan) {
-  exo::study::Scenario scenario = exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
+  exo::study::Scenario scenario =
+      exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
   scenario.duration_s = 1.0;
   scenario.faults = plan;
   scenario.faults.start_s = kFaultStart_s;
@@ -52,14 +53,17 @@ Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan
   long tick = 0;
   options.on_tick = [&](const exo::app::TickReport& report, const exo::plant::PlantPeer& peer) {
     if (o.onset_tick < 0 && peer.faults_active()) o.onset_tick = tick;
-    if (o.first_fault_tick < 0 && report.state == SupervisorState::kFault) o.first_fault_tick = tick;
+    if (o.first_fault_tick < 0 && report.state == SupervisorState::kFault)
+      o.first_fault_tick = tick;
     for (int j = 0; j < 5; ++j) {
       const double t = report.control.torque[j];
-      o.commands_in_range = o.commands_in_range && std::isfinite(t) &&
-                            std::fabs(t) <= static_cast<double>(layout.layout.actuators[j].ranges.torque_nm);
+      o.commands_in_range =
+          o.commands_in_range && std::isfinite(t) &&
+          std::fabs(t) <= static_cast<double>(layout.layout.actuators[j].ranges.torque_nm);
       if (report.state == SupervisorState::kFault) {
         o.released_in_fault = o.released_in_fault && !peer.motor_mode(j) && report.safe_stop_sent;
-        o.fault_bus_bits = std::max({o.fault_bus_bits, peer.bits_last_tick(0), peer.bits_last_tick(1)});
+        o.fault_bus_bits =
+            std::max({o.fault_bus_bits, peer.bits_last_tick(0), peer.bits_last_tick(1)});
         o.steady_fault_bus_bits = std::max(peer.bits_last_tick(0), peer.bits_last_tick(1));
       }
     }
@@ -89,15 +93,18 @@ bool TruthLogComplete(const std::string& path, std::uint32_t ticks) {
   return rows >= ticks;  // header + one row per physics advance
 }
 
-void ExpectSafeTorqueOff(const std::string& name, const exo::plant::FaultPlan& plan, FaultCause cause,
-                         int joint = -1, long max_reaction_ticks = kMaxReactionTicks) {
+void ExpectSafeTorqueOff(const std::string& name, const exo::plant::FaultPlan& plan,
+                         FaultCause cause, int joint = -1,
+                         long max_reaction_ticks = kMaxReactionTicks) {
   const Observed o = RunWithFault(name, plan);
   const long reaction = o.first_fault_tick - o.onset_tick + 1;
-  std::printf("fault-matrix: %-22s -> safe torque off (%s%s), %ld tick(s) after onset; bus load in fault "
-              "up to %d bits per tick, then %d\n",
-              name.c_str(), exo::app::FaultCauseName(o.result.fault_cause),
-              o.result.fault_joint >= 0 ? (", joint " + std::to_string(o.result.fault_joint + 1)).c_str() : "",
-              reaction, o.fault_bus_bits, o.steady_fault_bus_bits);
+  std::printf(
+      "fault-matrix: %-22s -> safe torque off (%s%s), %ld tick(s) after onset; bus load in fault "
+      "up to %d bits per tick, then %d\n",
+      name.c_str(), exo::app::FaultCauseName(o.result.fault_cause),
+      o.result.fault_joint >= 0 ? (", joint " + std::to_string(o.result.fault_joint + 1)).c_str()
+                                : "",
+      reaction, o.fault_bus_bits, o.steady_fault_bus_bits);
   INFO(name);
   REQUIRE(o.onset_tick >= 0);
   REQUIRE(o.first_fault_tick >= o.onset_tick);
@@ -114,8 +121,10 @@ void ExpectSafeTorqueOff(const std::string& name, const exo::plant::FaultPlan& p
 
 Observed ExpectRideThrough(const std::string& name, const exo::plant::FaultPlan& plan) {
   Observed o = RunWithFault(name, plan);
-  std::printf("fault-matrix: %-22s -> ride through (%u incomplete ticks, %u malformed, %u unexpected replies)\n",
-              name.c_str(), o.result.incomplete_ticks, o.malformed, o.unexpected);
+  std::printf(
+      "fault-matrix: %-22s -> ride through (%u incomplete ticks, %u malformed, %u unexpected "
+      "replies)\n",
+      name.c_str(), o.result.incomplete_ticks, o.malformed, o.unexpected);
   INFO(name);
   CHECK(o.onset_tick >= 0);
   CHECK(o.first_fault_tick < 0);
@@ -131,7 +140,8 @@ Observed ExpectRideThrough(const std::string& name, const exo::plant::FaultPlan&
 }  // namespace
 
 TEST_CASE("fault matrix: no fault runs to the end", "[fault]") {
-  exo::study::Scenario scenario = exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
+  exo::study::Scenario scenario =
+      exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
   scenario.duration_s = 1.0;
   exo::study::RunOptions options;
   options.keep_samples = false;
@@ -186,10 +196,12 @@ TEST_CASE("fault matrix: an overloaded sensor is a safe torque off", "[fault]") 
 
 // A frozen sample is only told from a steady force by the sensor's noise: bit-identical counts
 // for sensor_repeats (10) samples in a row. The scenarios' 0.02 N noise never gave more than 3.
-TEST_CASE("fault matrix: a stuck sensor is a safe torque off once its noise has stopped", "[fault]") {
+TEST_CASE("fault matrix: a stuck sensor is a safe torque off once its noise has stopped",
+          "[fault]") {
   exo::plant::FaultPlan plan;
   plan.sensor_stuck = true;
-  ExpectSafeTorqueOff("stuck sensor", plan, FaultCause::kSensorStuck, -1, exo::app::SupervisorLimits{}.sensor_repeats);
+  ExpectSafeTorqueOff("stuck sensor", plan, FaultCause::kSensorStuck, -1,
+                      exo::app::SupervisorLimits{}.sensor_repeats);
 }
 
 TEST_CASE("fault matrix: garbage frames are counted and dropped", "[fault]") {
@@ -204,11 +216,14 @@ TEST_CASE("fault matrix: garbage frames are counted and dropped", "[fault]") {
 // the bus is back, the command is refused while unhealthy and accepted after a healthy tick, the
 // actuators are put in motor mode again and control resumes.
 TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "[fault]") {
-  exo::study::Scenario scenario = exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
+  exo::study::Scenario scenario =
+      exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
   const exo::app::LoopConfig layout;
   exo::plant::Plant<5> plant(exo::study::MakePlantParams(scenario));
   plant.Reset(scenario.q0, scenario.qd0);
-  exo::plant::PlantPeer peer(&plant, layout.layout, layout.period_us, {}, [&](double t) { return scenario.VoluntaryForce(t); }, 10);
+  exo::plant::PlantPeer peer(
+      &plant, layout.layout, layout.period_us, {},
+      [&](double t) { return scenario.VoluntaryForce(t); }, 10);
   std::array<exo::hal::LoopbackMedium, 2> media;
   exo::hal::LoopbackNode fw0(&media[0]), fw1(&media[1]);
   exo::hal::LoopbackNode plant0(&media[0], peer.port(0)), plant1(&media[1], peer.port(1));
@@ -220,8 +235,8 @@ TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "
   peer.AttachBus(1, &plant1);
   exo::hal::VirtualClock clock;
   static exo::app::ControlLoop<double> loop({&fw0, &fw1}, &clock);
-  REQUIRE(loop.Configure(layout, exo::control::ControllerKind::kAfitsmc, exo::model::MakeExoChain<double>(), {}) ==
-          exo::Status::kOk);
+  REQUIRE(loop.Configure(layout, exo::control::ControllerKind::kAfitsmc,
+                         exo::model::MakeExoChain<double>(), {}) == exo::Status::kOk);
   loop.Start();
   const auto tick = [&] {
     const exo::app::TickReport r = loop.Tick();

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 // The supervisor's state machine, condition by condition (supervisor.hpp).
+#include "exo/app/supervisor.hpp"
+
 #include <catch2/catch.hpp>
 #include <limits>
-
-#include "exo/app/supervisor.hpp"
 
 using exo::app::FaultCause;
 using exo::app::Supervisor;
@@ -141,15 +141,16 @@ TEST_CASE("supervisor: saturation and overruns trip when they last", "[unit][app
   for (int k = 0; k < 100; ++k) CHECK(u.CheckInputs(late));
 }
 
-TEST_CASE("supervisor: a fault is latched; recovery only by command, only when healthy", "[unit][app]") {
+TEST_CASE("supervisor: a fault is latched; recovery only by command, only when healthy",
+          "[unit][app]") {
   Supervisor s = Running();
   TickHealth h = Healthy();
   h.position_rad[0] = 4.0F;
   CHECK_FALSE(s.CheckInputs(h));
-  CHECK_FALSE(s.CheckInputs(Healthy()) );  // healthy again, still in fault
+  CHECK_FALSE(s.CheckInputs(Healthy()));  // healthy again, still in fault
   CHECK(s.state() == SupervisorState::kFault);
-  CHECK_FALSE(s.CheckInputs(h));           // the last tick was not healthy ...
-  CHECK_FALSE(s.RequestRecovery());        // ... so recovery is refused
+  CHECK_FALSE(s.CheckInputs(h));     // the last tick was not healthy ...
+  CHECK_FALSE(s.RequestRecovery());  // ... so recovery is refused
   CHECK(s.state() == SupervisorState::kFault);
   CHECK_FALSE(s.CheckInputs(Healthy()));
   CHECK(s.RequestRecovery());

@@ -19,9 +19,10 @@ using Params = exo::control::ControllerParams<double, 1>;
 TEST_CASE("survey", "[.survey]") {
   for (const auto kind : exo::control::kAllControllers) {
     const auto run = exo::test::RunOneDof(kind, Params{});
-    std::printf("%-10s ise %.4f peak_late %.3f mean|s| %.4f g1 [%.3f %.3f] g2 [%.3f %.3f] finite %d\n",
-                ControllerName(kind), run.ise, run.peak_force_late, run.mean_surface_late,
-                run.gain1_min, run.gain1_max, run.gain2_min, run.gain2_max, run.finite);
+    std::printf(
+        "%-10s ise %.4f peak_late %.3f mean|s| %.4f g1 [%.3f %.3f] g2 [%.3f %.3f] finite %d\n",
+        ControllerName(kind), run.ise, run.peak_force_late, run.mean_surface_late, run.gain1_min,
+        run.gain1_max, run.gain2_min, run.gain2_max, run.finite);
   }
 }
 
@@ -75,7 +76,8 @@ TEST_CASE("adapted gains stay inside their bounds", "[unit][controllers]") {
   CHECK(passivity.gain1_max <= p.passivity.scale_max);
 }
 
-TEST_CASE("inertia compensation with the estimated acceleration stays stable", "[unit][controllers]") {
+TEST_CASE("inertia compensation with the estimated acceleration stays stable",
+          "[unit][controllers]") {
   for (const double kappa : {0.0, 0.5, 1.0}) {
     for (const double cutoff : {10.0, 20.0, 50.0}) {
       Params p;
@@ -128,7 +130,9 @@ TEST_CASE("NaN or inf in a measurement never produces a NaN torque", "[unit][con
     for (const double bad : bad_values) {
       for (int field = 0; field < 3; ++field) {
         auto corrupted = m;
-        (field == 0 ? corrupted.q[2] : field == 1 ? corrupted.qd[4] : corrupted.cuff_force[1]) = bad;
+        (field == 0   ? corrupted.q[2]
+         : field == 1 ? corrupted.qd[4]
+                      : corrupted.cuff_force[1]) = bad;
         INFO(ControllerName(kind) << " field " << field);
         const auto out = controller.Step(corrupted, 1e-3);
         CHECK(out.status == Status::kNotFinite);
@@ -141,7 +145,8 @@ TEST_CASE("NaN or inf in a measurement never produces a NaN torque", "[unit][con
     const auto b = twin.Step(m, 1e-3);
     INFO(ControllerName(kind));
     CHECK((a.torque - b.torque).cwiseAbs().maxCoeff() == 0.0);
-    CHECK(controller.Step(m, std::numeric_limits<double>::quiet_NaN()).status == Status::kNotFinite);
+    CHECK(controller.Step(m, std::numeric_limits<double>::quiet_NaN()).status ==
+          Status::kNotFinite);
   }
   exo::control::Controller<double, 5> unconfigured;
   CHECK(unconfigured.Step({}, 1e-3).status == Status::kFailedPrecondition);
@@ -191,7 +196,8 @@ TEST_CASE("100 000 control steps allocate nothing", "[unit][controllers]") {
   }
 }
 
-TEST_CASE("10 000 fixed-point (Q11.20) control steps allocate nothing", "[unit][controllers][fixed]") {
+TEST_CASE("10 000 fixed-point (Q11.20) control steps allocate nothing",
+          "[unit][controllers][fixed]") {
   using Q = exo::Q20;
   const auto chain = exo::model::MakeExoChain<double>().Cast<Q>();
   for (const auto kind : exo::control::kAllControllers) {

@@ -17,13 +17,13 @@
 #include "exo/control/it2_type_reduction.hpp"
 #include "reference_data.hpp"
 
+using Catch::Matchers::WithinAbs;
 using exo::Status;
 using exo::control::AdaptiveGain;
 using exo::control::AdaptiveGainParams;
 using exo::control::CentreOfSets;
 using exo::control::It2Membership;
 using exo::control::TypeReducer;
-using Catch::Matchers::WithinAbs;
 
 namespace {
 
@@ -77,8 +77,7 @@ Interval ExhaustiveOracle(const std::vector<double>& yl, const std::vector<doubl
 
 }  // namespace
 
-TEST_CASE("IT2 membership functions give ordered intervals with the right values",
-          "[unit][it2]") {
+TEST_CASE("IT2 membership functions give ordered intervals with the right values", "[unit][it2]") {
   const auto mean = It2Membership<double>::GaussianUncertainMean(4.0, 6.0, 1.0);
   REQUIRE(mean.Valid());
   auto g = mean.Evaluate(5.0);  // inside [m1, m2]: UMF 1, LMF the farther Gaussian
@@ -119,7 +118,14 @@ TEST_CASE("IT2 membership functions give ordered intervals with the right values
   CHECK_FALSE(It2Membership<double>::Triangular(0, 2, 4, 1, 2, 3, 1.5).Valid());
 
   // Every function, every input, including the hostile ones: 0 <= lower <= upper <= 1.
-  const double inputs[] = {-1e300, -5, 0, 1.5, 2, 3.999, 5, 1e300,
+  const double inputs[] = {-1e300,
+                           -5,
+                           0,
+                           1.5,
+                           2,
+                           3.999,
+                           5,
+                           1e300,
                            std::numeric_limits<double>::quiet_NaN(),
                            std::numeric_limits<double>::infinity()};
   for (const auto& f : {mean, width, triangle, trapezoid}) {
@@ -215,8 +221,8 @@ TEST_CASE("KM, EKM and EIASC agree with the exhaustive oracle on 10000 random ru
       double hi = unit(random);
       double lo = hi * unit(random);
       if (kind == 3 && unit(random) < 0.5) hi = lo = 0.0;  // rules that do not fire
-      if (kind == 4) lo = 0.0;                              // no lower firing at all
-      if (kind == 5) lo = hi;                               // type-1 firing
+      if (kind == 4) lo = 0.0;                             // no lower firing at all
+      if (kind == 5) lo = hi;                              // type-1 firing
       upper[i] = hi;
       lower[i] = lo;
     }
@@ -274,10 +280,14 @@ TEST_CASE("the paper's closed form against a hand-computed case", "[unit][it2][p
 }
 
 TEST_CASE("edge inputs never give NaN: no firing, equal centres, hostile firing", "[unit][it2]") {
-  const TypeReducer all[] = {TypeReducer::kPaper,          TypeReducer::kPaperWeighted,
-                             TypeReducer::kKarnikMendel,   TypeReducer::kEnhancedKarnikMendel,
-                             TypeReducer::kEiasc,          TypeReducer::kNieTan,
-                             TypeReducer::kBegianMelekMendel, TypeReducer::kWuMendel};
+  const TypeReducer all[] = {TypeReducer::kPaper,
+                             TypeReducer::kPaperWeighted,
+                             TypeReducer::kKarnikMendel,
+                             TypeReducer::kEnhancedKarnikMendel,
+                             TypeReducer::kEiasc,
+                             TypeReducer::kNieTan,
+                             TypeReducer::kBegianMelekMendel,
+                             TypeReducer::kWuMendel};
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   const double yl[] = {-1.0, 0.0, 2.0}, yr[] = {-0.5, 0.5, 3.0};
@@ -337,8 +347,7 @@ TEST_CASE("an FIS fires on huge inputs without NaN", "[unit][it2]") {
   CHECK(fis.Evaluate({1e300}).fallback);  // no set covers it
   CHECK(fis.Evaluate({0.0}).y == Approx(2.25).margin(0.05));
   Fis::Antecedents bad{{{0}, {3}, {2}}};
-  CHECK(fis.Configure(sets, bad, {1, 2, 3}, {1, 2, 3}, TypeReducer::kEiasc) ==
-        Status::kOutOfRange);
+  CHECK(fis.Configure(sets, bad, {1, 2, 3}, {1, 2, 3}, TypeReducer::kEiasc) == Status::kOutOfRange);
 }
 
 TEST_CASE("adaptive gains grow with |s| and stay inside their bounds", "[unit][it2][adaptive]") {
@@ -367,7 +376,8 @@ TEST_CASE("adaptive gains grow with |s| and stay inside their bounds", "[unit][i
   gain.Adapt(0.5, 1e-3);
   double predicted = 0;
   for (int i = 0; i < 5; ++i) {
-    predicted += gain.upper_centres()[i] * zeta.zeta_u[i] + gain.lower_centres()[i] * zeta.zeta_l[i];
+    predicted +=
+        gain.upper_centres()[i] * zeta.zeta_u[i] + gain.lower_centres()[i] * zeta.zeta_l[i];
   }
   CHECK_THAT(predicted, WithinAbs(5.0 + 1e-3 * 25.0 * std::pow(0.5, 1.5) * expected_growth, 1e-12));
   // Hammer it: huge |s|, NaN, long time. The gain saturates at K_max and never leaves the box.

@@ -40,7 +40,7 @@ inline plant::PlantParams<1> OneDofPlant() {
 }
 
 struct OneDofRun {
-  double ise = 0;             // integral of e^2 over the run [N^2 m^2 s]
+  double ise = 0;              // integral of e^2 over the run [N^2 m^2 s]
   double peak_force_late = 0;  // max |f_c| over the last half [N]
   double mean_surface_late = 0;
   double gain1_min = 1e300, gain1_max = -1e300, gain2_min = 1e300, gain2_max = -1e300;
@@ -49,7 +49,8 @@ struct OneDofRun {
 };
 
 // Closed loop at 1 kHz for `seconds`, plant RK4 at 10 kHz. The sensor frame is the lever's frame.
-inline OneDofRun RunOneDof(control::ControllerKind kind, const control::ControllerParams<double, 1>& params,
+inline OneDofRun RunOneDof(control::ControllerKind kind,
+                           const control::ControllerParams<double, 1>& params,
                            double seconds = 10.0) {
   plant::Plant<1> plant(OneDofPlant());
   plant.Reset(Eigen::Matrix<double, 1, 1>::Zero(), Eigen::Matrix<double, 1, 1>::Zero());

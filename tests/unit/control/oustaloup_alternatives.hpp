@@ -15,7 +15,8 @@
 namespace exo::test {
 
 // Step response of K prod (s + z_k)/(s + p_k) by partial fractions, in long double:
-//   y(t) = H(0) + sum_k R_k exp(-p_k t),  R_k = K prod_j (z_j - p_k) / (-p_k prod_{j != k} (p_j - p_k)).
+//   y(t) = H(0) + sum_k R_k exp(-p_k t),  R_k = K prod_j (z_j - p_k) / (-p_k prod_{j != k} (p_j -
+//   p_k)).
 template <int kMax>
 double ContinuousStepResponse(const exo::control::OustaloupDesign<kMax>& design, double t) {
   using Long = long double;

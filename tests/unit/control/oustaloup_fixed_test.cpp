@@ -17,9 +17,9 @@ using exo::control::OustaloupSpec;
 namespace {
 
 struct Worst {
-  double excess = -1;   // max of |error| - bound
-  double error = 0;     // max |error|
-  double output = 0;    // |y| at the end
+  double excess = -1;  // max of |error| - bound
+  double error = 0;    // max |error|
+  double output = 0;   // |y| at the end
 };
 
 template <typename Input>
@@ -45,24 +45,29 @@ Worst Compare(double order, long samples, Input input) {
 
 }  // namespace
 
-TEST_CASE("fixed-point Oustaloup: 1000 s step through D^-0.5 and D^-0.8 within the bound", "[unit][control][fixed]") {
+TEST_CASE("fixed-point Oustaloup: 1000 s step through D^-0.5 and D^-0.8 within the bound",
+          "[unit][control][fixed]") {
   for (const double order : {-0.5, -0.8}) {
     const Worst w = Compare(order, 1000000, [](long) { return 1.0; });
-    std::printf("oustaloup fixed: D^%.1f, 1000 s step: max |error| %.3g (output %.4g)\n", order, w.error, w.output);
+    std::printf("oustaloup fixed: D^%.1f, 1000 s step: max |error| %.3g (output %.4g)\n", order,
+                w.error, w.output);
     INFO("order " << order << ": max error " << w.error);
     CHECK(w.excess <= 0.0);
     CHECK(w.output > 10.0);  // the integral did grow: the test saw the long memory
   }
 }
 
-TEST_CASE("fixed-point Oustaloup: a sine and a small signal within the bound", "[unit][control][fixed]") {
-  const Worst sine = Compare(-0.5, 200000, [](long n) { return 3.0 * std::sin(2.0 * 3.14159265358979 * 0.7 * n * 1e-3); });
+TEST_CASE("fixed-point Oustaloup: a sine and a small signal within the bound",
+          "[unit][control][fixed]") {
+  const Worst sine = Compare(
+      -0.5, 200000, [](long n) { return 3.0 * std::sin(2.0 * 3.14159265358979 * 0.7 * n * 1e-3); });
   CHECK(sine.excess <= 0.0);
   const Worst small = Compare(-0.8, 200000, [](long n) { return 1e-3 * std::cos(1e-3 * n); });
   CHECK(small.excess <= 0.0);
 }
 
-TEST_CASE("fixed-point Oustaloup: reset forgets, and a bad specification keeps the old one", "[unit][control][fixed]") {
+TEST_CASE("fixed-point Oustaloup: reset forgets, and a bad specification keeps the old one",
+          "[unit][control][fixed]") {
   FractionalOperator<Q20, 21> op;
   OustaloupSpec spec;
   REQUIRE(op.Configure(spec) == OustaloupCheck::kOk);

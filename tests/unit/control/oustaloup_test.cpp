@@ -14,6 +14,8 @@
 #include "oustaloup_alternatives.hpp"
 #include "reference_data.hpp"
 
+using Catch::Matchers::WithinAbs;
+using Catch::Matchers::WithinRel;
 using exo::control::CheckOustaloupSpec;
 using exo::control::DesignOustaloup;
 using exo::control::Discretization;
@@ -21,22 +23,24 @@ using exo::control::FractionalOperator;
 using exo::control::OustaloupCheck;
 using exo::control::OustaloupDesign;
 using exo::control::OustaloupSpec;
-using Catch::Matchers::WithinAbs;
-using Catch::Matchers::WithinRel;
 
 namespace {
 
-constexpr double kPaperBandLow = 1e-3;   // rad/s, paper section 3.1
-constexpr double kPaperBandHigh = 1e3;   // rad/s
-constexpr double kTs1k = 1e-3;           // s
+constexpr double kPaperBandLow = 1e-3;  // rad/s, paper section 3.1
+constexpr double kPaperBandHigh = 1e3;  // rad/s
+constexpr double kTs1k = 1e-3;          // s
 
 OustaloupSpec Spec(double order, int sections, double ts = kTs1k,
                    Discretization method = Discretization::kTustin) {
   return OustaloupSpec{order, sections, kPaperBandLow, kPaperBandHigh, ts, method};
 }
 
-double Decibels(std::complex<double> h) { return 20.0 * std::log10(std::abs(h)); }
-double Degrees(std::complex<double> h) { return std::arg(h) * 180.0 / exo::control::kPi; }
+double Decibels(std::complex<double> h) {
+  return 20.0 * std::log10(std::abs(h));
+}
+double Degrees(std::complex<double> h) {
+  return std::arg(h) * 180.0 / exo::control::kPi;
+}
 
 // The paper's operators, checked at compile time.
 static_assert(CheckOustaloupSpec(OustaloupSpec{-0.5, exo::control::SectionsFromFomconN(10), 1e-3,
@@ -130,7 +134,8 @@ TEST_CASE("band-edge phase is half the ideal", "[unit][oustaloup]") {
   }
 }
 
-TEST_CASE("error against the ideal vs section count matches the ripple table", "[unit][oustaloup]") {
+TEST_CASE("error against the ideal vs section count matches the ripple table",
+          "[unit][oustaloup]") {
   for (const auto& row : exo::test::LoadRipple()) {
     OustaloupDesign<21> design;
     REQUIRE(DesignOustaloup(Spec(row.order, row.sections), &design) == OustaloupCheck::kOk);
@@ -201,8 +206,8 @@ TEST_CASE("discrete frequency response, Tustin and matched pole-zero", "[unit][o
     for (const auto& row : exo::test::LoadDiscreteResponse(ts)) {
       INFO("Ts " << ts << " w " << row.w);
       const auto tustin = exo::test::DiscreteResponse(Spec(-0.5, 21, ts), row.w);
-      const auto mpz = exo::test::DiscreteResponse(
-          Spec(-0.5, 21, ts, Discretization::kMatchedPoleZero), row.w);
+      const auto mpz =
+          exo::test::DiscreteResponse(Spec(-0.5, 21, ts, Discretization::kMatchedPoleZero), row.w);
       // The table prints 3 decimals of dB and 2 of degrees.
       CHECK_THAT(Decibels(tustin), WithinAbs(row.tustin_db, 1.5e-3));
       CHECK_THAT(Degrees(tustin), WithinAbs(row.tustin_deg, 1.5e-2));
@@ -252,8 +257,10 @@ TEST_CASE("float residual form with compensation stays within 1e-5 of double ove
   constexpr int kSamples = 1000000;  // 1000 s at 1 kHz
   for (int n = 1; n <= kSamples; ++n) {
     const double y = exact_op.Step(1.0);
-    error_compensated = std::max(error_compensated, std::fabs(static_cast<double>(compensated.Step(1.0F)) - y));
-    error_residual = std::max(error_residual, std::fabs(static_cast<double>(plain_residual.Step(1.0F)) - y));
+    error_compensated =
+        std::max(error_compensated, std::fabs(static_cast<double>(compensated.Step(1.0F)) - y));
+    error_residual =
+        std::max(error_residual, std::fabs(static_cast<double>(plain_residual.Step(1.0F)) - y));
     error_df1 = std::max(error_df1, std::fabs(static_cast<double>(plain_df1.Step(1.0F)) - y));
     if (next_row < reference.size() && std::fabs(n * kTs1k - reference[next_row].t) < 1e-9) {
       INFO("t " << reference[next_row].t);
@@ -263,9 +270,9 @@ TEST_CASE("float residual form with compensation stays within 1e-5 of double ove
     }
   }
   CHECK(next_row == reference.size());
-  CHECK(error_compensated < 1e-5);   // reference: 5.5e-6
-  CHECK(error_residual > 1e-3);      // reference: 0.035: compensation is needed in float
-  CHECK(error_df1 > 0.1);            // reference: 0.41: the plain float direct form fails
+  CHECK(error_compensated < 1e-5);  // reference: 5.5e-6
+  CHECK(error_residual > 1e-3);     // reference: 0.035: compensation is needed in float
+  CHECK(error_df1 > 0.1);           // reference: 0.41: the plain float direct form fails
 }
 
 TEST_CASE("the expanded 21st-order direct form diverges even in double", "[unit][oustaloup]") {
@@ -274,7 +281,8 @@ TEST_CASE("the expanded 21st-order direct form diverges even in double", "[unit]
   double worst = 0;
   for (int n = 1; n <= 1000; ++n) {
     const double y = expanded.Step(1.0);
-    worst = std::isfinite(y) ? std::max(worst, std::fabs(y)) : std::numeric_limits<double>::infinity();
+    worst =
+        std::isfinite(y) ? std::max(worst, std::fabs(y)) : std::numeric_limits<double>::infinity();
   }
   // The stable cascade stays below its DC gain of 31.6; the expanded form explodes.
   CHECK(worst > 1e6);

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 // The fixed-point scalar against double: arithmetic and saturation, conversions, each math
 // function over a dense grid of its domain with the bound stated in fixed.hpp, and Eigen use.
+#include "exo/core/fixed.hpp"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <functional>
 
-#include "exo/core/fixed.hpp"
 #include "exo/core/scalar.hpp"
 
 using Q = exo::Q20;
@@ -21,7 +22,8 @@ double WorstExcess(double lo, double hi, int n, const std::function<Q(Q)>& fixed
   for (int i = 0; i <= n; ++i) {
     const Q x(lo + (hi - lo) * i / n);
     const double exact = reference(static_cast<double>(x));  // the function at the fixed input
-    const double error = std::fabs(static_cast<double>(fixed(x)) - exact) - relative * std::fabs(exact);
+    const double error =
+        std::fabs(static_cast<double>(fixed(x)) - exact) - relative * std::fabs(exact);
     worst = std::max(worst, error);
   }
   return worst;
@@ -45,7 +47,8 @@ TEST_CASE("fixed: conversions round to nearest and saturate", "[unit][core][fixe
   CHECK(Q(0.1F) == Q(0.1));
 }
 
-TEST_CASE("fixed: arithmetic is exact or rounded, and saturates instead of wrapping", "[unit][core][fixed]") {
+TEST_CASE("fixed: arithmetic is exact or rounded, and saturates instead of wrapping",
+          "[unit][core][fixed]") {
   CHECK(Q(1.5) + Q(2.25) == Q(3.75));
   CHECK(Q(1.5) - Q(2.25) == Q(-0.75));
   CHECK(Q(1.5) * Q(-2.5) == Q(-3.75));
@@ -72,13 +75,20 @@ TEST_CASE("fixed: math functions within their stated bounds", "[unit][core][fixe
   const auto sin_fixed = [](Q x) { return exo::Sin(x); };
   const auto cos_fixed = [](Q x) { return exo::Cos(x); };
   const auto tanh_fixed = [](Q x) { return exo::Tanh(x); };
-  CHECK(WorstExcess(0, 2047, 200000, sqrt_fixed, [](double x) { return std::sqrt(x); }, 0) <= 1 * kLsb);
-  CHECK(WorstExcess(0, 1e-3, 20000, sqrt_fixed, [](double x) { return std::sqrt(x); }, 0) <= 1 * kLsb);
-  CHECK(WorstExcess(-16, 7.6, 200000, exp_fixed, [](double x) { return std::exp(x); }, 2e-8) <= 2 * kLsb);
-  CHECK(WorstExcess(1e-5, 2047, 200000, log_fixed, [](double x) { return std::log(x); }, 0) <= 3 * kLsb);
-  CHECK(WorstExcess(-2047, 2047, 400000, sin_fixed, [](double x) { return std::sin(x); }, 0) <= 2 * kLsb);
-  CHECK(WorstExcess(-2047, 2047, 400000, cos_fixed, [](double x) { return std::cos(x); }, 0) <= 2 * kLsb);
-  CHECK(WorstExcess(-10, 10, 200000, tanh_fixed, [](double x) { return std::tanh(x); }, 0) <= 3 * kLsb);
+  CHECK(WorstExcess(
+            0, 2047, 200000, sqrt_fixed, [](double x) { return std::sqrt(x); }, 0) <= 1 * kLsb);
+  CHECK(WorstExcess(
+            0, 1e-3, 20000, sqrt_fixed, [](double x) { return std::sqrt(x); }, 0) <= 1 * kLsb);
+  CHECK(WorstExcess(
+            -16, 7.6, 200000, exp_fixed, [](double x) { return std::exp(x); }, 2e-8) <= 2 * kLsb);
+  CHECK(WorstExcess(
+            1e-5, 2047, 200000, log_fixed, [](double x) { return std::log(x); }, 0) <= 3 * kLsb);
+  CHECK(WorstExcess(
+            -2047, 2047, 400000, sin_fixed, [](double x) { return std::sin(x); }, 0) <= 2 * kLsb);
+  CHECK(WorstExcess(
+            -2047, 2047, 400000, cos_fixed, [](double x) { return std::cos(x); }, 0) <= 2 * kLsb);
+  CHECK(WorstExcess(
+            -10, 10, 200000, tanh_fixed, [](double x) { return std::tanh(x); }, 0) <= 3 * kLsb);
   // The exponents PowAbs takes the general path for.
   for (const double p : {0.3, 0.8, 1.2, 1.7}) {
     const double worst = WorstExcess(
@@ -104,9 +114,11 @@ TEST_CASE("fixed: an Eigen scalar (fixed-size products, transpose, norms)", "[un
   const Eigen::Matrix<Q, 5, 5> a_fixed = a.cast<Q>();
   const Eigen::Matrix<Q, 5, 1> x_fixed = x.cast<Q>();
   const Eigen::Matrix<double, 5, 1> y = (a_fixed.transpose() * x_fixed).cast<double>();
-  const Eigen::Matrix<double, 5, 1> y_exact = a.cast<Q>().cast<double>().transpose() * x.cast<Q>().cast<double>();
+  const Eigen::Matrix<double, 5, 1> y_exact =
+      a.cast<Q>().cast<double>().transpose() * x.cast<Q>().cast<double>();
   CHECK((y - y_exact).cwiseAbs().maxCoeff() <= 5 * kLsb);  // one rounding per product term
-  CHECK(std::fabs(static_cast<double>(x_fixed.norm()) - x.cast<Q>().cast<double>().norm()) <= 8 * kLsb);
+  CHECK(std::fabs(static_cast<double>(x_fixed.norm()) - x.cast<Q>().cast<double>().norm()) <=
+        8 * kLsb);
   CHECK(x_fixed.allFinite());
   CHECK(Eigen::Matrix<Q, 3, 1>::Zero().squaredNorm() == Q(0));
 }

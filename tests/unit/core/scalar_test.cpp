@@ -31,7 +31,8 @@ TEST_CASE("PowAbs and SignedPow: fast paths agree with pow, and zero is exact", 
     for (const double x : {-3.0, -0.25, 1e-12, 0.5, 7.0}) {
       INFO("p " << p << " x " << x);
       CHECK_THAT(exo::PowAbs(x, p), WithinAbs(std::pow(std::fabs(x), p), 1e-14));
-      CHECK_THAT(exo::SignedPow(x, p), WithinAbs((x < 0 ? -1 : 1) * std::pow(std::fabs(x), p), 1e-14));
+      CHECK_THAT(exo::SignedPow(x, p),
+                 WithinAbs((x < 0 ? -1 : 1) * std::pow(std::fabs(x), p), 1e-14));
     }
     CHECK(exo::PowAbs(0.0, p) == 0.0);
     CHECK(exo::SignedPow(0.0, p) == 0.0);

@@ -31,7 +31,8 @@ TEST_CASE("MIT command layout: the zero command, derived by hand", "[unit][can][
 
 TEST_CASE("MIT truncation: zero does not survive a round trip", "[unit][can][mit]") {
   d::MitCommand decoded;
-  REQUIRE(d::DecodeMitCommand(d::EncodeMitCommand(1, {}, d::kAk80_9), d::kAk80_9, &decoded) == Status::kOk);
+  REQUIRE(d::DecodeMitCommand(d::EncodeMitCommand(1, {}, d::kAk80_9), d::kAk80_9, &decoded) ==
+          Status::kOk);
   // The reference values: -0.00019 rad and -0.0044 N m for AK80-9 ranges.
   CHECK_THAT(decoded.position_rad, Catch::Matchers::WithinAbs(-0.00019, 0.000005));
   CHECK_THAT(decoded.torque_nm, Catch::Matchers::WithinAbs(-0.0044, 0.00002));
@@ -51,7 +52,8 @@ TEST_CASE("MIT truncation: zero does not survive a round trip", "[unit][can][mit
   for (float t = -17.9F; t < 17.9F; t += 0.0137F) {
     d::MitCommand c;
     c.torque_nm = t;
-    REQUIRE(d::DecodeMitCommand(d::EncodeMitCommand(1, c, d::kAk80_9), d::kAk80_9, &decoded) == Status::kOk);
+    REQUIRE(d::DecodeMitCommand(d::EncodeMitCommand(1, c, d::kAk80_9), d::kAk80_9, &decoded) ==
+            Status::kOk);
     REQUIRE(decoded.torque_nm <= t + 1e-5F);
     REQUIRE(t - decoded.torque_nm < step + 1e-5F);
   }
@@ -63,7 +65,8 @@ TEST_CASE("MIT values outside the range are clamped, NaN becomes the minimum", "
   c.position_rad = -1e9F;
   c.velocity_rad_s = std::numeric_limits<float>::quiet_NaN();
   d::MitCommand back;
-  REQUIRE(d::DecodeMitCommand(d::EncodeMitCommand(1, c, d::kAk60_6), d::kAk60_6, &back) == Status::kOk);
+  REQUIRE(d::DecodeMitCommand(d::EncodeMitCommand(1, c, d::kAk60_6), d::kAk60_6, &back) ==
+          Status::kOk);
   CHECK(back.torque_nm == Approx(15.0F));
   CHECK(back.position_rad == Approx(-12.5F));
   CHECK(back.velocity_rad_s == Approx(-50.0F));
@@ -97,8 +100,8 @@ TEST_CASE("MIT replies: shared ID, motor id in byte 0, DLC 6, 7 or 8", "[unit][c
 }
 
 TEST_CASE("MIT special frames", "[unit][can][mit]") {
-  for (const auto which : {d::MitSpecial::kEnterMotorMode, d::MitSpecial::kExitMotorMode,
-                           d::MitSpecial::kSetZero}) {
+  for (const auto which :
+       {d::MitSpecial::kEnterMotorMode, d::MitSpecial::kExitMotorMode, d::MitSpecial::kSetZero}) {
     const CanFrame f = d::EncodeMitSpecial(2, which);
     d::MitSpecial seen{};
     REQUIRE(d::IsMitSpecial(f, &seen));
@@ -107,7 +110,8 @@ TEST_CASE("MIT special frames", "[unit][can][mit]") {
   }
   d::MitSpecial seen{};
   // A command that happens to be near full scale is not special.
-  CHECK_FALSE(d::IsMitSpecial(d::EncodeMitCommand(1, {12.5F, 50.0F, 500.0F, 5.0F, 17.9F}, d::kAk80_9), &seen));
+  CHECK_FALSE(d::IsMitSpecial(
+      d::EncodeMitCommand(1, {12.5F, 50.0F, 500.0F, 5.0F, 17.9F}, d::kAk80_9), &seen));
   CanFrame almost = d::EncodeMitSpecial(1, d::MitSpecial::kSetZero);
   almost.data[7] = 0xFB;
   CHECK_FALSE(d::IsMitSpecial(almost, &seen));
@@ -115,7 +119,8 @@ TEST_CASE("MIT special frames", "[unit][can][mit]") {
 
 TEST_CASE("RFT samples: counts, big-endian halves, pairing", "[unit][can][rft]") {
   d::RftCounts sent;
-  sent.force = {d::CountsFromValue(1.0F, 50), d::CountsFromValue(-2.5F, 50), d::CountsFromValue(0.01F, 50)};
+  sent.force = {d::CountsFromValue(1.0F, 50), d::CountsFromValue(-2.5F, 50),
+                d::CountsFromValue(0.01F, 50)};
   sent.torque = {d::CountsFromValue(-0.25F, 2000), 1234, -32768};
   sent.overload = 0;
   CHECK(sent.force[0] == 50);

@@ -4,10 +4,10 @@
 // independent of the codecs), and raw signal values packed by the DBC are decoded by the codecs.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <random>
-#include <cstdio>
 #include <string>
 
 #include "exo/drivers/mit_motor.hpp"
@@ -37,8 +37,8 @@ std::map<std::uint32_t, Message> LoadDbc(const std::string& path) {
     if (std::sscanf(line.c_str(), "BO_ %u %63[^:]:", &id, name) == 2) {
       current = id;
       dbc[current];
-    } else if (std::sscanf(line.c_str(), " SG_ %63s : %d|%d@%1d%c (%lf,%lf)", name, &start, &length, &order,
-                           &sign, &factor, &offset) == 7) {
+    } else if (std::sscanf(line.c_str(), " SG_ %63s : %d|%d@%1d%c (%lf,%lf)", name, &start, &length,
+                           &order, &sign, &factor, &offset) == 7) {
       Signal s;
       s.start = start;
       s.length = length;
@@ -73,7 +73,8 @@ void Pack(exo::hal::CanFrame* f, const Signal& s, std::uint64_t raw) {
   int byte = s.start / 8, bit = s.start % 8;
   for (int i = s.length - 1; i >= 0; --i) {
     const std::uint8_t mask = static_cast<std::uint8_t>(1U << bit);
-    f->data[byte] = static_cast<std::uint8_t>(((raw >> i) & 1U) ? (f->data[byte] | mask) : (f->data[byte] & ~mask));
+    f->data[byte] = static_cast<std::uint8_t>(((raw >> i) & 1U) ? (f->data[byte] | mask)
+                                                                : (f->data[byte] & ~mask));
     if (bit == 0) {
       ++byte;
       bit = 7;
@@ -99,12 +100,14 @@ TEST_CASE("DBC of bus 0: MIT commands and replies decode like the codecs", "[uni
   REQUIRE(dbc.count(0));
   REQUIRE(dbc.count(0x80));
   std::mt19937 random(3);
-  std::uniform_real_distribution<float> p(-12.5F, 12.5F), v(-50, 50), kp(0, 500), kd(0, 5), t(-18, 18);
+  std::uniform_real_distribution<float> p(-12.5F, 12.5F), v(-50, 50), kp(0, 500), kd(0, 5),
+      t(-18, 18);
   for (int k = 0; k < 2000; ++k) {
     const exo::drivers::MitCommand c{p(random), v(random), kp(random), kd(random), t(random)};
     const auto frame = exo::drivers::EncodeMitCommand(1 + k % 3, c, exo::drivers::kAk80_9);
     exo::drivers::MitCommand decoded;
-    REQUIRE(exo::drivers::DecodeMitCommand(frame, exo::drivers::kAk80_9, &decoded) == exo::Status::kOk);
+    REQUIRE(exo::drivers::DecodeMitCommand(frame, exo::drivers::kAk80_9, &decoded) ==
+            exo::Status::kOk);
     const Message& m = dbc.at(frame.id);
     REQUIRE(Physical(frame, m.at("position")) == Approx(decoded.position_rad).margin(1e-5));
     REQUIRE(Physical(frame, m.at("velocity")) == Approx(decoded.velocity_rad_s).margin(1e-4));
@@ -121,7 +124,8 @@ TEST_CASE("DBC of bus 0: MIT commands and replies decode like the codecs", "[uni
     }
     REQUIRE(packed.data == frame.data);
 
-    const exo::drivers::MitReply r{static_cast<std::uint8_t>(1 + k % 3), p(random), v(random), t(random), 7, 1};
+    const exo::drivers::MitReply r{
+        static_cast<std::uint8_t>(1 + k % 3), p(random), v(random), t(random), 7, 1};
     const auto reply = exo::drivers::EncodeMitReply(r, exo::drivers::kAk80_9, 8);
     exo::drivers::MitReply back;
     REQUIRE(exo::drivers::DecodeMitReply(reply, exo::drivers::kAk80_9, &back) == exo::Status::kOk);
@@ -143,7 +147,8 @@ TEST_CASE("DBC of bus 1: the AK60-6 range and the sensor frames", "[unit][can][d
   c.torque_nm = 7.3F;
   const auto frame = exo::drivers::EncodeMitCommand(5, c, exo::drivers::kAk60_6);
   exo::drivers::MitCommand decoded;
-  REQUIRE(exo::drivers::DecodeMitCommand(frame, exo::drivers::kAk60_6, &decoded) == exo::Status::kOk);
+  REQUIRE(exo::drivers::DecodeMitCommand(frame, exo::drivers::kAk60_6, &decoded) ==
+          exo::Status::kOk);
   CHECK(Physical(frame, dbc.at(5).at("torque")) == Approx(decoded.torque_nm).margin(1e-4));
   std::mt19937 random(5);
   std::uniform_int_distribution<int> counts(-32768, 32767);
@@ -161,11 +166,13 @@ TEST_CASE("DBC of bus 1: the AK60-6 range and the sensor frames", "[unit][can][d
     REQUIRE(Physical(halves[0], a.at("fx")) == Approx(s.force[0] / 50.0).margin(1e-9));
     REQUIRE(Physical(halves[0], a.at("fy")) == Approx(s.force[1] / 50.0).margin(1e-9));
     REQUIRE(Physical(halves[0], a.at("fz")) == Approx(s.force[2] / 50.0).margin(1e-9));
-    const auto tx = static_cast<std::int16_t>((Raw(halves[0], a.at("tx_high")) << 8) | Raw(halves[1], b.at("tx_low")));
+    const auto tx = static_cast<std::int16_t>((Raw(halves[0], a.at("tx_high")) << 8) |
+                                              Raw(halves[1], b.at("tx_low")));
     REQUIRE(tx == s.torque[0]);
     REQUIRE(Physical(halves[1], b.at("ty")) == Approx(s.torque[1] / 2000.0).margin(1e-9));
     REQUIRE(Physical(halves[1], b.at("tz")) == Approx(s.torque[2] / 2000.0).margin(1e-9));
     REQUIRE(Physical(halves[1], b.at("overload")) == s.overload);
   }
-  CHECK(Physical(exo::drivers::EncodeRftCommand(exo::drivers::kRftSetBias), dbc.at(0x64).at("command")) == 0x11);
+  CHECK(Physical(exo::drivers::EncodeRftCommand(exo::drivers::kRftSetBias),
+                 dbc.at(0x64).at("command")) == 0x11);
 }

@@ -19,11 +19,12 @@ struct CatchCheck {
 }  // namespace exo::hal::conformance
 
 // CASE(title, function) once per case of the suite.
-#define EXO_CAN_CONFORMANCE_CASES(CASE)                                                      \
-  CASE("frames reach the other nodes, not the sender", DeliversToOthersNotSender)            \
-  CASE("invalid frames are refused and counted", RefusesInvalidFrames)                       \
-  CASE("extended, remote and empty frames arrive intact", CarriesEveryFrameKind)             \
-  CASE("frames arrive in order with non-decreasing timestamps", KeepsOrderAndTimestamps)     \
-  CASE("acceptance filters pass only what they match", FiltersPassOnlyWhatTheyMatch)         \
-  CASE("receive honours its absolute deadline", HonoursTheDeadline)                          \
-  CASE("a bus taken down reports bus-off, and works again when it is back", ReportsBusOffAndRecovers)
+#define EXO_CAN_CONFORMANCE_CASES(CASE)                                                  \
+  CASE("frames reach the other nodes, not the sender", DeliversToOthersNotSender)        \
+  CASE("invalid frames are refused and counted", RefusesInvalidFrames)                   \
+  CASE("extended, remote and empty frames arrive intact", CarriesEveryFrameKind)         \
+  CASE("frames arrive in order with non-decreasing timestamps", KeepsOrderAndTimestamps) \
+  CASE("acceptance filters pass only what they match", FiltersPassOnlyWhatTheyMatch)     \
+  CASE("receive honours its absolute deadline", HonoursTheDeadline)                      \
+  CASE("a bus taken down reports bus-off, and works again when it is back",              \
+       ReportsBusOffAndRecovers)

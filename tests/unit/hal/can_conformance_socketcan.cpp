@@ -39,9 +39,9 @@ class SocketCanHarness {
 
 }  // namespace
 
-#define EXO_CONFORMANCE_CASE(name, function)               \
-  TEST_CASE("socketcan: " name, "[hil][can][hal]") {       \
-    SocketCanHarness harness;                              \
+#define EXO_CONFORMANCE_CASE(name, function)                                       \
+  TEST_CASE("socketcan: " name, "[hil][can][hal]") {                               \
+    SocketCanHarness harness;                                                      \
     exo::hal::conformance::function(harness, exo::hal::conformance::CatchCheck{}); \
   }
 

@@ -34,15 +34,16 @@ class LoopbackHarness {
 
 }  // namespace
 
-#define EXO_CONFORMANCE_CASE(name, function)                                                    \
+#define EXO_CONFORMANCE_CASE(name, function)                                                     \
   TEMPLATE_TEST_CASE(name, "[unit][can][hal]", LoopbackHarness, exo::hal::testing::McuHarness) { \
-    TestType harness;                                                                           \
-    exo::hal::conformance::function(harness, exo::hal::conformance::CatchCheck{}); \
+    TestType harness;                                                                            \
+    exo::hal::conformance::function(harness, exo::hal::conformance::CatchCheck{});               \
   }
 
 EXO_CAN_CONFORMANCE_CASES(EXO_CONFORMANCE_CASE)
 
-TEST_CASE("loopback: a full queue drops and counts, the medium has a node capacity", "[unit][can][hal]") {
+TEST_CASE("loopback: a full queue drops and counts, the medium has a node capacity",
+          "[unit][can][hal]") {
   exo::hal::LoopbackMedium medium;
   exo::hal::LoopbackNode a(&medium), b(&medium);
   REQUIRE(medium.Attach(&a) == Status::kOk);
@@ -96,7 +97,8 @@ TEST_CASE("MCU backend: a full interrupt queue keeps the oldest frames and count
   CHECK(h.receiver().Receive(&got, 0) == Status::kTimeout);
 }
 
-TEST_CASE("MCU backend: error interrupts are counted, recovery is the driver's to start", "[unit][can][hal]") {
+TEST_CASE("MCU backend: error interrupts are counted, recovery is the driver's to start",
+          "[unit][can][hal]") {
   exo::hal::testing::McuHarness h;
   h.node_b().OnErrorIsr();
   h.node_b().OnErrorIsr();

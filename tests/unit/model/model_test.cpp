@@ -79,9 +79,10 @@ void CompareWithKdl(const em::ExoChain<double>& chain, int states, std::uint64_t
     // Inverse dynamics is M q'' + C q' + G.
     REQUIRE(RelativeError(tau, Vec5(terms.mass * qdd + terms.coriolis + terms.gravity)) < 1e-12);
   }
-  std::printf("KDL agreement over %d states (max relative error): FK %.1e  J %.1e  ID %.1e  "
-              "M %.1e  Cq' %.1e  G %.1e\n",
-              states, worst[0], worst[1], worst[2], worst[3], worst[4], worst[5]);
+  std::printf(
+      "KDL agreement over %d states (max relative error): FK %.1e  J %.1e  ID %.1e  "
+      "M %.1e  Cq' %.1e  G %.1e\n",
+      states, worst[0], worst[1], worst[2], worst[3], worst[4], worst[5]);
   for (const double w : worst) {
     CHECK(w < 1e-10);
   }
@@ -113,9 +114,10 @@ TEST_CASE("attaching a body adds inertia like KDL's rigid-body sum", "[unit][mod
   Eigen::Matrix3d inertia;
   inertia << 0.013, 0.001, 0.0, 0.001, 0.0116, 0.0005, 0.0, 0.0005, 0.004;
   em::AttachBody<double, 5>(&chain, 2, 2.025, com, inertia);
-  const KDL::RigidBodyInertia sum = exo::test::ToKdlInertia(before) +
-                                    KDL::RigidBodyInertia(2.025, KDL::Vector(com[0], com[1], com[2]),
-                                                          exo::test::ToKdlRotationalInertia(inertia));
+  const KDL::RigidBodyInertia sum =
+      exo::test::ToKdlInertia(before) +
+      KDL::RigidBodyInertia(2.025, KDL::Vector(com[0], com[1], com[2]),
+                            exo::test::ToKdlRotationalInertia(inertia));
   const KDL::RigidBodyInertia ours = exo::test::ToKdlInertia(chain.links[2]);
   CHECK(std::fabs(sum.getMass() - ours.getMass()) < 1e-14);
   for (int i = 0; i < 3; ++i) {
@@ -169,11 +171,21 @@ TEST_CASE("the paper's printed transforms, beside the chain's", "[unit][model][p
     const double c = std::cos(q), s = std::sin(q);
     Eigen::Matrix4d t;
     switch (joint) {
-      case 0: t << c, 0, s, 60.35 * s, s, 0, -c, 60.35 * c, 0, 1, 0, 0, 0, 0, 0, 1; break;
-      case 1: t << c, -s, 0, 2 * c, s, c, 0, 2 * s, 0, 0, 1, 0, 0, 0, 0, 1; break;
-      case 2: t << s, 0, c, 3 * c, -c, 0, s, 3 * s, 0, -1, 0, 0, 0, 0, 0, 1; break;
-      case 3: t << 0, -s, -c, -c, 0, c, -s, -s, 1, 0, 0, 0, 0, 0, 0, 1; break;
-      default: t << c, -s, 0, 0, s, c, 0, 0, 0, 0, 1, -4, 0, 0, 0, 1; break;
+      case 0:
+        t << c, 0, s, 60.35 * s, s, 0, -c, 60.35 * c, 0, 1, 0, 0, 0, 0, 0, 1;
+        break;
+      case 1:
+        t << c, -s, 0, 2 * c, s, c, 0, 2 * s, 0, 0, 1, 0, 0, 0, 0, 1;
+        break;
+      case 2:
+        t << s, 0, c, 3 * c, -c, 0, s, 3 * s, 0, -1, 0, 0, 0, 0, 0, 1;
+        break;
+      case 3:
+        t << 0, -s, -c, -c, 0, c, -s, -s, 1, 0, 0, 0, 0, 0, 0, 1;
+        break;
+      default:
+        t << c, -s, 0, 0, s, c, 0, 0, 0, 0, 1, -4, 0, 0, 0, 1;
+        break;
     }
     return t;
   };
@@ -254,8 +266,7 @@ TEST_CASE("model evaluation allocates nothing", "[unit][model]") {
   CHECK(std::isfinite(sum));
 }
 
-TEST_CASE("link contributions give M a + C v + G with a skew-symmetric M' - 2C",
-          "[unit][model]") {
+TEST_CASE("link contributions give M a + C v + G with a skew-symmetric M' - 2C", "[unit][model]") {
   const auto chain = em::MakeExoChain<double>();
   std::mt19937_64 random(9);
   std::uniform_real_distribution<double> angle(-M_PI, M_PI), rate(-3.0, 3.0);
@@ -282,7 +293,8 @@ TEST_CASE("link contributions give M a + C v + G with a skew-symmetric M' - 2C",
               .rowwise()
               .sum();
     }
-    REQUIRE(RelativeError(Vec5(terms.mass * a + coriolis_matrix * v + terms.gravity), full) < 1e-12);
+    REQUIRE(RelativeError(Vec5(terms.mass * a + coriolis_matrix * v + terms.gravity), full) <
+            1e-12);
     const double h = 1e-6;
     const Mat5 mass_rate = (em::EvaluateModel(chain, Vec5(q + h * qd), qd).mass -
                             em::EvaluateModel(chain, Vec5(q - h * qd), qd).mass) /

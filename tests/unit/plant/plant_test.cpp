@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 // The plant's integrator: energy of the unforced, frictionless exoskeleton over 10 s, and the
 // fourth-order convergence of RK4 shown by halving the step.
+#include "exo/plant/plant.hpp"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 
 #include "exo/model/exo_model.hpp"
-#include "exo/plant/plant.hpp"
 
 namespace {
 
@@ -17,8 +18,12 @@ exo::plant::PlantParams<5> FreeExoskeleton() {
   return p;
 }
 
-Eigen::Matrix<double, 5, 1> Q0() { return (Eigen::Matrix<double, 5, 1>() << 0.4, 0.4, -0.1, -0.1, 0.1).finished(); }
-Eigen::Matrix<double, 5, 1> Qd0() { return (Eigen::Matrix<double, 5, 1>() << -0.4, 0.6, -1.5, -1.5, 1).finished(); }
+Eigen::Matrix<double, 5, 1> Q0() {
+  return (Eigen::Matrix<double, 5, 1>() << 0.4, 0.4, -0.1, -0.1, 0.1).finished();
+}
+Eigen::Matrix<double, 5, 1> Qd0() {
+  return (Eigen::Matrix<double, 5, 1>() << -0.4, 0.6, -1.5, -1.5, 1).finished();
+}
 
 exo::plant::PlantState<5> Simulate(double seconds, int substeps_per_ms) {
   exo::plant::Plant<5> plant(FreeExoskeleton());
@@ -53,14 +58,15 @@ TEST_CASE("RK4 converges with order 4: halving the step divides the error by abo
           "[unit][plant]") {
   const auto reference = Simulate(1.0, 64);  // h = 15.6 us
   double errors[3];
-  const int substeps[3] = {1, 2, 4};         // h = 1000, 500, 250 us
+  const int substeps[3] = {1, 2, 4};  // h = 1000, 500, 250 us
   for (int i = 0; i < 3; ++i) {
     const auto s = Simulate(1.0, substeps[i]);
     errors[i] = (s.q - reference.q).norm() + (s.qd - reference.qd).norm();
   }
   const double order_1 = std::log2(errors[0] / errors[1]);
   const double order_2 = std::log2(errors[1] / errors[2]);
-  INFO("errors " << errors[0] << " " << errors[1] << " " << errors[2] << " orders " << order_1 << " " << order_2);
+  INFO("errors " << errors[0] << " " << errors[1] << " " << errors[2] << " orders " << order_1
+                 << " " << order_2);
   CHECK(order_1 > 3.5);
   CHECK(order_1 < 4.5);
   CHECK(order_2 > 3.5);
@@ -76,8 +82,10 @@ TEST_CASE("the cuff starts relaxed and transmits the hand's push", "[unit][plant
   // Hold the joints (huge torque limit, gravity compensated by a PD-free trick: the plant alone
   // under gravity falls, so only check the sign of the first response to a push along +x).
   const auto g = exo::model::EvaluateModel(params.chain, plant.state().q, plant.state().qd).gravity;
-  plant.Advance(g, [](double) { return Eigen::Vector3d(5, 0, 0); }, 1e-3, 10);
-  plant.Advance(g, [](double) { return Eigen::Vector3d(5, 0, 0); }, 1e-3, 10);
+  plant.Advance(
+      g, [](double) { return Eigen::Vector3d(5, 0, 0); }, 1e-3, 10);
+  plant.Advance(
+      g, [](double) { return Eigen::Vector3d(5, 0, 0); }, 1e-3, 10);
   CHECK(plant.CuffForce()[0] > 0.0);
   CHECK(plant.InteractionTorque().allFinite());
 }

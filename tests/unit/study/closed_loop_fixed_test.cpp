@@ -36,7 +36,9 @@ Run RunWith(const exo::study::Scenario& scenario, exo::study::RunScalar scalar) 
   return run;
 }
 
-double RelativeChange(double fixed, double reference) { return std::fabs(fixed / reference - 1.0); }
+double RelativeChange(double fixed, double reference) {
+  return std::fabs(fixed / reference - 1.0);
+}
 
 }  // namespace
 
@@ -53,10 +55,11 @@ TEST_CASE("fixed-point firmware: s1-s3 closed loop within 5 % of double", "[unit
     }
     const auto& a = fixed.result.metrics;
     const auto& b = reference.result.metrics;
-    std::printf("closed loop fixed vs double, %s: ISE %+.2f %%, CE %+.2f %%, peak torque %+.2f %%, "
-                "max |dtau| %.3g N m\n",
-                name, 100 * (a.ise / b.ise - 1), 100 * (a.ce / b.ce - 1),
-                100 * (fixed.peak_torque / reference.peak_torque - 1), worst);
+    std::printf(
+        "closed loop fixed vs double, %s: ISE %+.2f %%, CE %+.2f %%, peak torque %+.2f %%, "
+        "max |dtau| %.3g N m\n",
+        name, 100 * (a.ise / b.ise - 1), 100 * (a.ce / b.ce - 1),
+        100 * (fixed.peak_torque / reference.peak_torque - 1), worst);
     INFO(name);
     CHECK(RelativeChange(a.ise, b.ise) <= 0.05);
     CHECK(RelativeChange(a.ce, b.ce) <= 0.05);

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 // Scenario files: the shipped ones load with the paper's values; malformed, incomplete or unknown
 // content is rejected with the file, the line and the key.
+#include "exo/scenario/scenario.hpp"
+
 #include <catch2/catch.hpp>
 #include <string>
 
 #include "closed_loop.hpp"
-#include "exo/scenario/scenario.hpp"
 
 using exo::study::ParseScenario;
 using exo::study::ScenarioError;
@@ -66,7 +67,9 @@ TEST_CASE("bad scenario files are rejected with file, line and key", "[unit][stu
   };
   const std::string base = kMinimal;
   // Top-level keys must come before the first table header (TOML): insert after line 1.
-  auto top = [&](const std::string& line) { return "name = \"t\"\n" + line + base.substr(base.find('\n') + 1); };
+  auto top = [&](const std::string& line) {
+    return "name = \"t\"\n" + line + base.substr(base.find('\n') + 1);
+  };
   const Case cases[] = {
       {"name = \"t\"\n", "bad.toml:1: missing required key 'initial'"},
       {top("colour = 3\n"), "bad.toml:2: unknown key 'colour'"},
@@ -75,9 +78,12 @@ TEST_CASE("bad scenario files are rejected with file, line and key", "[unit][stu
       {base + "[plant]\nlenght_scale = 1.1\n", "bad.toml:10: unknown key 'plant.lenght_scale'"},
       {top("duration_s = \"ten\"\n"), "bad.toml:2: 'duration_s' must be a number"},
       {top("duration_s = 0\n"), "bad.toml:2: 'duration_s' must be positive"},
-      {base + "[[force]]\naxis = \"w\"\nkind = \"sin\"\namplitude_n = 1\n", "bad.toml:10: 'force[1].axis' must be"},
-      {base + "[[force]]\naxis = \"x\"\nkind = \"sin\"\n", "bad.toml:9: missing required key 'force[1].amplitude_n'"},
-      {"name = \"t\"\n[initial]\nq = [0, 0, 0]\nqd = [0, 0, 0, 0, 0]\n[[force]]\naxis=\"x\"\nkind=\"sin\"\namplitude_n=1\n",
+      {base + "[[force]]\naxis = \"w\"\nkind = \"sin\"\namplitude_n = 1\n",
+       "bad.toml:10: 'force[1].axis' must be"},
+      {base + "[[force]]\naxis = \"x\"\nkind = \"sin\"\n",
+       "bad.toml:9: missing required key 'force[1].amplitude_n'"},
+      {"name = \"t\"\n[initial]\nq = [0, 0, 0]\nqd = [0, 0, 0, 0, "
+       "0]\n[[force]]\naxis=\"x\"\nkind=\"sin\"\namplitude_n=1\n",
        "bad.toml:3: 'initial.q' must be an array of 5 numbers"},
       {"name = \"t\"\n[initial\n", "bad.toml:2:"},
       {base + "[sensor]\nseed = -4\n", "bad.toml:10: 'sensor.seed' must be a non-negative integer"},

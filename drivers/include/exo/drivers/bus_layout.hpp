@@ -16,11 +16,8 @@ inline constexpr int kMaxBuses = 2;
 
 struct BusLayout {
   int buses = 2;
-  std::array<MitActuator, kJoints> actuators = {{{0, 1, kAk80_9},
-                                                 {0, 2, kAk80_9},
-                                                 {0, 3, kAk80_9},
-                                                 {1, 4, kAk80_9},
-                                                 {1, 5, kAk60_6}}};
+  std::array<MitActuator, kJoints> actuators = {
+      {{0, 1, kAk80_9}, {0, 2, kAk80_9}, {0, 3, kAk80_9}, {1, 4, kAk80_9}, {1, 5, kAk60_6}}};
   std::uint8_t sensor_bus = 1;
 
   // Every device on an existing bus, every actuator with a valid standard ID.

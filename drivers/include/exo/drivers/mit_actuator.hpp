@@ -20,8 +20,9 @@ struct MitActuator {
   // Inside +/- the motor's torque range; NaN gives 0 (no NaN reaches an actuator) [N m].
   float ClampTorque(float torque_nm) const {
     const float limit = ranges.torque_nm;
-    return torque_nm == torque_nm ? (torque_nm > limit ? limit : (torque_nm < -limit ? -limit : torque_nm))
-                                  : 0.0F;
+    return torque_nm == torque_nm
+               ? (torque_nm > limit ? limit : (torque_nm < -limit ? -limit : torque_nm))
+               : 0.0F;
   }
   // A pure torque command (kp = kd = 0), clamped first [N m].
   hal::CanFrame TorqueCommand(float torque_nm) const {
@@ -29,8 +30,12 @@ struct MitActuator {
     c.torque_nm = ClampTorque(torque_nm);
     return EncodeMitCommand(can_id, c, ranges);
   }
-  hal::CanFrame EnterMotorMode() const { return EncodeMitSpecial(can_id, MitSpecial::kEnterMotorMode); }
-  hal::CanFrame ExitMotorMode() const { return EncodeMitSpecial(can_id, MitSpecial::kExitMotorMode); }
+  hal::CanFrame EnterMotorMode() const {
+    return EncodeMitSpecial(can_id, MitSpecial::kEnterMotorMode);
+  }
+  hal::CanFrame ExitMotorMode() const {
+    return EncodeMitSpecial(can_id, MitSpecial::kExitMotorMode);
+  }
 
   // Whether a reply frame received on `on_bus` names this actuator (the reply ID is shared: byte
   // 0 tells the motors apart).
@@ -39,7 +44,9 @@ struct MitActuator {
   }
   // Position [rad] and velocity [rad/s] of a reply this actuator Owns(); kMalformed as
   // DecodeMitReply.
-  Status DecodeReply(const hal::CanFrame& f, MitReply* reply) const { return DecodeMitReply(f, ranges, reply); }
+  Status DecodeReply(const hal::CanFrame& f, MitReply* reply) const {
+    return DecodeMitReply(f, ranges, reply);
+  }
 };
 
 }  // namespace exo::drivers

@@ -12,8 +12,8 @@
 #include <array>
 #include <cstdint>
 
-#include "exo/status.hpp"
 #include "exo/hal/can.hpp"
+#include "exo/status.hpp"
 
 namespace exo::drivers {
 
@@ -47,20 +47,26 @@ struct MitReply {
   std::uint8_t error = 0;  // CubeMars error code (DLC 8)
 };
 
-enum class MitSpecial : std::uint8_t { kEnterMotorMode = 0xFC, kExitMotorMode = 0xFD, kSetZero = 0xFE };
+enum class MitSpecial : std::uint8_t {
+  kEnterMotorMode = 0xFC,
+  kExitMotorMode = 0xFD,
+  kSetZero = 0xFE
+};
 
 // The reference firmware's float_to_uint / uint_to_float.
 constexpr std::uint32_t MitToUint(float x, float min, float max, int bits) {
   const float clamped = x < min ? min : (x > max ? max : x);
   // NaN fails both comparisons above and would reach the cast: send the field's minimum instead.
   const float safe = clamped == clamped ? clamped : min;
-  return static_cast<std::uint32_t>((safe - min) * static_cast<float>((1U << bits) - 1U) / (max - min));
+  return static_cast<std::uint32_t>((safe - min) * static_cast<float>((1U << bits) - 1U) /
+                                    (max - min));
 }
 constexpr float MitToFloat(std::uint32_t x, float min, float max, int bits) {
   return static_cast<float>(x) * (max - min) / static_cast<float>((1U << bits) - 1U) + min;
 }
 
-inline hal::CanFrame EncodeMitCommand(std::uint8_t motor_id, const MitCommand& c, const MitRanges& r) {
+inline hal::CanFrame EncodeMitCommand(std::uint8_t motor_id, const MitCommand& c,
+                                      const MitRanges& r) {
   const std::uint32_t p = MitToUint(c.position_rad, -r.position_rad, r.position_rad, 16);
   const std::uint32_t v = MitToUint(c.velocity_rad_s, -r.velocity_rad_s, r.velocity_rad_s, 12);
   const std::uint32_t kp = MitToUint(c.kp, 0.0F, r.kp_max, 12);
@@ -69,10 +75,12 @@ inline hal::CanFrame EncodeMitCommand(std::uint8_t motor_id, const MitCommand& c
   hal::CanFrame f;
   f.id = motor_id;
   f.dlc = 8;
-  f.data = {static_cast<std::uint8_t>(p >> 8), static_cast<std::uint8_t>(p & 0xFF),
+  f.data = {static_cast<std::uint8_t>(p >> 8),
+            static_cast<std::uint8_t>(p & 0xFF),
             static_cast<std::uint8_t>(v >> 4),
             static_cast<std::uint8_t>(((v & 0xF) << 4) | (kp >> 8)),
-            static_cast<std::uint8_t>(kp & 0xFF), static_cast<std::uint8_t>(kd >> 4),
+            static_cast<std::uint8_t>(kp & 0xFF),
+            static_cast<std::uint8_t>(kd >> 4),
             static_cast<std::uint8_t>(((kd & 0xF) << 4) | (t >> 8)),
             static_cast<std::uint8_t>(t & 0xFF)};
   return f;
@@ -122,16 +130,22 @@ inline Status DecodeMitCommand(const hal::CanFrame& f, const MitRanges& r, MitCo
   return Status::kOk;
 }
 
-inline hal::CanFrame EncodeMitReply(const MitReply& reply, const MitRanges& r, std::uint8_t dlc = 8) {
+inline hal::CanFrame EncodeMitReply(const MitReply& reply, const MitRanges& r,
+                                    std::uint8_t dlc = 8) {
   const std::uint32_t p = MitToUint(reply.position_rad, -r.position_rad, r.position_rad, 16);
   const std::uint32_t v = MitToUint(reply.velocity_rad_s, -r.velocity_rad_s, r.velocity_rad_s, 12);
   const std::uint32_t t = MitToUint(reply.torque_nm, -r.torque_nm, r.torque_nm, 12);
   hal::CanFrame f;
   f.id = kMitReplyId;
   f.dlc = dlc < 6 ? 6 : (dlc > 8 ? 8 : dlc);
-  f.data = {reply.motor_id, static_cast<std::uint8_t>(p >> 8), static_cast<std::uint8_t>(p & 0xFF),
-            static_cast<std::uint8_t>(v >> 4), static_cast<std::uint8_t>(((v & 0xF) << 4) | (t >> 8)),
-            static_cast<std::uint8_t>(t & 0xFF), reply.byte6, reply.error};
+  f.data = {reply.motor_id,
+            static_cast<std::uint8_t>(p >> 8),
+            static_cast<std::uint8_t>(p & 0xFF),
+            static_cast<std::uint8_t>(v >> 4),
+            static_cast<std::uint8_t>(((v & 0xF) << 4) | (t >> 8)),
+            static_cast<std::uint8_t>(t & 0xFF),
+            reply.byte6,
+            reply.error};
   return f;
 }
 

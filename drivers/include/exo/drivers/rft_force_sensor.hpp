@@ -15,7 +15,9 @@ namespace exo::drivers {
 
 class RftForceSensor {
  public:
-  static bool IsDataFrame(const hal::CanFrame& f) { return f.id == kRftFirstId || f.id == kRftSecondId; }
+  static bool IsDataFrame(const hal::CanFrame& f) {
+    return f.id == kRftFirstId || f.id == kRftSecondId;
+  }
   static hal::CanFrame SetBiasFrame() { return EncodeRftCommand(kRftSetBias); }
   static hal::CanFrame StartFrame() { return EncodeRftCommand(kRftStart); }
 

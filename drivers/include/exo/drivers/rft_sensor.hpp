@@ -12,8 +12,8 @@
 #include <array>
 #include <cstdint>
 
-#include "exo/status.hpp"
 #include "exo/hal/can.hpp"
+#include "exo/status.hpp"
 
 namespace exo::drivers {
 
@@ -65,17 +65,27 @@ inline Status DecodeRftCommand(const hal::CanFrame& f, std::uint8_t* command) {
 }
 
 inline std::array<hal::CanFrame, 2> EncodeRftSample(const RftCounts& c) {
-  auto hi = [](std::int16_t v) { return static_cast<std::uint8_t>(static_cast<std::uint16_t>(v) >> 8); };
-  auto lo = [](std::int16_t v) { return static_cast<std::uint8_t>(static_cast<std::uint16_t>(v) & 0xFF); };
+  auto hi = [](std::int16_t v) {
+    return static_cast<std::uint8_t>(static_cast<std::uint16_t>(v) >> 8);
+  };
+  auto lo = [](std::int16_t v) {
+    return static_cast<std::uint8_t>(static_cast<std::uint16_t>(v) & 0xFF);
+  };
   std::array<hal::CanFrame, 2> frames;
   frames[0].id = kRftFirstId;
   frames[0].dlc = 8;
-  frames[0].data = {kRftStart, hi(c.force[0]), lo(c.force[0]), hi(c.force[1]), lo(c.force[1]),
-                    hi(c.force[2]), lo(c.force[2]), hi(c.torque[0])};
+  frames[0].data = {kRftStart,      hi(c.force[0]), lo(c.force[0]), hi(c.force[1]),
+                    lo(c.force[1]), hi(c.force[2]), lo(c.force[2]), hi(c.torque[0])};
   frames[1].id = kRftSecondId;
   frames[1].dlc = 8;
-  frames[1].data = {lo(c.torque[0]), hi(c.torque[1]), lo(c.torque[1]), hi(c.torque[2]),
-                    lo(c.torque[2]), c.overload, 0, 0};
+  frames[1].data = {lo(c.torque[0]),
+                    hi(c.torque[1]),
+                    lo(c.torque[1]),
+                    hi(c.torque[2]),
+                    lo(c.torque[2]),
+                    c.overload,
+                    0,
+                    0};
   return frames;
 }
 

@@ -4,8 +4,8 @@
 
 #include <cstdint>
 
-#include "exo/status.hpp"
 #include "exo/hal/can.hpp"
+#include "exo/status.hpp"
 
 namespace exo::drivers {
 

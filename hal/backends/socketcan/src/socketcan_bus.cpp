@@ -17,7 +17,9 @@
 
 namespace exo::hal {
 
-SocketCanBus::~SocketCanBus() { Close(); }
+SocketCanBus::~SocketCanBus() {
+  Close();
+}
 
 void SocketCanBus::Close() {
   if (fd_ >= 0) {
@@ -85,7 +87,8 @@ Status SocketCanBus::DoReceive(CanFrame* frame, std::uint64_t deadline_us) {
     if (attempt > 0 && wait_us == 0) {
       return Status::kTimeout;  // only error frames or interrupted reads until the deadline
     }
-    timespec timeout{static_cast<time_t>(wait_us / 1000000ULL), static_cast<long>((wait_us % 1000000ULL) * 1000ULL)};
+    timespec timeout{static_cast<time_t>(wait_us / 1000000ULL),
+                     static_cast<long>((wait_us % 1000000ULL) * 1000ULL)};
     pollfd p{fd_, POLLIN, 0};
     const int ready = ::ppoll(&p, 1, &timeout, nullptr);
     if (ready == 0) {
@@ -209,7 +212,8 @@ Status SocketCanBus::DoSetFilters(const CanFilter* filters, int count) {
     raw[0].can_mask = 0;
     count = 1;
   }
-  return ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, raw, sizeof(can_filter) * static_cast<unsigned>(count)) == 0
+  return ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, raw,
+                      sizeof(can_filter) * static_cast<unsigned>(count)) == 0
              ? Status::kOk
              : Status::kInvalidArgument;
 }

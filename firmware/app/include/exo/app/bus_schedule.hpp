@@ -42,7 +42,8 @@ class BusSchedule {
   using Force = Eigen::Matrix<Scalar, 3, 1>;
   enum class PollFrame : std::uint8_t { kCommand, kEnter };
 
-  BusSchedule(std::array<hal::CanBus*, kMaxBuses> buses, hal::Clock* clock) : buses_(buses), clock_(clock) {}
+  BusSchedule(std::array<hal::CanBus*, kMaxBuses> buses, hal::Clock* clock)
+      : buses_(buses), clock_(clock) {}
 
   // The layout must be Valid() and name only buses this schedule was given.
   Status Configure(const drivers::BusLayout& layout, std::uint32_t reply_timeout_us) {
@@ -109,8 +110,8 @@ class BusSchedule {
       if (!sent_any && round > 0) {
         break;
       }
-      Collect(start_us + reply_timeout_us_ * static_cast<std::uint32_t>(round + 1), expected, round == 0,
-              polled, answered);
+      Collect(start_us + reply_timeout_us_ * static_cast<std::uint32_t>(round + 1), expected,
+              round == 0, polled, answered);
       if (!sent_any) {
         break;
       }
@@ -154,8 +155,8 @@ class BusSchedule {
   // Reads each bus until it has delivered what this round expects (the reply of actuator
   // expected[b], and on the sensor's bus the sensor sample if `want_sensor`) or the deadline
   // passed. Frames that arrive meanwhile are dispatched too.
-  void Collect(std::uint64_t deadline_us, const std::array<int, kMaxBuses>& expected, bool want_sensor,
-               const JointFlags& polled, JointFlags* answered) {
+  void Collect(std::uint64_t deadline_us, const std::array<int, kMaxBuses>& expected,
+               bool want_sensor, const JointFlags& polled, JointFlags* answered) {
     for (int b = 0; b < layout_.buses; ++b) {
       hal::CanFrame frame;
       // Bounded: a bus cannot deliver more frames than its queue holds before the deadline.
@@ -184,7 +185,8 @@ class BusSchedule {
       hal::CanFrame frame;
       int seen = 0;
       const int wanted = replies * layout_.ActuatorsOnBus(b) / kJoints;
-      for (int guard = 0; guard < 64 && seen < wanted && buses_[b]->Receive(&frame, deadline) == Status::kOk;
+      for (int guard = 0;
+           guard < 64 && seen < wanted && buses_[b]->Receive(&frame, deadline) == Status::kOk;
            ++guard) {
         seen += frame.id == drivers::kMitReplyId ? 1 : 0;
         Dispatch(b, frame, polled, answered, &uncounted);
@@ -197,7 +199,8 @@ class BusSchedule {
     TrafficCounts uncounted;
     const std::uint64_t deadline = clock_->NowMicros() + reply_timeout_us_;
     hal::CanFrame frame;
-    for (int guard = 0; guard < 64 && buses_[bus]->Receive(&frame, deadline) == Status::kOk; ++guard) {
+    for (int guard = 0; guard < 64 && buses_[bus]->Receive(&frame, deadline) == Status::kOk;
+         ++guard) {
       const bool was_confirmed = AllOf(polled, *confirmed);
       Dispatch(bus, frame, polled, confirmed, &uncounted);
       if (!was_confirmed && AllOf(polled, *confirmed)) {

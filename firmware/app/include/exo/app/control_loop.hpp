@@ -30,15 +30,15 @@ struct LoopConfig {
 
 struct TickReport {
   std::uint32_t tick = 0;
-  bool replies_complete = false;  // every actuator answered
-  bool sensor_fresh = false;      // a complete sample arrived this tick
-  std::uint32_t malformed = 0;    // frames dropped this tick
-  std::uint32_t unexpected_replies = 0;  // late, duplicate or unsolicited replies dropped
+  bool replies_complete = false;                   // every actuator answered
+  bool sensor_fresh = false;                       // a complete sample arrived this tick
+  std::uint32_t malformed = 0;                     // frames dropped this tick
+  std::uint32_t unexpected_replies = 0;            // late, duplicate or unsolicited replies dropped
   SupervisorState state = SupervisorState::kBoot;  // after this tick
   FaultCause cause = FaultCause::kNone;
   int fault_joint = -1;
-  bool safe_stop_sent = false;    // zero torque and the exit frame went to every actuator
-  int sensor_repeats = 0;         // consecutive bit-identical sensor samples
+  bool safe_stop_sent = false;  // zero torque and the exit frame went to every actuator
+  int sensor_repeats = 0;       // consecutive bit-identical sensor samples
   control::ControlOutput<double, kJoints> control{};  // as double for logs, whatever the Scalar
 };
 
@@ -49,7 +49,8 @@ class ControlLoop {
   using Joint = Eigen::Matrix<Scalar, kJoints, 1>;
   using Schedule = BusSchedule<Scalar>;
 
-  ControlLoop(std::array<hal::CanBus*, kMaxBuses> buses, hal::Clock* clock) : bus_(buses, clock), clock_(clock) {}
+  ControlLoop(std::array<hal::CanBus*, kMaxBuses> buses, hal::Clock* clock)
+      : bus_(buses, clock), clock_(clock) {}
 
   // The controllers' torque limits are replaced by the actuators' ranges of `config.layout`.
   Status Configure(const LoopConfig& config, control::ControllerKind kind,

@@ -43,43 +43,60 @@ enum class FaultCause : std::uint8_t {
 
 inline const char* FaultCauseName(FaultCause cause) {
   switch (cause) {
-    case FaultCause::kNone: return "none";
-    case FaultCause::kReplyMissing: return "reply-missing";
-    case FaultCause::kSensorMissing: return "sensor-missing";
-    case FaultCause::kSensorOverload: return "sensor-overload";
-    case FaultCause::kSensorStuck: return "sensor-stuck";
-    case FaultCause::kPositionLimit: return "position-limit";
-    case FaultCause::kVelocityLimit: return "velocity-limit";
-    case FaultCause::kTorqueSaturated: return "torque-saturated";
-    case FaultCause::kNonFinite: return "non-finite";
-    case FaultCause::kOverrun: return "overrun";
-    case FaultCause::kBusOff: return "bus-off";
-    case FaultCause::kDevicesTimeout: return "devices-timeout";
+    case FaultCause::kNone:
+      return "none";
+    case FaultCause::kReplyMissing:
+      return "reply-missing";
+    case FaultCause::kSensorMissing:
+      return "sensor-missing";
+    case FaultCause::kSensorOverload:
+      return "sensor-overload";
+    case FaultCause::kSensorStuck:
+      return "sensor-stuck";
+    case FaultCause::kPositionLimit:
+      return "position-limit";
+    case FaultCause::kVelocityLimit:
+      return "velocity-limit";
+    case FaultCause::kTorqueSaturated:
+      return "torque-saturated";
+    case FaultCause::kNonFinite:
+      return "non-finite";
+    case FaultCause::kOverrun:
+      return "overrun";
+    case FaultCause::kBusOff:
+      return "bus-off";
+    case FaultCause::kDevicesTimeout:
+      return "devices-timeout";
   }
   return "unknown";
 }
 
 inline const char* SupervisorStateName(SupervisorState state) {
   switch (state) {
-    case SupervisorState::kBoot: return "boot";
-    case SupervisorState::kWaitDevices: return "wait-devices";
-    case SupervisorState::kRun: return "run";
-    case SupervisorState::kFault: return "fault";
+    case SupervisorState::kBoot:
+      return "boot";
+    case SupervisorState::kWaitDevices:
+      return "wait-devices";
+    case SupervisorState::kRun:
+      return "run";
+    case SupervisorState::kFault:
+      return "fault";
   }
   return "unknown";
 }
 
 struct SupervisorLimits {
-  int reply_misses = 3;         // consecutive ticks [ticks]
-  int sensor_misses = 3;        // consecutive ticks [ticks]
-  int sensor_repeats = 10;      // consecutive bit-identical samples [samples]; 0 = not checked
-  int saturation_ticks = 250;   // consecutive ticks [ticks] (250 ms at 1 kHz)
-  int overrun_ticks = 3;        // consecutive ticks [ticks]; 0 = not checked
-  int wait_devices_ticks = 100; // [ticks]
+  int reply_misses = 3;          // consecutive ticks [ticks]
+  int sensor_misses = 3;         // consecutive ticks [ticks]
+  int sensor_repeats = 10;       // consecutive bit-identical samples [samples]; 0 = not checked
+  int saturation_ticks = 250;    // consecutive ticks [ticks] (250 ms at 1 kHz)
+  int overrun_ticks = 3;         // consecutive ticks [ticks]; 0 = not checked
+  int wait_devices_ticks = 100;  // [ticks]
   // Symmetric joint limits of the device: half a turn either way from the zero pose (the linkage's
   // stops; inside the actuators' encoder range of +-12.5 rad) [rad], and 20 rad/s, above a human
   // arm's fastest reaching motion [rad/s].
-  std::array<float, kSupervisedJoints> position_limit_rad = {3.1416F, 3.1416F, 3.1416F, 3.1416F, 3.1416F};
+  std::array<float, kSupervisedJoints> position_limit_rad = {3.1416F, 3.1416F, 3.1416F, 3.1416F,
+                                                             3.1416F};
   std::array<float, kSupervisedJoints> velocity_limit_rad_s = {20.0F, 20.0F, 20.0F, 20.0F, 20.0F};
 };
 

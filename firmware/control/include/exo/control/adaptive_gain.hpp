@@ -8,8 +8,8 @@
 // The centres are the consequents [W_L,i, W_U,i] of the FIS rules; zeta_U, zeta_L are the
 // normalised weights of the type reduction. The laws only ever grow W, so the update is followed
 // by a Euclidean projection onto {W_L,i <= W_U,i} and the box [K_min/2, K_max/2]: since zeta_U and
-// zeta_L each sum to one, that keeps K^ inside [K_min, K_max] for every firing pattern, which an MCU
-// needs and the paper's unbounded law does not give.
+// zeta_L each sum to one, that keeps K^ inside [K_min, K_max] for every firing pattern, which an
+// MCU needs and the paper's unbounded law does not give.
 #pragma once
 
 #include <array>
@@ -23,11 +23,11 @@ namespace exo::control {
 
 template <typename Scalar>
 struct AdaptiveGainParams {
-  Scalar rate{1};            // eta [gain units / (|s|^p s)]
-  Scalar surface_power{1};   // p: 1 for K1, 1.5 for K2
-  Scalar gain_min{0};        // K_min >= 0
-  Scalar gain_max{20};       // K_max > K_min
-  Scalar initial_gain{10};   // K^ at reset: every centre starts at initial_gain / 2
+  Scalar rate{1};           // eta [gain units / (|s|^p s)]
+  Scalar surface_power{1};  // p: 1 for K1, 1.5 for K2
+  Scalar gain_min{0};       // K_min >= 0
+  Scalar gain_max{20};      // K_max > K_min
+  Scalar initial_gain{10};  // K^ at reset: every centre starts at initial_gain / 2
 };
 
 template <typename Scalar, int kRules, ReducerSet kReducers = kAllReducers>

@@ -19,19 +19,20 @@ namespace exo::control {
 
 template <typename Scalar>
 struct AfsmcParams {
-  Scalar lambda{0.75};              // [1/s]
+  Scalar lambda{0.75};  // [1/s]
   Scalar integral_limit_nms{50};
-  Scalar boundary_layer_nm{0.2};    // phi
-  Scalar rate_approximator{5};      // gamma [1/(N m s) per unit firing]
-  Scalar rate_gain{2};              // gamma_k [1/s]
-  Scalar gain_initial{0.5};         // K^ at reset [N m]
-  Scalar gain_max{10};              // [N m]
-  Scalar approximator_max_nm{5};    // |theta_j| bound
-  Scalar rate_scale_rad_s{1};       // sets centred at -2..2 times this, width 0.5 times it
+  Scalar boundary_layer_nm{0.2};  // phi
+  Scalar rate_approximator{5};    // gamma [1/(N m s) per unit firing]
+  Scalar rate_gain{2};            // gamma_k [1/s]
+  Scalar gain_initial{0.5};       // K^ at reset [N m]
+  Scalar gain_max{10};            // [N m]
+  Scalar approximator_max_nm{5};  // |theta_j| bound
+  Scalar rate_scale_rad_s{1};     // sets centred at -2..2 times this, width 0.5 times it
 };
 
 template <typename Scalar, int N>
-class AfsmcController : public ModelBasedController<AfsmcController<Scalar, N>, Scalar, N, AfsmcParams<Scalar>> {
+class AfsmcController
+    : public ModelBasedController<AfsmcController<Scalar, N>, Scalar, N, AfsmcParams<Scalar>> {
   using Base = ModelBasedController<AfsmcController<Scalar, N>, Scalar, N, AfsmcParams<Scalar>>;
   friend Base;
   using Base::params_;
@@ -41,8 +42,9 @@ class AfsmcController : public ModelBasedController<AfsmcController<Scalar, N>, 
 
  private:
   static bool Valid(const AfsmcParams<Scalar>& p) {
-    return p.lambda >= Scalar(0) && p.boundary_layer_nm > Scalar(0) && p.rate_approximator >= Scalar(0) &&
-           p.rate_gain >= Scalar(0) && p.gain_initial >= Scalar(0) && p.gain_max >= p.gain_initial &&
+    return p.lambda >= Scalar(0) && p.boundary_layer_nm > Scalar(0) &&
+           p.rate_approximator >= Scalar(0) && p.rate_gain >= Scalar(0) &&
+           p.gain_initial >= Scalar(0) && p.gain_max >= p.gain_initial &&
            p.approximator_max_nm >= Scalar(0) && p.rate_scale_rad_s > Scalar(0) &&
            p.integral_limit_nms > Scalar(0);
   }
@@ -55,12 +57,13 @@ class AfsmcController : public ModelBasedController<AfsmcController<Scalar, N>, 
     }
   }
 
-  JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f, Scalar dt_s,
-                             ControlOutput<Scalar, N>* out) {
+  JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f,
+                             Scalar dt_s, ControlOutput<Scalar, N>* out) {
     JointVector<Scalar, N> u = f.model_torque;
     for (int i = 0; i < N; ++i) {
       const Scalar e = f.error[i];
-      integral_[i] = Clamp(integral_[i] + e * dt_s, -params_.integral_limit_nms, params_.integral_limit_nms);
+      integral_[i] =
+          Clamp(integral_[i] + e * dt_s, -params_.integral_limit_nms, params_.integral_limit_nms);
       const Scalar s = e + params_.lambda * integral_[i];
       const std::array<Scalar, kSets> xi = Firing(m.qd[i]);
       Scalar approximation(0);

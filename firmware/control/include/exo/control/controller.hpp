@@ -60,11 +60,21 @@ class Controller {
     switch (kind_) {
       case ControllerKind::kSmc:
       case ControllerKind::kFitsmc:
-      case ControllerKind::kAfitsmc: sliding_.Reset(); break;
-      case ControllerKind::kPassivity: passivity_.Reset(); break;
-      case ControllerKind::kAfsmc: afsmc_.Reset(); break;
-      case ControllerKind::kGravity: gravity_.Reset(); break;
-      case ControllerKind::kAdmittance: admittance_.Reset(); break;
+      case ControllerKind::kAfitsmc:
+        sliding_.Reset();
+        break;
+      case ControllerKind::kPassivity:
+        passivity_.Reset();
+        break;
+      case ControllerKind::kAfsmc:
+        afsmc_.Reset();
+        break;
+      case ControllerKind::kGravity:
+        gravity_.Reset();
+        break;
+      case ControllerKind::kAdmittance:
+        admittance_.Reset();
+        break;
     }
   }
 
@@ -78,11 +88,16 @@ class Controller {
     switch (kind_) {
       case ControllerKind::kSmc:
       case ControllerKind::kFitsmc:
-      case ControllerKind::kAfitsmc: return sliding_.Step(m, dt_s);
-      case ControllerKind::kPassivity: return passivity_.Step(m, dt_s);
-      case ControllerKind::kAfsmc: return afsmc_.Step(m, dt_s);
-      case ControllerKind::kGravity: return gravity_.Step(m, dt_s);
-      case ControllerKind::kAdmittance: return admittance_.Step(m, dt_s);
+      case ControllerKind::kAfitsmc:
+        return sliding_.Step(m, dt_s);
+      case ControllerKind::kPassivity:
+        return passivity_.Step(m, dt_s);
+      case ControllerKind::kAfsmc:
+        return afsmc_.Step(m, dt_s);
+      case ControllerKind::kGravity:
+        return gravity_.Step(m, dt_s);
+      case ControllerKind::kAdmittance:
+        return admittance_.Step(m, dt_s);
     }
     return {};
   }

@@ -16,12 +16,12 @@
 namespace exo::control {
 
 enum class ControllerKind : std::uint8_t {
-  kSmc,         // integral sliding surface (eq. 22), sign reaching law
-  kFitsmc,      // fractional integral terminal surface (eq. 24), exponential reaching law (31)
-  kAfitsmc,     // FITSMC with K1, K2 adapted by the IT2 FIS (eqs. 60-72), the paper's AFITSM
-  kPassivity,   // adaptive passivity-based, Slotine-Li with an admittance reference (reconstruction)
-  kAfsmc,       // adaptive fuzzy sliding mode (reconstruction)
-  kGravity,     // gravity and friction compensation alone: the transparency floor
+  kSmc,        // integral sliding surface (eq. 22), sign reaching law
+  kFitsmc,     // fractional integral terminal surface (eq. 24), exponential reaching law (31)
+  kAfitsmc,    // FITSMC with K1, K2 adapted by the IT2 FIS (eqs. 60-72), the paper's AFITSM
+  kPassivity,  // adaptive passivity-based, Slotine-Li with an admittance reference (reconstruction)
+  kAfsmc,      // adaptive fuzzy sliding mode (reconstruction)
+  kGravity,    // gravity and friction compensation alone: the transparency floor
   kAdmittance,  // admittance: virtual mass-damper to a reference velocity, PD + model feedforward
 };
 
@@ -33,13 +33,20 @@ inline constexpr ControllerKind kAllControllers[] = {
 // The names used everywhere: command lines, files, tables.
 constexpr const char* ControllerName(ControllerKind kind) {
   switch (kind) {
-    case ControllerKind::kSmc: return "smc";
-    case ControllerKind::kFitsmc: return "fitsmc";
-    case ControllerKind::kAfitsmc: return "afitsmc";
-    case ControllerKind::kPassivity: return "passivity";
-    case ControllerKind::kAfsmc: return "afsmc";
-    case ControllerKind::kGravity: return "gravity";
-    case ControllerKind::kAdmittance: return "admittance";
+    case ControllerKind::kSmc:
+      return "smc";
+    case ControllerKind::kFitsmc:
+      return "fitsmc";
+    case ControllerKind::kAfitsmc:
+      return "afitsmc";
+    case ControllerKind::kPassivity:
+      return "passivity";
+    case ControllerKind::kAfsmc:
+      return "afsmc";
+    case ControllerKind::kGravity:
+      return "gravity";
+    case ControllerKind::kAdmittance:
+      return "admittance";
   }
   return "unknown";
 }
@@ -63,18 +70,21 @@ inline bool ParseControllerName(const char* name, ControllerKind* kind) {
 
 template <typename Scalar, int N>
 struct Measurements {
-  Eigen::Matrix<Scalar, N, 1> q = Eigen::Matrix<Scalar, N, 1>::Zero();          // [rad]
-  Eigen::Matrix<Scalar, N, 1> qd = Eigen::Matrix<Scalar, N, 1>::Zero();         // [rad/s]
-  Eigen::Matrix<Scalar, 3, 1> cuff_force = Eigen::Matrix<Scalar, 3, 1>::Zero();  // [N], sensor frame
+  Eigen::Matrix<Scalar, N, 1> q = Eigen::Matrix<Scalar, N, 1>::Zero();   // [rad]
+  Eigen::Matrix<Scalar, N, 1> qd = Eigen::Matrix<Scalar, N, 1>::Zero();  // [rad/s]
+  Eigen::Matrix<Scalar, 3, 1> cuff_force =
+      Eigen::Matrix<Scalar, 3, 1>::Zero();  // [N], sensor frame
 };
 
 template <typename Scalar, int N>
 struct ControlOutput {
-  Eigen::Matrix<Scalar, N, 1> torque = Eigen::Matrix<Scalar, N, 1>::Zero();   // command [N m]
-  Eigen::Matrix<Scalar, N, 1> error = Eigen::Matrix<Scalar, N, 1>::Zero();    // e = J^T f_c [N m]
-  Eigen::Matrix<Scalar, N, 1> surface = Eigen::Matrix<Scalar, N, 1>::Zero();  // s (controller's own)
-  Eigen::Matrix<Scalar, N, 1> gain1 = Eigen::Matrix<Scalar, N, 1>::Zero();    // K1 (adapted or fixed)
-  Eigen::Matrix<Scalar, N, 1> gain2 = Eigen::Matrix<Scalar, N, 1>::Zero();    // K2, or the second adapted gain
+  Eigen::Matrix<Scalar, N, 1> torque = Eigen::Matrix<Scalar, N, 1>::Zero();  // command [N m]
+  Eigen::Matrix<Scalar, N, 1> error = Eigen::Matrix<Scalar, N, 1>::Zero();   // e = J^T f_c [N m]
+  Eigen::Matrix<Scalar, N, 1> surface =
+      Eigen::Matrix<Scalar, N, 1>::Zero();                                  // s (controller's own)
+  Eigen::Matrix<Scalar, N, 1> gain1 = Eigen::Matrix<Scalar, N, 1>::Zero();  // K1 (adapted or fixed)
+  Eigen::Matrix<Scalar, N, 1> gain2 =
+      Eigen::Matrix<Scalar, N, 1>::Zero();  // K2, or the second adapted gain
   // kOk; kNotFinite when a measurement (or a computed value) was NaN or infinite: the torque is
   // then zero and no internal state moved.
   Status status = Status::kOk;

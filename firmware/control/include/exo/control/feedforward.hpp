@@ -22,13 +22,17 @@ template <typename Scalar, int N>
 class AccelerationEstimator {
  public:
   void Configure(Scalar cutoff_hz) { cutoff_hz_ = cutoff_hz; }
-  void Reset() { primed_ = false; estimate_.setZero(); }
+  void Reset() {
+    primed_ = false;
+    estimate_.setZero();
+  }
 
   const JointVector<Scalar, N>& Update(const JointVector<Scalar, N>& qd, Scalar dt_s) {
     if (primed_ && dt_s > Scalar(0)) {
       const JointVector<Scalar, N> raw = (qd - previous_) / dt_s;
       // Exact discretisation of a first-order lag: alpha = 1 - exp(-2 pi fc dt).
-      const Scalar alpha = Scalar(1) - Exp(-Scalar(2) * Scalar(3.14159265358979) * cutoff_hz_ * dt_s);
+      const Scalar alpha =
+          Scalar(1) - Exp(-Scalar(2) * Scalar(3.14159265358979) * cutoff_hz_ * dt_s);
       estimate_ += alpha * (raw - estimate_);
     }
     previous_ = qd;
@@ -50,7 +54,8 @@ template <typename Scalar, int N>
 JointVector<Scalar, N> ActuatorTorqueLimits(const drivers::BusLayout& layout = {}) {
   JointVector<Scalar, N> limits;
   for (int i = 0; i < N; ++i) {
-    limits[i] = static_cast<Scalar>(layout.TorqueLimitNm(i < drivers::kJoints ? i : drivers::kJoints - 1));
+    limits[i] =
+        static_cast<Scalar>(layout.TorqueLimitNm(i < drivers::kJoints ? i : drivers::kJoints - 1));
   }
   return limits;
 }
@@ -108,8 +113,9 @@ class AdmittanceReference {
  public:
   void Reset() { started_ = false; }
   // Returns q''_r; q_r and q'_r advance by explicit Euler over dt.
-  JointVector<Scalar, N> Update(const JointVector<Scalar, N>& error, const JointVector<Scalar, N>& q,
-                                const JointVector<Scalar, N>& qd, const JointVector<Scalar, N>& inertia,
+  JointVector<Scalar, N> Update(const JointVector<Scalar, N>& error,
+                                const JointVector<Scalar, N>& q, const JointVector<Scalar, N>& qd,
+                                const JointVector<Scalar, N>& inertia,
                                 const JointVector<Scalar, N>& damping, Scalar dt_s) {
     if (!started_) {
       position_ = q;

@@ -21,8 +21,8 @@ struct Interval {
 enum class MembershipKind : std::uint8_t {
   kGaussianUncertainMean,   // p = {m1, m2, sigma}: mean anywhere in [m1, m2]
   kGaussianUncertainWidth,  // p = {m, sigma_lower, sigma_upper}: sigma_lower <= sigma_upper
-  kTriangular,              // p = {a, b, c, la, lb, lc, lh}: UMF triangle a<=b<=c, LMF la<=lb<=lc of height lh
-  kTrapezoidal,             // p = {a, b, c, d, la, lb, lc, ld, lh}: UMF and LMF trapezoids, LMF height lh
+  kTriangular,   // p = {a, b, c, la, lb, lc, lh}: UMF triangle a<=b<=c, LMF la<=lb<=lc of height lh
+  kTrapezoidal,  // p = {a, b, c, d, la, lb, lc, ld, lh}: UMF and LMF trapezoids, LMF height lh
 };
 
 template <typename Scalar>
@@ -79,7 +79,8 @@ struct It2Membership {
     switch (kind) {
       case MembershipKind::kGaussianUncertainMean: {
         const Scalar m1 = p[0], m2 = p[1], sigma = p[2];
-        grade.upper = x < m1 ? Gaussian(x, m1, sigma) : (x > m2 ? Gaussian(x, m2, sigma) : Scalar(1));
+        grade.upper =
+            x < m1 ? Gaussian(x, m1, sigma) : (x > m2 ? Gaussian(x, m2, sigma) : Scalar(1));
         // The lower grade is the smaller of the two extreme Gaussians: the farther mean.
         grade.lower = x <= (m1 + m2) / Scalar(2) ? Gaussian(x, m2, sigma) : Gaussian(x, m1, sigma);
         break;

@@ -9,8 +9,10 @@
 namespace exo::control {
 
 template <typename Scalar, int kMaxRules>
-void ReduceNieTan(const RuleBase<Scalar, kMaxRules>& rb, const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
-                const typename RuleBase<Scalar, kMaxRules>::Firing& upper, Reduction<Scalar, kMaxRules>* out) {
+void ReduceNieTan(const RuleBase<Scalar, kMaxRules>& rb,
+                  const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
+                  const typename RuleBase<Scalar, kMaxRules>::Firing& upper,
+                  Reduction<Scalar, kMaxRules>* out) {
   Scalar numerator(0), denominator(0);
   for (int i = 0; i < rb.rules; ++i) {
     const Scalar w = lower[i] + upper[i];
@@ -25,8 +27,10 @@ void ReduceNieTan(const RuleBase<Scalar, kMaxRules>& rb, const typename RuleBase
 }
 
 template <typename Scalar, int kMaxRules>
-void ReduceBegianMelekMendel(const RuleBase<Scalar, kMaxRules>& rb, const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
-                           const typename RuleBase<Scalar, kMaxRules>::Firing& upper, Reduction<Scalar, kMaxRules>* out) {
+void ReduceBegianMelekMendel(const RuleBase<Scalar, kMaxRules>& rb,
+                             const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
+                             const typename RuleBase<Scalar, kMaxRules>::Firing& upper,
+                             Reduction<Scalar, kMaxRules>* out) {
   Scalar lower_sum(0), upper_sum(0), lower_num(0), upper_num(0);
   for (int i = 0; i < rb.rules; ++i) {
     const Scalar centre = (rb.yl[i] + rb.yr[i]) / Scalar(2);
@@ -47,8 +51,10 @@ void ReduceBegianMelekMendel(const RuleBase<Scalar, kMaxRules>& rb, const typena
 }
 
 template <typename Scalar, int kMaxRules>
-bool ReduceWuMendel(const RuleBase<Scalar, kMaxRules>& rb, const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
-                  const typename RuleBase<Scalar, kMaxRules>::Firing& upper, Reduction<Scalar, kMaxRules>* out) {
+bool ReduceWuMendel(const RuleBase<Scalar, kMaxRules>& rb,
+                    const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
+                    const typename RuleBase<Scalar, kMaxRules>::Firing& upper,
+                    Reduction<Scalar, kMaxRules>* out) {
   Scalar sum_lo(0), sum_hi(0), lo_yl(0), hi_yl(0), lo_yr(0), hi_yr(0), spread(0);
   for (int i = 0; i < rb.rules; ++i) {
     sum_lo += lower[i];

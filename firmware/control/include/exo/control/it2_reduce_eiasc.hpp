@@ -8,8 +8,10 @@
 namespace exo::control {
 
 template <typename Scalar, int kMaxRules>
-void ReduceEiasc(const RuleBase<Scalar, kMaxRules>& rb, const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
-               const typename RuleBase<Scalar, kMaxRules>::Firing& upper, Reduction<Scalar, kMaxRules>* out) {
+void ReduceEiasc(const RuleBase<Scalar, kMaxRules>& rb,
+                 const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
+                 const typename RuleBase<Scalar, kMaxRules>::Firing& upper,
+                 Reduction<Scalar, kMaxRules>* out) {
   Scalar base_b(0);
   for (int i = 0; i < rb.rules; ++i) {
     base_b += lower[i];

@@ -8,8 +8,10 @@
 namespace exo::control {
 
 template <typename Scalar, int kMaxRules>
-bool ReduceEnhancedKarnikMendel(const RuleBase<Scalar, kMaxRules>& rb, const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
-                              const typename RuleBase<Scalar, kMaxRules>::Firing& upper, Reduction<Scalar, kMaxRules>* out) {
+bool ReduceEnhancedKarnikMendel(const RuleBase<Scalar, kMaxRules>& rb,
+                                const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
+                                const typename RuleBase<Scalar, kMaxRules>::Firing& upper,
+                                Reduction<Scalar, kMaxRules>* out) {
   for (const bool left : {true, false}) {
     const auto& order = left ? rb.order_l : rb.order_r;
     const auto& x = left ? rb.yl : rb.yr;

@@ -8,8 +8,10 @@
 namespace exo::control {
 
 template <typename Scalar, int kMaxRules>
-bool ReduceKarnikMendel(const RuleBase<Scalar, kMaxRules>& rb, const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
-                      const typename RuleBase<Scalar, kMaxRules>::Firing& upper, Reduction<Scalar, kMaxRules>* out) {
+bool ReduceKarnikMendel(const RuleBase<Scalar, kMaxRules>& rb,
+                        const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
+                        const typename RuleBase<Scalar, kMaxRules>::Firing& upper,
+                        Reduction<Scalar, kMaxRules>* out) {
   for (const bool left : {true, false}) {
     const auto& x = left ? rb.yl : rb.yr;
     Scalar numerator(0), denominator(0);

@@ -11,8 +11,10 @@ namespace exo::control {
 // output is omega_i (A_hi + A_lo) + dA sgn(m_hi_i), with m_hi_i the offset of its upper centre
 // from the upper-firing-weighted mean (eq. 50); likewise on the lower output (eq. 51).
 template <typename Scalar, int kMaxRules>
-bool ReducePaper(const RuleBase<Scalar, kMaxRules>& rb, const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
-               const typename RuleBase<Scalar, kMaxRules>::Firing& upper, bool weighted, Reduction<Scalar, kMaxRules>* out) {
+bool ReducePaper(const RuleBase<Scalar, kMaxRules>& rb,
+                 const typename RuleBase<Scalar, kMaxRules>::Firing& lower,
+                 const typename RuleBase<Scalar, kMaxRules>::Firing& upper, bool weighted,
+                 Reduction<Scalar, kMaxRules>* out) {
   Scalar sum_hi(0), sum_lo(0), hi_wr(0), lo_wl(0), mid_sum(0), mid_wl(0);
   for (int i = 0; i < rb.rules; ++i) {
     sum_hi += upper[i];

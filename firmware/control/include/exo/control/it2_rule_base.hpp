@@ -25,26 +25,34 @@
 namespace exo::control {
 
 enum class TypeReducer : std::uint8_t {
-  kPaper,                  // eqs. (48)-(57), as printed
-  kPaperWeighted,          // eqs. (58)-(59): per-rule uncertainty weights omega_i
-  kKarnikMendel,           // exact, iterative
-  kEnhancedKarnikMendel,   // exact, Wu-Mendel 2009 initialisation and incremental sums
-  kEiasc,                  // exact, Wu-Nie 2011, no switch search
-  kNieTan,                 // closed form, approximate
-  kBegianMelekMendel,      // closed form, m = n = 1/2 by default
-  kWuMendel,               // closed-form uncertainty bounds (max form for the inner bound of y_r)
+  kPaper,                 // eqs. (48)-(57), as printed
+  kPaperWeighted,         // eqs. (58)-(59): per-rule uncertainty weights omega_i
+  kKarnikMendel,          // exact, iterative
+  kEnhancedKarnikMendel,  // exact, Wu-Mendel 2009 initialisation and incremental sums
+  kEiasc,                 // exact, Wu-Nie 2011, no switch search
+  kNieTan,                // closed form, approximate
+  kBegianMelekMendel,     // closed form, m = n = 1/2 by default
+  kWuMendel,              // closed-form uncertainty bounds (max form for the inner bound of y_r)
 };
 
 constexpr const char* TypeReducerName(TypeReducer reducer) {
   switch (reducer) {
-    case TypeReducer::kPaper: return "paper";
-    case TypeReducer::kPaperWeighted: return "paper-weighted";
-    case TypeReducer::kKarnikMendel: return "km";
-    case TypeReducer::kEnhancedKarnikMendel: return "ekm";
-    case TypeReducer::kEiasc: return "eiasc";
-    case TypeReducer::kNieTan: return "nt";
-    case TypeReducer::kBegianMelekMendel: return "bmm";
-    case TypeReducer::kWuMendel: return "wm";
+    case TypeReducer::kPaper:
+      return "paper";
+    case TypeReducer::kPaperWeighted:
+      return "paper-weighted";
+    case TypeReducer::kKarnikMendel:
+      return "km";
+    case TypeReducer::kEnhancedKarnikMendel:
+      return "ekm";
+    case TypeReducer::kEiasc:
+      return "eiasc";
+    case TypeReducer::kNieTan:
+      return "nt";
+    case TypeReducer::kBegianMelekMendel:
+      return "bmm";
+    case TypeReducer::kWuMendel:
+      return "wm";
   }
   return "unknown";
 }
@@ -57,10 +65,14 @@ constexpr ReducerSet ReducerBit(TypeReducer reducer) {
 inline constexpr ReducerSet kAllReducers = 0xFF;
 // What the firmware runs: the paper's closed form (eqs. 48-57).
 inline constexpr ReducerSet kFirmwareReducers = ReducerBit(TypeReducer::kPaper);
-constexpr bool Contains(ReducerSet set, TypeReducer reducer) { return (set & ReducerBit(reducer)) != 0; }
+constexpr bool Contains(ReducerSet set, TypeReducer reducer) {
+  return (set & ReducerBit(reducer)) != 0;
+}
 
 // Whether the reducer's output is a weighted average of the consequents (zeta vectors defined).
-constexpr bool HasWeights(TypeReducer reducer) { return reducer != TypeReducer::kWuMendel; }
+constexpr bool HasWeights(TypeReducer reducer) {
+  return reducer != TypeReducer::kWuMendel;
+}
 
 // Whether the reducer reads the consequents in sorted order (the exact ones and Wu-Mendel's
 // end points).
@@ -80,7 +92,7 @@ struct Reduction {
   Scalar y_l_min{0}, y_l_max{0}, y_r_min{0}, y_r_max{0};
   std::uint8_t iterations_l = 0;  // KM/EKM: weighted sums evaluated; EIASC: points moved
   std::uint8_t iterations_r = 0;
-  bool fallback = false;          // no rule fired, or a closed form had no defined value
+  bool fallback = false;  // no rule fired, or a closed form had no defined value
 };
 
 template <typename Scalar, int kMaxRules>
@@ -107,7 +119,8 @@ struct RuleBase {
     InsertionSort(order_l, yl);
     InsertionSort(order_r, yr);
   }
-  void InsertionSort(std::array<std::uint8_t, kMaxRules>& order, const std::array<Scalar, kMaxRules>& key) const {
+  void InsertionSort(std::array<std::uint8_t, kMaxRules>& order,
+                     const std::array<Scalar, kMaxRules>& key) const {
     for (int i = 1; i < rules; ++i) {
       const std::uint8_t moving = order[i];
       int j = i - 1;
@@ -134,7 +147,8 @@ struct RuleBase {
   // Weights of the left end with the first `k` points (in yl order) on the upper firing, or of
   // the right end with the first `k` points (in yr order) on the lower firing; normalised into
   // zeta. Returns false when the weights sum to zero.
-  bool SwitchWeights(bool left, int k, const RuleFiring<Scalar, kMaxRules>& lower, const RuleFiring<Scalar, kMaxRules>& upper, Scalar* y,
+  bool SwitchWeights(bool left, int k, const RuleFiring<Scalar, kMaxRules>& lower,
+                     const RuleFiring<Scalar, kMaxRules>& upper, Scalar* y,
                      std::array<Scalar, kMaxRules>* zeta) const {
     const auto& order = left ? order_l : order_r;
     const auto& x = left ? yl : yr;

@@ -96,7 +96,8 @@ class CentreOfSets {
     Scalar upper_sum(0);
     for (int i = 0; i < rb_.rules; ++i) {
       upper[i] = (IsFinite(upper_in[i]) && upper_in[i] > Scalar(0)) ? upper_in[i] : Scalar(0);
-      const Scalar lo = (IsFinite(lower_in[i]) && lower_in[i] > Scalar(0)) ? lower_in[i] : Scalar(0);
+      const Scalar lo =
+          (IsFinite(lower_in[i]) && lower_in[i] > Scalar(0)) ? lower_in[i] : Scalar(0);
       lower[i] = lo < upper[i] ? lo : upper[i];
       upper_sum += upper[i];
     }
@@ -110,7 +111,8 @@ class CentreOfSets {
     switch (reducer) {
       case TypeReducer::kPaper:
       case TypeReducer::kPaperWeighted:
-        if constexpr (Contains(kReducers, TypeReducer::kPaper) || Contains(kReducers, TypeReducer::kPaperWeighted)) {
+        if constexpr (Contains(kReducers, TypeReducer::kPaper) ||
+                      Contains(kReducers, TypeReducer::kPaperWeighted)) {
           if (!ReducePaper(rb_, lower, upper, reducer == TypeReducer::kPaperWeighted, &result)) {
             return rb_.Fallback();
           }
@@ -161,7 +163,6 @@ class CentreOfSets {
   }
 
  private:
-
  private:
   RuleBase<Scalar, kMaxRules> rb_{};
 };

@@ -23,8 +23,8 @@ struct NoParams {};
 template <typename Derived, typename Scalar, int N, typename Params>
 class ModelBasedController {
  public:
-  Status Configure(const model::Chain<Scalar, N>& nominal, const FeedforwardParams<Scalar, N>& feedforward,
-                   const Params& params) {
+  Status Configure(const model::Chain<Scalar, N>& nominal,
+                   const FeedforwardParams<Scalar, N>& feedforward, const Params& params) {
     if (!Derived::Valid(params)) {
       return Status::kInvalidArgument;
     }
@@ -67,7 +67,9 @@ class ModelBasedController {
 
  protected:
   // Defaults for laws that need no hook.
-  static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) { return p; }
+  static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) {
+    return p;
+  }
   Status ConfigureLaw() { return Status::kOk; }
   void ResetLaw() {}
 

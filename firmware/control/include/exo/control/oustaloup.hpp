@@ -42,29 +42,38 @@ enum class OustaloupCheck : std::uint8_t {
 
 constexpr const char* OustaloupCheckMessage(OustaloupCheck check) {
   switch (check) {
-    case OustaloupCheck::kOk: return "ok";
-    case OustaloupCheck::kOrderOutOfRange: return "order must lie in (-2, 2)";
-    case OustaloupCheck::kNoSections: return "at least one section is needed";
-    case OustaloupCheck::kTooManySections: return "more sections than the operator's capacity";
-    case OustaloupCheck::kBandInvalid: return "band must satisfy 0 < wb < wh (finite)";
-    case OustaloupCheck::kSampleTimeInvalid: return "sample time must be positive and finite";
-    case OustaloupCheck::kBandAboveNyquist: return "wh must lie below the Nyquist frequency pi/Ts";
+    case OustaloupCheck::kOk:
+      return "ok";
+    case OustaloupCheck::kOrderOutOfRange:
+      return "order must lie in (-2, 2)";
+    case OustaloupCheck::kNoSections:
+      return "at least one section is needed";
+    case OustaloupCheck::kTooManySections:
+      return "more sections than the operator's capacity";
+    case OustaloupCheck::kBandInvalid:
+      return "band must satisfy 0 < wb < wh (finite)";
+    case OustaloupCheck::kSampleTimeInvalid:
+      return "sample time must be positive and finite";
+    case OustaloupCheck::kBandAboveNyquist:
+      return "wh must lie below the Nyquist frequency pi/Ts";
   }
   return "unknown";
 }
 
 struct OustaloupSpec {
-  double order = -0.5;             // r; r < 0 is a fractional integral
-  int sections = 21;               // M first-order sections
-  double band_low_rad_s = 1e-3;    // wb
-  double band_high_rad_s = 1e3;    // wh
-  double sample_time_s = 1e-3;     // Ts
+  double order = -0.5;           // r; r < 0 is a fractional integral
+  int sections = 21;             // M first-order sections
+  double band_low_rad_s = 1e-3;  // wb
+  double band_high_rad_s = 1e3;  // wh
+  double sample_time_s = 1e-3;   // Ts
   Discretization discretization = Discretization::kTustin;
 };
 
 // FOMCON's oustafod(r, N, ...) (and the paper's "N = 10") builds 2N + 1 sections; Xue's
 // ousta_fod(r, N, ...) builds N. Both are the same family; this converts the former.
-constexpr int SectionsFromFomconN(int fomcon_n) { return 2 * fomcon_n + 1; }
+constexpr int SectionsFromFomconN(int fomcon_n) {
+  return 2 * fomcon_n + 1;
+}
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -125,8 +134,10 @@ OustaloupCheck DesignOustaloup(const OustaloupSpec& spec, OustaloupDesign<kMaxSe
   design->sections = spec.sections;
   design->gain = std::pow(spec.band_high_rad_s, spec.order);
   for (int k = 1; k <= spec.sections; ++k) {
-    design->zeros_rad_s[k - 1] = std::exp(log_low + log_span * (2.0 * k - 1.0 - spec.order) / (2.0 * m));
-    design->poles_rad_s[k - 1] = std::exp(log_low + log_span * (2.0 * k - 1.0 + spec.order) / (2.0 * m));
+    design->zeros_rad_s[k - 1] =
+        std::exp(log_low + log_span * (2.0 * k - 1.0 - spec.order) / (2.0 * m));
+    design->poles_rad_s[k - 1] =
+        std::exp(log_low + log_span * (2.0 * k - 1.0 + spec.order) / (2.0 * m));
   }
   return OustaloupCheck::kOk;
 }
@@ -215,7 +226,8 @@ class FractionalOperator {
     double input_gain = 1.0;
     const OustaloupCheck check = DiscretizeOustaloup<kMaxSections>(
         spec, &input_gain, [&sections](int k, const SectionCoefficients& c) {
-          sections[k] = {static_cast<Scalar>(c.beta), static_cast<Scalar>(c.delta), static_cast<Scalar>(c.residue)};
+          sections[k] = {static_cast<Scalar>(c.beta), static_cast<Scalar>(c.delta),
+                         static_cast<Scalar>(c.residue)};
           return true;
         });
     if (check != OustaloupCheck::kOk) {

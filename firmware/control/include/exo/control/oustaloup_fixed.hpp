@@ -102,12 +102,13 @@ class FractionalOperator<Fixed<F>, kMaxSections, kCompensated> {
 
   // One sample, O(M). Fixed-point inputs are always finite: nothing is refused.
   Scalar Step(Scalar input) {
-    std::int64_t x = fixed_operator::Scale(static_cast<std::int64_t>(input.raw()) * (std::int64_t{1} << kToState),
-                                           input_gain_);
+    std::int64_t x = fixed_operator::Scale(
+        static_cast<std::int64_t>(input.raw()) * (std::int64_t{1} << kToState), input_gain_);
     for (int k = 0; k < sections_; ++k) {
       const Section& c = coefficients_[k];
       SectionState& s = states_[k];
-      const std::int64_t drive = tustin_ ? fixed_operator::Scale(x + s.previous_input, c.beta) : s.previous_input;
+      const std::int64_t drive =
+          tustin_ ? fixed_operator::Scale(x + s.previous_input, c.beta) : s.previous_input;
       s.v += drive - fixed_operator::Scale(s.v, c.delta);
       s.previous_input = x;
       x += fixed_operator::Scale(s.v, c.residue);

@@ -19,32 +19,36 @@ namespace exo::control {
 
 template <typename Scalar, int N>
 struct PassivityParams {
-  JointVector<Scalar, N> virtual_inertia = JointVector<Scalar, N>::Constant(Scalar(0.05));  // M_d [kg m^2]
-  JointVector<Scalar, N> virtual_damping = JointVector<Scalar, N>::Constant(Scalar(0.5));   // B_d [N m s/rad]
-  Scalar lambda{10};          // L [1/s]
-  Scalar damping{2};          // K_D [N m s/rad]
-  Scalar rate_links{0.5};     // Gamma for the link scales
-  Scalar rate_viscous{0.05};  // Gamma for viscous friction
-  Scalar rate_coulomb{0.5};   // Gamma for Coulomb friction
-  Scalar scale_min{0.5};      // bounds of the link scales
+  JointVector<Scalar, N> virtual_inertia =
+      JointVector<Scalar, N>::Constant(Scalar(0.05));  // M_d [kg m^2]
+  JointVector<Scalar, N> virtual_damping =
+      JointVector<Scalar, N>::Constant(Scalar(0.5));  // B_d [N m s/rad]
+  Scalar lambda{10};                                  // L [1/s]
+  Scalar damping{2};                                  // K_D [N m s/rad]
+  Scalar rate_links{0.5};                             // Gamma for the link scales
+  Scalar rate_viscous{0.05};                          // Gamma for viscous friction
+  Scalar rate_coulomb{0.5};                           // Gamma for Coulomb friction
+  Scalar scale_min{0.5};                              // bounds of the link scales
   Scalar scale_max{2.0};
-  Scalar viscous_max{0.1};    // [N m s/rad]
-  Scalar coulomb_max{1.0};    // [N m]
+  Scalar viscous_max{0.1};  // [N m s/rad]
+  Scalar coulomb_max{1.0};  // [N m]
   Scalar coulomb_width_rad_s{0.05};
 };
 
 template <typename Scalar, int N>
-class PassivityController
-    : public ModelBasedController<PassivityController<Scalar, N>, Scalar, N, PassivityParams<Scalar, N>> {
-  using Base = ModelBasedController<PassivityController<Scalar, N>, Scalar, N, PassivityParams<Scalar, N>>;
+class PassivityController : public ModelBasedController<PassivityController<Scalar, N>, Scalar, N,
+                                                        PassivityParams<Scalar, N>> {
+  using Base =
+      ModelBasedController<PassivityController<Scalar, N>, Scalar, N, PassivityParams<Scalar, N>>;
   friend Base;
   using Base::feedforward_;
   using Base::params_;
 
   static bool Valid(const PassivityParams<Scalar, N>& p) {
-    return (p.virtual_inertia.array() > Scalar(0)).all() && (p.virtual_damping.array() >= Scalar(0)).all() &&
-           p.lambda >= Scalar(0) && p.damping >= Scalar(0) && p.rate_links >= Scalar(0) &&
-           p.scale_min > Scalar(0) && p.scale_max >= p.scale_min && p.coulomb_width_rad_s > Scalar(0);
+    return (p.virtual_inertia.array() > Scalar(0)).all() &&
+           (p.virtual_damping.array() >= Scalar(0)).all() && p.lambda >= Scalar(0) &&
+           p.damping >= Scalar(0) && p.rate_links >= Scalar(0) && p.scale_min > Scalar(0) &&
+           p.scale_max >= p.scale_min && p.coulomb_width_rad_s > Scalar(0);
   }
 
   void ResetLaw() {
@@ -54,8 +58,8 @@ class PassivityController
     coulomb_ = feedforward_.params().coulomb_nm;
   }
 
-  JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f, Scalar dt_s,
-                             ControlOutput<Scalar, N>* out) {
+  JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f,
+                             Scalar dt_s, ControlOutput<Scalar, N>* out) {
     const JointVector<Scalar, N> qdd_ref = reference_.Update(
         f.error, m.q, m.qd, params_.virtual_inertia, params_.virtual_damping, dt_s);
     const JointVector<Scalar, N> position_error = m.q - reference_.position();
@@ -64,8 +68,8 @@ class PassivityController
     const JointVector<Scalar, N> qdd_r = qdd_ref - params_.lambda * velocity_error;
     const JointVector<Scalar, N> s = m.qd - qd_r;
 
-    const model::MatrixN<Scalar, N> y =
-        model::LinkContributions(feedforward_.chain(), feedforward_.kinematics(), m.qd, qd_r, qdd_r);
+    const model::MatrixN<Scalar, N> y = model::LinkContributions(
+        feedforward_.chain(), feedforward_.kinematics(), m.qd, qd_r, qdd_r);
     JointVector<Scalar, N> coulomb_regressor;
     for (int i = 0; i < N; ++i) {
       coulomb_regressor[i] = Tanh(m.qd[i] / params_.coulomb_width_rad_s);

@@ -15,10 +15,12 @@ namespace exo::control {
 
 template <typename Scalar, int N>
 struct AdmittanceParams {
-  JointVector<Scalar, N> virtual_inertia = JointVector<Scalar, N>::Constant(Scalar(0.05));  // M_v [kg m^2]
-  JointVector<Scalar, N> virtual_damping = JointVector<Scalar, N>::Constant(Scalar(0.5));   // B_v [N m s/rad]
-  Scalar stiffness{30};  // K_p [N m/rad]
-  Scalar damping{2};     // K_d [N m s/rad]
+  JointVector<Scalar, N> virtual_inertia =
+      JointVector<Scalar, N>::Constant(Scalar(0.05));  // M_v [kg m^2]
+  JointVector<Scalar, N> virtual_damping =
+      JointVector<Scalar, N>::Constant(Scalar(0.5));  // B_v [N m s/rad]
+  Scalar stiffness{30};                               // K_p [N m/rad]
+  Scalar damping{2};                                  // K_d [N m s/rad]
 };
 
 // Both references compensate the nominal friction.
@@ -29,7 +31,8 @@ FeedforwardParams<Scalar, N> WithFriction(FeedforwardParams<Scalar, N> p) {
 }
 
 template <typename Scalar, int N>
-class GravityCompensation : public ModelBasedController<GravityCompensation<Scalar, N>, Scalar, N, NoParams> {
+class GravityCompensation
+    : public ModelBasedController<GravityCompensation<Scalar, N>, Scalar, N, NoParams> {
   using Base = ModelBasedController<GravityCompensation<Scalar, N>, Scalar, N, NoParams>;
   friend Base;
 
@@ -37,35 +40,38 @@ class GravityCompensation : public ModelBasedController<GravityCompensation<Scal
   static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) {
     return WithFriction(p);
   }
-  JointVector<Scalar, N> Law(const Measurements<Scalar, N>&, const Feedforward<Scalar, N>& f, Scalar,
-                             ControlOutput<Scalar, N>*) {
+  JointVector<Scalar, N> Law(const Measurements<Scalar, N>&, const Feedforward<Scalar, N>& f,
+                             Scalar, ControlOutput<Scalar, N>*) {
     return f.terms.gravity + f.friction;
   }
 };
 
 template <typename Scalar, int N>
-class AdmittanceController
-    : public ModelBasedController<AdmittanceController<Scalar, N>, Scalar, N, AdmittanceParams<Scalar, N>> {
-  using Base = ModelBasedController<AdmittanceController<Scalar, N>, Scalar, N, AdmittanceParams<Scalar, N>>;
+class AdmittanceController : public ModelBasedController<AdmittanceController<Scalar, N>, Scalar, N,
+                                                         AdmittanceParams<Scalar, N>> {
+  using Base =
+      ModelBasedController<AdmittanceController<Scalar, N>, Scalar, N, AdmittanceParams<Scalar, N>>;
   friend Base;
   using Base::params_;
 
   static bool Valid(const AdmittanceParams<Scalar, N>& p) {
-    return (p.virtual_inertia.array() > Scalar(0)).all() && (p.virtual_damping.array() >= Scalar(0)).all() &&
-           p.stiffness >= Scalar(0) && p.damping >= Scalar(0);
+    return (p.virtual_inertia.array() > Scalar(0)).all() &&
+           (p.virtual_damping.array() >= Scalar(0)).all() && p.stiffness >= Scalar(0) &&
+           p.damping >= Scalar(0);
   }
   static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) {
     return WithFriction(p);
   }
   void ResetLaw() { reference_.Reset(); }
 
-  JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f, Scalar dt_s,
-                             ControlOutput<Scalar, N>* out) {
+  JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f,
+                             Scalar dt_s, ControlOutput<Scalar, N>* out) {
     const JointVector<Scalar, N> qdd_ref = reference_.Update(
         f.error, m.q, m.qd, params_.virtual_inertia, params_.virtual_damping, dt_s);
     out->surface = reference_.velocity() - m.qd;
     return f.terms.mass * qdd_ref + f.terms.coriolis + f.terms.gravity + f.friction +
-           params_.stiffness * (reference_.position() - m.q) + params_.damping * (reference_.velocity() - m.qd);
+           params_.stiffness * (reference_.position() - m.q) +
+           params_.damping * (reference_.velocity() - m.qd);
   }
 
   AdmittanceReference<Scalar, N> reference_;

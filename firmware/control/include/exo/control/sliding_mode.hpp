@@ -31,7 +31,7 @@ struct SlidingModeParams {
   double order1 = -0.5;
   double order2 = -0.8;
   Scalar gamma{1.5};
-  int sections = 21;          // FOMCON N = 10
+  int sections = 21;  // FOMCON N = 10
   double band_low_rad_s = 1e-3;
   double band_high_rad_s = 1e3;
   double sample_time_s = 1e-3;  // control period the operators are designed for
@@ -56,16 +56,18 @@ template <typename Scalar, int N, int kSections = 21, ReducerSet kReducers = kAl
 class SlidingModeController
     : public ModelBasedController<SlidingModeController<Scalar, N, kSections, kReducers>, Scalar, N,
                                   SlidingModeParams<Scalar>> {
-  using Base = ModelBasedController<SlidingModeController<Scalar, N, kSections, kReducers>, Scalar, N,
-                                    SlidingModeParams<Scalar>>;
+  using Base = ModelBasedController<SlidingModeController<Scalar, N, kSections, kReducers>, Scalar,
+                                    N, SlidingModeParams<Scalar>>;
   friend Base;
   using Base::feedforward_;
   using Base::params_;
 
  public:
   Status Configure(ControllerKind kind, const model::Chain<Scalar, N>& nominal,
-                   const FeedforwardParams<Scalar, N>& feedforward, const SlidingModeParams<Scalar>& params) {
-    if (kind != ControllerKind::kSmc && kind != ControllerKind::kFitsmc && kind != ControllerKind::kAfitsmc) {
+                   const FeedforwardParams<Scalar, N>& feedforward,
+                   const SlidingModeParams<Scalar>& params) {
+    if (kind != ControllerKind::kSmc && kind != ControllerKind::kFitsmc &&
+        kind != ControllerKind::kAfitsmc) {
       return Status::kInvalidArgument;
     }
     const ControllerKind previous = kind_;
@@ -90,9 +92,9 @@ class SlidingModeController
     // reaches the joint's torque limit.
     log_k3_ = params_.k3 > Scalar(1) ? Log(params_.k3) : Scalar(0);
     for (int i = 0; i < N; ++i) {
-      exponential_cap_[i] = log_k3_ > Scalar(0)
-                                ? Log(Scalar(1) + feedforward_.params().torque_limit_nm[i]) / log_k3_
-                                : Scalar(0);
+      exponential_cap_[i] =
+          log_k3_ > Scalar(0) ? Log(Scalar(1) + feedforward_.params().torque_limit_nm[i]) / log_k3_
+                              : Scalar(0);
     }
     if (kind_ != ControllerKind::kSmc) {
       for (int i = 0; i < N; ++i) {
@@ -130,14 +132,15 @@ class SlidingModeController
     }
   }
 
-  JointVector<Scalar, N> Law(const Measurements<Scalar, N>&, const Feedforward<Scalar, N>& f, Scalar dt_s,
-                             ControlOutput<Scalar, N>* out) {
+  JointVector<Scalar, N> Law(const Measurements<Scalar, N>&, const Feedforward<Scalar, N>& f,
+                             Scalar dt_s, ControlOutput<Scalar, N>* out) {
     JointVector<Scalar, N> u = f.model_torque;
     for (int i = 0; i < N; ++i) {
       const Scalar e = f.error[i];
       Scalar feedback(0);
       if (kind_ == ControllerKind::kSmc) {
-        integral_[i] = Clamp(integral_[i] + e * dt_s, -params_.integral_limit_nms, params_.integral_limit_nms);
+        integral_[i] =
+            Clamp(integral_[i] + e * dt_s, -params_.integral_limit_nms, params_.integral_limit_nms);
         feedback = params_.alpha1 * integral_[i];
       } else {
         feedback = params_.alpha1 * operator1_[i].Step(e) +
@@ -172,8 +175,12 @@ class SlidingModeController
   }
 
   OustaloupSpec Spec(double order) const {
-    return OustaloupSpec{order, params_.sections, params_.band_low_rad_s, params_.band_high_rad_s,
-                         params_.sample_time_s, Discretization::kTustin};
+    return OustaloupSpec{order,
+                         params_.sections,
+                         params_.band_low_rad_s,
+                         params_.band_high_rad_s,
+                         params_.sample_time_s,
+                         Discretization::kTustin};
   }
 
   // The reaching law. SMC: K1 sgn s. FITSMC: K1 sgn s + K2 |s|^0.5 sgn s + (K3^|s| - 1) sgn s, with

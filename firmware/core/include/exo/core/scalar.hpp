@@ -20,22 +20,54 @@ inline bool IsFinite(Scalar x) {
   return std::isfinite(x);
 }
 
-inline double Abs(double x) { return std::fabs(x); }
-inline float Abs(float x) { return std::fabs(x); }
-inline double Sqrt(double x) { return std::sqrt(x); }
-inline float Sqrt(float x) { return std::sqrt(x); }
-inline double Sin(double x) { return std::sin(x); }
-inline float Sin(float x) { return std::sin(x); }
-inline double Cos(double x) { return std::cos(x); }
-inline float Cos(float x) { return std::cos(x); }
-inline double Log(double x) { return std::log(x); }
-inline float Log(float x) { return std::log(x); }
-inline double Tanh(double x) { return std::tanh(x); }
-inline float Tanh(float x) { return std::tanh(x); }
-inline double Floor(double x) { return std::floor(x); }
-inline float Floor(float x) { return std::floor(x); }
-inline double Pow(double x, double p) { return std::pow(x, p); }
-inline float Pow(float x, float p) { return std::pow(x, p); }
+inline double Abs(double x) {
+  return std::fabs(x);
+}
+inline float Abs(float x) {
+  return std::fabs(x);
+}
+inline double Sqrt(double x) {
+  return std::sqrt(x);
+}
+inline float Sqrt(float x) {
+  return std::sqrt(x);
+}
+inline double Sin(double x) {
+  return std::sin(x);
+}
+inline float Sin(float x) {
+  return std::sin(x);
+}
+inline double Cos(double x) {
+  return std::cos(x);
+}
+inline float Cos(float x) {
+  return std::cos(x);
+}
+inline double Log(double x) {
+  return std::log(x);
+}
+inline float Log(float x) {
+  return std::log(x);
+}
+inline double Tanh(double x) {
+  return std::tanh(x);
+}
+inline float Tanh(float x) {
+  return std::tanh(x);
+}
+inline double Floor(double x) {
+  return std::floor(x);
+}
+inline float Floor(float x) {
+  return std::floor(x);
+}
+inline double Pow(double x, double p) {
+  return std::pow(x, p);
+}
+inline float Pow(float x, float p) {
+  return std::pow(x, p);
+}
 
 // sign(x) with sign(0) = 0.
 template <typename Scalar>
@@ -77,7 +109,9 @@ inline Scalar SignedPow(Scalar x, Scalar p) {
 // degree-6 Taylor polynomial (truncation below 1.3e-7 relative), then 2^n through the exponent
 // bits; about 25 instructions on a Cortex-M4F instead of a library call. Saturates to 0 below
 // -87 and to FLT_MAX above 88; NaN in, NaN out.
-inline double Exp(double x) { return std::exp(x); }
+inline double Exp(double x) {
+  return std::exp(x);
+}
 inline float Exp(float x) {
   if (!(x > -87.0F)) {
     return x != x ? x : 0.0F;

@@ -28,15 +28,16 @@ struct Link {
   Vector3<Scalar> translation = Vector3<Scalar>::Zero();   // p_i [m], in the frame after Rz(q_i)
   Scalar mass{0};                                          // [kg]
   Vector3<Scalar> com = Vector3<Scalar>::Zero();           // centre of mass in frame i [m]
-  Matrix3<Scalar> inertia = Matrix3<Scalar>::Zero();       // about the centre of mass, frame i [kg m^2]
+  Matrix3<Scalar> inertia = Matrix3<Scalar>::Zero();  // about the centre of mass, frame i [kg m^2]
 };
 
 template <typename Scalar, int kJoints>
 struct Chain {
   static constexpr int kDof = kJoints;
   std::array<Link<Scalar>, kJoints> links{};
-  Vector3<Scalar> gravity = Vector3<Scalar>::Zero();       // gravitational acceleration, base frame [m/s^2]
-  Vector3<Scalar> tool_point = Vector3<Scalar>::Zero();    // cuff point in the last frame [m]
+  Vector3<Scalar> gravity =
+      Vector3<Scalar>::Zero();  // gravitational acceleration, base frame [m/s^2]
+  Vector3<Scalar> tool_point = Vector3<Scalar>::Zero();  // cuff point in the last frame [m]
 
   // Converts every parameter to another scalar type (the firmware's nominal model is designed in
   // double and run in float on a Cortex-M4F).

@@ -57,7 +57,8 @@ void ComputeKinematics(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& 
 }
 
 template <typename Scalar, int N>
-Kinematics<Scalar, N> ComputeKinematics(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& q) {
+Kinematics<Scalar, N> ComputeKinematics(const Chain<Scalar, N>& chain,
+                                        const VectorN<Scalar, N>& q) {
   Kinematics<Scalar, N> kin;
   ComputeKinematics(chain, q, &kin);
   return kin;
@@ -195,13 +196,14 @@ VectorN<Scalar, N> CoriolisTimesVelocity(const Chain<Scalar, N>& chain,
 // C is the factorisation sum_k m J_v^T J_v' + J_w^T I J_w' + J_w^T [w] I J_w, for which M' - 2C
 // is skew-symmetric (tested), with C(q, q') q' equal to Newton-Euler's.
 template <typename Scalar, int N>
-MatrixN<Scalar, N> LinkContributions(const Chain<Scalar, N>& chain, const Kinematics<Scalar, N>& kin,
-                                     const VectorN<Scalar, N>& qd, const VectorN<Scalar, N>& v,
-                                     const VectorN<Scalar, N>& a, bool with_gravity = true) {
+MatrixN<Scalar, N> LinkContributions(const Chain<Scalar, N>& chain,
+                                     const Kinematics<Scalar, N>& kin, const VectorN<Scalar, N>& qd,
+                                     const VectorN<Scalar, N>& v, const VectorN<Scalar, N>& a,
+                                     bool with_gravity = true) {
   MatrixN<Scalar, N> y = MatrixN<Scalar, N>::Zero();
-  Vector3<Scalar> w = Vector3<Scalar>::Zero();      // actual angular velocity
-  Vector3<Scalar> w_ref = Vector3<Scalar>::Zero();  // J_w v
-  Vector3<Scalar> dw_ref = Vector3<Scalar>::Zero(); // J_w a + J_w' v
+  Vector3<Scalar> w = Vector3<Scalar>::Zero();       // actual angular velocity
+  Vector3<Scalar> w_ref = Vector3<Scalar>::Zero();   // J_w v
+  Vector3<Scalar> dw_ref = Vector3<Scalar>::Zero();  // J_w a + J_w' v
   Vector3<Scalar> origin_acceleration =
       with_gravity ? Vector3<Scalar>(-chain.gravity) : Vector3<Scalar>::Zero();
   for (int k = 0; k < N; ++k) {
@@ -213,7 +215,8 @@ MatrixN<Scalar, N> LinkContributions(const Chain<Scalar, N>& chain, const Kinema
     const Vector3<Scalar> to_next = kin.origin[k + 1] - kin.origin[k];
     const Vector3<Scalar> com_acceleration =
         origin_acceleration + dw_ref.cross(to_com) + w_ref.cross(w.cross(to_com));
-    origin_acceleration = origin_acceleration + dw_ref.cross(to_next) + w_ref.cross(w.cross(to_next));
+    origin_acceleration =
+        origin_acceleration + dw_ref.cross(to_next) + w_ref.cross(w.cross(to_next));
     const Vector3<Scalar> f = chain.links[k].mass * com_acceleration;
     const Vector3<Scalar> n = kin.inertia[k] * dw_ref + w.cross(kin.inertia[k] * w_ref);
     for (int i = 0; i <= k; ++i) {
@@ -229,9 +232,9 @@ struct ModelTerms {
   Vector3<Scalar> tool;           // cuff position [m]
   Matrix3<Scalar> tool_rotation;  // orientation of the last frame (the cuff sensor's) in the base
   Jacobian<Scalar, N> jacobian;   // cuff translational Jacobian [m/rad]
-  MatrixN<Scalar, N> mass;       // M(q) [kg m^2]
-  VectorN<Scalar, N> coriolis;   // C(q, q') q' [N m]
-  VectorN<Scalar, N> gravity;    // G(q) [N m]
+  MatrixN<Scalar, N> mass;        // M(q) [kg m^2]
+  VectorN<Scalar, N> coriolis;    // C(q, q') q' [N m]
+  VectorN<Scalar, N> gravity;     // G(q) [N m]
 };
 
 // From kinematics already computed for this q (callers that need them too compute them once).

@@ -46,7 +46,8 @@ void SetTubeWithDistalMass(const Vector3<Scalar>& a, const Vector3<Scalar>& b, S
                            Scalar distal_kg, Scalar radius_m, Link<Scalar>* link) {
   const Vector3<Scalar> mid = (a + b) / Scalar(2);
   const Scalar total = tube_kg + distal_kg;
-  const Vector3<Scalar> com = total > Scalar(0) ? Vector3<Scalar>((tube_kg * mid + distal_kg * b) / total) : mid;
+  const Vector3<Scalar> com =
+      total > Scalar(0) ? Vector3<Scalar>((tube_kg * mid + distal_kg * b) / total) : mid;
   const Vector3<Scalar> axis = b - a;
   const Scalar length = axis.norm();
   Matrix3<Scalar> tube = Matrix3<Scalar>::Identity() * (tube_kg * radius_m * radius_m);  // axial
@@ -60,7 +61,8 @@ void SetTubeWithDistalMass(const Vector3<Scalar>& a, const Vector3<Scalar>& b, S
   }
   link->mass = total;
   link->com = com;
-  link->inertia = tube + tube_kg * ParallelAxis<Scalar>(mid - com) + distal_kg * ParallelAxis<Scalar>(b - com);
+  link->inertia =
+      tube + tube_kg * ParallelAxis<Scalar>(mid - com) + distal_kg * ParallelAxis<Scalar>(b - com);
 }
 
 // The chain of eqs. (3)-(7). Each printed rotation block is reproduced exactly; the translations

@@ -23,17 +23,17 @@ using Vec3 = Eigen::Vector3d;
 template <int N>
 struct PlantParams {
   model::Chain<double, N> chain{};
-  Vec<N> armature_kgm2 = Vec<N>::Zero();          // reflected rotor inertia at the output
-  Vec<N> viscous_nms = Vec<N>::Zero();            // [N m s/rad]
-  Vec<N> coulomb_nm = Vec<N>::Zero();             // [N m]
-  double coulomb_width_rad_s = 0.02;              // tanh smoothing
+  Vec<N> armature_kgm2 = Vec<N>::Zero();           // reflected rotor inertia at the output
+  Vec<N> viscous_nms = Vec<N>::Zero();             // [N m s/rad]
+  Vec<N> coulomb_nm = Vec<N>::Zero();              // [N m]
+  double coulomb_width_rad_s = 0.02;               // tanh smoothing
   Vec<N> torque_limit_nm = Vec<N>::Constant(1e9);  // actuator saturation
   double hand_mass_kg = 1.5;
   double hand_damping_nsm = 10.0;
   double hand_stiffness_nm = 100.0;
   double cuff_stiffness_nm = 2000.0;
   double cuff_damping_nsm = 20.0;
-  bool human_attached = true;                     // false: no cuff, no hand (free exoskeleton)
+  bool human_attached = true;  // false: no cuff, no hand (free exoskeleton)
 };
 
 template <int N>
@@ -106,7 +106,8 @@ class Plant {
     for (int k = 0; k < N; ++k) {
       potential -= params_.chain.links[k].mass * params_.chain.gravity.dot(kin.com[k]);
     }
-    const Vec<N> momentum = (mass + Eigen::Matrix<double, N, N>(params_.armature_kgm2.asDiagonal())) * state_.qd;
+    const Vec<N> momentum =
+        (mass + Eigen::Matrix<double, N, N>(params_.armature_kgm2.asDiagonal())) * state_.qd;
     return 0.5 * state_.qd.dot(momentum) + potential;
   }
 

@@ -39,33 +39,44 @@ struct SensorParams {
 struct FaultPlan {
   double start_s = 0.0;
   std::array<double, 2> loss_probability{};  // per bus: each frame the plant sends is lost
-  int late_motor = -1;          // its replies are held back and sent after the next SYNC
-  int silent_motor = -1;        // stops answering
-  int out_of_range_motor = -1;  // its replies report a position at the end of the motor's range
-  bool sensor_stuck = false;    // repeats the last sample it sent, whatever the force
-  bool sensor_silent = false;   // stops sending samples
-  bool sensor_overload = false; // sets the overload flag in its samples
-  int garbage_per_tick = 0;     // random frames (ID, DLC, payload) per tick on each bus
+  int late_motor = -1;           // its replies are held back and sent after the next SYNC
+  int silent_motor = -1;         // stops answering
+  int out_of_range_motor = -1;   // its replies report a position at the end of the motor's range
+  bool sensor_stuck = false;     // repeats the last sample it sent, whatever the force
+  bool sensor_silent = false;    // stops sending samples
+  bool sensor_overload = false;  // sets the overload flag in its samples
+  int garbage_per_tick = 0;      // random frames (ID, DLC, payload) per tick on each bus
   std::uint64_t seed = 7;
 
   bool any() const {
-    return loss_probability[0] > 0 || loss_probability[1] > 0 || late_motor >= 0 || silent_motor >= 0 ||
-           out_of_range_motor >= 0 || sensor_stuck || sensor_silent || sensor_overload || garbage_per_tick > 0;
+    return loss_probability[0] > 0 || loss_probability[1] > 0 || late_motor >= 0 ||
+           silent_motor >= 0 || out_of_range_motor >= 0 || sensor_stuck || sensor_silent ||
+           sensor_overload || garbage_per_tick > 0;
   }
 };
 
 // Worst-case bits of a classic standard-ID frame incl. interframe space: 55 + 10 n.
-constexpr int WorstCaseFrameBits(int dlc) { return 55 + 10 * dlc; }
+constexpr int WorstCaseFrameBits(int dlc) {
+  return 55 + 10 * dlc;
+}
 
 class PlantPeer {
  public:
   static constexpr int N = drivers::kJoints;
 
   // The plant steps `period_us` per SYNC; the devices sit where `layout` says.
-  PlantPeer(Plant<N>* plant, const drivers::BusLayout& layout, std::uint32_t period_us, const SensorParams& sensor,
-            Plant<N>::VoluntaryForce human, int substeps, const FaultPlan& faults = {})
-      : plant_(plant), layout_(layout), period_us_(period_us), sensor_(sensor), human_(std::move(human)),
-        substeps_(substeps), faults_(faults), random_(sensor.seed), fault_random_(faults.seed),
+  PlantPeer(Plant<N>* plant, const drivers::BusLayout& layout, std::uint32_t period_us,
+            const SensorParams& sensor, Plant<N>::VoluntaryForce human, int substeps,
+            const FaultPlan& faults = {})
+      : plant_(plant),
+        layout_(layout),
+        period_us_(period_us),
+        sensor_(sensor),
+        human_(std::move(human)),
+        substeps_(substeps),
+        faults_(faults),
+        random_(sensor.seed),
+        fault_random_(faults.seed),
         ports_{{{this, 0}, {this, 1}}} {}
 
   hal::FrameHandler* port(int bus) { return &ports_[bus]; }
@@ -85,7 +96,7 @@ class PlantPeer {
   double max_command_nm() const { return max_command_nm_; }
   bool faults_active() const { return FaultsActive(); }  // largest |t_ff| decoded [N m]
   bool motor_mode(int j) const { return motor_mode_[j]; }
-  std::uint32_t dropped_frames() const { return dropped_frames_; }    // lost by the loss fault
+  std::uint32_t dropped_frames() const { return dropped_frames_; }  // lost by the loss fault
   // True once every actuator has entered motor mode and then left it again (the firmware's stop).
   bool all_motors_released() const {
     for (int j = 0; j < N; ++j) {
@@ -105,11 +116,14 @@ class PlantPeer {
 
   void Charge(int bus, const hal::CanFrame& frame) { bits_[bus] += WorstCaseFrameBits(frame.dlc); }
 
-  bool FaultsActive() const { return faults_.any() && syncs_ * period_us_ * 1e-6 >= faults_.start_s + 1e-9; }
+  bool FaultsActive() const {
+    return faults_.any() && syncs_ * period_us_ * 1e-6 >= faults_.start_s + 1e-9;
+  }
 
   void Send(int bus, const hal::CanFrame& frame) {
     if (FaultsActive() && faults_.loss_probability[bus] > 0 &&
-        std::uniform_real_distribution<double>(0.0, 1.0)(fault_random_) < faults_.loss_probability[bus]) {
+        std::uniform_real_distribution<double>(0.0, 1.0)(fault_random_) <
+            faults_.loss_probability[bus]) {
       ++dropped_frames_;
       return;
     }
@@ -157,7 +171,8 @@ class PlantPeer {
       }
       drivers::MitSpecial special{};
       if (drivers::IsMitSpecial(frame, &special)) {
-        if (special == drivers::MitSpecial::kEnterMotorMode) motor_mode_[j] = ever_enabled_[j] = true;
+        if (special == drivers::MitSpecial::kEnterMotorMode)
+          motor_mode_[j] = ever_enabled_[j] = true;
         if (special == drivers::MitSpecial::kExitMotorMode) {
           motor_mode_[j] = false;
           commands_[j] = drivers::MitCommand{};
@@ -223,7 +238,8 @@ class PlantPeer {
       const auto& c = commands_[j];
       const double q = plant_->state().q[j] - zero_offset_[j];
       const auto d = [](float x) { return static_cast<double>(x); };
-      const double kp = d(c.kp), kd = d(c.kd), p = d(c.position_rad), v = d(c.velocity_rad_s), t = d(c.torque_nm);
+      const double kp = d(c.kp), kd = d(c.kd), p = d(c.position_rad), v = d(c.velocity_rad_s),
+                   t = d(c.torque_nm);
       tau[j] = kp * (p - q) + kd * (v - plant_->state().qd[j]) + t;
       const double limit = static_cast<double>(layout_.actuators[j].ranges.torque_nm);
       tau[j] = std::max(-limit, std::min(limit, tau[j]));
@@ -269,7 +285,8 @@ class PlantPeer {
     const Vec3 f = SensorReading(true) - tare_;
     drivers::RftCounts counts;
     for (int i = 0; i < 3; ++i) {
-      counts.force[i] = drivers::CountsFromValue(static_cast<float>(f[i]), drivers::kRftForceCountsPerNewton);
+      counts.force[i] =
+          drivers::CountsFromValue(static_cast<float>(f[i]), drivers::kRftForceCountsPerNewton);
     }
     counts.overload = 0;
     if (FaultsActive() && faults_.sensor_stuck) {

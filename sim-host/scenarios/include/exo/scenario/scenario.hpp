@@ -43,9 +43,9 @@ struct Scenario {
   // Plant perturbations relative to the controller's nominal model.
   double length_scale = 1.0;
   double mass_scale = 1.0;
-  Eigen::Matrix<double, 5, 1> coulomb_nm;      // gearbox Coulomb friction per joint
-  Eigen::Matrix<double, 5, 1> viscous_nms;     // viscous friction per joint
-  Eigen::Matrix<double, 5, 1> armature_kgm2;   // reflected rotor inertia per joint
+  Eigen::Matrix<double, 5, 1> coulomb_nm;     // gearbox Coulomb friction per joint
+  Eigen::Matrix<double, 5, 1> viscous_nms;    // viscous friction per joint
+  Eigen::Matrix<double, 5, 1> armature_kgm2;  // reflected rotor inertia per joint
   double hand_mass_kg = 1.5;
   double hand_damping_nsm = 10;
   double hand_stiffness_nm = 100;

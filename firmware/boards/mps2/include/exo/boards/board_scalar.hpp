@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 // The board's scalar for target images: float on Cortex-M4F, double on M7, Q11.20 fixed point on
-// the FPU-less M3 (EXO_BOARD_SCALAR_DOUBLE / _FIXED come from the exo_board_scalar target, firmware/boards/mps2/CMakeLists.txt).
+// the FPU-less M3 (EXO_BOARD_SCALAR_DOUBLE / _FIXED come from the exo_board_scalar target,
+// firmware/boards/mps2/CMakeLists.txt).
 #pragma once
 
 #include "exo/core/fixed.hpp"
 
-namespace exo::test {
+namespace exo::boards {
 
 #if EXO_BOARD_SCALAR_DOUBLE
 using BoardScalar = double;
@@ -15,4 +16,4 @@ using BoardScalar = exo::Q20;
 using BoardScalar = float;
 #endif
 
-}  // namespace exo::test
+}  // namespace exo::boards

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The MPS2 boards' clock for the control loop: SysTick counts the 25 MHz processor clock
-// (cycle_counter.hpp), so a microsecond is 25 counts; SleepUntil waits for interrupts (the SysTick
-// wrap among them) until the deadline.
+// (cycle_counter.hpp), so a microsecond is 25 counts. SleepUntil spins on the counter: SysTick's
+// only interrupt is its wrap, every 0.67 s, far too coarse to sleep on (a board with a timer
+// compare interrupt would WFI until it instead).
 #pragma once
 
 #include <cstdint>
@@ -16,11 +17,11 @@ class SysTickClock final : public hal::Clock {
   static constexpr std::uint64_t kCountsPerMicrosecond = 25;  // MPS2 FPGA images: 25 MHz
 
  private:
-  std::uint64_t DoNowMicros() override { return target::CycleCounter::Ticks() / kCountsPerMicrosecond; }
+  std::uint64_t DoNowMicros() override {
+    return target::CycleCounter::Ticks() / kCountsPerMicrosecond;
+  }
   void DoSleepUntil(std::uint64_t deadline_us) override {
-    // Bounded by the deadline: SysTick interrupts at least every wrap (0.67 s at 25 MHz).
     while (DoNowMicros() < deadline_us) {
-      __asm volatile("wfi");
     }
   }
 };

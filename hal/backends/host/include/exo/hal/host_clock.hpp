@@ -13,7 +13,8 @@ namespace exo::hal {
 inline std::uint64_t MonotonicMicros() {
   timespec now{};
   clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::uint64_t>(now.tv_sec) * 1000000ULL + static_cast<std::uint64_t>(now.tv_nsec) / 1000ULL;
+  return static_cast<std::uint64_t>(now.tv_sec) * 1000000ULL +
+         static_cast<std::uint64_t>(now.tv_nsec) / 1000ULL;
 }
 
 class HostClock final : public Clock {

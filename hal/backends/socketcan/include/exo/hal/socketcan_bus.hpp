@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 // Linux SocketCAN backend: a raw CAN socket bound to one interface (vcan0, can0, ...), acceptance
 // filters in the kernel (CAN_RAW_FILTER), error frames enabled (CAN_RAW_ERR_FILTER), receive
-// timestamps from SO_TIMESTAMPNS (wall clock, ns: they order frames across buses), and receive deadlines on CLOCK_MONOTONIC (ppoll, ns resolution).
-// Local loopback stays on: on vcan the other processes see our frames only through it.
-// Receive reads ahead: one recvmmsg takes up to kReadAhead queued frames into a fixed buffer that
-// later calls drain without a system call (a tick's replies and sensor frames arrive together;
-// each system call is what the transport costs, above all under user-mode Linux).
+// timestamps from SO_TIMESTAMPNS (wall clock, ns: they order frames across buses), and receive
+// deadlines on CLOCK_MONOTONIC (ppoll, ns resolution). Local loopback stays on: on vcan the other
+// processes see our frames only through it. Receive reads ahead: one recvmmsg takes up to
+// kReadAhead queued frames into a fixed buffer that later calls drain without a system call (a
+// tick's replies and sensor frames arrive together; each system call is what the transport costs,
+// above all under user-mode Linux).
 #pragma once
 
 #include <array>

@@ -63,7 +63,8 @@ void RefusesInvalidFrames(Harness& h, Check&& check) {
   EXO_CAN_EXPECT(h.sender().Send(too_long_extended) == Status::kInvalidArgument);
   EXO_CAN_EXPECT(h.sender().counters().tx_rejected == rejected_before + 3);
   CanFrame got;
-  EXO_CAN_EXPECT(h.receiver().Receive(&got, h.NowMicros() + 2000) == Status::kTimeout);  // nothing left
+  EXO_CAN_EXPECT(h.receiver().Receive(&got, h.NowMicros() + 2000) ==
+                 Status::kTimeout);  // nothing left
 }
 
 template <typename Harness, typename Check>
@@ -134,12 +135,14 @@ void FiltersPassOnlyWhatTheyMatch(Harness& h, Check&& check) {
     EXO_CAN_EXPECT(h.receiver().counters().rx_filtered == filtered_before + 4);
   }
   CanFilter too_many[CanBus::kMaxFilters + 1] = {};
-  EXO_CAN_EXPECT(h.receiver().SetFilters(too_many, CanBus::kMaxFilters + 1) == Status::kCapacityExceeded);
+  EXO_CAN_EXPECT(h.receiver().SetFilters(too_many, CanBus::kMaxFilters + 1) ==
+                 Status::kCapacityExceeded);
   const CanFilter bad{0x800, 0x7FF, false};
   EXO_CAN_EXPECT(h.receiver().SetFilters(&bad, 1) == Status::kInvalidArgument);
   EXO_CAN_EXPECT(h.receiver().SetFilters(nullptr, 0) == Status::kOk);  // accept all again
   EXO_CAN_EXPECT(h.sender().Send(MakeFrame(0x080, 1)) == Status::kOk);
-  EXO_CAN_EXPECT(h.receiver().Receive(&got, h.NowMicros() + 200000) == Status::kOk && got.id == 0x080);
+  EXO_CAN_EXPECT(h.receiver().Receive(&got, h.NowMicros() + 200000) == Status::kOk &&
+                 got.id == 0x080);
 }
 
 template <typename Harness, typename Check>
@@ -167,7 +170,8 @@ void ReportsBusOffAndRecovers(Harness& h, Check&& check) {
   Drain(h.sender());
   EXO_CAN_EXPECT(h.sender().Send(MakeFrame(0x101, 1)) == Status::kOk);
   CanFrame got;
-  EXO_CAN_EXPECT(h.receiver().Receive(&got, h.NowMicros() + 200000) == Status::kOk && got.id == 0x101);
+  EXO_CAN_EXPECT(h.receiver().Receive(&got, h.NowMicros() + 200000) == Status::kOk &&
+                 got.id == 0x101);
 }
 
 template <typename Harness, typename Check>

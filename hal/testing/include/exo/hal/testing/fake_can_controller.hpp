@@ -22,7 +22,9 @@ class FakeCanController final : public CanController {
     clock_ = clock;
   }
   void SetDown(bool down) { down_ = down; }
-  bool Accepts(const CanFrame& frame) const { return FilterAccepts(filters_.data(), filter_count_, frame); }
+  bool Accepts(const CanFrame& frame) const {
+    return FilterAccepts(filters_.data(), filter_count_, frame);
+  }
 
   Status Transmit(const CanFrame& frame) override {
     if (down_) {

@@ -1,0 +1,233 @@
+// SPDX-License-Identifier: MIT
+// The math of Fixed<F> (fixed.hpp has the bounds of each function against double): Q2.30
+// polynomial kernels, Sqrt, Exp, Log, Sin, Cos, Tanh, Pow. Included by fixed.hpp; include that.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include "exo/core/fixed.hpp"
+
+namespace exo {
+
+namespace fixed_detail {
+
+// Q2.30 helpers for the polynomial kernels: values in (-2, 2), products rounded. Signed values
+// are scaled up by multiplying (a left shift of a negative value is undefined before C++20) and
+// down by an arithmetic right shift (floor; what GCC and Clang do, and the rounding assumes).
+inline constexpr int kQ30 = 30;
+constexpr std::int32_t MulQ30(std::int32_t a, std::int32_t b) {
+  return static_cast<std::int32_t>((static_cast<std::int64_t>(a) * b + (std::int64_t{1} << 29)) >>
+                                   kQ30);
+}
+constexpr std::int32_t Q30(double v) {
+  return static_cast<std::int32_t>(v * 1073741824.0 + (v >= 0 ? 0.5 : -0.5));
+}
+
+// floor(sqrt(n)) for n < 2^62, bit by bit (32 iterations, no division).
+constexpr std::uint32_t IntegerSqrt(std::uint64_t n) {
+  std::uint64_t result = 0;
+  std::uint64_t bit = std::uint64_t{1} << 62;
+  for (int i = 0; i < 32; ++i) {
+    if (n >= result + bit) {
+      n -= result + bit;
+      result = (result >> 1) + bit;
+    } else {
+      result >>= 1;
+    }
+    bit >>= 2;
+  }
+  return static_cast<std::uint32_t>(result);
+}
+
+// Converts a Q2.30 value to Q(31-F).F, rounded.
+template <int F>
+constexpr std::int32_t FromQ30(std::int64_t q30) {
+  return static_cast<std::int32_t>((q30 + (std::int64_t{1} << (kQ30 - F - 1))) >> (kQ30 - F));
+}
+
+}  // namespace fixed_detail
+
+template <int F>
+constexpr bool IsFinite(Fixed<F>) {
+  return true;
+}
+
+template <int F>
+constexpr Fixed<F> Abs(Fixed<F> x) {
+  return x.raw() < 0 ? -x : x;
+}
+
+template <int F>
+constexpr Fixed<F> Floor(Fixed<F> x) {
+  return Fixed<F>::FromRaw(static_cast<std::int32_t>(x.raw() & ~(Fixed<F>::kRawOne - 1)));
+}
+
+template <int F>
+constexpr Fixed<F> Sqrt(Fixed<F> x) {
+  if (x.raw() <= 0) return Fixed<F>(0);
+  return Fixed<F>::FromRaw(static_cast<std::int32_t>(
+      fixed_detail::IntegerSqrt(static_cast<std::uint64_t>(x.raw()) << F)));
+}
+
+template <int F>
+constexpr Fixed<F> Exp(Fixed<F> x) {
+  using namespace fixed_detail;
+  constexpr double kLn2 = 0.69314718055994530942;
+  // Below this e^x is under half an LSB; above ln(highest) it saturates.
+  if (x < Fixed<F>(-(F + 1) * kLn2)) return Fixed<F>(0);
+  if (x > Fixed<F>(static_cast<double>(31 - F) * kLn2 - 1e-6)) return Fixed<F>::Highest();
+  // n = round(x / ln 2), r = x - n ln 2 in [-ln2/2, ln2/2], in Q2.30.
+  const std::int64_t x_q30 = static_cast<std::int64_t>(x.raw()) * (std::int64_t{1} << (kQ30 - F));
+  const std::int64_t ln2_q30 = Q30(kLn2);
+  const std::int64_t n = (x_q30 >= 0 ? x_q30 + ln2_q30 / 2 : x_q30 - ln2_q30 / 2) / ln2_q30;
+  const std::int32_t r = static_cast<std::int32_t>(x_q30 - n * ln2_q30);
+  // e^r = sum r^k / k!, k <= 7 (remainder below 2e-9 for |r| <= 0.347), Horner in Q2.30.
+  std::int32_t p = Q30(1.0 / 5040.0);
+  p = MulQ30(p, r) + Q30(1.0 / 720.0);
+  p = MulQ30(p, r) + Q30(1.0 / 120.0);
+  p = MulQ30(p, r) + Q30(1.0 / 24.0);
+  p = MulQ30(p, r) + Q30(1.0 / 6.0);
+  p = MulQ30(p, r) + Q30(0.5);
+  p = MulQ30(p, r) + Q30(1.0);
+  p = MulQ30(p, r) + Q30(1.0);  // e^r in [0.70, 1.42]: fits Q2.30
+  // e^x = e^r 2^n, rounded into Q(31-F).F.
+  const int shift = kQ30 - F - static_cast<int>(n);
+  std::int64_t raw = 0;
+  if (shift > 0) {
+    raw = (static_cast<std::int64_t>(p) + (std::int64_t{1} << (shift - 1))) >> shift;
+  } else {
+    raw = static_cast<std::int64_t>(p) << (-shift);
+  }
+  return Fixed<F>::FromRaw(Fixed<F>::Saturate(raw));
+}
+
+template <int F>
+constexpr Fixed<F> Log(Fixed<F> x) {
+  using namespace fixed_detail;
+  if (x.raw() <= 0) return Fixed<F>::Lowest();
+  // x = m 2^e with m in [1, 2): e from the leading bit.
+  std::uint32_t v = static_cast<std::uint32_t>(x.raw());
+  int leading = 0;  // index of the highest set bit
+  for (int b = 30; b >= 0; --b) {
+    if ((v >> b) & 1U) {
+      leading = b;
+      break;
+    }
+  }
+  const int e = leading - F;
+  // m in Q2.30.
+  const std::int64_t m = leading <= kQ30 ? static_cast<std::int64_t>(v) << (kQ30 - leading)
+                                         : static_cast<std::int64_t>(v) >> (leading - kQ30);
+  // log m = 2 atanh(u), u = (m - 1)/(m + 1) in [0, 1/3].
+  const std::int32_t u = static_cast<std::int32_t>(((m - (std::int64_t{1} << kQ30)) << kQ30) /
+                                                   (m + (std::int64_t{1} << kQ30)));
+  const std::int32_t u2 = MulQ30(u, u);
+  std::int32_t s = Q30(1.0 / 13.0);
+  s = MulQ30(s, u2) + Q30(1.0 / 11.0);
+  s = MulQ30(s, u2) + Q30(1.0 / 9.0);
+  s = MulQ30(s, u2) + Q30(1.0 / 7.0);
+  s = MulQ30(s, u2) + Q30(1.0 / 5.0);
+  s = MulQ30(s, u2) + Q30(1.0 / 3.0);
+  s = MulQ30(s, u2) + Q30(1.0);
+  const std::int64_t log_m = 2 * static_cast<std::int64_t>(MulQ30(s, u));
+  const std::int64_t total = static_cast<std::int64_t>(e) * Q30(0.69314718055994530942) + log_m;
+  return Fixed<F>::FromRaw(
+      Fixed<F>::Saturate((total + (std::int64_t{1} << (kQ30 - F - 1))) >> (kQ30 - F)));
+}
+
+namespace fixed_detail {
+
+// sin(r) for r in [-pi/2, pi/2] (Q30 in 64 bits: r^2 reaches 2.47, beyond Q2.30), Taylor to
+// r^13 (remainder below 6e-10).
+constexpr std::int64_t Mul30(std::int64_t a, std::int64_t b) {
+  return (a * b + (std::int64_t{1} << 29)) >> kQ30;
+}
+constexpr std::int64_t SinQ30(std::int64_t r) {
+  const std::int64_t r2 = Mul30(r, r);
+  std::int64_t p = Q30(-1.0 / 6227020800.0);
+  p = Mul30(p, r2) + Q30(1.0 / 39916800.0);
+  p = Mul30(p, r2) + Q30(-1.0 / 362880.0);
+  p = Mul30(p, r2) + Q30(1.0 / 5040.0);
+  p = Mul30(p, r2) + Q30(-1.0 / 120.0);
+  p = Mul30(p, r2) + Q30(1.0 / 6.0);
+  // sin r = r (1 - r^2 p)
+  return Mul30(r, Q30(1.0) - Mul30(r2, p));
+}
+
+}  // namespace fixed_detail
+
+template <int F>
+constexpr Fixed<F> Sin(Fixed<F> x) {
+  using namespace fixed_detail;
+  constexpr double kPi = 3.14159265358979323846;
+  // Reduce x to [-pi, pi] in Q(2^-40) precision: x - round(x / 2 pi) 2 pi.
+  constexpr std::int64_t kTwoPiQ40 = static_cast<std::int64_t>(2.0 * kPi * 1099511627776.0 + 0.5);
+  const std::int64_t x_q40 = static_cast<std::int64_t>(x.raw()) * (std::int64_t{1} << (40 - F));
+  std::int64_t turns = x_q40 / kTwoPiQ40;
+  std::int64_t rest = x_q40 - turns * kTwoPiQ40;
+  if (rest > kTwoPiQ40 / 2) rest -= kTwoPiQ40;
+  if (rest < -kTwoPiQ40 / 2) rest += kTwoPiQ40;
+  // Fold to [-pi/2, pi/2]: sin(pi - r) = sin r.
+  constexpr std::int64_t kPiQ40 = kTwoPiQ40 / 2;
+  if (rest > kPiQ40 / 2) rest = kPiQ40 - rest;
+  if (rest < -kPiQ40 / 2) rest = -kPiQ40 - rest;
+  const std::int64_t r = (rest + (std::int64_t{1} << 9)) >> 10;  // Q30
+  return Fixed<F>::FromRaw(FromQ30<F>(SinQ30(r)));
+}
+
+template <int F>
+constexpr Fixed<F> Cos(Fixed<F> x) {
+  // cos x = sin(x + pi/2), the shift added at Q(2^-40) inside Sin would need a wider argument;
+  // adding pi/2 in Q(31-F).F costs half an LSB of phase, below the kernel's bound.
+  constexpr double kHalfPi = 1.57079632679489661923;
+  const std::int64_t shifted = static_cast<std::int64_t>(x.raw()) + Fixed<F>(kHalfPi).raw();
+  // Keep the argument in range: subtract a full turn when adding would overflow.
+  constexpr std::int64_t kTwoPi =
+      static_cast<std::int64_t>(6.28318530717958647692 * (1 << F) + 0.5);
+  const std::int64_t wrapped =
+      shifted > std::numeric_limits<std::int32_t>::max() ? shifted - kTwoPi : shifted;
+  return Sin(Fixed<F>::FromRaw(static_cast<std::int32_t>(wrapped)));
+}
+
+template <int F>
+constexpr Fixed<F> Tanh(Fixed<F> x) {
+  const Fixed<F> a = Abs(x);
+  if (a > Fixed<F>(8)) return x.raw() < 0 ? Fixed<F>(-1) : Fixed<F>(1);
+  // tanh a = (1 - e^(-2a)) / (1 + e^(-2a)): e^(-2a) is in (0, 1], where Exp is most accurate.
+  const Fixed<F> e = Exp(-(a + a));
+  const Fixed<F> t = (Fixed<F>(1) - e) / (Fixed<F>(1) + e);
+  return x.raw() < 0 ? -t : t;
+}
+
+template <int F>
+constexpr Fixed<F> Pow(Fixed<F> a, Fixed<F> p) {
+  if (a.raw() <= 0) return Fixed<F>(0);
+  return Exp(p * Log(a));
+}
+
+// The names Eigen's internals look up by argument-dependent lookup.
+template <int F>
+constexpr Fixed<F> abs(Fixed<F> x) {
+  return Abs(x);
+}
+template <int F>
+constexpr Fixed<F> sqrt(Fixed<F> x) {
+  return Sqrt(x);
+}
+template <int F>
+constexpr bool isfinite(Fixed<F>) {
+  return true;
+}
+template <int F>
+constexpr bool isnan(Fixed<F>) {
+  return false;
+}
+template <int F>
+constexpr bool isinf(Fixed<F>) {
+  return false;
+}
+
+}  // namespace exo
