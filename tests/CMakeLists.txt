@@ -81,6 +81,8 @@ exo_add_unit_test(plant_test SOURCES unit/plant/plant_test.cpp LIBRARIES exo_pla
 exo_add_unit_test(scenario_test SOURCES unit/study/scenario_test.cpp LIBRARIES exo_study)
 exo_add_unit_test(closed_loop_fixed_test SOURCES unit/study/closed_loop_fixed_test.cpp LIBRARIES exo_study)
 target_compile_definitions(closed_loop_fixed_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
+exo_add_unit_test(wearable_afitsmc_test SOURCES unit/study/wearable_afitsmc_test.cpp LIBRARIES exo_study)
+target_compile_definitions(wearable_afitsmc_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 target_compile_definitions(scenario_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 
 # Host-in-the-loop: exo-fw and exo-plant over vcan (natively, or inside user-mode Linux).

@@ -32,19 +32,19 @@ const std::map<std::string, std::vector<PaperRow>> kPaperTables = {
       {ControllerKind::kFitsmc, 3.6318, 3.3252, 11887.85, 7.1734e-3},
       {ControllerKind::kPassivity, 1.7971, 0.8160, 9324.22, 5.1365e-3},
       {ControllerKind::kAfsmc, 1.8780, 0.8870, 8864.85, 6.2304e-3},
-      {ControllerKind::kAfitsmc, 0.9736, 0.2467, 6364.05, 4.6420e-3}}},
+      {ControllerKind::kAfitsmcPaper, 0.9736, 0.2467, 6364.05, 4.6420e-3}}},
     {"s2",
      {{ControllerKind::kSmc, 27.9928, 34.9739, 355072.23, 2.8333e-1},
       {ControllerKind::kFitsmc, 27.4683, 24.9798, 18014.46, 1.2015e-1},
       {ControllerKind::kPassivity, 13.7801, 6.2462, 16452.17, 4.6911e-2},
       {ControllerKind::kAfsmc, 11.6541, 5.351, 15870.17, 4.0411e-2},
-      {ControllerKind::kAfitsmc, 6.3747, 1.5118, 14752.64, 3.9870e-2}}},
+      {ControllerKind::kAfitsmcPaper, 6.3747, 1.5118, 14752.64, 3.9870e-2}}},
     {"s3",
      {{ControllerKind::kSmc, 19.4530, 24.2301, 37453.27, 2.7861e-1},
       {ControllerKind::kFitsmc, 18.5312, 19.3240, 23721.07, 1.2130e-1},
       {ControllerKind::kPassivity, 11.3478, 9.2301, 13786.87, 4.3542e-2},
       {ControllerKind::kAfsmc, 10.0720, 8.6737, 12703.57, 3.9340e-2},
-      {ControllerKind::kAfitsmc, 5.5834, 2.2137, 9721.46, 3.5341e-2}}},
+      {ControllerKind::kAfitsmcPaper, 5.5834, 2.2137, 9721.46, 3.5341e-2}}},
 };
 
 const char* const kScenarios[] = {"s1", "s2", "s3"};
@@ -212,16 +212,16 @@ int RunPaperStudy(const PaperOptions& options) {
           "ours with tuned gains; the paper's, from its table):\n\n"
        << "| baseline | ISE | ITSE | CE | ACM |\n|---|---|---|---|---|\n";
     for (const PaperRow& r : kPaperTables.at(s)) {
-      if (r.controller == ControllerKind::kAfitsmc) continue;
+      if (r.controller == ControllerKind::kAfitsmcPaper) continue;
       md << "| " << control::ControllerName(r.controller) << " |";
       for (int w = 0; w < 4; ++w) {
         const PaperRow& paper_afitsmc = kPaperTables.at(s).back();
         md << " "
            << Percent(Metric(find(s, r.controller, false), w),
-                      Metric(find(s, ControllerKind::kAfitsmc, false), w))
+                      Metric(find(s, ControllerKind::kAfitsmcPaper, false), w))
            << "; "
            << Percent(Metric(find(s, r.controller, true), w),
-                      Metric(find(s, ControllerKind::kAfitsmc, true), w))
+                      Metric(find(s, ControllerKind::kAfitsmcPaper, true), w))
            << "; " << Percent(Metric(r, w), Metric(paper_afitsmc, w)) << " |";
       }
       md << "\n";
@@ -232,16 +232,16 @@ int RunPaperStudy(const PaperOptions& options) {
   md << "## Where the paper's ranking holds\n\n";
   const ControllerKind paper_five[] = {ControllerKind::kSmc, ControllerKind::kFitsmc,
                                        ControllerKind::kPassivity, ControllerKind::kAfsmc,
-                                       ControllerKind::kAfitsmc};
+                                       ControllerKind::kAfitsmcPaper};
   for (const bool t : {false, true}) {
     md << "With " << (t ? "tuned gains" : "the paper's gains") << ":\n\n";
     for (const char* s : kScenarios) {
       for (int w = 0; w < 4; ++w) {
-        ControllerKind best = ControllerKind::kAfitsmc;
+        ControllerKind best = ControllerKind::kAfitsmcPaper;
         for (const auto k : paper_five) {
           if (Metric(find(s, k, t), w) < Metric(find(s, best, t), w)) best = k;
         }
-        const bool holds = best == ControllerKind::kAfitsmc;
+        const bool holds = best == ControllerKind::kAfitsmcPaper;
         md << "- " << s << ", " << kMetricNames[w] << ": "
            << (holds ? "holds: AFITSMC is lowest of the paper's five controllers"
                      : std::string("does not hold: ") + control::ControllerName(best) +
@@ -250,7 +250,7 @@ int RunPaperStudy(const PaperOptions& options) {
         const Metrics& floor = find(s, ControllerKind::kGravity, t);
         if (w == 0) {
           md << " Against gravity compensation alone (ISE " << Fmt(floor.ise) << "): AFITSMC "
-             << Percent(floor.ise, find(s, ControllerKind::kAfitsmc, t).ise)
+             << Percent(floor.ise, find(s, ControllerKind::kAfitsmcPaper, t).ise)
              << ", the admittance reference "
              << Percent(floor.ise, find(s, ControllerKind::kAdmittance, t).ise)
              << " (reduction of ISE).";

@@ -33,6 +33,7 @@ std::vector<Knob> KnobsFor(ControllerKind kind) {
       k = {alpha1, alpha2, k1, k2, k3};
       break;
     case ControllerKind::kAfitsmc:
+    case ControllerKind::kAfitsmcPaper:
       k = {alpha1,
            alpha2,
            k3,

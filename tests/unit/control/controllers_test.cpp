@@ -34,12 +34,38 @@ TEST_CASE("every controller keeps the 1-DOF interaction bounded", "[unit][contro
     const auto run = exo::test::RunOneDof(kind, Params{});
     REQUIRE(run.status == Status::kOk);
     CHECK(run.finite);
-    CHECK(run.ise < 1.0);              // gravity compensation alone: about 0.19
-    CHECK(run.peak_force_late < 2.0);  // N, second half of the run
+    CHECK(run.peak_force_late < 5.0);  // N, second half of the run
   }
-  // The paper's controller beats the transparency floor by a wide margin on this plant.
+  // The controllers meant to be worn beat gravity compensation alone (ISE about 0.19 here); SMC,
+  // FITSMC and AFITSMC-paper with the paper's bang-bang gains need not (docs/results.md).
+  for (const auto kind : {ControllerKind::kAfitsmc, ControllerKind::kPassivity,
+                          ControllerKind::kAfsmc, ControllerKind::kAdmittance}) {
+    INFO(ControllerName(kind));
+    const auto run = exo::test::RunOneDof(kind, Params{});
+    CHECK(run.ise < floor.ise);
+    CHECK(run.peak_force_late < floor.peak_force_late);
+  }
   const auto afitsmc = exo::test::RunOneDof(ControllerKind::kAfitsmc, Params{});
   CHECK(afitsmc.ise < 0.25 * floor.ise);
+}
+
+// Five minutes with the same input throughout: the wearable law neither drifts nor climbs to its
+// gain limits; the paper's law, on the same run, does (so this test can fail).
+TEST_CASE("over 300 s the wearable AFITSMC holds its performance and the paper's drifts",
+          "[unit][controllers]") {
+  const Params p;
+  const double k1_max = p.sliding.adapt_k1.gain_max;
+  const double k2_max = p.sliding.adapt_k2.gain_max;
+  const auto wearable = exo::test::RunOneDof(ControllerKind::kAfitsmc, p, 300.0);
+  REQUIRE(wearable.finite);
+  CHECK(wearable.gain1_peak < 0.8 * k1_max);
+  CHECK(wearable.gain2_peak < 0.8 * k2_max);
+  CHECK(wearable.ise_last60 <= 1.5 * wearable.ise_first60);
+  const auto paper = exo::test::RunOneDof(ControllerKind::kAfitsmcPaper, p, 300.0);
+  REQUIRE(paper.finite);
+  INFO("paper: K1 peak " << paper.gain1_peak << ", ISE first 60 s " << paper.ise_first60
+                         << ", last 60 s " << paper.ise_last60);
+  CHECK((paper.gain1_peak >= 0.8 * k1_max || paper.ise_last60 > 1.5 * paper.ise_first60));
 }
 
 TEST_CASE("sliding variables reach a band around zero", "[unit][controllers]") {
@@ -60,13 +86,19 @@ TEST_CASE("adapted gains stay inside their bounds", "[unit][controllers]") {
   p.sliding.adapt_k2.gain_max = 1;
   p.afsmc.rate_gain = 500;
   p.afsmc.gain_max = 1.5;
-  const auto afitsmc = exo::test::RunOneDof(ControllerKind::kAfitsmc, p);
+  // The paper's law only grows: it reaches its bounds and stays inside them.
+  const auto afitsmc = exo::test::RunOneDof(ControllerKind::kAfitsmcPaper, p);
   CHECK(afitsmc.finite);
   CHECK(afitsmc.gain1_min >= 0.0);
   CHECK(afitsmc.gain1_max <= 2.0 + 1e-12);
   CHECK(afitsmc.gain1_max > 1.9);  // it did get there
   CHECK(afitsmc.gain2_min >= 0.0);
   CHECK(afitsmc.gain2_max <= 1.0 + 1e-12);
+  const auto wearable = exo::test::RunOneDof(ControllerKind::kAfitsmc, p);
+  CHECK(wearable.finite);
+  CHECK(wearable.gain1_min >= 0.0);
+  CHECK(wearable.gain1_max <= 2.0 + 1e-12);
+  CHECK(wearable.gain2_max <= 1.0 + 1e-12);
   const auto afsmc = exo::test::RunOneDof(ControllerKind::kAfsmc, p);
   CHECK(afsmc.finite);
   CHECK(afsmc.gain1_min >= 0.0);

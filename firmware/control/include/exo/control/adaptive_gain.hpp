@@ -5,6 +5,9 @@
 // with p = 1 for K1 and p = 1.5 for K2. The paper prints the four laws with duplicated subscripts;
 // they are read as one law per upper and lower centre vector (docs/control.md).
 //
+// The wearable variant adds a dead zone on |s| and a leak of every centre towards its initial
+// value (sigma-modification, Ioannou and Kokotovic 1983): the gains then fall as well as rise.
+//
 // The centres are the consequents [W_L,i, W_U,i] of the FIS rules; zeta_U, zeta_L are the
 // normalised weights of the type reduction. The laws only ever grow W, so the update is followed
 // by a Euclidean projection onto {W_L,i <= W_U,i} and the box [K_min/2, K_max/2]: since zeta_U and
@@ -28,6 +31,10 @@ struct AdaptiveGainParams {
   Scalar gain_min{0};       // K_min >= 0
   Scalar gain_max{20};      // K_max > K_min
   Scalar initial_gain{10};  // K^ at reset: every centre starts at initial_gain / 2
+  // The wearable law (0 and 0: the paper's): the drive is (eta/2) max(|s| - dead_zone, 0)^p, and
+  // every centre relaxes towards initial_gain / 2 at leak_per_s (sigma-modification).
+  Scalar dead_zone{0};   // [units of s]
+  Scalar leak_per_s{0};  // [1/s]
 };
 
 template <typename Scalar, int kRules, ReducerSet kReducers = kAllReducers>
@@ -39,7 +46,8 @@ class AdaptiveGain {
     if (!(IsFinite(params.rate) && params.rate >= Scalar(0) && IsFinite(params.surface_power) &&
           params.surface_power > Scalar(0) && params.gain_min >= Scalar(0) &&
           params.gain_max > params.gain_min && IsFinite(params.gain_max) &&
-          params.initial_gain >= params.gain_min && params.initial_gain <= params.gain_max)) {
+          params.initial_gain >= params.gain_min && params.initial_gain <= params.gain_max &&
+          params.dead_zone >= Scalar(0) && params.leak_per_s >= Scalar(0))) {
       return Status::kInvalidArgument;
     }
     if (!HasWeights(reducer) || !CentreOfSets<Scalar, kRules, kReducers>::Supports(reducer)) {
@@ -74,15 +82,20 @@ class AdaptiveGain {
     if (!IsFinite(surface) || !IsFinite(dt_s) || !(dt_s > Scalar(0))) {
       return;
     }
-    const Scalar drive = params_.rate / Scalar(2) * PowAbs(surface, params_.surface_power);
+    const Scalar excess = Abs(surface) - params_.dead_zone;
+    const Scalar drive = excess > Scalar(0)
+                             ? params_.rate / Scalar(2) * PowAbs(excess, params_.surface_power)
+                             : Scalar(0);
     if (!IsFinite(drive)) {
       return;
     }
     const Scalar low = params_.gain_min / Scalar(2);
     const Scalar high = params_.gain_max / Scalar(2);
+    const Scalar rest = params_.initial_gain / Scalar(2);
+    const Scalar leak = dt_s * params_.leak_per_s;
     for (int i = 0; i < kRules; ++i) {
-      Scalar up = upper_[i] + dt_s * drive * reduction_.zeta_u[i];
-      Scalar lo = lower_[i] + dt_s * drive * reduction_.zeta_l[i];
+      Scalar up = upper_[i] + dt_s * drive * reduction_.zeta_u[i] - leak * (upper_[i] - rest);
+      Scalar lo = lower_[i] + dt_s * drive * reduction_.zeta_l[i] - leak * (lower_[i] - rest);
       if (lo > up) {  // projection onto {W_L <= W_U}: both to their mean
         const Scalar mean = (lo + up) / Scalar(2);
         lo = up = mean;

@@ -34,6 +34,7 @@ class Controller {
       case ControllerKind::kSmc:
       case ControllerKind::kFitsmc:
       case ControllerKind::kAfitsmc:
+      case ControllerKind::kAfitsmcPaper:
         status = sliding_.Configure(kind, nominal, params.feedforward, params.sliding);
         break;
       case ControllerKind::kPassivity:
@@ -61,6 +62,7 @@ class Controller {
       case ControllerKind::kSmc:
       case ControllerKind::kFitsmc:
       case ControllerKind::kAfitsmc:
+      case ControllerKind::kAfitsmcPaper:
         sliding_.Reset();
         break;
       case ControllerKind::kPassivity:
@@ -89,6 +91,7 @@ class Controller {
       case ControllerKind::kSmc:
       case ControllerKind::kFitsmc:
       case ControllerKind::kAfitsmc:
+      case ControllerKind::kAfitsmcPaper:
         return sliding_.Step(m, dt_s);
       case ControllerKind::kPassivity:
         return passivity_.Step(m, dt_s);

@@ -16,9 +16,11 @@
 namespace exo::control {
 
 enum class ControllerKind : std::uint8_t {
-  kSmc,        // integral sliding surface (eq. 22), sign reaching law
-  kFitsmc,     // fractional integral terminal surface (eq. 24), exponential reaching law (31)
-  kAfitsmc,    // FITSMC with K1, K2 adapted by the IT2 FIS (eqs. 60-72), the paper's AFITSM
+  kSmc,      // integral sliding surface (eq. 22), sign reaching law
+  kFitsmc,   // fractional integral terminal surface (eq. 24), exponential reaching law (31)
+  kAfitsmc,  // the wearable AFITSM: the paper's surface, reaching law and IT2 FIS with gains that
+             // decrease as well as grow, anti-windup and continuous switching (docs/control.md)
+  kAfitsmcPaper,  // the paper's AFITSM exactly: FITSMC with K1, K2 adapted by eqs. (60)-(72)
   kPassivity,  // adaptive passivity-based, Slotine-Li with an admittance reference (reconstruction)
   kAfsmc,      // adaptive fuzzy sliding mode (reconstruction)
   kGravity,    // gravity and friction compensation alone: the transparency floor
@@ -26,9 +28,9 @@ enum class ControllerKind : std::uint8_t {
 };
 
 inline constexpr ControllerKind kAllControllers[] = {
-    ControllerKind::kSmc,       ControllerKind::kFitsmc, ControllerKind::kAfitsmc,
-    ControllerKind::kPassivity, ControllerKind::kAfsmc,  ControllerKind::kGravity,
-    ControllerKind::kAdmittance};
+    ControllerKind::kSmc,          ControllerKind::kFitsmc,    ControllerKind::kAfitsmc,
+    ControllerKind::kAfitsmcPaper, ControllerKind::kPassivity, ControllerKind::kAfsmc,
+    ControllerKind::kGravity,      ControllerKind::kAdmittance};
 
 // The names used everywhere: command lines, files, tables.
 constexpr const char* ControllerName(ControllerKind kind) {
@@ -39,6 +41,8 @@ constexpr const char* ControllerName(ControllerKind kind) {
       return "fitsmc";
     case ControllerKind::kAfitsmc:
       return "afitsmc";
+    case ControllerKind::kAfitsmcPaper:
+      return "afitsmc-paper";
     case ControllerKind::kPassivity:
       return "passivity";
     case ControllerKind::kAfsmc:

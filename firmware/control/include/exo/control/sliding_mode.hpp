@@ -5,7 +5,11 @@
 //   FITSMC  s = e + a1 D^q1[e] + a2 D^q2[|e|^g sgn e]          (eq. 24)
 //           u = M q''^ + C q' + G + a1 D^q1[e] + a2 D^q2[|e|^g sgn e]
 //               + K1 sgn s + K2 |s|^0.5 sgn s + (K3^|s| - 1) sgn s      (eqs. 29-32)
-//   AFITSMC FITSMC with K1, K2 adapted per joint by the IT2 FIS on e (eqs. 60-72)
+//   AFITSMC-PAPER  FITSMC with K1, K2 adapted per joint by the IT2 FIS on e (eqs. 60-72)
+//   AFITSMC  the wearable variant: the same surface, reaching law and FIS, with the feedback term
+//            limited (conditional integration), operators with a finite memory, sat(s / phi)
+//            for sgn(s), and gains that relax when |s| is inside a dead zone (docs/control.md)
+// SMC and FITSMC get the feedback limit too.
 // docs/control.md maps every term to the paper and lists the errata (the exponential term is read
 // as (K3^|s| - 1) sgn(s); the printed (K3|s| - 1) is not odd and does not vanish at s = 0).
 #pragma once
@@ -39,8 +43,23 @@ struct SlidingModeParams {
   Scalar k1{10};
   Scalar k2{5};
   Scalar k3{2};
-  // Integer integral of SMC: clamped to +/- this [N m s] (anti-windup).
+  // Integer integral of SMC: clamped to +/- this [N m s].
   Scalar integral_limit_nms{50};
+  // Anti-windup of SMC, FITSMC and the wearable AFITSMC (not of afitsmc-paper): the integral or
+  // fractional feedback term a1 I[e] (SMC), a1 D^q1[e] + a2 D^q2[...] (FITSMC family) never exceeds
+  // this [N m]; while it is at the limit, the operators integrate only what brings it back
+  // (conditional integration). Below every joint's torque limit; 1e3 gives the paper's law.
+  Scalar feedback_limit_nm{6};
+  // The wearable AFITSMC only (docs/control.md):
+  //   boundary layer phi [N m]: the switching uses sat(s / phi) instead of sgn(s);
+  //   memory band edge [rad/s]: the fractional operators are designed on [this, band_high], so
+  //     they forget a push within about 1 / this seconds instead of 1000 s;
+  //   dead zone [N m] and leak [1/s] of the gain adaptation: the gains grow only with the part of
+  //     |s| above the dead zone and relax towards their initial value at the leak rate.
+  Scalar boundary_layer_nm{0.12};
+  double memory_band_low_rad_s = 0.1;
+  Scalar adapt_dead_zone_nm{0.05};
+  Scalar adapt_leak_per_s{0.2};
   // AFITSMC: adaptation of K1 (p = 1) and K2 (p = 1.5), and the FIS on e.
   AdaptiveGainParams<Scalar> adapt_k1{Scalar(5), Scalar(1), Scalar(0), Scalar(20), Scalar(0.5)};
   AdaptiveGainParams<Scalar> adapt_k2{Scalar(5), Scalar(1.5), Scalar(0), Scalar(10), Scalar(0.5)};
@@ -67,7 +86,7 @@ class SlidingModeController
                    const FeedforwardParams<Scalar, N>& feedforward,
                    const SlidingModeParams<Scalar>& params) {
     if (kind != ControllerKind::kSmc && kind != ControllerKind::kFitsmc &&
-        kind != ControllerKind::kAfitsmc) {
+        kind != ControllerKind::kAfitsmc && kind != ControllerKind::kAfitsmcPaper) {
       return Status::kInvalidArgument;
     }
     const ControllerKind previous = kind_;
@@ -84,7 +103,11 @@ class SlidingModeController
     return params.alpha1 >= Scalar(0) && params.alpha2 >= Scalar(0) && params.gamma > Scalar(0) &&
            params.gamma < Scalar(2) && params.k1 >= Scalar(0) && params.k2 >= Scalar(0) &&
            params.k3 >= Scalar(1) && params.integral_limit_nms > Scalar(0) &&
-           params.fis_error_scale_nm > Scalar(0) && params.gain_update_divider >= 1;
+           params.fis_error_scale_nm > Scalar(0) && params.gain_update_divider >= 1 &&
+           params.feedback_limit_nm > Scalar(0) && params.boundary_layer_nm > Scalar(0) &&
+           params.memory_band_low_rad_s > 0 &&
+           params.memory_band_low_rad_s < params.band_high_rad_s &&
+           params.adapt_dead_zone_nm >= Scalar(0) && params.adapt_leak_per_s >= Scalar(0);
   }
 
   Status ConfigureLaw() {
@@ -104,7 +127,7 @@ class SlidingModeController
         }
       }
     }
-    if (kind_ == ControllerKind::kAfitsmc) {
+    if (Adaptive()) {
       const std::array<Scalar, kGainFisRules> unused{};
       const Status status = fis_.Configure(MakeGainFisSets<Scalar>(params_.fis_error_scale_nm),
                                            MakeGainFisRules(), unused, unused, params_.reducer);
@@ -112,8 +135,8 @@ class SlidingModeController
         return status;
       }
       for (int i = 0; i < N; ++i) {
-        if (gain1_[i].Configure(params_.adapt_k1, params_.reducer) != Status::kOk ||
-            gain2_[i].Configure(params_.adapt_k2, params_.reducer) != Status::kOk) {
+        if (gain1_[i].Configure(AdaptationOf(params_.adapt_k1), params_.reducer) != Status::kOk ||
+            gain2_[i].Configure(AdaptationOf(params_.adapt_k2), params_.reducer) != Status::kOk) {
           return Status::kInvalidArgument;
         }
       }
@@ -123,6 +146,7 @@ class SlidingModeController
 
   void ResetLaw() {
     integral_.setZero();
+    feedback_.setZero();
     tick_ = 0;
     for (int i = 0; i < N; ++i) {
       operator1_[i].Reset();
@@ -135,28 +159,40 @@ class SlidingModeController
   JointVector<Scalar, N> Law(const Measurements<Scalar, N>&, const Feedforward<Scalar, N>& f,
                              Scalar dt_s, ControlOutput<Scalar, N>* out) {
     JointVector<Scalar, N> u = f.model_torque;
+    const bool limited = kind_ != ControllerKind::kAfitsmcPaper;
+    const Scalar limit = params_.feedback_limit_nm;
     for (int i = 0; i < N; ++i) {
       const Scalar e = f.error[i];
       Scalar feedback(0);
       if (kind_ == ControllerKind::kSmc) {
-        integral_[i] =
-            Clamp(integral_[i] + e * dt_s, -params_.integral_limit_nms, params_.integral_limit_nms);
+        const Scalar wearable_bound = params_.alpha1 > Scalar(0) ? limit / params_.alpha1 : limit;
+        const Scalar bound = limited && wearable_bound < params_.integral_limit_nms
+                                 ? wearable_bound
+                                 : params_.integral_limit_nms;
+        integral_[i] = Clamp(integral_[i] + e * dt_s, -bound, bound);
         feedback = params_.alpha1 * integral_[i];
       } else {
-        feedback = params_.alpha1 * operator1_[i].Step(e) +
-                   params_.alpha2 * operator2_[i].Step(SignedPow(e, params_.gamma));
+        // Conditional integration: at the limit, an input that would push further is not fed.
+        const bool hold = limited && Abs(feedback_[i]) >= limit && e * feedback_[i] > Scalar(0);
+        const Scalar input = hold ? Scalar(0) : e;
+        feedback = params_.alpha1 * operator1_[i].Step(input) +
+                   params_.alpha2 * operator2_[i].Step(SignedPow(input, params_.gamma));
+        if (limited) {
+          feedback = Clamp(feedback, -limit, limit);
+        }
+        feedback_[i] = feedback;
       }
       const Scalar s = e + feedback;
       Scalar k1 = params_.k1;
       Scalar k2 = params_.k2;
-      const bool update_gains = kind_ == ControllerKind::kAfitsmc && tick_ == 0;
+      const bool update_gains = Adaptive() && tick_ == 0;
       if (update_gains) {
         typename GainFis<Scalar, kReducers>::Firing lower, upper;
         fis_.Fire({e}, &lower, &upper);
         gain1_[i].Evaluate(lower, upper);
         gain2_[i].Evaluate(lower, upper);
       }
-      if (kind_ == ControllerKind::kAfitsmc) {
+      if (Adaptive()) {
         k1 = gain1_[i].gain();
         k2 = gain2_[i].gain();
       }
@@ -174,10 +210,24 @@ class SlidingModeController
     return u;
   }
 
+  bool Adaptive() const {
+    return kind_ == ControllerKind::kAfitsmc || kind_ == ControllerKind::kAfitsmcPaper;
+  }
+  bool Wearable() const { return kind_ == ControllerKind::kAfitsmc; }
+
+  // The wearable law adapts with a dead zone and a leak; the paper's with neither.
+  AdaptiveGainParams<Scalar> AdaptationOf(AdaptiveGainParams<Scalar> p) const {
+    if (Wearable()) {
+      p.dead_zone = params_.adapt_dead_zone_nm;
+      p.leak_per_s = params_.adapt_leak_per_s;
+    }
+    return p;
+  }
+
   OustaloupSpec Spec(double order) const {
     return OustaloupSpec{order,
                          params_.sections,
-                         params_.band_low_rad_s,
+                         Wearable() ? params_.memory_band_low_rad_s : params_.band_low_rad_s,
                          params_.band_high_rad_s,
                          params_.sample_time_s,
                          Discretization::kTustin};
@@ -185,8 +235,11 @@ class SlidingModeController
 
   // The reaching law. SMC: K1 sgn s. FITSMC: K1 sgn s + K2 |s|^0.5 sgn s + (K3^|s| - 1) sgn s, with
   // |s| capped where the exponential term alone reaches the torque limit, so it never overflows.
+  // The wearable AFITSMC replaces sgn s by sat(s / phi): the same law outside the boundary layer,
+  // continuous inside it.
   Scalar Switching(Scalar s, Scalar k1, Scalar k2, Scalar cap) const {
-    const Scalar sign = Sign(s);
+    const Scalar sign =
+        Wearable() ? Clamp(s / params_.boundary_layer_nm, Scalar(-1), Scalar(1)) : Sign(s);
     if (kind_ == ControllerKind::kSmc) {
       return k1 * sign;
     }
@@ -202,6 +255,7 @@ class SlidingModeController
   std::array<AdaptiveGain<Scalar, kGainFisRules, kReducers>, N> gain1_{};
   std::array<AdaptiveGain<Scalar, kGainFisRules, kReducers>, N> gain2_{};
   JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
+  JointVector<Scalar, N> feedback_ = JointVector<Scalar, N>::Zero();  // last fractional term [N m]
   JointVector<Scalar, N> exponential_cap_ = JointVector<Scalar, N>::Zero();
   Scalar log_k3_{0};
   int tick_ = 0;
