@@ -36,14 +36,15 @@ struct UsageError : std::runtime_error {
 exo::control::ControllerKind ParseController(const std::string& name) {
   exo::control::ControllerKind kind{};
   if (!exo::control::ParseControllerName(name.c_str(), &kind)) {
-    throw UsageError("--controller: unknown controller '" + name +
-                     "' (smc, fitsmc, afitsmc, passivity, afsmc, gravity, admittance)");
+    throw UsageError(
+        "--controller: unknown controller '" + name +
+        "' (smc, fitsmc, afitsmc, afitsmc-paper, passivity, afsmc, gravity, admittance)");
   }
   return kind;
 }
 
 int Run(const std::string& scenario_path, const std::string& controller, const std::string& out,
-        const std::string& truth, const std::string& scalar) {
+        const std::string& truth, const std::string& scalar, int csv_every) {
   const exo::study::Scenario scenario = exo::study::LoadScenario(scenario_path);
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
@@ -53,6 +54,19 @@ int Run(const std::string& scenario_path, const std::string& controller, const s
   options.truth_path = truth;
   options.limits = exo::study::StudyLimits();
   options.stop_flag = &g_stop;
+  options.sample_every = csv_every;
+  // Runs longer than 30 s report their progress every tenth of the run, on stderr.
+  const auto total_ticks = static_cast<std::uint32_t>(std::llround(scenario.duration_s * 1000.0));
+  std::uint32_t done_ticks = 0;
+  if (scenario.duration_s > 30) {
+    options.on_tick = [&](const exo::app::TickReport&, const exo::plant::PlantPeer&) {
+      ++done_ticks;
+      if (done_ticks % (total_ticks / 10 + 1) == 0) {
+        std::fprintf(stderr, "run: %u %% (%.0f of %.0f s)\n", 100 * done_ticks / total_ticks,
+                     done_ticks * 1e-3, scenario.duration_s);
+      }
+    };
+  }
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   const auto start = std::chrono::steady_clock::now();
@@ -94,7 +108,7 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "One scenario with one controller");
   run->add_option("--scenario", scenario, "Scenario file (TOML)")->required();
   run->add_option("--controller", controller,
-                  "smc|fitsmc|afitsmc|passivity|afsmc|gravity|admittance")
+                  "smc|fitsmc|afitsmc|afitsmc-paper|passivity|afsmc|gravity|admittance")
       ->required();
   run->add_option("--out", out, "Output directory")->required();
   run->add_option("--truth", truth, "Also write the plant's ground-truth log (CSV) here");
@@ -102,6 +116,10 @@ int main(int argc, char** argv) {
   run->add_option("--scalar", scalar,
                   "The firmware's scalar: double, float (Cortex-M4F) or fixed (Q11.20, Cortex-M3)")
       ->check(CLI::IsMember({"double", "float", "fixed"}));
+  int csv_every = 1;
+  run->add_option("--csv-every", csv_every,
+                  "Write every Nth tick to timeseries.csv (metrics still use every tick)")
+      ->check(CLI::Range(1, 1000000));
   exo::study::PaperOptions paper_options;
   CLI::App* paper =
       app.add_subcommand("paper", "Every controller on s1-s3, default and tuned gains, results.md");
@@ -122,7 +140,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (run->parsed()) {
-      return Run(scenario, controller, out, truth, scalar);
+      return Run(scenario, controller, out, truth, scalar, csv_every);
     }
     if (paper->parsed()) {
       paper_options.plots = !no_plots;

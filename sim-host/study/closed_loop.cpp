@@ -15,30 +15,88 @@
 
 namespace exo::study {
 
-Metrics ComputeMetrics(const std::vector<Sample>& samples, double dt_s) {
-  Metrics m;
-  if (samples.empty()) {
-    return m;
+MetricsAccumulator::MetricsAccumulator(double dt_s, double window_s)
+    : dt_s_(dt_s), window_ticks_(static_cast<std::size_t>(std::llround(window_s / dt_s))) {
+  const double k = std::tan(3.14159265358979323846 * kVibrationCutoffHz * dt_s);
+  const double norm = 1.0 / (1.0 + std::sqrt(2.0) * k + k * k);
+  b_ = {norm, -2.0 * norm, norm, 0, 0};
+  a_ = {2.0 * (k * k - 1.0) * norm, (1.0 - std::sqrt(2.0) * k + k * k) * norm, 0, 0, 0};
+  x1_ = x2_ = y1_ = y2_ = Eigen::Matrix<double, 5, 1>::Zero();
+}
+
+void MetricsAccumulator::Add(const Sample& s) {
+  const double e2 = s.error.squaredNorm();
+  m_.ise += e2 * dt_s_;
+  m_.itse += s.t_s * e2 * dt_s_;
+  m_.ce += s.torque.squaredNorm() * dt_s_;
+  m_.acm += e2;
+  force_squares_ += s.cuff_force.squaredNorm();
+  const double force = s.cuff_force.norm();
+  m_.peak_force = std::max(m_.peak_force, force);
+  const double step = n_ > 0 ? (s.torque - previous_torque_).cwiseAbs().sum() : 0.0;
+  m_.chatter += step;
+  previous_torque_ = s.torque;
+  if (n_ == 0) {  // the filter starts at rest on the first command: its level is no vibration
+    x1_ = x2_ = s.torque;
   }
-  double force_squares = 0;
-  for (std::size_t k = 0; k < samples.size(); ++k) {
-    const Sample& s = samples[k];
-    const double e2 = s.error.squaredNorm();
-    m.ise += e2 * dt_s;
-    m.itse += s.t_s * e2 * dt_s;
-    m.ce += s.torque.squaredNorm() * dt_s;
-    m.acm += e2;
-    force_squares += s.cuff_force.squaredNorm();
-    m.peak_force = std::max(m.peak_force, s.cuff_force.norm());
-    if (k > 0) {
-      m.chatter += (s.torque - samples[k - 1].torque).cwiseAbs().sum();
-    }
+  const Eigen::Matrix<double, 5, 1> y =
+      b_[0] * s.torque + b_[1] * x1_ + b_[2] * x2_ - a_[0] * y1_ - a_[1] * y2_;
+  x2_ = x1_;
+  x1_ = s.torque;
+  y2_ = y1_;
+  y1_ = y;
+  vibration_squares_ += y.squaredNorm();
+  if (window_n_ == 0) {
+    window_ = WindowMetrics{};
+    window_.t0_s = s.t_s - dt_s_;
   }
-  const double n = static_cast<double>(samples.size());
+  window_.ise += e2 * dt_s_;
+  window_.chatter += step;
+  window_vibration_squares_ += y.squaredNorm();
+  window_.peak_force = std::max(window_.peak_force, force);
+  window_.k1_max = std::max(window_.k1_max, s.gain1.maxCoeff());
+  window_.k2_max = std::max(window_.k2_max, s.gain2.maxCoeff());
+  window_.t1_s = s.t_s;
+  ++window_n_;
+  ++n_;
+  if (window_n_ == window_ticks_) {
+    CloseWindow();
+  }
+}
+
+void MetricsAccumulator::CloseWindow() {
+  const double length = static_cast<double>(window_n_) * dt_s_;
+  window_.chatter /= length;
+  window_.vibration_nm = std::sqrt(window_vibration_squares_ / static_cast<double>(window_n_));
+  m_.windows.push_back(window_);
+  window_n_ = 0;
+  window_vibration_squares_ = 0;
+}
+
+Metrics MetricsAccumulator::Finish() const {
+  Metrics m = m_;
+  if (n_ == 0) {
+    return Metrics{};
+  }
+  if (window_n_ > 0) {
+    MetricsAccumulator last = *this;
+    last.CloseWindow();
+    m.windows = last.m_.windows;
+  }
+  const double n = static_cast<double>(n_);
   m.acm = std::sqrt(m.acm / n);
-  m.rms_force = std::sqrt(force_squares / n);
-  m.chatter /= n * dt_s;
+  m.rms_force = std::sqrt(force_squares_ / n);
+  m.chatter /= n * dt_s_;
+  m.vibration_nm = std::sqrt(vibration_squares_ / n);
   return m;
+}
+
+Metrics ComputeMetrics(const std::vector<Sample>& samples, double dt_s) {
+  MetricsAccumulator accumulator(dt_s);
+  for (const Sample& s : samples) {
+    accumulator.Add(s);
+  }
+  return accumulator.Finish();
 }
 
 app::SupervisorLimits StudyLimits() {
@@ -60,7 +118,11 @@ void RunTicks(const Scenario& scenario, const RunOptions& options, const app::Lo
   const double dt = layout.period_us * 1e-6;
   const auto ticks = static_cast<std::uint32_t>(std::llround(scenario.duration_s / dt));
   std::vector<Sample> samples;
-  samples.reserve(ticks);
+  const int every = options.sample_every > 1 ? options.sample_every : 1;
+  if (options.keep_samples) {
+    samples.reserve(ticks / static_cast<std::uint32_t>(every) + 1);
+  }
+  MetricsAccumulator metrics(dt);
   std::uint32_t k = 0;
   for (; k < ticks; ++k) {
     if (options.stop_flag != nullptr && *options.stop_flag != 0) {
@@ -92,17 +154,18 @@ void RunTicks(const Scenario& scenario, const RunOptions& options, const app::Lo
     s.gain1 = report.control.gain1;
     s.gain2 = report.control.gain2;
     result.finite = result.finite && s.q.allFinite() && s.error.allFinite();
-    samples.push_back(s);
+    metrics.Add(s);
+    if (options.keep_samples && k % static_cast<std::uint32_t>(every) == 0) {
+      samples.push_back(s);
+    }
   }
   loop->Stop();
   result.final_state = loop->supervisor().state();
   result.max_command_nm = peer.max_command_nm();
   result.ticks = k;
   result.ticks_over_budget = peer.ticks_over_budget();
-  result.metrics = ComputeMetrics(samples, dt);
-  if (options.keep_samples) {
-    result.samples = std::move(samples);
-  }
+  result.metrics = metrics.Finish();
+  result.samples = std::move(samples);
 }
 
 }  // namespace
@@ -136,6 +199,18 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
 
   hal::VirtualClock clock;
   RunResult result;
+  switch (options.controller) {
+    case control::ControllerKind::kAfitsmc:
+    case control::ControllerKind::kAfitsmcPaper:
+      result.k1_limit = options.params.sliding.adapt_k1.gain_max;
+      result.k2_limit = options.params.sliding.adapt_k2.gain_max;
+      break;
+    case control::ControllerKind::kAfsmc:
+      result.k1_limit = options.params.afsmc.gain_max;
+      break;
+    default:
+      break;
+  }
   // One firmware, three scalars; the nominal model is built in double and rounded once, as a
   // configuration tool would. float and fixed take the default parameters.
   const auto run = [&](auto scalar_tag, const auto& params) {

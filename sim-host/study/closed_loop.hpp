@@ -4,6 +4,7 @@
 // codecs. The same run over vcan differs only in the transport.
 #pragma once
 
+#include <array>
 #include <csignal>
 #include <functional>
 #include <string>
@@ -26,6 +27,17 @@ struct Sample {
   Eigen::Matrix<double, 5, 1> surface, gain1, gain2;  // controller diagnostics
 };
 
+// One window of a run (every 60 s of it).
+struct WindowMetrics {
+  double t0_s = 0, t1_s = 0;
+  double ise = 0;           // [N^2 m^2 s], over the window
+  double chatter = 0;       // sum |u(k) - u(k-1)|_1 / window length [N m / s]
+  double vibration_nm = 0;  // RMS |u| above 30 Hz [N m]
+  double peak_force = 0;    // max |f_c| [N]
+  double k1_max = 0;        // largest adapted gain of any joint (gain1, gain2 diagnostics)
+  double k2_max = 0;
+};
+
 struct Metrics {
   double ise = 0;         // int e^T e dt              [N^2 m^2 s]
   double itse = 0;        // int t e^T e dt            [N^2 m^2 s^2]
@@ -34,6 +46,34 @@ struct Metrics {
   double chatter = 0;     // sum_k |u(k) - u(k-1)|_1 / T [N m / s]
   double rms_force = 0;   // RMS |f_c|                 [N]
   double peak_force = 0;  // max |f_c|                 [N]
+  // RMS of the torque command's content above 30 Hz, the band the skin feels as vibration: each
+  // joint's command through a 2nd-order Butterworth high-pass at 30 Hz (bilinear), RMS of the
+  // vector's norm [N m].
+  double vibration_nm = 0;
+  std::vector<WindowMetrics> windows;  // every 60 s (a shorter last window when the run ends)
+};
+
+// The metrics of a run, sample by sample, so that a long run need not keep its samples.
+class MetricsAccumulator {
+ public:
+  static constexpr double kVibrationCutoffHz = 30;
+  explicit MetricsAccumulator(double dt_s, double window_s = 60);
+  void Add(const Sample& sample);
+  Metrics Finish() const;
+
+ private:
+  void CloseWindow();
+  double dt_s_;
+  std::size_t window_ticks_;
+  std::size_t n_ = 0;
+  double force_squares_ = 0, vibration_squares_ = 0;
+  Metrics m_;
+  WindowMetrics window_{};
+  std::size_t window_n_ = 0;
+  double window_vibration_squares_ = 0;
+  Eigen::Matrix<double, 5, 1> previous_torque_ = Eigen::Matrix<double, 5, 1>::Zero();
+  std::array<double, 5> b_{}, a_{};  // high-pass b0 b1 b2, a1 a2
+  Eigen::Matrix<double, 5, 1> x1_, x2_, y1_, y2_;
 };
 
 // The firmware's scalar in a run: the double reference, the float build (Cortex-M4F), or the
@@ -47,6 +87,7 @@ struct RunOptions {
   control::ControllerParams<double, 5> params{};
   int substeps = 10;  // plant RK4 steps per control period (10 kHz at 1 kHz control)
   bool keep_samples = true;
+  int sample_every = 1;  // keep every Nth tick's sample (metrics use every tick)
   // The supervisor's limits (the device's by default; StudyLimits() for comparing control laws).
   app::SupervisorLimits limits{};
   std::string truth_path;  // if set: the plant's ground-truth log (plant/truth_log.hpp)
@@ -58,6 +99,8 @@ struct RunOptions {
 
 struct RunResult {
   Metrics metrics;
+  // The adaptive controllers' configured gain limits (K1, K2 of AFITSMC; AFSMC's K); 0: none.
+  double k1_limit = 0, k2_limit = 0;
   std::vector<Sample> samples;
   std::uint32_t ticks = 0;
   std::uint32_t incomplete_ticks = 0;  // a reply or the sensor missing

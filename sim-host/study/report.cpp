@@ -29,6 +29,7 @@ void Columns(std::ofstream& out, const V& v) {
 }  // namespace
 
 void WriteTimeSeries(const std::string& path, const std::vector<Sample>& samples) {
+  // Samples are written as kept (RunOptions::sample_every).
   std::ofstream out = Open(path);
   out << "t";
   for (const char* name : {"q", "qd", "tau", "e"}) {
@@ -63,12 +64,32 @@ void WriteMetricsJson(const std::string& path, const std::string& scenario,
       buffer, sizeof buffer,
       "{\n  \"scenario\": \"%s\",\n  \"controller\": \"%s\",\n  \"ise\": %.9g,\n  \"itse\": %.9g,\n"
       "  \"ce\": %.9g,\n  \"acm\": %.9g,\n  \"chatter\": %.9g,\n  \"rms_force\": %.9g,\n"
-      "  \"peak_force\": %.9g,\n  \"ticks\": %u,\n  \"incomplete_ticks\": %u,\n"
-      "  \"ticks_over_budget\": %u,\n  \"max_bus_bits_per_tick\": %d,\n  \"finite\": %s\n}\n",
+      "  \"peak_force\": %.9g,\n  \"vibration_nm\": %.9g,\n  \"ticks\": %u,\n  "
+      "\"incomplete_ticks\": %u,\n"
+      "  \"ticks_over_budget\": %u,\n  \"max_bus_bits_per_tick\": %d,\n  \"finite\": %s,\n",
       scenario.c_str(), controller.c_str(), r.metrics.ise, r.metrics.itse, r.metrics.ce,
-      r.metrics.acm, r.metrics.chatter, r.metrics.rms_force, r.metrics.peak_force, r.ticks,
-      r.incomplete_ticks, r.ticks_over_budget, r.max_bus_bits, r.finite ? "true" : "false");
+      r.metrics.acm, r.metrics.chatter, r.metrics.rms_force, r.metrics.peak_force,
+      r.metrics.vibration_nm, r.ticks, r.incomplete_ticks, r.ticks_over_budget, r.max_bus_bits,
+      r.finite ? "true" : "false");
   out << buffer;
+  if (r.k1_limit > 0) {
+    std::snprintf(buffer, sizeof buffer,
+                  "  \"gain_limits\": {\"k1_max\": %.9g, \"k2_max\": %.9g},\n", r.k1_limit,
+                  r.k2_limit);
+    out << buffer;
+  }
+  out << "  \"windows\": [";
+  for (std::size_t i = 0; i < r.metrics.windows.size(); ++i) {
+    const WindowMetrics& w = r.metrics.windows[i];
+    std::snprintf(
+        buffer, sizeof buffer,
+        "%s\n    {\"t0\": %.6g, \"t1\": %.6g, \"ise\": %.9g, \"chatter\": %.9g, "
+        "\"vibration_nm\": %.9g, \"peak_force\": %.9g, \"k1_max\": %.9g, \"k2_max\": %.9g}",
+        i > 0 ? "," : "", w.t0_s, w.t1_s, w.ise, w.chatter, w.vibration_nm, w.peak_force, w.k1_max,
+        w.k2_max);
+    out << buffer;
+  }
+  out << (r.metrics.windows.empty() ? "]\n}\n" : "\n  ]\n}\n");
 }
 
 bool WritePlots(const std::string& dir, const std::string& title) {

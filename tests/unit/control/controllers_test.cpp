@@ -68,6 +68,34 @@ TEST_CASE("over 300 s the wearable AFITSMC holds its performance and the paper's
   CHECK((paper.gain1_peak >= 0.8 * k1_max || paper.ise_last60 > 1.5 * paper.ise_first60));
 }
 
+// The user leans on an end stop for 10 s, then lets go: the wearable law's feedback term stays
+// below the torque limit while held and has let go 1 s after the release; the paper's does not.
+TEST_CASE("windup: holding against a stop stores no torque for later", "[unit][controllers]") {
+  const Params p;
+  const double limit = p.feedforward.torque_limit_nm[0];
+  auto push = [](double t) { return Eigen::Vector3d(0, (t >= 1.0 && t < 11.0) ? 3.0 : 0.0, 0); };
+  auto peak = [](const std::vector<double>& v, double from_s, double to_s) {
+    double m = 0;
+    for (std::size_t k = static_cast<std::size_t>(from_s * 1000);
+         k < v.size() && k < static_cast<std::size_t>(to_s * 1000); ++k) {
+      m = std::max(m, std::fabs(v[k]));
+    }
+    return m;
+  };
+  const auto wearable = exo::test::RunOneDof(ControllerKind::kAfitsmc, p, 14.0, {}, push, 0.02);
+  REQUIRE(wearable.finite);
+  const double held = peak(wearable.feedback_nm, 1.0, 11.0);
+  const double after = peak(wearable.feedback_nm, 12.0, 14.0);
+  INFO("wearable: feedback while held " << held << " N m, from 1 s after the release " << after);
+  CHECK(held > 0.5);  // the push did wind the operators up
+  CHECK(held <= limit);
+  CHECK(after < 1.0);
+  const auto paper = exo::test::RunOneDof(ControllerKind::kAfitsmcPaper, p, 14.0, {}, push, 0.02);
+  INFO("paper: feedback while held " << peak(paper.feedback_nm, 1.0, 11.0) << " N m, after "
+                                     << peak(paper.feedback_nm, 12.0, 14.0));
+  CHECK(peak(paper.feedback_nm, 12.0, 14.0) >= 1.0);
+}
+
 TEST_CASE("sliding variables reach a band around zero", "[unit][controllers]") {
   for (const auto kind : {ControllerKind::kSmc, ControllerKind::kFitsmc, ControllerKind::kAfitsmc,
                           ControllerKind::kAfsmc, ControllerKind::kPassivity}) {

@@ -8,7 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <random>
+#include <vector>
 
 #include "exo/control/controller.hpp"
 #include "exo/model/exo_model.hpp"
@@ -49,6 +51,9 @@ struct OneDofSensor {
   std::uint64_t seed = 3;
 };
 
+// The human's force on the lever's tip, in the base frame [N]; the default is sin(t) N upwards.
+using OneDofHuman = std::function<Eigen::Vector3d(double /*t_s*/)>;
+
 struct OneDofRun {
   double ise = 0;              // integral of e^2 over the run [N^2 m^2 s]
   double peak_force_late = 0;  // max |f_c| over the last half [N]
@@ -58,13 +63,17 @@ struct OneDofRun {
   double gain1_peak = 0, gain2_peak = 0;   // over the whole run
   bool finite = true;
   exo::Status status = exo::Status::kOk;
+  std::vector<double> feedback_nm;  // s - e per tick: the integral or fractional term [N m]
 };
 
 // Closed loop at 1 kHz for `seconds`, plant RK4 at 10 kHz. The sensor frame is the lever's frame.
 inline OneDofRun RunOneDof(control::ControllerKind kind,
                            const control::ControllerParams<double, 1>& params,
-                           double seconds = 10.0, const OneDofSensor& sensor = {}) {
-  plant::Plant<1> plant(OneDofPlant());
+                           double seconds = 10.0, const OneDofSensor& sensor = {},
+                           const OneDofHuman& push = {}, double stop_high_rad = 3.0) {
+  plant::PlantParams<1> plant_params = OneDofPlant();
+  plant_params.stop_high_rad << stop_high_rad;
+  plant::Plant<1> plant(plant_params);
   plant.Reset(Eigen::Matrix<double, 1, 1>::Zero(), Eigen::Matrix<double, 1, 1>::Zero());
   control::Controller<double, 1> controller;
   OneDofRun run;
@@ -74,7 +83,8 @@ inline OneDofRun RunOneDof(control::ControllerKind kind,
   }
   const double dt = 1e-3;
   const int steps = static_cast<int>(seconds / dt);
-  auto human = [](double t) { return Eigen::Vector3d(0, std::sin(t), 0); };
+  const OneDofHuman human =
+      push ? push : [](double t) { return Eigen::Vector3d(0, std::sin(t), 0); };
   std::mt19937_64 random(sensor.seed);
   std::normal_distribution<double> noise(0.0, sensor.noise_n > 0 ? sensor.noise_n : 1.0);
   auto measure = [&] {
@@ -101,6 +111,7 @@ inline OneDofRun RunOneDof(control::ControllerKind kind,
       run.status = out.status;
       return run;
     }
+    run.feedback_nm.push_back(out.surface[0] - out.error[0]);
     plant.Advance(out.torque, human, dt, 10);
     const double e = plant.InteractionTorque()[0];
     run.ise += e * e * dt;

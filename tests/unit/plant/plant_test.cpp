@@ -15,6 +15,9 @@ exo::plant::PlantParams<5> FreeExoskeleton() {
   p.chain = exo::model::MakeExoChain<double>();
   p.armature_kgm2 << 9.06e-3, 9.06e-3, 9.06e-3, 9.06e-3, 8.8e-4;
   p.human_attached = false;  // no cuff, no hand, no friction: a conservative system
+  // and no end stops: a swing through them is not smooth, and these tests need smooth dynamics.
+  p.stop_low_rad.setConstant(-1e9);
+  p.stop_high_rad.setConstant(1e9);
   return p;
 }
 
@@ -88,4 +91,21 @@ TEST_CASE("the cuff starts relaxed and transmits the hand's push", "[unit][plant
       g, [](double) { return Eigen::Vector3d(5, 0, 0); }, 1e-3, 10);
   CHECK(plant.CuffForce()[0] > 0.0);
   CHECK(plant.InteractionTorque().allFinite());
+}
+
+TEST_CASE("an end stop pushes the joint back: a constant torque into it settles at tau / k",
+          "[unit][plant]") {
+  exo::plant::PlantParams<5> p = FreeExoskeleton();
+  p.chain.gravity.setZero();
+  p.stop_high_rad.setConstant(0.1);
+  exo::plant::Plant<5> plant(p);
+  plant.Reset(Eigen::Matrix<double, 5, 1>::Zero(), Eigen::Matrix<double, 5, 1>::Zero());
+  Eigen::Matrix<double, 5, 1> torque = Eigen::Matrix<double, 5, 1>::Zero();
+  torque[3] = 3.0;  // N m, into joint 4's stop
+  for (int k = 0; k < 3000; ++k) {
+    plant.Advance(torque, {}, 1e-3, 10);
+  }
+  const double expected = 0.1 + 3.0 / p.stop_stiffness_nm_rad;
+  CHECK(std::fabs(plant.state().q[3] - expected) < 0.1 * (expected - 0.1));
+  CHECK(std::fabs(plant.state().qd[3]) < 1e-3);
 }

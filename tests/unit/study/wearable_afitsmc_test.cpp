@@ -33,9 +33,10 @@ TEST_CASE("wearable AFITSMC: a tenth of the paper's chattering at no more than 1
     const auto wearable = RunOn(scenario, exo::control::ControllerKind::kAfitsmc, true);
     // As the paper's tables: with the device's limits, the paper's law trips a joint limit on s2.
     const auto paper = RunOn(scenario, exo::control::ControllerKind::kAfitsmcPaper, false);
-    std::printf("%s: afitsmc ISE %.4f chatter %.0f N m/s; afitsmc-paper ISE %.4f chatter %.0f N m/s\n",
-                name, wearable.metrics.ise, wearable.metrics.chatter, paper.metrics.ise,
-                paper.metrics.chatter);
+    std::printf(
+        "%s: afitsmc ISE %.4f chatter %.0f N m/s; afitsmc-paper ISE %.4f chatter %.0f N m/s\n",
+        name, wearable.metrics.ise, wearable.metrics.chatter, paper.metrics.ise,
+        paper.metrics.chatter);
     INFO(name);
     CHECK(wearable.fault_tick < 0);  // the device's limits stayed on
     CHECK(wearable.metrics.chatter <= 0.1 * paper.metrics.chatter);

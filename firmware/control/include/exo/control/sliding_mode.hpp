@@ -57,7 +57,7 @@ struct SlidingModeParams {
   //   dead zone [N m] and leak [1/s] of the gain adaptation: the gains grow only with the part of
   //     |s| above the dead zone and relax towards their initial value at the leak rate.
   Scalar boundary_layer_nm{0.12};
-  double memory_band_low_rad_s = 0.1;
+  double memory_band_low_rad_s = 1.0;
   Scalar adapt_dead_zone_nm{0.05};
   Scalar adapt_leak_per_s{0.2};
   // AFITSMC: adaptation of K1 (p = 1) and K2 (p = 1.5), and the FIS on e.

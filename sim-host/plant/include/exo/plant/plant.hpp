@@ -34,6 +34,12 @@ struct PlantParams {
   double cuff_stiffness_nm = 2000.0;
   double cuff_damping_nsm = 20.0;
   bool human_attached = true;  // false: no cuff, no hand (free exoskeleton)
+  // The linkage's hard stops: beyond a stop a spring-damper pushes the joint back,
+  // -k (q - stop) - d q' while penetrating. Inside the supervisor's +-pi rad position limit.
+  Vec<N> stop_low_rad = Vec<N>::Constant(-3.0);
+  Vec<N> stop_high_rad = Vec<N>::Constant(3.0);
+  double stop_stiffness_nm_rad = 3000.0;
+  double stop_damping_nms_rad = 20.0;
 };
 
 template <int N>
@@ -166,9 +172,18 @@ class Plant {
                            params_.hand_stiffness_nm * (s.hand_position - hand_rest_) - cuff) /
                           params_.hand_mass_kg;
     }
+    Vec<N> stop = Vec<N>::Zero();
+    for (int i = 0; i < N; ++i) {
+      const double beyond = s.q[i] > params_.stop_high_rad[i]  ? s.q[i] - params_.stop_high_rad[i]
+                            : s.q[i] < params_.stop_low_rad[i] ? s.q[i] - params_.stop_low_rad[i]
+                                                               : 0.0;
+      stop[i] = beyond != 0.0 ? -params_.stop_stiffness_nm_rad * beyond -
+                                    params_.stop_damping_nms_rad * s.qd[i]
+                              : 0.0;
+    }
     Derivative d;
     d.q = s.qd;
-    d.qd = inertia.ldlt().solve(tau + jacobian.transpose() * cuff - bias - friction);
+    d.qd = inertia.ldlt().solve(tau + jacobian.transpose() * cuff - bias - friction + stop);
     d.x = s.hand_velocity;
     d.v = hand_acceleration;
     return d;
