@@ -106,7 +106,8 @@ class Reader {
 
 ForceTerm ParseForce(const Reader& r, const toml::table& t, int index) {
   const std::string at = "force[" + std::to_string(index) + "].";
-  r.OnlyKeys(t, {"axis", "kind", "amplitude_n", "frequency_rad_s", "phase_rad", "start_s"}, at);
+  r.OnlyKeys(t, {"axis", "kind", "amplitude_n", "frequency_rad_s", "phase_rad", "start_s", "end_s"},
+             at);
   ForceTerm f;
   const std::string axis = r.String(r.Required(t, "axis", at), at + "axis");
   if (axis == "x")
@@ -131,6 +132,12 @@ ForceTerm ParseForce(const Reader& r, const toml::table& t, int index) {
     f.frequency_rad_s = r.Number(*n, at + "frequency_rad_s");
   if (const toml::node* n = t.get("phase_rad")) f.phase_rad = r.Number(*n, at + "phase_rad");
   if (const toml::node* n = t.get("start_s")) f.start_s = r.NonNegative(*n, at + "start_s");
+  if (const toml::node* n = t.get("end_s")) {
+    f.end_s = r.Positive(*n, at + "end_s");
+    if (f.end_s <= f.start_s) {
+      r.Fail(n->source(), "'" + at + "end_s' must be after its start_s");
+    }
+  }
   return f;
 }
 
@@ -220,10 +227,14 @@ Scenario::Scenario() {
   armature_kgm2 = Eigen::Map<const Eigen::Matrix<double, 5, 1>>(kArmature);
 }
 
-Eigen::Vector3d Scenario::VoluntaryForce(double t_s) const {
+Eigen::Vector3d Scenario::VoluntaryForce(double time_s) const {
   Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  const double t_s = force_period_s > 0 ? std::fmod(time_s, force_period_s) : time_s;
   for (const ForceTerm& term : force) {
     double value = 0;
+    if (t_s >= term.end_s) {
+      continue;
+    }
     switch (term.kind) {
       case ForceTerm::Kind::kSin:
         value = t_s >= term.start_s
@@ -252,14 +263,16 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name) 
   }
   const Reader r(source_name);
   r.OnlyKeys(root,
-             {"name", "description", "duration_s", "initial", "force", "plant", "human", "cuff",
-              "sensor", "faults"},
+             {"name", "description", "duration_s", "force_period_s", "initial", "force", "plant",
+              "human", "cuff", "sensor", "faults"},
              "");
   Scenario s;
   s.file = source_name;
   s.name = r.String(r.Required(root, "name", ""), "name");
   if (const toml::node* n = root.get("description")) s.description = r.String(*n, "description");
   if (const toml::node* n = root.get("duration_s")) s.duration_s = r.Positive(*n, "duration_s");
+  if (const toml::node* n = root.get("force_period_s"))
+    s.force_period_s = r.Positive(*n, "force_period_s");
 
   const toml::table& initial = r.Table(r.Required(root, "initial", ""), "initial");
   r.OnlyKeys(initial, {"q", "qd"}, "initial.");
@@ -277,8 +290,21 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name) 
 
   if (const toml::node* n = root.get("plant")) {
     const toml::table& plant = r.Table(*n, "plant");
-    r.OnlyKeys(plant, {"length_scale", "mass_scale", "coulomb_nm", "viscous_nms", "armature_kgm2"},
+    r.OnlyKeys(plant,
+               {"length_scale", "mass_scale", "coulomb_nm", "viscous_nms", "armature_kgm2",
+                "stop_low_rad", "stop_high_rad", "stop_stiffness_nm_rad", "stop_damping_nms_rad"},
                "plant.");
+    if (const toml::node* v = plant.get("stop_low_rad"))
+      s.stop_low_rad = r.Vector<5>(*v, "plant.stop_low_rad");
+    if (const toml::node* v = plant.get("stop_high_rad"))
+      s.stop_high_rad = r.Vector<5>(*v, "plant.stop_high_rad");
+    if (const toml::node* v = plant.get("stop_stiffness_nm_rad"))
+      s.stop_stiffness_nm_rad = r.Positive(*v, "plant.stop_stiffness_nm_rad");
+    if (const toml::node* v = plant.get("stop_damping_nms_rad"))
+      s.stop_damping_nms_rad = r.NonNegative(*v, "plant.stop_damping_nms_rad");
+    if ((s.stop_low_rad.array() >= s.stop_high_rad.array()).any()) {
+      r.Fail(plant.source(), "every plant.stop_low_rad must be below its plant.stop_high_rad");
+    }
     if (const toml::node* v = plant.get("length_scale"))
       s.length_scale = r.Positive(*v, "plant.length_scale");
     if (const toml::node* v = plant.get("mass_scale"))
@@ -353,6 +379,10 @@ plant::PlantParams<5> MakePlantParams(const Scenario& s) {
   p.hand_stiffness_nm = s.hand_stiffness_nm;
   p.cuff_stiffness_nm = s.cuff_stiffness_nm;
   p.cuff_damping_nsm = s.cuff_damping_nsm;
+  p.stop_low_rad = s.stop_low_rad;
+  p.stop_high_rad = s.stop_high_rad;
+  p.stop_stiffness_nm_rad = s.stop_stiffness_nm_rad;
+  p.stop_damping_nms_rad = s.stop_damping_nms_rad;
   return p;
 }
 

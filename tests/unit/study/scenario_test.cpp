@@ -4,6 +4,7 @@
 #include "exo/scenario/scenario.hpp"
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <string>
 
 #include "closed_loop.hpp"
@@ -87,6 +88,10 @@ TEST_CASE("bad scenario files are rejected with file, line and key", "[unit][stu
        "bad.toml:3: 'initial.q' must be an array of 5 numbers"},
       {"name = \"t\"\n[initial\n", "bad.toml:2:"},
       {base + "[sensor]\nseed = -4\n", "bad.toml:10: 'sensor.seed' must be a non-negative integer"},
+      {base + "start_s = 5.0\nend_s = 4.0\n", "bad.toml:10: 'force[0].end_s' must be after"},
+      {top("force_period_s = -600\n"), "bad.toml:2: 'force_period_s' must be positive"},
+      {base + "[plant]\nstop_low_rad = [0, 0, 0, 0, 1]\nstop_high_rad = [1, 1, 1, 1, 1]\n",
+       "bad.toml:9: every plant.stop_low_rad must be below"},
   };
   for (const Case& c : cases) {
     const std::string error = ErrorOf(c.text);
@@ -94,6 +99,25 @@ TEST_CASE("bad scenario files are rejected with file, line and key", "[unit][stu
     CHECK(error.rfind(c.expected, 0) == 0);
   }
   CHECK_THROWS_AS(exo::study::LoadScenario("/nonexistent/s9.toml"), ScenarioError);
+}
+
+TEST_CASE("force terms end, and a force period repeats the block exactly", "[unit][study]") {
+  const std::string text = std::string("name = \"t\"\nforce_period_s = 10.0\n") +
+                           std::string(kMinimal).substr(std::string(kMinimal).find('\n') + 1) +
+                           "frequency_rad_s = 1.0\nstart_s = 2.0\nend_s = 4.0\n";
+  const exo::study::Scenario s = ParseScenario(text, "blocks.toml");
+  CHECK(s.VoluntaryForce(1.0).norm() == 0.0);
+  CHECK(s.VoluntaryForce(3.0)[0] == Approx(std::sin(3.0)));
+  CHECK(s.VoluntaryForce(5.0).norm() == 0.0);
+  for (const double t : {2.5, 3.0, 3.9}) {
+    CHECK(s.VoluntaryForce(t + 10.0)[0] == Approx(s.VoluntaryForce(t)[0]).margin(1e-12));
+    CHECK(s.VoluntaryForce(t + 20.0)[0] == Approx(s.VoluntaryForce(t)[0]).margin(1e-12));
+  }
+  const exo::study::Scenario endurance =
+      exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/endurance.toml");
+  CHECK(endurance.duration_s == 1800.0);
+  CHECK(endurance.force_period_s == 600.0);
+  CHECK(endurance.stop_high_rad[1] < 0.5);
 }
 
 TEST_CASE("the in-process closed loop is deterministic and sees every frame", "[unit][study]") {

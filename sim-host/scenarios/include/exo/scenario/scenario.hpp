@@ -30,6 +30,7 @@ struct ForceTerm {
   double frequency_rad_s = 1;
   double phase_rad = 0;
   double start_s = 0;
+  double end_s = 1e300;  // the term is zero from here on [s]
 };
 
 struct Scenario {
@@ -37,6 +38,8 @@ struct Scenario {
   std::string description;
   std::string file;
   double duration_s = 10;
+  // If > 0, f_h repeats with this period: f_h(t) = f_h(t mod period) (identical blocks) [s].
+  double force_period_s = 0;
   Eigen::Matrix<double, 5, 1> q0 = Eigen::Matrix<double, 5, 1>::Zero();
   Eigen::Matrix<double, 5, 1> qd0 = Eigen::Matrix<double, 5, 1>::Zero();
   std::vector<ForceTerm> force;
@@ -51,6 +54,11 @@ struct Scenario {
   double hand_stiffness_nm = 100;
   double cuff_stiffness_nm = 2000;
   double cuff_damping_nsm = 20;
+  // The linkage's end stops (plant.hpp); the defaults are the plant's.
+  Eigen::Matrix<double, 5, 1> stop_low_rad = plant::PlantParams<5>{}.stop_low_rad;
+  Eigen::Matrix<double, 5, 1> stop_high_rad = plant::PlantParams<5>{}.stop_high_rad;
+  double stop_stiffness_nm_rad = plant::PlantParams<5>{}.stop_stiffness_nm_rad;
+  double stop_damping_nms_rad = plant::PlantParams<5>{}.stop_damping_nms_rad;
   Eigen::Vector3d sensor_bias_n = Eigen::Vector3d::Zero();
   double sensor_noise_n = 0.02;
   std::uint64_t seed = 1;
