@@ -28,7 +28,14 @@ function(exo_add_unit_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain exo_test_support ${ARG_LIBRARIES})
-  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES LABELS "unit;${ARG_LABELS}")
+  # Test cases tagged [long] (minutes of closed loop) run in host-debug only: under the sanitizers
+  # they take 3-6 minutes each, and the code they run is covered there by the shorter cases.
+  if(EXO_SANITIZE)
+    set(spec TEST_SPEC "~[.]~[long]")
+  else()
+    set(spec)
+  endif()
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " ${spec} PROPERTIES LABELS "unit;${ARG_LABELS}")
 endfunction()
 
 exo_add_unit_test(smoke_test SOURCES unit/smoke_test.cpp LIBRARIES exo_eigen)

@@ -52,7 +52,7 @@ TEST_CASE("every controller keeps the 1-DOF interaction bounded", "[unit][contro
 // Five minutes with the same input throughout: the wearable law neither drifts nor climbs to its
 // gain limits; the paper's law, on the same run, does (so this test can fail).
 TEST_CASE("over 300 s the wearable AFITSMC holds its performance and the paper's drifts",
-          "[unit][controllers]") {
+          "[unit][controllers][long]") {
   const Params p;
   const double k1_max = p.sliding.adapt_k1.gain_max;
   const double k2_max = p.sliding.adapt_k2.gain_max;

@@ -26,7 +26,7 @@ exo::study::RunResult RunOn(const exo::study::Scenario& scenario, exo::control::
 }  // namespace
 
 TEST_CASE("wearable AFITSMC: a tenth of the paper's chattering at no more than 1.5x its ISE",
-          "[unit][study][wearable]") {
+          "[unit][study][wearable][long]") {
   for (const char* name : {"s1", "s2", "s3"}) {
     const exo::study::Scenario scenario =
         exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/" + name + ".toml");
