@@ -45,7 +45,8 @@ double RelativeChange(double fixed, double reference) {
 
 }  // namespace
 
-TEST_CASE("fixed-point firmware: s1-s3 closed loop within 5 % of double", "[unit][study][fixed][long]") {
+TEST_CASE("fixed-point firmware: s1-s3 closed loop within 5 % of double",
+          "[unit][study][fixed][long]") {
   for (const auto kind :
        {exo::control::ControllerKind::kAfitsmc, exo::control::ControllerKind::kAfitsmcPaper})
     for (const char* name : {"s1", "s2", "s3"}) {
