@@ -17,7 +17,8 @@ add_library(exo_scenario STATIC scenarios/src/scenario.cpp)
 target_include_directories(exo_scenario PUBLIC scenarios/include)
 target_link_libraries(exo_scenario PUBLIC exo_host_flags exo_plant PRIVATE tomlplusplus::tomlplusplus)
 
-add_library(exo_study STATIC study/closed_loop.cpp study/report.cpp study/tuner.cpp study/paper.cpp)
+add_library(exo_study STATIC study/closed_loop.cpp study/report.cpp study/tuner.cpp study/paper.cpp
+                             study/endurance.cpp)
 target_include_directories(exo_study PUBLIC study)
 target_link_libraries(exo_study PUBLIC exo_host_flags exo_app exo_scenario exo_plant exo_hal_loopback
   Threads::Threads)

@@ -4,6 +4,8 @@
 //       timeseries.csv, metrics.json and plots (PNG, via gnuplot) in DIR
 //   exo-study paper --out DIR [--scenarios DIR] [--budget N] [--threads N] [--no-plots]
 //       every controller on s1-s3 with default and tuned gains; DIR/results.md
+//   exo-study endurance --out DIR [--scenario FILE] [--threads N] [--csv-every N] [--no-plots]
+//       every controller on a long scenario with the device's limits; DIR/summary.md and plots
 //   exo-study tune --scenario FILE --controller NAME [--budget N]
 //       the fairness tuner alone; prints the tuned gains
 // Exit status 0 on success, 2 on bad usage or a bad scenario file, 1 if a run fails.
@@ -15,6 +17,7 @@
 #include <string>
 
 #include "closed_loop.hpp"
+#include "endurance.hpp"
 #include "exo/scenario/scenario.hpp"
 #include "paper.hpp"
 #include "report.hpp"
@@ -132,6 +135,18 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 256));
   bool no_plots = false;
   paper->add_flag("--no-plots", no_plots, "Skip the PNG plots");
+  exo::study::EnduranceOptions endurance_options;
+  CLI::App* endurance = app.add_subcommand(
+      "endurance", "Every controller on a long scenario with the device's limits, summary.md");
+  endurance->add_option("--out", endurance_options.out_dir, "Output directory")->required();
+  endurance->add_option("--scenario", endurance_options.scenario_path, "Scenario file (TOML)");
+  endurance->add_option("--threads", endurance_options.threads, "Worker threads (0: one per core)")
+      ->check(CLI::Range(0, 256));
+  endurance
+      ->add_option("--csv-every", endurance_options.csv_every,
+                   "Write every Nth tick to each timeseries.csv")
+      ->check(CLI::Range(1, 1000000));
+  endurance->add_flag("--no-plots", no_plots, "Skip the PNG plots");
   int budget = 30;
   CLI::App* tune = app.add_subcommand("tune", "The fairness tuner on one scenario and controller");
   tune->add_option("--scenario", scenario, "Tuning scenario (TOML)")->required();
@@ -145,6 +160,10 @@ int main(int argc, char** argv) {
     if (paper->parsed()) {
       paper_options.plots = !no_plots;
       return exo::study::RunPaperStudy(paper_options);
+    }
+    if (endurance->parsed()) {
+      endurance_options.plots = !no_plots;
+      return exo::study::RunEnduranceStudy(endurance_options);
     }
     if (tune->parsed()) {
       const auto kind = ParseController(controller);

@@ -123,6 +123,16 @@ void RunTicks(const Scenario& scenario, const RunOptions& options, const app::Lo
     samples.reserve(ticks / static_cast<std::uint32_t>(every) + 1);
   }
   MetricsAccumulator metrics(dt);
+  std::unique_ptr<MetricsAccumulator> blocks;
+  if (scenario.force_period_s > 0) {
+    blocks = std::make_unique<MetricsAccumulator>(dt, scenario.force_period_s);
+  }
+  const bool has_surface_feedback = options.controller == control::ControllerKind::kSmc ||
+                                    options.controller == control::ControllerKind::kFitsmc ||
+                                    options.controller == control::ControllerKind::kAfitsmc ||
+                                    options.controller == control::ControllerKind::kAfitsmcPaper;
+  double release_feedback_nm = -1;
+  double last_push_s = -1;  // last tick with f_h != 0 (-1: none yet)
   std::uint32_t k = 0;
   for (; k < ticks; ++k) {
     if (options.stop_flag != nullptr && *options.stop_flag != 0) {
@@ -155,6 +165,17 @@ void RunTicks(const Scenario& scenario, const RunOptions& options, const app::Lo
     s.gain2 = report.control.gain2;
     result.finite = result.finite && s.q.allFinite() && s.error.allFinite();
     metrics.Add(s);
+    if (blocks) {
+      blocks->Add(s);
+    }
+    if (scenario.VoluntaryForce(s.t_s).squaredNorm() > 0) {
+      last_push_s = s.t_s;
+    } else if (has_surface_feedback && last_push_s >= 0 && s.t_s - last_push_s >= 1.0 &&
+               s.t_s - last_push_s <= 2.0) {
+      release_feedback_nm =
+          std::max(release_feedback_nm,
+                   (report.control.surface - report.control.error).cwiseAbs().maxCoeff());
+    }
     if (options.keep_samples && k % static_cast<std::uint32_t>(every) == 0) {
       samples.push_back(s);
     }
@@ -165,6 +186,10 @@ void RunTicks(const Scenario& scenario, const RunOptions& options, const app::Lo
   result.ticks = k;
   result.ticks_over_budget = peer.ticks_over_budget();
   result.metrics = metrics.Finish();
+  if (blocks) {
+    result.metrics.blocks = blocks->Finish().windows;
+  }
+  result.metrics.release_feedback_nm = release_feedback_nm;
   result.samples = std::move(samples);
 }
 

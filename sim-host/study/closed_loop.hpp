@@ -51,6 +51,11 @@ struct Metrics {
   // vector's norm [N m].
   double vibration_nm = 0;
   std::vector<WindowMetrics> windows;  // every 60 s (a shorter last window when the run ends)
+  std::vector<WindowMetrics> blocks;   // every force period of a scenario that has one
+  // The sliding-mode family (s = e + F): the largest |F_j| of any joint while the user has been
+  // at rest (f_h = 0) for 1 to 2 s, i.e. what the law still pushes with 1 s after a push ends,
+  // an end-stop lean included [N m]; < 0: not measured (another controller, or no such rest).
+  double release_feedback_nm = -1;
 };
 
 // The metrics of a run, sample by sample, so that a long run need not keep its samples.

@@ -9,10 +9,10 @@
 #include <map>
 #include <mutex>
 #include <sstream>
-#include <thread>
 #include <vector>
 
 #include "closed_loop.hpp"
+#include "parallel.hpp"
 #include "report.hpp"
 #include "tuner.hpp"
 
@@ -82,23 +82,6 @@ double Metric(const PaperRow& r, int which) {
   return which == 0 ? r.ise : which == 1 ? r.itse : which == 2 ? r.ce : r.acm;
 }
 const char* const kMetricNames[] = {"ISE", "ITSE", "CE", "ACM"};
-
-template <typename Work>
-void Parallel(std::size_t count, int threads, Work&& work) {
-  std::atomic<std::size_t> next{0};
-  std::vector<std::thread> pool;
-  const int n = threads > 0 ? threads : std::max(1U, std::thread::hardware_concurrency());
-  for (int t = 0; t < n; ++t) {
-    pool.emplace_back([&] {
-      for (std::size_t i = next++; i < count; i = next++) {
-        work(i);
-      }
-    });
-  }
-  for (auto& th : pool) {
-    th.join();
-  }
-}
 
 }  // namespace
 

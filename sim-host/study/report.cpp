@@ -56,6 +56,26 @@ void WriteTimeSeries(const std::string& path, const std::vector<Sample>& samples
   }
 }
 
+namespace {
+
+void WriteWindows(std::ostream& out, const char* name, const std::vector<WindowMetrics>& windows) {
+  out << "  \"" << name << "\": [";
+  char buffer[512];
+  for (std::size_t i = 0; i < windows.size(); ++i) {
+    const WindowMetrics& w = windows[i];
+    std::snprintf(
+        buffer, sizeof buffer,
+        "%s\n    {\"t0\": %.6g, \"t1\": %.6g, \"ise\": %.9g, \"chatter\": %.9g, "
+        "\"vibration_nm\": %.9g, \"peak_force\": %.9g, \"k1_max\": %.9g, \"k2_max\": %.9g}",
+        i > 0 ? "," : "", w.t0_s, w.t1_s, w.ise, w.chatter, w.vibration_nm, w.peak_force, w.k1_max,
+        w.k2_max);
+    out << buffer;
+  }
+  out << (windows.empty() ? "]" : "\n  ]");
+}
+
+}  // namespace
+
 void WriteMetricsJson(const std::string& path, const std::string& scenario,
                       const std::string& controller, const RunResult& r) {
   std::ofstream out = Open(path);
@@ -78,18 +98,17 @@ void WriteMetricsJson(const std::string& path, const std::string& scenario,
                   r.k2_limit);
     out << buffer;
   }
-  out << "  \"windows\": [";
-  for (std::size_t i = 0; i < r.metrics.windows.size(); ++i) {
-    const WindowMetrics& w = r.metrics.windows[i];
-    std::snprintf(
-        buffer, sizeof buffer,
-        "%s\n    {\"t0\": %.6g, \"t1\": %.6g, \"ise\": %.9g, \"chatter\": %.9g, "
-        "\"vibration_nm\": %.9g, \"peak_force\": %.9g, \"k1_max\": %.9g, \"k2_max\": %.9g}",
-        i > 0 ? "," : "", w.t0_s, w.t1_s, w.ise, w.chatter, w.vibration_nm, w.peak_force, w.k1_max,
-        w.k2_max);
+  if (r.metrics.release_feedback_nm >= 0) {
+    std::snprintf(buffer, sizeof buffer, "  \"release_feedback_nm\": %.9g,\n",
+                  r.metrics.release_feedback_nm);
     out << buffer;
   }
-  out << (r.metrics.windows.empty() ? "]\n}\n" : "\n  ]\n}\n");
+  if (!r.metrics.blocks.empty()) {
+    WriteWindows(out, "blocks", r.metrics.blocks);
+    out << ",\n";
+  }
+  WriteWindows(out, "windows", r.metrics.windows);
+  out << "\n}\n";
 }
 
 bool WritePlots(const std::string& dir, const std::string& title) {

@@ -70,6 +70,10 @@ exo_cli_case(study-missing-file 2 "cannot open scenario file" ${study} run --sce
   --controller smc --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
 exo_cli_case(study-missing-option 2 "--out" ${study} run --scenario ${scenarios}/s1.toml --controller smc)
 exo_cli_case(study-bad-budget 2 "budget" ${study} paper --out ${CMAKE_CURRENT_BINARY_DIR}/unused --budget 0)
+exo_cli_case(study-endurance 0 "^endurance: wrote .*/summary.md" ${study} endurance
+  --scenario ${scenarios}/s3.toml --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/study-endurance)
+exo_cli_case(study-endurance-bad-csv-every 2 "--csv-every" ${study} endurance
+  --out ${CMAKE_CURRENT_BINARY_DIR}/unused --csv-every 0)
 exo_cli_case(no-subcommand 2 "subcommand"
   ${tool})
 

@@ -144,7 +144,8 @@ ForceTerm ParseForce(const Reader& r, const toml::table& t, int index) {
 const std::set<std::string> kFaultKeys = {"start_s",          "loss_bus0",     "loss_bus1",
                                           "late_motor",       "silent_motor",  "out_of_range_motor",
                                           "sensor_stuck",     "sensor_silent", "sensor_overload",
-                                          "garbage_per_tick", "seed"};
+                                          "garbage_per_tick", "seed",          "error_motor",
+                                          "hot_motor"};
 
 void ParseFaults(const Reader& r, const toml::table& t, plant::FaultPlan* f) {
   r.OnlyKeys(t, kFaultKeys, "faults.");
@@ -176,6 +177,8 @@ void ParseFaults(const Reader& r, const toml::table& t, plant::FaultPlan* f) {
   joint("late_motor", &f->late_motor);
   joint("silent_motor", &f->silent_motor);
   joint("out_of_range_motor", &f->out_of_range_motor);
+  joint("error_motor", &f->error_motor);
+  joint("hot_motor", &f->hot_motor);
   flag("sensor_stuck", &f->sensor_stuck);
   flag("sensor_silent", &f->sensor_silent);
   flag("sensor_overload", &f->sensor_overload);

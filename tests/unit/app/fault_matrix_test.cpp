@@ -158,6 +158,37 @@ TEST_CASE("fault matrix: occasional frame loss rides through", "[fault]") {
   CHECK(o.result.incomplete_ticks > 0);  // the loss happened and was ridden through
 }
 
+// Honest time: the step after an incomplete tick covers every period since the last step, so
+// over a run with frame loss the steps account for every tick in run, none twice.
+TEST_CASE("fault matrix: after a lost frame the next step covers the elapsed periods", "[fault]") {
+  exo::study::Scenario scenario =
+      exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
+  scenario.duration_s = 2.0;
+  scenario.faults.loss_probability = {0.01, 0.01};
+  exo::study::RunOptions options;
+  options.controller = exo::control::ControllerKind::kAfitsmc;
+  options.keep_samples = false;
+  long run_ticks = 0, covered = 0, skipped = 0, uncovered = 0;  // uncovered: since the last step
+  int longest = 0;
+  options.on_tick = [&](const exo::app::TickReport& report, const exo::plant::PlantPeer&) {
+    if (report.state != SupervisorState::kRun) {
+      return;
+    }
+    ++run_ticks;
+    covered += report.step_periods;
+    skipped += report.step_periods == 0 ? 1 : 0;
+    uncovered = report.step_periods == 0 ? uncovered + 1 : 0;
+    longest = std::max(longest, report.step_periods);
+  };
+  const auto r = exo::study::RunInProcess(scenario, options);
+  std::printf("honest time: %ld ticks in run, %ld without a step, longest step %d periods\n",
+              run_ticks, skipped, longest);
+  CHECK(r.fault_tick < 0);
+  CHECK(skipped > 0);
+  CHECK(longest >= 2);
+  CHECK(covered + uncovered == run_ticks);  // every period once; the last skipped ones pending
+}
+
 TEST_CASE("fault matrix: a lost bus is a safe torque off", "[fault]") {
   exo::plant::FaultPlan plan;
   plan.loss_probability = {0.0, 1.0};
@@ -215,6 +246,18 @@ TEST_CASE("fault matrix: garbage frames are counted and dropped", "[fault]") {
 // Recovery by command, on the real loop: the medium taken down trips bus-off, the fault holds when
 // the bus is back, the command is refused while unhealthy and accepted after a healthy tick, the
 // actuators are put in motor mode again and control resumes.
+TEST_CASE("fault matrix: an actuator's error code is a safe torque off", "[fault]") {
+  exo::plant::FaultPlan plan;
+  plan.error_motor = 1;
+  ExpectSafeTorqueOff("error code motor 2", plan, FaultCause::kActuatorError, 1, 1);
+}
+
+TEST_CASE("fault matrix: a hot motor is a safe torque off", "[fault]") {
+  exo::plant::FaultPlan plan;
+  plan.hot_motor = 4;
+  ExpectSafeTorqueOff("hot motor 5", plan, FaultCause::kOverTemperature, 4, 1);
+}
+
 TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "[fault]") {
   exo::study::Scenario scenario =
       exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
@@ -261,4 +304,20 @@ TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "
     peak = std::max(peak, r.control.torque.cwiseAbs().maxCoeff());
   }
   CHECK(peak > 0.1);  // control resumed
+  // The sensor falls silent: recovery is refused for as long as it is, every actuator answering.
+  exo::plant::FaultPlan silent;
+  silent.sensor_silent = true;
+  peer.SetFaults(silent);
+  int reaction = 0;
+  while (reaction < 10 && tick().state == SupervisorState::kRun) ++reaction;
+  CHECK(reaction < 3);
+  CHECK(loop.supervisor().cause() == FaultCause::kSensorMissing);
+  for (int k = 0; k < 20; ++k) {
+    (void)tick();
+    CHECK_FALSE(loop.RequestRecovery());
+  }
+  peer.SetFaults({});  // it comes back
+  (void)tick();
+  CHECK(loop.RequestRecovery());
+  CHECK(tick().state == SupervisorState::kRun);
 }

@@ -159,3 +159,102 @@ TEST_CASE("supervisor: a fault is latched; recovery only by command, only when h
   CHECK(s.state() == SupervisorState::kRun);
   CHECK_FALSE(s.RequestRecovery());  // nothing to recover from
 }
+
+TEST_CASE("supervisor: replies lost two in every three trip within the window", "[unit][app]") {
+  Supervisor s = Running();
+  int tick = 0;
+  for (; tick < 100 && s.state() == SupervisorState::kRun; ++tick) {
+    TickHealth h = Healthy();
+    h.replied[2] = tick % 3 == 0;  // never three misses in a row
+    s.CheckInputs(h);
+  }
+  CHECK(s.state() == SupervisorState::kFault);
+  CHECK(s.cause() == FaultCause::kReplyMissing);
+  CHECK(s.fault_joint() == 2);
+  CHECK(tick <= 16);  // the tenth miss
+  // Consecutive counting alone (the window off) never trips on that pattern.
+  SupervisorLimits consecutive_only;
+  consecutive_only.reply_window_misses = 0;
+  Supervisor c = Running(consecutive_only);
+  for (int k = 0; k < 1000; ++k) {
+    TickHealth h = Healthy();
+    h.replied[2] = k % 3 == 0;
+    c.CheckInputs(h);
+  }
+  CHECK(c.state() == SupervisorState::kRun);
+  // Nine misses spread over any 50 ticks ride through, for as long as they last.
+  Supervisor spread = Running();
+  for (int k = 0; k < 5000; ++k) {
+    TickHealth h = Healthy();
+    h.replied[4] = k % 6 != 0;  // 9 misses in every 50 ticks at most
+    spread.CheckInputs(h);
+  }
+  CHECK(spread.state() == SupervisorState::kRun);
+}
+
+TEST_CASE("supervisor: an actuator error, a hot motor and a cuff force over its limit trip at once",
+          "[unit][app]") {
+  {
+    Supervisor s = Running();
+    TickHealth h = Healthy();
+    h.actuator_error[1] = 2;  // over-current
+    CHECK_FALSE(s.CheckInputs(h));
+    CHECK(s.cause() == FaultCause::kActuatorError);
+    CHECK(s.fault_joint() == 1);
+  }
+  {
+    Supervisor s = Running();
+    TickHealth h = Healthy();
+    h.temperature_known.fill(true);
+    h.temperature_c.fill(40.0F);
+    CHECK(s.CheckInputs(h));
+    CHECK_FALSE(s.temperature_warning());
+    h.temperature_c[3] = 70.0F;  // above the warning, below the limit: runs on, warned
+    CHECK(s.CheckInputs(h));
+    CHECK(s.temperature_warning());
+    h.temperature_c[3] = 80.0F;
+    CHECK_FALSE(s.CheckInputs(h));
+    CHECK(s.cause() == FaultCause::kOverTemperature);
+    CHECK(s.fault_joint() == 3);
+  }
+  {
+    Supervisor s = Running();
+    TickHealth h = Healthy();
+    h.temperature_c.fill(200.0F);  // not reported (Katz firmware: byte 6 is the bus voltage)
+    CHECK(s.CheckInputs(h));
+    h.cuff_force_n = 49.0F;
+    CHECK(s.CheckInputs(h));
+    h.cuff_force_n = 51.0F;
+    CHECK_FALSE(s.CheckInputs(h));
+    CHECK(s.cause() == FaultCause::kCuffForce);
+  }
+  {
+    Supervisor s = Running();
+    TickHealth h = Healthy();
+    h.cuff_force_n = std::numeric_limits<float>::quiet_NaN();
+    CHECK_FALSE(s.CheckInputs(h));
+  }
+}
+
+TEST_CASE("supervisor: recovery is refused while the sensor is silent or frozen, accepted after",
+          "[unit][app]") {
+  Supervisor s = Running();
+  TickHealth silent = Healthy();
+  silent.sensor_fresh = false;
+  for (int k = 0; k < 3; ++k) s.CheckInputs(silent);
+  REQUIRE(s.cause() == FaultCause::kSensorMissing);
+  s.CheckInputs(silent);  // every actuator answers, the sensor does not
+  CHECK_FALSE(s.RequestRecovery());
+  TickHealth frozen = Healthy();
+  frozen.sensor_repeats = 10;
+  s.CheckInputs(frozen);
+  CHECK_FALSE(s.RequestRecovery());
+  TickHealth hot = Healthy();
+  hot.temperature_known[0] = true;
+  hot.temperature_c[0] = 90.0F;
+  s.CheckInputs(hot);
+  CHECK_FALSE(s.RequestRecovery());
+  s.CheckInputs(Healthy());  // the sensor is back and sane
+  CHECK(s.RequestRecovery());
+  CHECK(s.state() == SupervisorState::kWaitDevices);
+}

@@ -2,6 +2,7 @@
 // Every controller on the 1-DOF lever with a cuff spring (one_dof.hpp): bounded interaction,
 // sliding variables in a band, adapted gains in their bounds, finite output at e = s = 0, no NaN
 // torque from a NaN measurement, zero allocations.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
@@ -58,6 +59,8 @@ TEST_CASE("over 300 s the wearable AFITSMC holds its performance and the paper's
   const double k2_max = p.sliding.adapt_k2.gain_max;
   const auto wearable = exo::test::RunOneDof(ControllerKind::kAfitsmc, p, 300.0);
   REQUIRE(wearable.finite);
+  std::printf("300 s, wearable: K1 peak %.3g, K2 peak %.3g, ISE first 60 s %.4g, last 60 s %.4g\n",
+              wearable.gain1_peak, wearable.gain2_peak, wearable.ise_first60, wearable.ise_last60);
   CHECK(wearable.gain1_peak < 0.8 * k1_max);
   CHECK(wearable.gain2_peak < 0.8 * k2_max);
   CHECK(wearable.ise_last60 <= 1.5 * wearable.ise_first60);
@@ -86,7 +89,8 @@ TEST_CASE("windup: holding against a stop stores no torque for later", "[unit][c
   REQUIRE(wearable.finite);
   const double held = peak(wearable.feedback_nm, 1.0, 11.0);
   const double after = peak(wearable.feedback_nm, 12.0, 14.0);
-  INFO("wearable: feedback while held " << held << " N m, from 1 s after the release " << after);
+  std::printf("windup, wearable: feedback while held %.3g N m, from 1 s after the release %.3g\n",
+              held, after);
   CHECK(held > 0.5);  // the push did wind the operators up
   CHECK(held <= limit);
   CHECK(after < 1.0);
@@ -169,6 +173,82 @@ TEST_CASE("e = 0 and s = 0 give finite outputs: the model torque", "[unit][contr
     // Nothing but the model acts: gravity (the gravity and admittance references add their
     // friction term, which is zero at rest).
     CHECK((out.torque - gravity).cwiseAbs().maxCoeff() < 1e-9);
+  }
+}
+
+// A reconfiguration that is refused, even by a check deep in the law (an operator's design, an
+// adaptation's bounds), changes nothing: the controller keeps its kind, parameters and state and
+// goes on exactly as an untouched twin.
+TEST_CASE("a refused reconfiguration leaves the running configuration untouched",
+          "[unit][controllers]") {
+  const auto chain = exo::model::MakeExoChain<double>();
+  using Params5 = exo::control::ControllerParams<double, 5>;
+  Params5 too_many_sections;  // beyond the operators' capacity of 21: refused by the design
+  too_many_sections.sliding.sections = 22;
+  Params5 bad_adaptation;  // K2's bounds inverted: refused by the adaptation, after the operators
+  bad_adaptation.sliding.adapt_k2.gain_max = -1;
+  Params5 bad_limit;  // refused by the feedforward
+  bad_limit.feedforward.torque_limit_nm[3] = 0;
+  exo::control::Measurements<double, 5> m;
+  m.q << 0.4, 0.4, -0.1, -0.1, 0.1;
+  m.qd << 0.1, -0.2, 0.3, 0.0, 0.1;
+  m.cuff_force << 1.0, -0.5, 0.2;
+  for (const auto running : exo::control::kAllControllers) {
+    for (const auto next : {ControllerKind::kAfitsmc, ControllerKind::kAfitsmcPaper,
+                            ControllerKind::kFitsmc, ControllerKind::kPassivity}) {
+      for (const Params5* bad : {&too_many_sections, &bad_adaptation, &bad_limit}) {
+        const bool refusable = bad != &bad_adaptation || next == ControllerKind::kAfitsmc ||
+                               next == ControllerKind::kAfitsmcPaper;
+        if (!refusable) {
+          continue;
+        }
+        if (bad == &too_many_sections && next == ControllerKind::kPassivity) {
+          continue;  // passivity has no operators
+        }
+        INFO(ControllerName(running) << " -> " << ControllerName(next));
+        exo::control::Controller<double, 5> controller, twin;
+        REQUIRE(controller.Configure(running, chain, {}) == Status::kOk);
+        REQUIRE(twin.Configure(running, chain, {}) == Status::kOk);
+        for (int k = 0; k < 200; ++k) {
+          controller.Step(m, 1e-3);
+          twin.Step(m, 1e-3);
+        }
+        CHECK(controller.Configure(next, chain, *bad) != Status::kOk);
+        CHECK(controller.kind() == running);
+        double worst = 0;
+        for (int k = 0; k < 200; ++k) {
+          worst = std::max(
+              worst,
+              (controller.Step(m, 1e-3).torque - twin.Step(m, 1e-3).torque).cwiseAbs().maxCoeff());
+        }
+        CHECK(worst == 0.0);
+      }
+    }
+  }
+}
+
+// A step of 2 ms (the loop after a skipped tick) advances the fractional operators by two
+// samples: with the same measurements held, FITSMC stepped 1 + 2 ms commands exactly what it
+// commands stepped 1 + 1 + 1 ms. (Stepped once per call, the operators would lose a sample.)
+TEST_CASE("a longer step advances the fractional operators by every period it covers",
+          "[unit][controllers]") {
+  const auto chain = exo::model::MakeExoChain<double>();
+  for (const auto kind : {ControllerKind::kFitsmc, ControllerKind::kSmc}) {
+    INFO(ControllerName(kind));
+    exo::control::Controller<double, 5> every_tick, skipped_tick;
+    REQUIRE(every_tick.Configure(kind, chain, {}) == Status::kOk);
+    REQUIRE(skipped_tick.Configure(kind, chain, {}) == Status::kOk);
+    exo::control::Measurements<double, 5> m;
+    m.q << 0.4, 0.4, -0.1, -0.1, 0.1;
+    m.cuff_force << 1.0, -0.5, 0.2;
+    every_tick.Step(m, 1e-3);
+    every_tick.Step(m, 1e-3);
+    const auto a = every_tick.Step(m, 1e-3);
+    skipped_tick.Step(m, 1e-3);
+    const auto b = skipped_tick.Step(m, 2e-3);
+    CHECK(a.surface.isApprox(b.surface, 1e-12));
+    CHECK(a.torque.isApprox(b.torque, 1e-12));
+    CHECK(!a.surface.isApprox(skipped_tick.Step(m, 1e-3).surface, 1e-6));  // time did move on
   }
 }
 

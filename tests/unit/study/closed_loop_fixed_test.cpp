@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The fixed-point firmware (Q11.20, the Cortex-M3 build) in the in-process closed loop against the
 // double firmware, both AFITSM variants on s1-s3 with their default parameters: ISE, CE and peak
-// torque within 5 % (the wearable variant's ISE within 20 %), and the torque commands within 5 N m
+// torque within 5 % (means over sensor-noise seeds), and the torque commands within 5 N m
 // of each other at every tick (the sliding surfaces of the two runs cross zero at different ticks,
 // and each crossing flips the switching term, so the bound is the switching amplitude, not the
 // rounding; tests/target/fixed_step_main.cpp bounds the rounding open loop, 0.01 N m off the
@@ -39,43 +39,62 @@ Run RunWith(const exo::study::Scenario& scenario, exo::study::RunScalar scalar,
   return run;
 }
 
+struct Mean {
+  double ise = 0, ce = 0, peak_torque = 0;
+  int n = 0;
+  void Add(const Run& run) {
+    ++n;
+    ise += (run.result.metrics.ise - ise) / n;
+    ce += (run.result.metrics.ce - ce) / n;
+    peak_torque += (run.peak_torque - peak_torque) / n;
+  }
+};
+
 double RelativeChange(double fixed, double reference) {
   return std::fabs(fixed / reference - 1.0);
 }
 
 }  // namespace
 
+// One run is one noise realisation, and the closed loop amplifies a rounding difference into a
+// different trajectory: single runs of the same scalar with two sensor seeds differ by more than
+// 5 % (s2: ISE 0.022 to 0.028 over seeds 3-7). The comparison is therefore of the means over
+// kSeeds realisations, the same seeds for both scalars.
+constexpr int kSeeds = 3;
+
 TEST_CASE("fixed-point firmware: s1-s3 closed loop within 5 % of double",
           "[unit][study][fixed][long]") {
   for (const auto kind :
        {exo::control::ControllerKind::kAfitsmc, exo::control::ControllerKind::kAfitsmcPaper})
     for (const char* name : {"s1", "s2", "s3"}) {
-      const exo::study::Scenario scenario =
+      exo::study::Scenario scenario =
           exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/" + name + ".toml");
-      const Run reference = RunWith(scenario, exo::study::RunScalar::kDouble, kind);
-      const Run fixed = RunWith(scenario, exo::study::RunScalar::kFixed, kind);
-      REQUIRE(fixed.torque.size() == reference.torque.size());
+      const std::uint64_t first_seed = scenario.seed;
+      Mean fixed, reference;
       double worst = 0;
-      for (std::size_t k = 0; k < fixed.torque.size(); ++k) {
-        worst = std::max(worst, (fixed.torque[k] - reference.torque[k]).cwiseAbs().maxCoeff());
+      for (int i = 0; i < kSeeds; ++i) {
+        scenario.seed = first_seed + static_cast<std::uint64_t>(i);
+        const Run a = RunWith(scenario, exo::study::RunScalar::kFixed, kind);
+        const Run b = RunWith(scenario, exo::study::RunScalar::kDouble, kind);
+        REQUIRE(a.torque.size() == b.torque.size());
+        for (std::size_t k = 0; k < a.torque.size(); ++k) {
+          worst = std::max(worst, (a.torque[k] - b.torque[k]).cwiseAbs().maxCoeff());
+        }
+        CHECK(a.result.fault_tick < 0);
+        CHECK(a.result.finite);
+        fixed.Add(a);
+        reference.Add(b);
       }
-      const auto& a = fixed.result.metrics;
-      const auto& b = reference.result.metrics;
       std::printf(
-          "closed loop fixed vs double, %s %s: ISE %+.2f %%, CE %+.2f %%, peak torque %+.2f %%, "
-          "max |dtau| %.3g N m\n",
-          exo::control::ControllerName(kind), name, 100 * (a.ise / b.ise - 1),
-          100 * (a.ce / b.ce - 1), 100 * (fixed.peak_torque / reference.peak_torque - 1), worst);
+          "closed loop fixed vs double, %s %s (mean of %d seeds): ISE %+.2f %%, CE %+.2f %%, peak "
+          "torque %+.2f %%, max |dtau| %.3g N m\n",
+          exo::control::ControllerName(kind), name, kSeeds, 100 * (fixed.ise / reference.ise - 1),
+          100 * (fixed.ce / reference.ce - 1),
+          100 * (fixed.peak_torque / reference.peak_torque - 1), worst);
       INFO(exo::control::ControllerName(kind) << " " << name);
-      // The wearable law's adaptation moves its centres by a few LSB of Q11.20 per tick (dead zone,
-      // leak): its ISE, about half the paper's, differs by up to 16 % between the scalars
-      // (docs/performance.md; a wider accumulator for the centres is open).
-      const double ise_bound = kind == exo::control::ControllerKind::kAfitsmc ? 0.20 : 0.05;
-      CHECK(RelativeChange(a.ise, b.ise) <= ise_bound);
-      CHECK(RelativeChange(a.ce, b.ce) <= 0.05);
+      CHECK(RelativeChange(fixed.ise, reference.ise) <= 0.05);
+      CHECK(RelativeChange(fixed.ce, reference.ce) <= 0.05);
       CHECK(RelativeChange(fixed.peak_torque, reference.peak_torque) <= 0.05);
       CHECK(worst <= 5.0);
-      CHECK(fixed.result.fault_tick < 0);
-      CHECK(fixed.result.finite);
     }
 }

@@ -3,9 +3,11 @@
 // tenth of its chattering and at most 1.5 times its ISE, in the in-process closed loop; the
 // wearable one with the device's own limits and no trip, the paper's without them, as in the
 // paper's tables.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <string>
+#include <utility>
 
 #include "closed_loop.hpp"
 #include "exo/scenario/scenario.hpp"
@@ -42,4 +44,47 @@ TEST_CASE("wearable AFITSMC: a tenth of the paper's chattering at no more than 1
     CHECK(wearable.metrics.chatter <= 0.1 * paper.metrics.chatter);
     CHECK(wearable.metrics.ise <= 1.5 * paper.metrics.ise);
   }
+}
+
+// The CI-sized part of endurance.toml (the full 30 minutes: `exo-study endurance`,
+// docs/results.md): its first 300 s hold pushes on all three axes, rests, and the 20 s lean on
+// joint 2's end stop with its release at 240 s. With the device's own limits the wearable law
+// runs through without a trip, its gains stay below 80 % of their limits and 1 s after each push
+// ends it pushes with less than 1 N m on every joint. The paper's law fails the same checks.
+TEST_CASE("wearable AFITSMC: the first 300 s of the endurance scenario with the device's limits",
+          "[unit][study][wearable][long]") {
+  exo::study::Scenario scenario =
+      exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/endurance.toml");
+  scenario.duration_s = 300;
+  const auto gain_peaks = [](const exo::study::RunResult& r) {
+    double k1 = 0, k2 = 0;
+    for (const auto& w : r.metrics.windows) {
+      k1 = std::max(k1, w.k1_max);
+      k2 = std::max(k2, w.k2_max);
+    }
+    return std::make_pair(k1, k2);
+  };
+  const auto wearable = RunOn(scenario, exo::control::ControllerKind::kAfitsmc, true);
+  const auto [k1, k2] = gain_peaks(wearable);
+  std::printf(
+      "endurance 300 s, afitsmc: fault tick %ld, K1 %.3g / %.3g, K2 %.3g / %.3g, "
+      "feedback 1 s after a push %.3g N m, ISE %.4g\n",
+      wearable.fault_tick, k1, wearable.k1_limit, k2, wearable.k2_limit,
+      wearable.metrics.release_feedback_nm, wearable.metrics.ise);
+  CHECK(wearable.fault_tick < 0);
+  CHECK(wearable.finite);
+  CHECK(wearable.metrics.windows.size() == 5);
+  REQUIRE(wearable.metrics.blocks.size() == 1);  // one (partial) 600 s block
+  CHECK(wearable.metrics.blocks[0].t1_s == Approx(300.0));
+  CHECK(wearable.metrics.blocks[0].ise == Approx(wearable.metrics.ise));
+  CHECK(k1 < 0.8 * wearable.k1_limit);
+  CHECK(k2 < 0.8 * wearable.k2_limit);
+  REQUIRE(wearable.metrics.release_feedback_nm >= 0);  // there was a rest to measure
+  CHECK(wearable.metrics.release_feedback_nm < 1.0);
+
+  const auto paper = RunOn(scenario, exo::control::ControllerKind::kAfitsmcPaper, true);
+  const auto [paper_k1, paper_k2] = gain_peaks(paper);
+  std::printf("endurance 300 s, afitsmc-paper: fault tick %ld, K1 %.3g, K2 %.3g\n",
+              paper.fault_tick, paper_k1, paper_k2);
+  CHECK((paper.fault_tick >= 0 || paper_k1 >= 0.8 * paper.k1_limit));
 }

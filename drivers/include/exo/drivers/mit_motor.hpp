@@ -45,6 +45,7 @@ struct MitReply {
   float torque_nm = 0;
   std::uint8_t byte6 = 0;  // Katz: bus voltage; CubeMars: temperature (DLC >= 7)
   std::uint8_t error = 0;  // CubeMars error code (DLC 8)
+  bool extended = false;   // DLC 8: byte 6 is the temperature [deg C] and byte 7 the error code
 };
 
 enum class MitSpecial : std::uint8_t {
@@ -164,6 +165,7 @@ inline Status DecodeMitReply(const hal::CanFrame& f, const MitRanges& r, MitRepl
   reply->torque_nm = MitToFloat(t, -r.torque_nm, r.torque_nm, 12);
   reply->byte6 = f.dlc >= 7 ? d[6] : 0;
   reply->error = f.dlc >= 8 ? d[7] : 0;
+  reply->extended = f.dlc >= 8;
   return Status::kOk;
 }
 

@@ -139,7 +139,11 @@ class BusSchedule {
 
   const Joint& position() const { return position_; }  // [rad], latest reply per joint
   const Joint& velocity() const { return velocity_; }  // [rad/s]
-  const Force& force() const { return force_; }        // [N], sensor frame, latest sample
+  // The latest reply's error code (0: none) and temperature, per joint.
+  const std::array<std::uint8_t, kJoints>& actuator_error() const { return actuator_error_; }
+  const JointFlags& temperature_known() const { return temperature_known_; }
+  const std::array<float, kJoints>& temperature_c() const { return temperature_c_; }  // [deg C]
+  const Force& force() const { return force_; }  // [N], sensor frame, latest sample
   const drivers::RftForceSensor& sensor() const { return sensor_; }
   const drivers::BusLayout& layout() const { return layout_; }
   const TrafficCounts& traffic() const { return traffic_; }
@@ -232,6 +236,9 @@ class BusSchedule {
         if (a.DecodeReply(frame, &reply) == Status::kOk) {
           position_[j] = static_cast<Scalar>(reply.position_rad);
           velocity_[j] = static_cast<Scalar>(reply.velocity_rad_s);
+          actuator_error_[j] = reply.error;
+          temperature_known_[j] = reply.extended;
+          temperature_c_[j] = reply.extended ? static_cast<float>(reply.byte6) : 0.0F;
           (*answered)[j] = true;
           return;
         }
@@ -260,6 +267,9 @@ class BusSchedule {
   drivers::RftForceSensor sensor_;
   Joint position_ = Joint::Zero();
   Joint velocity_ = Joint::Zero();
+  std::array<std::uint8_t, kJoints> actuator_error_{};
+  JointFlags temperature_known_{};
+  std::array<float, kJoints> temperature_c_{};
   Force force_ = Force::Zero();
   TrafficCounts traffic_{};
   bool bus_off_ = false;

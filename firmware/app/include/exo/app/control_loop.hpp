@@ -39,6 +39,8 @@ struct TickReport {
   int fault_joint = -1;
   bool safe_stop_sent = false;  // zero torque and the exit frame went to every actuator
   int sensor_repeats = 0;       // consecutive bit-identical sensor samples
+  int step_periods = 0;  // control periods the controller's step covered (0: it did not step)
+  bool temperature_warning = false;                   // a motor at or above its warning temperature
   control::ControlOutput<double, kJoints> control{};  // as double for logs, whatever the Scalar
 };
 
@@ -87,6 +89,7 @@ class ControlLoop {
     confirmed_ = {};
     bus_.StartDevices(&confirmed_);
     controller_.Reset();
+    periods_since_step_ = 1;
     supervisor_.DevicesChecked(AllConfirmed());
   }
 
@@ -99,6 +102,7 @@ class ControlLoop {
     confirmed_ = {};
     command_.setZero();
     controller_.Reset();
+    periods_since_step_ = 1;
     return true;
   }
 
@@ -142,6 +146,7 @@ class ControlLoop {
     report.state = supervisor_.state();
     report.cause = supervisor_.cause();
     report.fault_joint = supervisor_.fault_joint();
+    report.temperature_warning = supervisor_.temperature_warning();
     last_tick_overran_ = clock_->NowMicros() - start_us > config_.period_us;
     ++tick_;
     return report;
@@ -174,7 +179,11 @@ class ControlLoop {
       h.replied[j] = answered[j];
       h.position_rad[j] = static_cast<float>(bus_.position()[j]);
       h.velocity_rad_s[j] = static_cast<float>(bus_.velocity()[j]);
+      h.actuator_error[j] = bus_.actuator_error()[j];
+      h.temperature_known[j] = bus_.temperature_known()[j];
+      h.temperature_c[j] = bus_.temperature_c()[j];
     }
+    h.cuff_force_n = static_cast<float>(bus_.force().template cast<float>().norm());
     h.sensor_fresh = bus_.sensor().fresh();
     h.sensor_overload = bus_.sensor().overload();
     h.sensor_repeats = bus_.sensor().repeats();
@@ -193,13 +202,19 @@ class ControlLoop {
     if (!report->replies_complete) {
       command_.setZero();
       report->control.status = Status::kTimeout;
+      ++periods_since_step_;  // the supervisor trips before this passes its miss limit
       return;
     }
     control::Measurements<Scalar, kJoints> m;
     m.q = bus_.position();
     m.qd = bus_.velocity();
     m.cuff_force = bus_.force();
-    const auto out = controller_.Step(m, period_s_);
+    // Honest time: after skipped ticks the step covers every period since the last one, so the
+    // velocity change, the integrals and the operators' samples are not compressed into one.
+    const Scalar dt_s = period_s_ * static_cast<Scalar>(periods_since_step_);
+    report->step_periods = periods_since_step_;
+    periods_since_step_ = 1;
+    const auto out = controller_.Step(m, dt_s);
     const bool finite = out.status == Status::kOk && out.torque.allFinite();
     if (!supervisor_.CheckOutputs(finite, out.saturated)) {
       return;
@@ -222,6 +237,7 @@ class ControlLoop {
   JointFlags confirmed_{};  // answered the enter frame
   Supervisor supervisor_;
   Scalar period_s_ = Scalar(0);  // control period [s]
+  int periods_since_step_ = 1;   // control periods since the controller last stepped
   std::uint32_t tick_ = 0;
 };
 

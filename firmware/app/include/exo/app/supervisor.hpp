@@ -8,7 +8,9 @@
 //
 // Fault conditions, checked every tick in kRun:
 //   an actuator's reply missing for reply_misses consecutive ticks (one or two missing ticks ride
-//   through with zero torque); the sensor's sample missing for sensor_misses consecutive ticks
+//   through with zero torque), or reply_window_misses times in its last reply_window_ticks ticks;
+//   an actuator reporting an error code, or a temperature at its limit (a warning below it); the
+//   cuff force above its limit; the sensor's sample missing for sensor_misses consecutive ticks
 //   (the last sample is used meanwhile) or its overload flag set; a joint position or velocity
 //   outside its limit; the commanded torque saturated for saturation_ticks consecutive ticks; a
 //   NaN or inf in a measurement or in the controller's output; the tick overrunning its period for
@@ -39,6 +41,9 @@ enum class FaultCause : std::uint8_t {
   kOverrun,
   kBusOff,
   kDevicesTimeout,
+  kActuatorError,
+  kOverTemperature,
+  kCuffForce,
 };
 
 inline const char* FaultCauseName(FaultCause cause) {
@@ -67,6 +72,12 @@ inline const char* FaultCauseName(FaultCause cause) {
       return "bus-off";
     case FaultCause::kDevicesTimeout:
       return "devices-timeout";
+    case FaultCause::kActuatorError:
+      return "actuator-error";
+    case FaultCause::kOverTemperature:
+      return "over-temperature";
+    case FaultCause::kCuffForce:
+      return "cuff-force";
   }
   return "unknown";
 }
@@ -86,7 +97,13 @@ inline const char* SupervisorStateName(SupervisorState state) {
 }
 
 struct SupervisorLimits {
-  int reply_misses = 3;          // consecutive ticks [ticks]
+  int reply_misses = 3;  // consecutive ticks [ticks]
+  // Intermittent loss: a joint whose replies go missing this often is not trusted even if no
+  // three misses are consecutive (two in every three trips after about 15 ticks). At a random 2 %
+  // loss per reply (1 % per frame, both ways) ten of fifty has a probability of about 1e-7 per
+  // window [misses, ticks; ticks <= 63].
+  int reply_window_misses = 10;
+  int reply_window_ticks = 50;
   int sensor_misses = 3;         // consecutive ticks [ticks]
   int sensor_repeats = 10;       // consecutive bit-identical samples [samples]; 0 = not checked
   int saturation_ticks = 250;    // consecutive ticks [ticks] (250 ms at 1 kHz)
@@ -98,6 +115,13 @@ struct SupervisorLimits {
   std::array<float, kSupervisedJoints> position_limit_rad = {3.1416F, 3.1416F, 3.1416F, 3.1416F,
                                                              3.1416F};
   std::array<float, kSupervisedJoints> velocity_limit_rad_s = {20.0F, 20.0F, 20.0F, 20.0F, 20.0F};
+  // The interaction force: a zero-force device is pushed with a few newtons; 50 N is ten times the
+  // study's peaks and a third of ISO/TS 15066's quasi-static limit for the forearm (160 N) [N].
+  float cuff_force_limit_n = 50.0F;
+  // Motor temperature, where the actuator reports it (CubeMars, DLC 8; byte 6 read as degrees
+  // Celsius): a warning, then a fault below the driver's own over-temperature cut-out [deg C].
+  float temperature_warning_c = 65.0F;
+  float temperature_limit_c = 80.0F;
 };
 
 // What one tick observed, in SI units (positions [rad], velocities [rad/s]).
@@ -111,6 +135,10 @@ struct TickHealth {
   bool force_finite = true;
   bool bus_off = false;
   bool overrun = false;
+  std::array<std::uint8_t, kSupervisedJoints> actuator_error{};  // 0: none (MIT reply byte 7)
+  std::array<bool, kSupervisedJoints> temperature_known{};       // the reply carries one
+  std::array<float, kSupervisedJoints> temperature_c{};
+  float cuff_force_n = 0;  // |f_c| of the latest sample [N]
 };
 
 class Supervisor {
@@ -150,13 +178,24 @@ class Supervisor {
     if (h.bus_off) {
       return Trip(FaultCause::kBusOff, -1);
     }
+    temperature_warning_ = false;
     for (int j = 0; j < kSupervisedJoints; ++j) {
       reply_misses_[j] = h.replied[j] ? 0 : reply_misses_[j] + 1;
-      if (reply_misses_[j] >= limits_.reply_misses) {
+      if (reply_misses_[j] >= limits_.reply_misses || CountWindowMiss(j, !h.replied[j])) {
         return Trip(FaultCause::kReplyMissing, j);
       }
       if (!h.replied[j]) {
         continue;  // the joint's last state is stale: not judged
+      }
+      if (h.actuator_error[j] != 0) {
+        return Trip(FaultCause::kActuatorError, j);
+      }
+      if (h.temperature_known[j]) {
+        if (!(h.temperature_c[j] < limits_.temperature_limit_c)) {
+          return Trip(FaultCause::kOverTemperature, j);
+        }
+        temperature_warning_ =
+            temperature_warning_ || h.temperature_c[j] >= limits_.temperature_warning_c;
       }
       if (!std::isfinite(h.position_rad[j]) || !std::isfinite(h.velocity_rad_s[j])) {
         return Trip(FaultCause::kNonFinite, j);
@@ -180,6 +219,9 @@ class Supervisor {
     }
     if (!h.force_finite) {
       return Trip(FaultCause::kNonFinite, -1);
+    }
+    if (!(h.cuff_force_n <= limits_.cuff_force_limit_n)) {
+      return Trip(FaultCause::kCuffForce, -1);
     }
     overruns_ = h.overrun ? overruns_ + 1 : 0;
     if (limits_.overrun_ticks > 0 && overruns_ >= limits_.overrun_ticks) {
@@ -217,6 +259,8 @@ class Supervisor {
   FaultCause cause() const { return cause_; }
   int fault_joint() const { return fault_joint_; }  // -1: not joint-specific
   const SupervisorLimits& limits() const { return limits_; }
+  // A motor at or above its warning temperature in the last tick (running on, but report it).
+  bool temperature_warning() const { return temperature_warning_; }
 
  private:
   bool Trip(FaultCause cause, int joint) {
@@ -231,20 +275,40 @@ class Supervisor {
     ClearCounters();
   }
 
+  // Shifts joint j's miss into its window; true when the window holds too many misses.
+  bool CountWindowMiss(int j, bool missed) {
+    const int n = limits_.reply_window_ticks;
+    if (n <= 0 || n > 63 || limits_.reply_window_misses <= 0) {
+      return false;  // not checked
+    }
+    const std::uint64_t leaving = (miss_history_[j] >> (n - 1)) & 1U;
+    miss_history_[j] = ((miss_history_[j] << 1) | (missed ? 1U : 0U)) & ((1ULL << n) - 1);
+    window_misses_[j] += (missed ? 1 : 0) - static_cast<int>(leaving);
+    return window_misses_[j] >= limits_.reply_window_misses;
+  }
+
   void ClearCounters() {
     reply_misses_ = {};
+    miss_history_ = {};
+    window_misses_ = {};
     sensor_misses_ = 0;
     saturated_ticks_ = 0;
     overruns_ = 0;
     wait_ticks_ = 0;
   }
 
+  // Every device fresh and sane: the precondition of a recovery. The sensor must have delivered
+  // this tick and must not be frozen, so control never resumes on a stale force.
   bool Healthy(const TickHealth& h) const {
-    if (h.bus_off || !h.force_finite || (h.sensor_fresh && h.sensor_overload)) {
+    if (h.bus_off || !h.force_finite || !h.sensor_fresh || h.sensor_overload ||
+        (limits_.sensor_repeats > 0 && h.sensor_repeats >= limits_.sensor_repeats) ||
+        !(h.cuff_force_n <= limits_.cuff_force_limit_n)) {
       return false;
     }
     for (int j = 0; j < kSupervisedJoints; ++j) {
-      if (!h.replied[j] || !(std::fabs(h.position_rad[j]) <= limits_.position_limit_rad[j]) ||
+      if (!h.replied[j] || h.actuator_error[j] != 0 ||
+          (h.temperature_known[j] && !(h.temperature_c[j] < limits_.temperature_limit_c)) ||
+          !(std::fabs(h.position_rad[j]) <= limits_.position_limit_rad[j]) ||
           !(std::fabs(h.velocity_rad_s[j]) <= limits_.velocity_limit_rad_s[j])) {
         return false;
       }
@@ -257,6 +321,9 @@ class Supervisor {
   FaultCause cause_ = FaultCause::kNone;
   int fault_joint_ = -1;
   std::array<int, kSupervisedJoints> reply_misses_{};
+  std::array<std::uint64_t, kSupervisedJoints> miss_history_{};  // bit k: missed k ticks ago
+  std::array<int, kSupervisedJoints> window_misses_{};
+  bool temperature_warning_ = false;
   int sensor_misses_ = 0;
   int saturated_ticks_ = 0;
   int overruns_ = 0;

@@ -42,16 +42,19 @@ class AdaptiveGain {
  public:
   using Firing = std::array<Scalar, kRules>;
 
+  static bool Valid(const AdaptiveGainParams<Scalar>& params, TypeReducer reducer) {
+    return IsFinite(params.rate) && params.rate >= Scalar(0) && IsFinite(params.surface_power) &&
+           params.surface_power > Scalar(0) && params.gain_min >= Scalar(0) &&
+           params.gain_max > params.gain_min && IsFinite(params.gain_max) &&
+           params.initial_gain >= params.gain_min && params.initial_gain <= params.gain_max &&
+           params.dead_zone >= Scalar(0) && params.leak_per_s >= Scalar(0) &&
+           HasWeights(reducer) &&  // the law needs zeta vectors
+           CentreOfSets<Scalar, kRules, kReducers>::Supports(reducer);
+  }
+
   Status Configure(const AdaptiveGainParams<Scalar>& params, TypeReducer reducer) {
-    if (!(IsFinite(params.rate) && params.rate >= Scalar(0) && IsFinite(params.surface_power) &&
-          params.surface_power > Scalar(0) && params.gain_min >= Scalar(0) &&
-          params.gain_max > params.gain_min && IsFinite(params.gain_max) &&
-          params.initial_gain >= params.gain_min && params.initial_gain <= params.gain_max &&
-          params.dead_zone >= Scalar(0) && params.leak_per_s >= Scalar(0))) {
+    if (!Valid(params, reducer)) {
       return Status::kInvalidArgument;
-    }
-    if (!HasWeights(reducer) || !CentreOfSets<Scalar, kRules, kReducers>::Supports(reducer)) {
-      return Status::kInvalidArgument;  // the law needs zeta vectors
     }
     params_ = params;
     reducer_ = reducer;
@@ -61,6 +64,8 @@ class AdaptiveGain {
   Status Reset() {
     upper_.fill(params_.initial_gain / Scalar(2));
     lower_.fill(params_.initial_gain / Scalar(2));
+    pending_upper_per_s_.fill(Scalar(0));
+    pending_lower_per_s_.fill(Scalar(0));
     gain_ = params_.initial_gain;
     return rules_.Configure(lower_.data(), upper_.data(), kRules);
   }
@@ -92,10 +97,15 @@ class AdaptiveGain {
     const Scalar low = params_.gain_min / Scalar(2);
     const Scalar high = params_.gain_max / Scalar(2);
     const Scalar rest = params_.initial_gain / Scalar(2);
-    const Scalar leak = dt_s * params_.leak_per_s;
+    if (!(dt_s == step_dt_s_)) {  // the period is constant: one division per configuration
+      step_dt_s_ = dt_s;
+      inverse_dt_per_s_ = Scalar(1) / dt_s;
+    }
     for (int i = 0; i < kRules; ++i) {
-      Scalar up = upper_[i] + dt_s * drive * reduction_.zeta_u[i] - leak * (upper_[i] - rest);
-      Scalar lo = lower_[i] + dt_s * drive * reduction_.zeta_l[i] - leak * (lower_[i] - rest);
+      Scalar up = upper_[i] + Step(drive * reduction_.zeta_u[i], upper_[i] - rest, dt_s,
+                                   &pending_upper_per_s_[i]);
+      Scalar lo = lower_[i] + Step(drive * reduction_.zeta_l[i], lower_[i] - rest, dt_s,
+                                   &pending_lower_per_s_[i]);
       if (lo > up) {  // projection onto {W_L <= W_U}: both to their mean
         const Scalar mean = (lo + up) / Scalar(2);
         lo = up = mean;
@@ -113,12 +123,27 @@ class AdaptiveGain {
   const Reduction<Scalar, kRules>& last_reduction() const { return reduction_; }
 
  private:
+  // One centre's Euler step [gain units] for its drive [1/s] and its offset from rest. The rate is
+  // resolved finely but a step of dt = 1 ms is a few LSB in Q11.20, so what rounding drops from a
+  // step is kept in `pending` [1/s] and added to the next one (error feedback): small drives and
+  // leaks still move the centre on average, as they do in double.
+  Scalar Step(Scalar drive_per_s, Scalar offset, Scalar dt_s, Scalar* pending_per_s) const {
+    const Scalar rate_per_s = drive_per_s - params_.leak_per_s * offset + *pending_per_s;
+    const Scalar step = rate_per_s * dt_s;
+    *pending_per_s = rate_per_s - step * inverse_dt_per_s_;
+    return step;
+  }
+
   AdaptiveGainParams<Scalar> params_{};
   TypeReducer reducer_ = TypeReducer::kPaper;
   CentreOfSets<Scalar, kRules, kReducers> rules_;
   Reduction<Scalar, kRules> reduction_{};
   std::array<Scalar, kRules> upper_{};
   std::array<Scalar, kRules> lower_{};
+  std::array<Scalar, kRules> pending_upper_per_s_{};
+  std::array<Scalar, kRules> pending_lower_per_s_{};
+  Scalar step_dt_s_{0};
+  Scalar inverse_dt_per_s_{0};
   Scalar gain_{0};
 };
 

@@ -140,9 +140,14 @@ class AdmittanceReference {
 template <typename Scalar, int N>
 class ModelFeedforward {
  public:
+  static bool Valid(const FeedforwardParams<Scalar, N>& p) {
+    return p.inertia_factor >= Scalar(0) && p.acceleration_cutoff_hz > Scalar(0) &&
+           p.coulomb_width_rad_s > Scalar(0) && (p.torque_limit_nm.array() > Scalar(0)).all();
+  }
+
+  // Refused parameters leave the previous configuration.
   Status Configure(const model::Chain<Scalar, N>& nominal, const FeedforwardParams<Scalar, N>& p) {
-    if (!(p.inertia_factor >= Scalar(0) && p.acceleration_cutoff_hz > Scalar(0) &&
-          p.coulomb_width_rad_s > Scalar(0) && (p.torque_limit_nm.array() > Scalar(0)).all())) {
+    if (!Valid(p)) {
       return Status::kInvalidArgument;
     }
     chain_ = nominal;

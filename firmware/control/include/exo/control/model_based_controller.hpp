@@ -1,13 +1,15 @@
 // SPDX-License-Identifier: MIT
 // The skeleton every controller shares, in one place (CRTP, no virtual dispatch):
-//   Configure: the law checks its parameters, the model feedforward is configured (the law may
-//              adjust its parameters, e.g. switch friction on), the parameters are kept, the law
-//              configures its own parts, then everything is reset;
+//   Configure: transactional: the law's parameters, the feedforward's (the law may adjust them,
+//              e.g. switch friction on) and the law's own parts are checked first, without
+//              touching any state; only if all are valid are they committed and everything reset,
+//              so a refused reconfiguration leaves the previous one running, state and all;
 //   Step:      non-finite measurements or dt give zero torque and kNotFinite; the model terms of
 //              the tick are evaluated once; the law computes the torque and its diagnostics; the
 //              command is emitted (a non-finite one is refused, the rest clamped to the limits).
 // A law provides: static bool Valid(const Params&); optionally
-// static FeedforwardParams AdjustFeedforward(FeedforwardParams), Status ConfigureLaw(),
+// static FeedforwardParams AdjustFeedforward(FeedforwardParams), bool LawConfigurable(const
+// Params&) const (the checks of its parts, no side effect), void ConfigureLaw() (the commit),
 // void ResetLaw(); and JointVector Law(const Measurements&, const Feedforward&, Scalar dt_s,
 // ControlOutput*) [N m].
 #pragma once
@@ -25,18 +27,14 @@ class ModelBasedController {
  public:
   Status Configure(const model::Chain<Scalar, N>& nominal,
                    const FeedforwardParams<Scalar, N>& feedforward, const Params& params) {
-    if (!Derived::Valid(params)) {
+    const FeedforwardParams<Scalar, N> adjusted = Derived::AdjustFeedforward(feedforward);
+    if (!Derived::Valid(params) || !ModelFeedforward<Scalar, N>::Valid(adjusted) ||
+        !self().LawConfigurable(params)) {
       return Status::kInvalidArgument;
     }
-    Status status = feedforward_.Configure(nominal, Derived::AdjustFeedforward(feedforward));
-    if (status != Status::kOk) {
-      return status;
-    }
+    (void)feedforward_.Configure(nominal, adjusted);
     params_ = params;
-    status = self().ConfigureLaw();
-    if (status != Status::kOk) {
-      return status;
-    }
+    self().ConfigureLaw();
     Reset();
     return Status::kOk;
   }
@@ -70,7 +68,8 @@ class ModelBasedController {
   static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) {
     return p;
   }
-  Status ConfigureLaw() { return Status::kOk; }
+  bool LawConfigurable(const Params&) const { return true; }
+  void ConfigureLaw() {}
   void ResetLaw() {}
 
   ModelFeedforward<Scalar, N> feedforward_;

@@ -54,10 +54,13 @@ struct SlidingModeParams {
   //   boundary layer phi [N m]: the switching uses sat(s / phi) instead of sgn(s);
   //   memory band edge [rad/s]: the fractional operators are designed on [this, band_high], so
   //     they forget a push within about 1 / this seconds instead of 1000 s;
+  //   feedback scale: a1 and a2 are multiplied by it, because a boundary layer lowers the
+  //     switching term's gain near s = 0 and the fractional term takes over that work;
   //   dead zone [N m] and leak [1/s] of the gain adaptation: the gains grow only with the part of
   //     |s| above the dead zone and relax towards their initial value at the leak rate.
-  Scalar boundary_layer_nm{0.12};
+  Scalar boundary_layer_nm{0.115};
   double memory_band_low_rad_s = 1.0;
+  Scalar feedback_scale{1.33};
   Scalar adapt_dead_zone_nm{0.05};
   Scalar adapt_leak_per_s{0.2};
   // AFITSMC: adaptation of K1 (p = 1) and K2 (p = 1.5), and the FIS on e.
@@ -89,13 +92,8 @@ class SlidingModeController
         kind != ControllerKind::kAfitsmc && kind != ControllerKind::kAfitsmcPaper) {
       return Status::kInvalidArgument;
     }
-    const ControllerKind previous = kind_;
-    kind_ = kind;
-    const Status status = Base::Configure(nominal, feedforward, params);
-    if (status != Status::kOk) {
-      kind_ = previous;
-    }
-    return status;
+    next_kind_ = kind;
+    return Base::Configure(nominal, feedforward, params);
   }
 
  private:
@@ -105,12 +103,58 @@ class SlidingModeController
            params.k3 >= Scalar(1) && params.integral_limit_nms > Scalar(0) &&
            params.fis_error_scale_nm > Scalar(0) && params.gain_update_divider >= 1 &&
            params.feedback_limit_nm > Scalar(0) && params.boundary_layer_nm > Scalar(0) &&
-           params.memory_band_low_rad_s > 0 &&
+           params.memory_band_low_rad_s > 0 && params.feedback_scale > Scalar(0) &&
            params.memory_band_low_rad_s < params.band_high_rad_s &&
            params.adapt_dead_zone_nm >= Scalar(0) && params.adapt_leak_per_s >= Scalar(0);
   }
 
-  Status ConfigureLaw() {
+  // The parts' checks for next_kind_, before anything is changed.
+  bool LawConfigurable(const SlidingModeParams<Scalar>& params) const {
+    if (next_kind_ != ControllerKind::kSmc) {
+      for (const double order : {params.order1, params.order2}) {
+        double input_gain = 1.0;
+        if (DiscretizeOustaloup<kSections>(Spec(params, next_kind_, order), &input_gain,
+                                           [](int, const SectionCoefficients&) { return true; }) !=
+            OustaloupCheck::kOk) {
+          return false;
+        }
+      }
+    }
+    if (IsAdaptive(next_kind_)) {
+      for (const auto& input_sets : MakeGainFisSets<Scalar>(params.fis_error_scale_nm)) {
+        for (const auto& set : input_sets) {
+          if (!set.Valid()) {
+            return false;
+          }
+        }
+      }
+      using Gain = AdaptiveGain<Scalar, kGainFisRules, kReducers>;
+      if (!Gain::Valid(AdaptationOf(params, next_kind_, params.adapt_k1), params.reducer) ||
+          !Gain::Valid(AdaptationOf(params, next_kind_, params.adapt_k2), params.reducer)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // The commit: every part was checked by LawConfigurable.
+  void ConfigureLaw() {
+    kind_ = next_kind_;
+    for (int k = 0; k < kMaxCatchUpPeriods - 1; ++k) {
+      catch_up_threshold_s_[k] = static_cast<Scalar>(params_.sample_time_s * (k + 1.5));
+    }
+    // Per-tick constants: no division in Law().
+    const Scalar scale = Wearable() ? params_.feedback_scale : Scalar(1);
+    alpha1_ = params_.alpha1 * scale;
+    alpha2_ = params_.alpha2 * scale;
+    inverse_boundary_layer_ = Scalar(1) / params_.boundary_layer_nm;
+    const bool limited = kind_ != ControllerKind::kAfitsmcPaper;
+    const Scalar wearable_bound = params_.alpha1 > Scalar(0)
+                                      ? params_.feedback_limit_nm / params_.alpha1
+                                      : params_.feedback_limit_nm;
+    integral_bound_nms_ = limited && wearable_bound < params_.integral_limit_nms
+                              ? wearable_bound
+                              : params_.integral_limit_nms;
     // Constants of the exponential term: K3^|s| = exp(|s| ln K3), |s| capped where the term alone
     // reaches the joint's torque limit.
     log_k3_ = params_.k3 > Scalar(1) ? Log(params_.k3) : Scalar(0);
@@ -121,27 +165,19 @@ class SlidingModeController
     }
     if (kind_ != ControllerKind::kSmc) {
       for (int i = 0; i < N; ++i) {
-        if (operator1_[i].Configure(Spec(params_.order1)) != OustaloupCheck::kOk ||
-            operator2_[i].Configure(Spec(params_.order2)) != OustaloupCheck::kOk) {
-          return Status::kInvalidArgument;
-        }
+        (void)operator1_[i].Configure(Spec(params_, kind_, params_.order1));
+        (void)operator2_[i].Configure(Spec(params_, kind_, params_.order2));
       }
     }
     if (Adaptive()) {
       const std::array<Scalar, kGainFisRules> unused{};
-      const Status status = fis_.Configure(MakeGainFisSets<Scalar>(params_.fis_error_scale_nm),
-                                           MakeGainFisRules(), unused, unused, params_.reducer);
-      if (status != Status::kOk) {
-        return status;
-      }
+      (void)fis_.Configure(MakeGainFisSets<Scalar>(params_.fis_error_scale_nm), MakeGainFisRules(),
+                           unused, unused, params_.reducer);
       for (int i = 0; i < N; ++i) {
-        if (gain1_[i].Configure(AdaptationOf(params_.adapt_k1), params_.reducer) != Status::kOk ||
-            gain2_[i].Configure(AdaptationOf(params_.adapt_k2), params_.reducer) != Status::kOk) {
-          return Status::kInvalidArgument;
-        }
+        (void)gain1_[i].Configure(AdaptationOf(params_, kind_, params_.adapt_k1), params_.reducer);
+        (void)gain2_[i].Configure(AdaptationOf(params_, kind_, params_.adapt_k2), params_.reducer);
       }
     }
-    return Status::kOk;
   }
 
   void ResetLaw() {
@@ -159,24 +195,31 @@ class SlidingModeController
   JointVector<Scalar, N> Law(const Measurements<Scalar, N>&, const Feedforward<Scalar, N>& f,
                              Scalar dt_s, ControlOutput<Scalar, N>* out) {
     JointVector<Scalar, N> u = f.model_torque;
+    int periods = 1;  // operator samples this step covers: dt / sample time, rounded
+    while (periods < kMaxCatchUpPeriods && dt_s > catch_up_threshold_s_[periods - 1]) {
+      ++periods;
+    }
     const bool limited = kind_ != ControllerKind::kAfitsmcPaper;
     const Scalar limit = params_.feedback_limit_nm;
     for (int i = 0; i < N; ++i) {
       const Scalar e = f.error[i];
       Scalar feedback(0);
       if (kind_ == ControllerKind::kSmc) {
-        const Scalar wearable_bound = params_.alpha1 > Scalar(0) ? limit / params_.alpha1 : limit;
-        const Scalar bound = limited && wearable_bound < params_.integral_limit_nms
-                                 ? wearable_bound
-                                 : params_.integral_limit_nms;
-        integral_[i] = Clamp(integral_[i] + e * dt_s, -bound, bound);
-        feedback = params_.alpha1 * integral_[i];
+        integral_[i] = Clamp(integral_[i] + e * dt_s, -integral_bound_nms_, integral_bound_nms_);
+        feedback = alpha1_ * integral_[i];
       } else {
         // Conditional integration: at the limit, an input that would push further is not fed.
         const bool hold = limited && Abs(feedback_[i]) >= limit && e * feedback_[i] > Scalar(0);
         const Scalar input = hold ? Scalar(0) : e;
-        feedback = params_.alpha1 * operator1_[i].Step(input) +
-                   params_.alpha2 * operator2_[i].Step(SignedPow(input, params_.gamma));
+        // After skipped ticks the operators advance every period since their last sample, with
+        // this sample held (zero-order hold): their time is the loop's, not the step count.
+        const Scalar shaped = SignedPow(input, params_.gamma);
+        Scalar integral1(0), integral2(0);
+        for (int r = 0; r < periods; ++r) {
+          integral1 = operator1_[i].Step(input);
+          integral2 = operator2_[i].Step(shaped);
+        }
+        feedback = alpha1_ * integral1 + alpha2_ * integral2;
         if (limited) {
           feedback = Clamp(feedback, -limit, limit);
         }
@@ -210,27 +253,32 @@ class SlidingModeController
     return u;
   }
 
-  bool Adaptive() const {
-    return kind_ == ControllerKind::kAfitsmc || kind_ == ControllerKind::kAfitsmcPaper;
+  static bool IsAdaptive(ControllerKind kind) {
+    return kind == ControllerKind::kAfitsmc || kind == ControllerKind::kAfitsmcPaper;
   }
+  bool Adaptive() const { return IsAdaptive(kind_); }
   bool Wearable() const { return kind_ == ControllerKind::kAfitsmc; }
 
   // The wearable law adapts with a dead zone and a leak; the paper's with neither.
-  AdaptiveGainParams<Scalar> AdaptationOf(AdaptiveGainParams<Scalar> p) const {
-    if (Wearable()) {
-      p.dead_zone = params_.adapt_dead_zone_nm;
-      p.leak_per_s = params_.adapt_leak_per_s;
+  static AdaptiveGainParams<Scalar> AdaptationOf(const SlidingModeParams<Scalar>& params,
+                                                 ControllerKind kind,
+                                                 AdaptiveGainParams<Scalar> p) {
+    if (kind == ControllerKind::kAfitsmc) {
+      p.dead_zone = params.adapt_dead_zone_nm;
+      p.leak_per_s = params.adapt_leak_per_s;
     }
     return p;
   }
 
-  OustaloupSpec Spec(double order) const {
-    return OustaloupSpec{order,
-                         params_.sections,
-                         Wearable() ? params_.memory_band_low_rad_s : params_.band_low_rad_s,
-                         params_.band_high_rad_s,
-                         params_.sample_time_s,
-                         Discretization::kTustin};
+  static OustaloupSpec Spec(const SlidingModeParams<Scalar>& params, ControllerKind kind,
+                            double order) {
+    return OustaloupSpec{
+        order,
+        params.sections,
+        kind == ControllerKind::kAfitsmc ? params.memory_band_low_rad_s : params.band_low_rad_s,
+        params.band_high_rad_s,
+        params.sample_time_s,
+        Discretization::kTustin};
   }
 
   // The reaching law. SMC: K1 sgn s. FITSMC: K1 sgn s + K2 |s|^0.5 sgn s + (K3^|s| - 1) sgn s, with
@@ -239,7 +287,7 @@ class SlidingModeController
   // continuous inside it.
   Scalar Switching(Scalar s, Scalar k1, Scalar k2, Scalar cap) const {
     const Scalar sign =
-        Wearable() ? Clamp(s / params_.boundary_layer_nm, Scalar(-1), Scalar(1)) : Sign(s);
+        Wearable() ? Clamp(s * inverse_boundary_layer_, Scalar(-1), Scalar(1)) : Sign(s);
     if (kind_ == ControllerKind::kSmc) {
       return k1 * sign;
     }
@@ -248,7 +296,12 @@ class SlidingModeController
     return (k1 + k2 * Sqrt(magnitude) + exponential) * sign;
   }
 
+  // A step after skipped ticks advances the operators by up to this many samples (the supervisor
+  // trips long before: 3 consecutive misses by default).
+  static constexpr int kMaxCatchUpPeriods = 8;
+
   ControllerKind kind_ = ControllerKind::kFitsmc;
+  ControllerKind next_kind_ = ControllerKind::kFitsmc;  // the kind being configured
   std::array<FractionalOperator<Scalar, kSections>, N> operator1_{};
   std::array<FractionalOperator<Scalar, kSections>, N> operator2_{};
   GainFis<Scalar, kReducers> fis_;
@@ -258,6 +311,10 @@ class SlidingModeController
   JointVector<Scalar, N> feedback_ = JointVector<Scalar, N>::Zero();  // last fractional term [N m]
   JointVector<Scalar, N> exponential_cap_ = JointVector<Scalar, N>::Zero();
   Scalar log_k3_{0};
+  Scalar alpha1_{0}, alpha2_{0};      // a1, a2 of the law in use
+  Scalar inverse_boundary_layer_{0};  // 1 / phi [1/(N m)]
+  Scalar integral_bound_nms_{0};      // SMC's integral clamp [N m s]
+  std::array<Scalar, kMaxCatchUpPeriods - 1> catch_up_threshold_s_{};  // (k + 1.5) sample times [s]
   int tick_ = 0;
 };
 

@@ -42,6 +42,8 @@ struct FaultPlan {
   int late_motor = -1;           // its replies are held back and sent after the next SYNC
   int silent_motor = -1;         // stops answering
   int out_of_range_motor = -1;   // its replies report a position at the end of the motor's range
+  int error_motor = -1;          // its replies carry error code 1 (over-temperature)
+  int hot_motor = -1;            // its replies report kHotMotorC
   bool sensor_stuck = false;     // repeats the last sample it sent, whatever the force
   bool sensor_silent = false;    // stops sending samples
   bool sensor_overload = false;  // sets the overload flag in its samples
@@ -51,7 +53,7 @@ struct FaultPlan {
   bool any() const {
     return loss_probability[0] > 0 || loss_probability[1] > 0 || late_motor >= 0 ||
            silent_motor >= 0 || out_of_range_motor >= 0 || sensor_stuck || sensor_silent ||
-           sensor_overload || garbage_per_tick > 0;
+           sensor_overload || garbage_per_tick > 0 || error_motor >= 0 || hot_motor >= 0;
   }
 };
 
@@ -63,6 +65,9 @@ constexpr int WorstCaseFrameBits(int dlc) {
 class PlantPeer {
  public:
   static constexpr int N = drivers::kJoints;
+  // The motors' reported temperature (MIT reply byte 6, CubeMars) [deg C]: healthy and hot.
+  static constexpr std::uint8_t kMotorC = 35;
+  static constexpr std::uint8_t kHotMotorC = 85;
 
   // The plant steps `period_us` per SYNC; the devices sit where `layout` says.
   PlantPeer(Plant<N>* plant, const drivers::BusLayout& layout, std::uint32_t period_us,
@@ -93,8 +98,10 @@ class PlantPeer {
   std::uint32_t unknown_frames() const { return unknown_frames_; }
   std::uint32_t syncs() const { return syncs_; }
   std::uint32_t injected_frames() const { return injected_frames_; }  // garbage frames sent
-  double max_command_nm() const { return max_command_nm_; }
-  bool faults_active() const { return FaultsActive(); }  // largest |t_ff| decoded [N m]
+  double max_command_nm() const { return max_command_nm_; }  // largest |t_ff| decoded [N m]
+  // Replaces the fault plan from now on (a test clears a fault to watch the recovery).
+  void SetFaults(const FaultPlan& faults) { faults_ = faults; }
+  bool faults_active() const { return FaultsActive(); }
   bool motor_mode(int j) const { return motor_mode_[j]; }
   std::uint32_t dropped_frames() const { return dropped_frames_; }  // lost by the loss fault
   // True once every actuator has entered motor mode and then left it again (the firmware's stop).
@@ -260,6 +267,8 @@ class PlantPeer {
     if (faulty && faults_.out_of_range_motor == j) {
       reply.position_rad = layout_.actuators[j].ranges.position_rad;  // the encoder's end of range
     }
+    reply.byte6 = faulty && faults_.hot_motor == j ? kHotMotorC : kMotorC;
+    reply.error = faulty && faults_.error_motor == j ? 1 : 0;
     const hal::CanFrame frame = drivers::EncodeMitReply(reply, layout_.actuators[j].ranges, 8);
     if (faulty && faults_.late_motor == j) {
       late_reply_ = frame;
