@@ -12,8 +12,8 @@ namespace exo::study {
 struct EnduranceOptions {
   std::string scenario_path = "sim-host/scenarios/endurance.toml";
   std::string out_dir = "out/endurance";
-  int threads = 0;        // 0: one per hardware thread
-  int csv_every = 100;    // timeseries.csv keeps every Nth tick
+  int threads = 0;      // 0: one per hardware thread
+  int csv_every = 100;  // timeseries.csv keeps every Nth tick
   bool plots = true;
 };
 
