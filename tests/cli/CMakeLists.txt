@@ -70,8 +70,15 @@ exo_cli_case(study-missing-file 2 "cannot open scenario file" ${study} run --sce
   --controller smc --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
 exo_cli_case(study-missing-option 2 "--out" ${study} run --scenario ${scenarios}/s1.toml --controller smc)
 exo_cli_case(study-bad-budget 2 "budget" ${study} paper --out ${CMAKE_CURRENT_BINARY_DIR}/unused --budget 0)
+# The endurance study on a 2 s cut of endurance.toml with 1 s blocks (the full one: docs/results.md).
+file(READ ${scenarios}/endurance.toml endurance_text)
+string(REGEX REPLACE "duration_s = [0-9.]+" "duration_s = 2.0" short_endurance "${endurance_text}")
+string(REGEX REPLACE "force_period_s = [0-9.]+" "force_period_s = 1.0" short_endurance
+       "${short_endurance}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/short_endurance.toml "${short_endurance}")
 exo_cli_case(study-endurance 0 "^endurance: wrote .*/summary.md" ${study} endurance
-  --scenario ${scenarios}/s3.toml --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/study-endurance)
+  --scenario ${CMAKE_CURRENT_BINARY_DIR}/short_endurance.toml --no-plots
+  --out ${CMAKE_CURRENT_BINARY_DIR}/study-endurance)
 exo_cli_case(study-endurance-bad-csv-every 2 "--csv-every" ${study} endurance
   --out ${CMAKE_CURRENT_BINARY_DIR}/unused --csv-every 0)
 exo_cli_case(no-subcommand 2 "subcommand"
