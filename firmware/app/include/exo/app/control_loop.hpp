@@ -183,7 +183,7 @@ class ControlLoop {
       h.temperature_known[j] = bus_.temperature_known()[j];
       h.temperature_c[j] = bus_.temperature_c()[j];
     }
-    h.cuff_force_n = static_cast<float>(bus_.force().template cast<float>().norm());
+    h.cuff_force_n = bus_.force().template cast<float>().norm();
     h.sensor_fresh = bus_.sensor().fresh();
     h.sensor_overload = bus_.sensor().overload();
     h.sensor_repeats = bus_.sensor().repeats();
