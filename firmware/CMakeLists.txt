@@ -7,7 +7,9 @@
 # dialect: host tests compile them with exceptions on (Catch2 needs them). The *_instances
 # libraries compile every kernel explicitly instantiated under the firmware flags
 # (-fno-exceptions -fno-rtti ...), so a kernel that needs the heap, exceptions or RTTI fails the
-# build on every preset, and the target images compile them for real.
+# build on every preset, and the target images compile them for real. On the host, code that
+# includes exo/app/control_loop_instances.hpp or exo/control/controller_instances.hpp links these
+# instances instead of compiling its own copies.
 
 add_library(exo_core INTERFACE)
 target_include_directories(exo_core INTERFACE core/include)
@@ -40,5 +42,6 @@ else()
   # The host board: the firmware application over SocketCAN (boards/host/main.cpp).
   find_package(CLI11 REQUIRED)
   add_executable(exo-fw boards/host/main.cpp)
-  target_link_libraries(exo-fw PRIVATE exo_app exo_hal_socketcan exo_host_flags CLI11::CLI11)
+  target_link_libraries(exo-fw PRIVATE exo_app exo_app_instances exo_control_instances exo_hal_socketcan
+    exo_host_flags CLI11::CLI11)
 endif()

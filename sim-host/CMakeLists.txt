@@ -20,8 +20,8 @@ target_link_libraries(exo_scenario PUBLIC exo_host_flags exo_plant PRIVATE tomlp
 add_library(exo_study STATIC study/closed_loop.cpp study/report.cpp study/tuner.cpp study/paper.cpp
                              study/endurance.cpp)
 target_include_directories(exo_study PUBLIC study)
-target_link_libraries(exo_study PUBLIC exo_host_flags exo_app exo_scenario exo_plant exo_hal_loopback
-  Threads::Threads)
+target_link_libraries(exo_study PUBLIC exo_host_flags exo_app exo_app_instances exo_control_instances
+  exo_scenario exo_plant exo_hal_loopback Threads::Threads)
 
 add_executable(exo-study programs/exo_study.cpp)
 target_link_libraries(exo-study PRIVATE exo_study CLI11::CLI11)

@@ -75,7 +75,8 @@ find_library(EXO_KDL_LIBRARY orocos-kdl REQUIRED)
 exo_add_unit_test(model_test SOURCES unit/model/model_test.cpp LIBRARIES exo_model ${EXO_KDL_LIBRARY})
 target_include_directories(model_test PRIVATE unit/model)
 exo_add_bench(bench_model SOURCES bench/bench_model.cpp LIBRARIES exo_model ${EXO_KDL_LIBRARY})
-exo_add_unit_test(controllers_test SOURCES unit/control/controllers_test.cpp LIBRARIES exo_control exo_plant)
+exo_add_unit_test(controllers_test SOURCES unit/control/controllers_test.cpp
+  LIBRARIES exo_control exo_control_instances exo_plant)
 exo_add_bench(bench_controllers SOURCES bench/bench_controllers.cpp LIBRARIES exo_control)
 exo_add_unit_test(codecs_test SOURCES unit/drivers/codecs_test.cpp LIBRARIES exo_drivers)
 exo_add_unit_test(can_conformance_test SOURCES unit/hal/can_conformance_test.cpp

@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "exo/app/control_loop_instances.hpp"
 #include "exo/core/fixed.hpp"
 #include "exo/hal/clock.hpp"
 #include "exo/hal/loopback_can.hpp"

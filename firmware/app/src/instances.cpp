@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The application instantiated under the firmware flags on every preset (no exceptions, no RTTI,
 // no heap): what the MCU image runs.
-#include "exo/app/control_loop.hpp"
-#include "exo/core/fixed.hpp"
+#include "exo/app/control_loop_instances.hpp"
 
 namespace exo::app {
 

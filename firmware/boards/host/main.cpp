@@ -20,7 +20,7 @@
 #include <memory>
 #include <vector>
 
-#include "exo/app/control_loop.hpp"
+#include "exo/app/control_loop_instances.hpp"
 #include "exo/hal/host_clock.hpp"
 #include "exo/hal/socketcan_bus.hpp"
 #include "exo/model/exo_model.hpp"

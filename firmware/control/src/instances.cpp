@@ -2,7 +2,7 @@
 // Explicit instantiations of the control kernels under the firmware flags (no exceptions, no RTTI,
 // EIGEN_NO_MALLOC): a kernel that needs any of them fails this translation unit on every preset.
 #include "exo/control/adaptive_gain.hpp"
-#include "exo/control/controller.hpp"
+#include "exo/control/controller_instances.hpp"
 #include "exo/control/it2_fis.hpp"
 #include "exo/control/oustaloup.hpp"
 #include "exo/core/fixed.hpp"

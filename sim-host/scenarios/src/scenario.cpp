@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -18,6 +19,13 @@ namespace {
 const double kCoulomb[5] = {0.27, 0.27, 0.27, 0.27, 0.2};
 const double kViscous[5] = {0.005, 0.005, 0.005, 0.005, 0.002};
 const double kArmature[5] = {9.06e-3, 9.06e-3, 9.06e-3, 9.06e-3, 8.8e-4};
+
+// Integers must be written as integers. toml++'s value<int64_t>() would also take a float node and
+// cast it unchecked, which is undefined for a value like 1e100 (found by fuzz_scenario).
+std::optional<std::int64_t> IntegerValue(const toml::node& node) {
+  if (const toml::value<std::int64_t>* integer = node.as_integer()) return integer->get();
+  return std::nullopt;
+}
 
 class Reader {
  public:
@@ -158,7 +166,7 @@ void ParseFaults(const Reader& r, const toml::table& t, plant::FaultPlan* f) {
   };
   const auto joint = [&](const char* key, int* out) {
     if (const toml::node* v = t.get(key)) {
-      const auto j = v->value<std::int64_t>();
+      const auto j = IntegerValue(*v);
       if (!j || *j < 1 || *j > 5)
         r.Fail(v->source(), std::string("'faults.") + key + "' must be a joint, 1 to 5");
       *out = static_cast<int>(*j) - 1;
@@ -183,13 +191,13 @@ void ParseFaults(const Reader& r, const toml::table& t, plant::FaultPlan* f) {
   flag("sensor_silent", &f->sensor_silent);
   flag("sensor_overload", &f->sensor_overload);
   if (const toml::node* v = t.get("garbage_per_tick")) {
-    const auto n = v->value<std::int64_t>();
+    const auto n = IntegerValue(*v);
     if (!n || *n < 0 || *n > 50)
       r.Fail(v->source(), "'faults.garbage_per_tick' must be an integer, 0 to 50");
     f->garbage_per_tick = static_cast<int>(*n);
   }
   if (const toml::node* v = t.get("seed")) {
-    const auto seed = v->value<std::int64_t>();
+    const auto seed = IntegerValue(*v);
     if (!seed || *seed < 0) r.Fail(v->source(), "'faults.seed' must be a non-negative integer");
     f->seed = static_cast<std::uint64_t>(*seed);
   }
@@ -349,7 +357,7 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name) 
     if (const toml::node* v = sensor.get("noise_n"))
       s.sensor_noise_n = r.NonNegative(*v, "sensor.noise_n");
     if (const toml::node* v = sensor.get("seed")) {
-      const auto seed = v->value<std::int64_t>();
+      const auto seed = IntegerValue(*v);
       if (!seed || *seed < 0) r.Fail(v->source(), "'sensor.seed' must be a non-negative integer");
       s.seed = static_cast<std::uint64_t>(*seed);
     }

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "closed_loop.hpp"
+#include "exo/app/control_loop_instances.hpp"
 #include "exo/hal/loopback_can.hpp"
 #include "exo/model/exo_model.hpp"
 #include "exo/scenario/scenario.hpp"

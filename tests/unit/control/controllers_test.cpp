@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "alloc_counter.hpp"
+#include "exo/control/controller_instances.hpp"
 #include "exo/core/fixed.hpp"
 #include "one_dof.hpp"
 

@@ -88,6 +88,13 @@ TEST_CASE("bad scenario files are rejected with file, line and key", "[unit][stu
        "bad.toml:3: 'initial.q' must be an array of 5 numbers"},
       {"name = \"t\"\n[initial\n", "bad.toml:2:"},
       {base + "[sensor]\nseed = -4\n", "bad.toml:10: 'sensor.seed' must be a non-negative integer"},
+      // A float where an integer belongs is refused, however large (a fuzz finding: 1e100).
+      {base + "[sensor]\nseed = 2.0\n",
+       "bad.toml:10: 'sensor.seed' must be a non-negative integer"},
+      {base + "[faults]\nsilent_motor = 8.9e109\n",
+       "bad.toml:10: 'faults.silent_motor' must be a joint, 1 to 5"},
+      {base + "[faults]\ngarbage_per_tick = 1e300\n",
+       "bad.toml:10: 'faults.garbage_per_tick' must be an integer, 0 to 50"},
       {base + "start_s = 5.0\nend_s = 4.0\n", "bad.toml:10: 'force[0].end_s' must be after"},
       {top("force_period_s = -600\n"), "bad.toml:2: 'force_period_s' must be positive"},
       {base + "[plant]\nstop_low_rad = [0, 0, 0, 0, 1]\nstop_high_rad = [1, 1, 1, 1, 1]\n",
