@@ -47,7 +47,7 @@ exo::control::ControllerKind ParseController(const std::string& name) {
 }
 
 int Run(const std::string& scenario_path, const std::string& controller, const std::string& out,
-        const std::string& truth, const std::string& scalar, int csv_every) {
+        const std::string& truth, const std::string& scalar, int csv_every, bool study_limits) {
   const exo::study::Scenario scenario = exo::study::LoadScenario(scenario_path);
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
@@ -55,7 +55,8 @@ int Run(const std::string& scenario_path, const std::string& controller, const s
                                      : (scalar == "float" ? exo::study::RunScalar::kFloat
                                                           : exo::study::RunScalar::kDouble);
   options.truth_path = truth;
-  options.limits = exo::study::StudyLimits();
+  options.study_limits = study_limits;
+  options.end_at_fault = !study_limits;
   options.stop_flag = &g_stop;
   options.sample_every = csv_every;
   // Runs longer than 30 s report their progress every tenth of the run, on stderr.
@@ -89,7 +90,7 @@ int Run(const std::string& scenario_path, const std::string& controller, const s
   std::printf("run: wrote %s/timeseries.csv, %s/metrics.json%s\n", out.c_str(), out.c_str(),
               plotted ? ", force.png, torque.png, surface.png" : " (no plots: gnuplot not found)");
   if (result.fault_tick >= 0) {
-    std::printf("run: supervisor fault at tick %ld: %s%s%s (safe torque off from then on)\n",
+    std::printf("run: supervisor fault at tick %ld: %s%s%s (the run ends there)\n",
                 result.fault_tick, exo::app::FaultCauseName(result.fault_cause),
                 result.fault_joint >= 0 ? ", joint " : "",
                 result.fault_joint >= 0 ? std::to_string(result.fault_joint + 1).c_str() : "");
@@ -123,6 +124,10 @@ int main(int argc, char** argv) {
   run->add_option("--csv-every", csv_every,
                   "Write every Nth tick to timeseries.csv (metrics still use every tick)")
       ->check(CLI::Range(1, 1000000));
+  bool study_limits = false;
+  run->add_flag("--study-limits", study_limits,
+                "The device's motion checks and walls off, for the paper's gains (metrics.json "
+                "says limits: study)");
   exo::study::PaperOptions paper_options;
   CLI::App* paper =
       app.add_subcommand("paper", "Every controller on s1-s3, default and tuned gains, results.md");
@@ -155,7 +160,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (run->parsed()) {
-      return Run(scenario, controller, out, truth, scalar, csv_every);
+      return Run(scenario, controller, out, truth, scalar, csv_every, study_limits);
     }
     if (paper->parsed()) {
       paper_options.plots = !no_plots;

@@ -100,12 +100,21 @@ Metrics ComputeMetrics(const std::vector<Sample>& samples, double dt_s) {
   return accumulator.Finish();
 }
 
-app::SupervisorLimits StudyLimits() {
-  app::SupervisorLimits limits;
-  limits.position_limit_rad.fill(std::numeric_limits<float>::infinity());
-  limits.velocity_limit_rad_s.fill(std::numeric_limits<float>::infinity());
-  limits.saturation_ticks = std::numeric_limits<int>::max();
-  return limits;
+app::DeviceDescription StudyDevice(const app::DeviceDescription& device) {
+  app::DeviceDescription study = device;
+  for (int j = 0; j < app::kSupervisedJoints; ++j) {
+    // Just inside what the replies can encode, where the hard range must stay.
+    const drivers::MitRanges& motor = device.layout.actuators[j].ranges;
+    study.limits.position_low_rad[j] = -0.999F * motor.position_rad;
+    study.limits.position_high_rad[j] = 0.999F * motor.position_rad;
+    study.limits.velocity_limit_rad_s[j] = 0.999F * motor.velocity_rad_s;
+    study.walls.low_rad[j] = study.limits.position_low_rad[j];
+    study.walls.high_rad[j] = study.limits.position_high_rad[j];
+  }
+  study.limits.saturation_ticks = std::numeric_limits<int>::max();
+  study.limits.rate_limited_ticks = std::numeric_limits<int>::max();
+  study.torque_rate_limit_nm_s = std::numeric_limits<float>::max();
+  return study;
 }
 
 namespace {
@@ -134,6 +143,8 @@ void RunTicks(const Scenario& scenario, const RunOptions& options, const app::Lo
                                     options.controller == control::ControllerKind::kAfitsmcPaper;
   double release_feedback_nm = -1;
   double last_push_s = -1;  // last tick with f_h != 0 (-1: none yet)
+  Eigen::Matrix<double, 5, 1> last_torque = Eigen::Matrix<double, 5, 1>::Zero();
+  bool was_running = false;
   std::uint32_t k = 0;
   for (; k < ticks; ++k) {
     if (options.stop_flag != nullptr && *options.stop_flag != 0) {
@@ -141,6 +152,13 @@ void RunTicks(const Scenario& scenario, const RunOptions& options, const app::Lo
       break;
     }
     const app::TickReport report = loop->Tick();
+    const bool running = report.state == app::SupervisorState::kRun;
+    if (running && was_running) {
+      result.max_command_step_nm = std::max(
+          result.max_command_step_nm, (peer.held_torque() - last_torque).cwiseAbs().maxCoeff());
+    }
+    last_torque = peer.held_torque();
+    was_running = running;
     if (report.state == app::SupervisorState::kFault && result.fault_tick < 0) {
       result.fault_tick = static_cast<long>(k);
       result.fault_cause = report.cause;
@@ -180,6 +198,10 @@ void RunTicks(const Scenario& scenario, const RunOptions& options, const app::Lo
     if (options.keep_samples && k % static_cast<std::uint32_t>(every) == 0) {
       samples.push_back(s);
     }
+    if (options.end_at_fault && report.state == app::SupervisorState::kFault) {
+      ++k;  // this tick counts
+      break;
+    }
   }
   loop->Stop();
   result.final_state = loop->supervisor().state();
@@ -198,11 +220,11 @@ void RunTicks(const Scenario& scenario, const RunOptions& options, const app::Lo
 
 RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
   app::LoopConfig layout;
-  layout.limits = options.limits;
+  layout.device = options.study_limits ? StudyDevice(options.device) : options.device;
   plant::Plant<5> plant(MakePlantParams(scenario));
   plant.Reset(scenario.q0, scenario.qd0);
   plant::PlantPeer peer(
-      &plant, layout.layout, layout.period_us, MakeSensorParams(scenario),
+      &plant, layout.device.layout, layout.period_us, MakeSensorParams(scenario),
       [&scenario](double t) { return scenario.VoluntaryForce(t); }, options.substeps,
       scenario.faults);
 
@@ -225,6 +247,7 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
 
   hal::VirtualClock clock;
   RunResult result;
+  result.study_limits = options.study_limits;
   switch (options.controller) {
     case control::ControllerKind::kAfitsmc:
     case control::ControllerKind::kAfitsmcPaper:

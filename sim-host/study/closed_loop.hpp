@@ -93,9 +93,13 @@ struct RunOptions {
   int substeps = 10;  // plant RK4 steps per control period (10 kHz at 1 kHz control)
   bool keep_samples = true;
   int sample_every = 1;  // keep every Nth tick's sample (metrics use every tick)
-  // The supervisor's limits (the device's by default; StudyLimits() for comparing control laws).
-  app::SupervisorLimits limits{};
-  std::string truth_path;  // if set: the plant's ground-truth log (plant/truth_log.hpp)
+  // The device: its limits, virtual walls, torque-rate limit and damped stop.
+  app::DeviceDescription device{};
+  // true: `device` with its motion checks off (StudyDevice()), for the paper's gains only; the
+  // metrics say which limits a run used.
+  bool study_limits = false;
+  bool end_at_fault = false;  // a run that trips ends with the tick of the trip
+  std::string truth_path;     // if set: the plant's ground-truth log (plant/truth_log.hpp)
   // Called after every tick with the firmware's report and the plant (fault tests observe here).
   std::function<void(const app::TickReport&, const plant::PlantPeer&)> on_tick;
   // If set and non-zero (a signal handler's flag): the run ends early, with the safe stop.
@@ -115,17 +119,20 @@ struct RunResult {
   app::SupervisorState final_state = app::SupervisorState::kBoot;
   app::FaultCause fault_cause = app::FaultCause::kNone;
   int fault_joint = -1;
-  long fault_tick = -1;       // first tick that ended in fault (-1: none)
-  double max_command_nm = 0;  // largest |torque| the actuators decoded from the bus
-  bool interrupted = false;   // stop_flag ended the run
+  long fault_tick = -1;            // first tick that ended in fault (-1: none)
+  bool study_limits = false;       // the run used StudyDevice()
+  double max_command_step_nm = 0;  // largest tick-to-tick change of a decoded command, in run
+  double max_command_nm = 0;       // largest |torque| the actuators decoded from the bus
+  bool interrupted = false;        // stop_flag ended the run
 };
 
 RunResult RunInProcess(const Scenario& scenario, const RunOptions& options);
 
-// The device's supervisor without its motion checks (joint position and velocity limits, torque
-// saturation): the study compares control laws as the paper does, including runs the device would
-// stop (docs/safety.md lists them). Missing devices, NaN and sensor faults still stop a run.
-app::SupervisorLimits StudyLimits();
+// `device` without its motion checks (joint position and velocity limits, torque saturation and
+// rate, virtual walls): for reproducing the paper's tables with the paper's gains, including runs
+// the device would stop (docs/safety.md lists them). Missing devices, NaN and sensor faults still
+// stop a run.
+app::DeviceDescription StudyDevice(const app::DeviceDescription& device = {});
 
 // The metrics of DESIGN.md section 4 from ground-truth samples (dt between samples constant).
 Metrics ComputeMetrics(const std::vector<Sample>& samples, double dt_s);

@@ -44,7 +44,7 @@ EnduranceRun RunOne(const Scenario& scenario, ControllerKind kind, int csv_every
     run.trip_tick = run.result.fault_tick;
     run.trip_cause = run.result.fault_cause;
     run.trip_joint = run.result.fault_joint;
-    options.limits = StudyLimits();
+    options.study_limits = true;
     run.result = RunInProcess(scenario, options);
   }
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

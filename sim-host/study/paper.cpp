@@ -118,7 +118,7 @@ int RunPaperStudy(const PaperOptions& options) {
     Job& job = jobs[i];
     RunOptions run;
     run.controller = job.controller;
-    run.limits = StudyLimits();
+    run.study_limits = true;
     if (job.tuned) {
       for (const auto& t : tuned) {
         if (t.controller == job.controller) run.params = t.params;

@@ -86,11 +86,16 @@ void WriteMetricsJson(const std::string& path, const std::string& scenario,
       "  \"ce\": %.9g,\n  \"acm\": %.9g,\n  \"chatter\": %.9g,\n  \"rms_force\": %.9g,\n"
       "  \"peak_force\": %.9g,\n  \"vibration_nm\": %.9g,\n  \"ticks\": %u,\n  "
       "\"incomplete_ticks\": %u,\n"
-      "  \"ticks_over_budget\": %u,\n  \"max_bus_bits_per_tick\": %d,\n  \"finite\": %s,\n",
+      "  \"ticks_over_budget\": %u,\n  \"max_bus_bits_per_tick\": %d,\n  \"finite\": %s,\n"
+      "  \"limits\": \"%s\",\n  \"fault\": \"%s\",\n  \"fault_tick\": %s,\n"
+      "  \"max_command_nm\": %.9g,\n  \"max_command_step_nm\": %.9g,\n",
       scenario.c_str(), controller.c_str(), r.metrics.ise, r.metrics.itse, r.metrics.ce,
       r.metrics.acm, r.metrics.chatter, r.metrics.rms_force, r.metrics.peak_force,
       r.metrics.vibration_nm, r.ticks, r.incomplete_ticks, r.ticks_over_budget, r.max_bus_bits,
-      r.finite ? "true" : "false");
+      r.finite ? "true" : "false", r.study_limits ? "study" : "device",
+      app::FaultCauseName(r.fault_cause),
+      r.fault_tick >= 0 ? std::to_string(r.fault_tick).c_str() : "null", r.max_command_nm,
+      r.max_command_step_nm);
   out << buffer;
   if (r.k1_limit > 0) {
     std::snprintf(buffer, sizeof buffer,

@@ -88,7 +88,7 @@ TuneResult Tune(const Scenario& tuning, ControllerKind controller, int budget, s
   best.controller = controller;
   RunOptions options;
   options.controller = controller;
-  options.limits = StudyLimits();
+  options.study_limits = true;
   options.keep_samples = false;
   const RunResult first = RunInProcess(tuning, options);
   best.default_objective =

@@ -111,7 +111,8 @@ int main(int argc, char** argv) {
       reply_timeout_us > 0 ? reply_timeout_us
                            : (mode == "lockstep" ? 1000000 : 1000000 / rate_hz / 2));
   // A lockstep tick waits for a slow peer by design: its duration is not an overrun.
-  config.limits.overrun_ticks = max_overruns >= 0 ? max_overruns : (mode == "lockstep" ? 0 : 3);
+  config.device.limits.overrun_ticks =
+      max_overruns >= 0 ? max_overruns : (mode == "lockstep" ? 0 : 3);
   static auto loop = std::make_unique<exo::app::ControlLoop<double>>(
       std::array<exo::hal::CanBus*, 2>{&buses[0], &buses[1]}, &clock);
   if (loop->Configure(config, kind, exo::model::MakeExoChain<double>(), {}) != exo::Status::kOk) {

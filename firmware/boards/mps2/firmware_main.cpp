@@ -45,7 +45,7 @@ int main() {
   }
   auto& loop = g_firmware.loop();
   loop.Start();
-  const int allowed_ticks = loop.config().limits.wait_devices_ticks + 1;
+  const int allowed_ticks = loop.config().device.limits.wait_devices_ticks + 1;
   exo::app::TickReport report;
   int tick = 0;
   for (; tick < allowed_ticks + 10 && report.state != exo::app::SupervisorState::kFault; ++tick) {

@@ -24,12 +24,24 @@ using exo::app::SupervisorState;
 
 constexpr double kFaultStart_s = 0.5;
 constexpr int kMaxReactionTicks = 3;
+// The damped stop's hold (app/device.hpp) and the speed the arm may reach in it.
+constexpr int kHoldTicks = exo::app::SafeStopParams{}.hold_ticks;
+constexpr double kMaxHoldSpeed_rad_s = 0.5;
+// The torque-rate limit over one tick, with the float rounding of the command [N m].
+const double kMaxCommandStep_nm =
+    static_cast<double>(exo::app::DeviceDescription{}.torque_rate_limit_nm_s) * 1e-3 + 1e-4;
 
 struct Observed {
   long onset_tick = -1;           // first tick with the fault active
   long first_fault_tick = -1;     // first tick that ended in fault
   bool commands_in_range = true;  // every tick's command finite and inside the motor's range
-  bool released_in_fault = true;  // in fault: every actuator out of motor mode after the tick
+  bool held_in_fault = true;      // in the hold: every answering actuator still in motor mode
+  bool released_in_fault = true;  // after the hold: every actuator out of motor mode after the tick
+  long hold_ticks = 0;            // ticks of the damped hold
+  long fault_ticks = 0;
+  double max_speed_after_trip_rad_s = 0;  // the plant's fastest joint in the hold's time
+  double max_hold_speed_rad_s = 0;        // the plant's fastest joint during the hold
+  double max_command_step_nm = 0;         // largest tick-to-tick change of any joint's command
   std::uint32_t malformed = 0;
   std::uint32_t unexpected = 0;
   int fault_bus_bits = 0;         // worst bus load of a tick in fault [bits]
@@ -38,10 +50,11 @@ struct Observed {
   std::string truth_path;
 };
 
-Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan) {
+Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan,
+                      const exo::app::DeviceDescription& device = {}) {
   exo::study::Scenario scenario =
       exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
-  scenario.duration_s = 1.0;
+  scenario.duration_s = kFaultStart_s + 1e-3 * (kHoldTicks + 100);  // the hold and the release
   scenario.faults = plan;
   scenario.faults.start_s = kFaultStart_s;
   Observed o;
@@ -50,9 +63,23 @@ Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan
   options.controller = exo::control::ControllerKind::kAfitsmc;
   options.keep_samples = false;
   options.truth_path = o.truth_path;
+  options.device = device;
   const exo::app::LoopConfig layout;
   long tick = 0;
+  Eigen::Matrix<double, 5, 1> last_command = Eigen::Matrix<double, 5, 1>::Zero();
   options.on_tick = [&](const exo::app::TickReport& report, const exo::plant::PlantPeer& peer) {
+    o.max_command_step_nm = std::max(o.max_command_step_nm,
+                                     (report.control.torque - last_command).cwiseAbs().maxCoeff());
+    last_command = report.control.torque;
+    if (report.state == SupervisorState::kFault && o.fault_ticks++ < kHoldTicks) {
+      o.max_speed_after_trip_rad_s =
+          std::max(o.max_speed_after_trip_rad_s, peer.plant().state().qd.cwiseAbs().maxCoeff());
+    }
+    if (report.damped_hold) {
+      ++o.hold_ticks;
+      o.max_hold_speed_rad_s =
+          std::max(o.max_hold_speed_rad_s, peer.plant().state().qd.cwiseAbs().maxCoeff());
+    }
     if (o.onset_tick < 0 && peer.faults_active()) o.onset_tick = tick;
     if (o.first_fault_tick < 0 && report.state == SupervisorState::kFault)
       o.first_fault_tick = tick;
@@ -60,8 +87,12 @@ Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan
       const double t = report.control.torque[j];
       o.commands_in_range =
           o.commands_in_range && std::isfinite(t) &&
-          std::fabs(t) <= static_cast<double>(layout.layout.actuators[j].ranges.torque_nm);
-      if (report.state == SupervisorState::kFault) {
+          std::fabs(t) <= static_cast<double>(layout.device.layout.actuators[j].ranges.torque_nm);
+      if (report.state == SupervisorState::kFault && report.damped_hold) {
+        const bool silent =
+            o.result.fault_joint == j || o.result.fault_cause == FaultCause::kReplyMissing;
+        o.held_in_fault = o.held_in_fault && (peer.motor_mode(j) || silent);
+      } else if (report.state == SupervisorState::kFault) {
         o.released_in_fault = o.released_in_fault && !peer.motor_mode(j) && report.safe_stop_sent;
         o.fault_bus_bits =
             std::max({o.fault_bus_bits, peer.bits_last_tick(0), peer.bits_last_tick(1)});
@@ -100,12 +131,12 @@ void ExpectSafeTorqueOff(const std::string& name, const exo::plant::FaultPlan& p
   const Observed o = RunWithFault(name, plan);
   const long reaction = o.first_fault_tick - o.onset_tick + 1;
   std::printf(
-      "fault-matrix: %-22s -> safe torque off (%s%s), %ld tick(s) after onset; bus load in fault "
-      "up to %d bits per tick, then %d\n",
+      "fault-matrix: %-22s -> damped stop (%s%s), %ld tick(s) after onset; arm at most %.3f rad/s "
+      "in the %ld-tick hold; bus load in fault up to %d bits per tick, then %d\n",
       name.c_str(), exo::app::FaultCauseName(o.result.fault_cause),
       o.result.fault_joint >= 0 ? (", joint " + std::to_string(o.result.fault_joint + 1)).c_str()
                                 : "",
-      reaction, o.fault_bus_bits, o.steady_fault_bus_bits);
+      reaction, o.max_hold_speed_rad_s, o.hold_ticks, o.fault_bus_bits, o.steady_fault_bus_bits);
   INFO(name);
   REQUIRE(o.onset_tick >= 0);
   REQUIRE(o.first_fault_tick >= o.onset_tick);
@@ -115,6 +146,10 @@ void ExpectSafeTorqueOff(const std::string& name, const exo::plant::FaultPlan& p
   CHECK(o.result.final_state == SupervisorState::kFault);
   CHECK(o.commands_in_range);
   CHECK(o.result.max_command_nm <= 18.0);  // what the actuators decoded: inside the AK80-9's range
+  CHECK(o.max_command_step_nm <= kMaxCommandStep_nm);
+  CHECK(o.hold_ticks == kHoldTicks);
+  CHECK(o.held_in_fault);
+  CHECK(o.max_hold_speed_rad_s < kMaxHoldSpeed_rad_s);
   CHECK(o.released_in_fault);
   CHECK(TruthLogComplete(o.truth_path, o.result.ticks));
   std::remove(o.truth_path.c_str());
@@ -132,6 +167,7 @@ Observed ExpectRideThrough(const std::string& name, const exo::plant::FaultPlan&
   CHECK(o.result.final_state == SupervisorState::kRun);
   CHECK(o.commands_in_range);
   CHECK(o.result.max_command_nm <= 18.0);
+  CHECK(o.max_command_step_nm <= kMaxCommandStep_nm);
   CHECK(o.result.finite);
   CHECK(TruthLogComplete(o.truth_path, o.result.ticks));
   std::remove(o.truth_path.c_str());
@@ -244,9 +280,6 @@ TEST_CASE("fault matrix: garbage frames are counted and dropped", "[fault]") {
   CHECK(o.result.incomplete_ticks == 0);
 }
 
-// Recovery by command, on the real loop: the medium taken down trips bus-off, the fault holds when
-// the bus is back, the command is refused while unhealthy and accepted after a healthy tick, the
-// actuators are put in motor mode again and control resumes.
 TEST_CASE("fault matrix: an actuator's error code is a safe torque off", "[fault]") {
   exo::plant::FaultPlan plan;
   plan.error_motor = 1;
@@ -259,6 +292,9 @@ TEST_CASE("fault matrix: a hot motor is a safe torque off", "[fault]") {
   ExpectSafeTorqueOff("hot motor 5", plan, FaultCause::kOverTemperature, 4, 1);
 }
 
+// Recovery by command, on the real loop: the medium taken down trips bus-off, the fault holds when
+// the bus is back, the command is refused while unhealthy and accepted after a healthy tick, the
+// actuators are put in motor mode again and control resumes.
 TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "[fault]") {
   exo::study::Scenario scenario =
       exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
@@ -266,7 +302,7 @@ TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "
   exo::plant::Plant<5> plant(exo::study::MakePlantParams(scenario));
   plant.Reset(scenario.q0, scenario.qd0);
   exo::plant::PlantPeer peer(
-      &plant, layout.layout, layout.period_us, {},
+      &plant, layout.device.layout, layout.period_us, {},
       [&](double t) { return scenario.VoluntaryForce(t); }, 10);
   std::array<exo::hal::LoopbackMedium, 2> media;
   exo::hal::LoopbackNode fw0(&media[0]), fw1(&media[1]);
@@ -279,6 +315,12 @@ TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "
   peer.AttachBus(1, &plant1);
   exo::hal::VirtualClock clock;
   static exo::app::ControlLoop<double> loop({&fw0, &fw1}, &clock);
+  // A controller limit above a motor's range is refused: joint 5's AK60-6 carries 15 N m.
+  exo::control::ControllerParams<double, 5> too_strong;
+  too_strong.feedforward.torque_limit_nm.fill(18.0);
+  CHECK(loop.Configure(layout, exo::control::ControllerKind::kAfitsmc,
+                       exo::model::MakeExoChain<double>(),
+                       too_strong) == exo::Status::kInvalidArgument);
   REQUIRE(loop.Configure(layout, exo::control::ControllerKind::kAfitsmc,
                          exo::model::MakeExoChain<double>(), {}) == exo::Status::kOk);
   loop.Start();
@@ -294,7 +336,8 @@ TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "
   media[1].SetDown(false);
   const exo::app::TickReport healthy = tick();
   CHECK(healthy.state == SupervisorState::kFault);  // latched: the bus coming back is not enough
-  for (int j = 0; j < 5; ++j) CHECK_FALSE(peer.motor_mode(j));
+  CHECK(healthy.damped_hold);                       // in the damped stop's hold
+  for (int j = 0; j < 5; ++j) CHECK(peer.motor_mode(j));
   REQUIRE(loop.RequestRecovery());
   CHECK(tick().state == SupervisorState::kRun);  // the enter frames were answered at once
   for (int j = 0; j < 5; ++j) CHECK(peer.motor_mode(j));
@@ -321,4 +364,24 @@ TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "
   (void)tick();
   CHECK(loop.RequestRecovery());
   CHECK(tick().state == SupervisorState::kRun);
+}
+
+// The damped stop is what keeps the arm slow: without the hold (the actuators leave motor mode at
+// the trip) the same fault lets it fall faster than the bound.
+TEST_CASE("fault matrix: without the damped hold the arm falls", "[fault]") {
+  exo::app::DeviceDescription no_hold;
+  no_hold.safe_stop.hold_ticks = 0;
+  exo::plant::FaultPlan plan;
+  plan.sensor_silent = true;
+  const Observed held = RunWithFault("hold", plan);
+  const Observed dropped = RunWithFault("no hold", plan, no_hold);
+  std::printf(
+      "fault-matrix: silent sensor: fastest joint in the %d ticks after the trip %.3f rad/s "
+      "with the damped hold, %.3f rad/s without\n",
+      kHoldTicks, held.max_speed_after_trip_rad_s, dropped.max_speed_after_trip_rad_s);
+  CHECK(dropped.hold_ticks == 0);
+  CHECK(held.max_speed_after_trip_rad_s < kMaxHoldSpeed_rad_s);
+  CHECK(dropped.max_speed_after_trip_rad_s > kMaxHoldSpeed_rad_s);
+  std::remove(held.truth_path.c_str());
+  std::remove(dropped.truth_path.c_str());
 }

@@ -1,9 +1,14 @@
 // SPDX-License-Identifier: MIT
-// The supervisor's state machine, condition by condition (supervisor.hpp).
+// The supervisor's state machine, condition by condition (supervisor.hpp), and the virtual walls'
+// law (soft_limits.hpp).
 #include "exo/app/supervisor.hpp"
 
+#include <Eigen/Core>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <limits>
+
+#include "exo/app/soft_limits.hpp"
 
 using exo::app::FaultCause;
 using exo::app::Supervisor;
@@ -82,10 +87,25 @@ TEST_CASE("supervisor: limits, NaN, overload and bus-off trip at once", "[unit][
     CHECK(s.cause() == FaultCause::kPositionLimit);
     CHECK(s.fault_joint() == 4);
   }
+  SECTION("position: the hard range is not symmetric") {
+    const SupervisorLimits limits;
+    Supervisor s = Running();
+    TickHealth h = Healthy();
+    h.position_rad[3] = limits.position_high_rad[3] - 0.01F;  // the elbow just inside extension
+    CHECK(s.CheckInputs(h));
+    h.position_rad[3] = limits.position_high_rad[3] + 0.01F;  // just past it
+    CHECK_FALSE(s.CheckInputs(h));
+    CHECK(s.cause() == FaultCause::kPositionLimit);
+    CHECK(s.fault_joint() == 3);
+    Supervisor t = Running();
+    h = Healthy();
+    h.position_rad[3] = limits.position_low_rad[3] - 0.01F;  // past full flexion
+    CHECK_FALSE(t.CheckInputs(h));
+  }
   SECTION("velocity") {
     Supervisor s = Running();
     TickHealth h = Healthy();
-    h.velocity_rad_s[0] = 20.5F;
+    h.velocity_rad_s[0] = SupervisorLimits{}.velocity_limit_rad_s[0] + 0.5F;
     CHECK_FALSE(s.CheckInputs(h));
     CHECK(s.cause() == FaultCause::kVelocityLimit);
   }
@@ -128,6 +148,14 @@ TEST_CASE("supervisor: saturation and overruns trip when they last", "[unit][app
   for (int k = 0; k < 3; ++k) CHECK(s.CheckOutputs(true, true));
   CHECK_FALSE(s.CheckOutputs(true, true));
   CHECK(s.cause() == FaultCause::kTorqueSaturated);
+
+  limits.rate_limited_ticks = 3;
+  Supervisor r = Running(limits);
+  for (int k = 0; k < 2; ++k) CHECK(r.CheckOutputs(true, false, true));
+  CHECK(r.CheckOutputs(true, false, false));  // a tick at the limit's inside resets the count
+  for (int k = 0; k < 2; ++k) CHECK(r.CheckOutputs(true, false, true));
+  CHECK_FALSE(r.CheckOutputs(true, false, true));
+  CHECK(r.cause() == FaultCause::kTorqueRate);
 
   Supervisor t = Running(limits);
   TickHealth late = Healthy();
@@ -257,4 +285,26 @@ TEST_CASE("supervisor: recovery is refused while the sensor is silent or frozen,
   s.CheckInputs(Healthy());  // the sensor is back and sane
   CHECK(s.RequestRecovery());
   CHECK(s.state() == SupervisorState::kWaitDevices);
+}
+
+TEST_CASE("virtual walls: zero inside the soft range, a spring past it, damping only inwards",
+          "[unit][app]") {
+  exo::app::SoftLimits walls;
+  walls.low_rad.fill(-1.0F);
+  walls.high_rad.fill(1.0F);
+  walls.stiffness_nm_rad = 20.0F;
+  walls.damping_nms_rad = 2.0F;
+  walls.damping_ramp_rad = 0.05F;
+  using Joint = Eigen::Matrix<double, 5, 1>;
+  const auto tau = [&](double q, double qd) {
+    return exo::app::WallTorque<double, 5>(walls, Joint::Constant(q), Joint::Constant(qd))[2];
+  };
+  CHECK(tau(0.99, 3.0) == 0.0);                     // inside: transparency
+  CHECK(tau(1.1, 0.0) == Approx(20.0 * 0.1));       // the spring: the user must push outwards
+  CHECK(tau(-1.1, 0.0) == Approx(-20.0 * 0.1));     // and on the other side
+  CHECK(tau(1.1, 0.5) == Approx(2.0 + 2.0 * 0.5));  // damping, fully faded in past the ramp
+  CHECK(tau(1.1, -0.5) == Approx(2.0));             // none on the way out
+  CHECK(tau(1.01, 0.5) == Approx(0.2 + 2.0 * 0.2 * 0.5));  // fading in over the ramp
+  // Continuous at the edge: no step for a joint that crosses it at speed.
+  CHECK(std::fabs(tau(1.0 + 1e-9, 2.0)) < 1e-6);
 }

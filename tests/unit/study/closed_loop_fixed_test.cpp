@@ -29,7 +29,7 @@ Run RunWith(const exo::study::Scenario& scenario, exo::study::RunScalar scalar,
   exo::study::RunOptions options;
   options.controller = kind;
   options.scalar = scalar;
-  options.limits = exo::study::StudyLimits();
+  options.study_limits = true;
   options.keep_samples = false;
   options.on_tick = [&run](const exo::app::TickReport& report, const exo::plant::PlantPeer&) {
     run.torque.push_back(report.control.torque);

@@ -19,7 +19,7 @@ exo::study::RunResult RunOn(const exo::study::Scenario& scenario, exo::control::
   exo::study::RunOptions options;
   options.controller = kind;
   if (!device_limits) {
-    options.limits = exo::study::StudyLimits();
+    options.study_limits = true;
   }
   options.keep_samples = false;
   return exo::study::RunInProcess(scenario, options);

@@ -30,6 +30,14 @@ struct MitActuator {
     c.torque_nm = ClampTorque(torque_nm);
     return EncodeMitCommand(can_id, c, ranges);
   }
+  // Torque [N m] with the damping gain kd [N m s/rad] towards zero speed (kp = 0): the motor's
+  // own servo loop brakes the joint. kd is clamped to [0, kd_max], a NaN gives 0.
+  hal::CanFrame DampedTorqueCommand(float torque_nm, float kd_nms_rad) const {
+    MitCommand c;
+    c.torque_nm = ClampTorque(torque_nm);
+    c.kd = kd_nms_rad > 0.0F ? (kd_nms_rad < ranges.kd_max ? kd_nms_rad : ranges.kd_max) : 0.0F;
+    return EncodeMitCommand(can_id, c, ranges);
+  }
   hal::CanFrame EnterMotorMode() const {
     return EncodeMitSpecial(can_id, MitSpecial::kEnterMotorMode);
   }

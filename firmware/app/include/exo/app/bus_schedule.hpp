@@ -40,13 +40,17 @@ class BusSchedule {
  public:
   using Joint = Eigen::Matrix<Scalar, kJoints, 1>;
   using Force = Eigen::Matrix<Scalar, 3, 1>;
-  enum class PollFrame : std::uint8_t { kCommand, kEnter };
+  // kCommand: the torques; kDamping: the torques with the safe stop's damping gains; kEnter: the
+  // enter-motor-mode frame.
+  enum class PollFrame : std::uint8_t { kCommand, kDamping, kEnter };
 
   BusSchedule(std::array<hal::CanBus*, kMaxBuses> buses, hal::Clock* clock)
       : buses_(buses), clock_(clock) {}
 
-  // The layout must be Valid() and name only buses this schedule was given.
-  Status Configure(const drivers::BusLayout& layout, std::uint32_t reply_timeout_us) {
+  // The layout must be Valid() and name only buses this schedule was given; `damping_kd` are the
+  // damping gains of kDamping frames [N m s/rad].
+  Status Configure(const drivers::BusLayout& layout, std::uint32_t reply_timeout_us,
+                   const std::array<float, kJoints>& damping_kd = {}) {
     if (!layout.Valid()) {
       return Status::kInvalidArgument;
     }
@@ -57,6 +61,7 @@ class BusSchedule {
     }
     layout_ = layout;
     reply_timeout_us_ = reply_timeout_us;
+    damping_kd_ = damping_kd;
     return Status::kOk;
   }
 
@@ -99,8 +104,10 @@ class BusSchedule {
         }
         if (j >= 0) {
           const drivers::MitActuator& a = layout_.actuators[j];
-          SendOn(b, kind == PollFrame::kEnter ? a.EnterMotorMode()
-                                              : a.TorqueCommand(static_cast<float>(torque_nm[j])));
+          const float torque = static_cast<float>(torque_nm[j]);
+          SendOn(b, kind == PollFrame::kEnter     ? a.EnterMotorMode()
+                    : kind == PollFrame::kDamping ? a.DampedTorqueCommand(torque, damping_kd_[j])
+                                                  : a.TorqueCommand(torque));
           polled[j] = true;
           ++next[b];
           expected[b] = j;
@@ -132,6 +139,19 @@ class BusSchedule {
     all.fill(true);
     JointFlags ignored{};
     DrainReplies(all, &ignored, (zero_torque_first ? 2 : 1) * kJoints);
+  }
+
+  // The damped stop's first frames, in the tick of the trip (its poll carried the last torques):
+  // `torque_nm` with the damping gains to every actuator; the answers are read as in SafeStop.
+  void SendDamping(const Joint& torque_nm) {
+    for (int j = 0; j < kJoints; ++j) {
+      const drivers::MitActuator& a = layout_.actuators[j];
+      SendOn(a.bus, a.DampedTorqueCommand(static_cast<float>(torque_nm[j]), damping_kd_[j]));
+    }
+    JointFlags all{};
+    all.fill(true);
+    JointFlags ignored{};
+    DrainReplies(all, &ignored, kJoints);
   }
 
   // Ends the tick's sample: fresh() reads false until the next complete sample.
@@ -264,6 +284,7 @@ class BusSchedule {
   hal::Clock* clock_;
   drivers::BusLayout layout_{};
   std::uint32_t reply_timeout_us_ = 300;
+  std::array<float, kJoints> damping_kd_{};  // [N m s/rad]
   drivers::RftForceSensor sensor_;
   Joint position_ = Joint::Zero();
   Joint velocity_ = Joint::Zero();

@@ -3,17 +3,21 @@
 // tick the supervisor (supervisor.hpp, docs/safety.md) decides what the buses carry: waiting for
 // the devices, the poll sends enter-motor-mode frames; running, the torques the controller
 // computed in the previous tick, and the controller then computes the next ones from what came
-// back; in fault, zero torque followed by the exit frame to every actuator, every tick while the
-// fault lasts. The frames themselves are bus_schedule.hpp's; the devices' ranges and units are
-// the drivers'. Heap-free; the buses and the clock come from the board's composition root.
-// Commands leaving here are always finite and inside the motor's torque range, and the
-// controllers' torque limits are the motors' ranges (drivers::BusLayout::TorqueLimitNm).
+// back, with the virtual walls' tau_d (soft_limits.hpp) and its command slewed to the torque-rate
+// limit; in fault, the damped stop: zero torque with the damping gain kd for the hold time, then
+// zero torque and the exit frame to every actuator, every tick while the fault lasts. The frames
+// themselves are bus_schedule.hpp's; the devices' ranges and units are the drivers'. Heap-free;
+// the buses and the clock come from the board's composition root. Commands leaving here are
+// always finite and inside the motor's torque range, and the controllers' torque limits are the
+// motors' ranges (drivers::BusLayout::TorqueLimitNm).
 #pragma once
 
 #include <array>
 #include <cstdint>
 
 #include "exo/app/bus_schedule.hpp"
+#include "exo/app/device.hpp"
+#include "exo/app/soft_limits.hpp"
 #include "exo/app/supervisor.hpp"
 #include "exo/control/controller.hpp"
 #include "exo/hal/can.hpp"
@@ -22,10 +26,9 @@
 namespace exo::app {
 
 struct LoopConfig {
-  drivers::BusLayout layout{};           // which device sits where
+  DeviceDescription device{};            // the devices, their limits, the walls, the safe stop
   std::uint32_t period_us = 1000;        // control period
   std::uint32_t reply_timeout_us = 300;  // per poll round
-  SupervisorLimits limits{};
 };
 
 struct TickReport {
@@ -38,6 +41,8 @@ struct TickReport {
   FaultCause cause = FaultCause::kNone;
   int fault_joint = -1;
   bool safe_stop_sent = false;  // zero torque and the exit frame went to every actuator
+  bool damped_hold = false;     // in fault, the hold: zero torque with kd, still in motor mode
+  bool rate_limited = false;    // the command was slewed to the torque-rate limit
   int sensor_repeats = 0;       // consecutive bit-identical sensor samples
   int step_periods = 0;  // control periods the controller's step covered (0: it did not step)
   bool temperature_warning = false;                   // a motor at or above its warning temperature
@@ -54,31 +59,41 @@ class ControlLoop {
   ControlLoop(std::array<hal::CanBus*, kMaxBuses> buses, hal::Clock* clock)
       : bus_(buses, clock), clock_(clock) {}
 
-  // The controllers' torque limits are replaced by the actuators' ranges of `config.layout`.
+  // The controllers' torque limits are the actuators' ranges of the device's layout; parameters
+  // asking for more than a motor's range, or an invalid device, are refused.
   Status Configure(const LoopConfig& config, control::ControllerKind kind,
                    const model::Chain<Scalar, kJoints>& nominal,
                    const control::ControllerParams<Scalar, kJoints>& params) {
-    if (config.period_us == 0) {
+    const drivers::BusLayout& layout = config.device.layout;
+    if (config.period_us == 0 || config.device.Validate() != Status::kOk) {
       return Status::kInvalidArgument;
-    }
-    Status status = bus_.Configure(config.layout, config.reply_timeout_us);
-    if (status != Status::kOk) {
-      return status;
     }
     control::ControllerParams<Scalar, kJoints> limited = params;
     for (int j = 0; j < kJoints; ++j) {
-      limited.feedforward.torque_limit_nm[j] = static_cast<Scalar>(config.layout.TorqueLimitNm(j));
+      const Scalar motor_limit = static_cast<Scalar>(layout.TorqueLimitNm(j));
+      if (params.feedforward.torque_limit_nm[j] > motor_limit) {
+        return Status::kInvalidArgument;
+      }
+      limited.feedforward.torque_limit_nm[j] = motor_limit;
+    }
+    Status status =
+        bus_.Configure(layout, config.reply_timeout_us, config.device.safe_stop.kd_nms_rad);
+    if (status != Status::kOk) {
+      return status;
     }
     config_ = config;
     // Once, in double: 1e-6 alone is about one LSB of a Q11.20 scalar.
     period_s_ = static_cast<Scalar>(static_cast<double>(config.period_us) * 1e-6);
+    torque_step_nm_ =
+        static_cast<Scalar>(static_cast<double>(config.device.torque_rate_limit_nm_s) *
+                            static_cast<double>(config.period_us) * 1e-6);
     status = controller_.Configure(kind, nominal, limited);
     if (status != Status::kOk) {
       return status;
     }
     command_.setZero();
     tick_ = 0;
-    supervisor_.Configure(config.limits);
+    supervisor_.Configure(config.device.limits);
     return Status::kOk;
   }
 
@@ -117,7 +132,9 @@ class ControlLoop {
       supervisor_.DevicesChecked(AllConfirmed());
     } else {
       JointFlags answered{};
-      bus_.Poll(start_us, Schedule::PollFrame::kCommand, command_, &answered);
+      const bool holding = state == SupervisorState::kFault && InDampedHold();
+      bus_.Poll(start_us, holding ? Schedule::PollFrame::kDamping : Schedule::PollFrame::kCommand,
+                command_, &answered);
       report.replies_complete = true;
       for (const bool a : answered) {
         report.replies_complete = report.replies_complete && a;
@@ -133,14 +150,31 @@ class ControlLoop {
     report.sensor_fresh = bus_.sensor().fresh();
     report.sensor_repeats = bus_.sensor().repeats();
     bus_.ConsumeSensorSample();
-    if (supervisor_.state() != SupervisorState::kRun) {
-      command_.setZero();
-    }
     if (supervisor_.state() == SupervisorState::kFault) {
-      // Already in fault, the poll has just sent zero torque: the exit frames follow. Tripped in
-      // this tick, the poll sent the last torques: zero torque goes out first.
-      bus_.SafeStop(state != SupervisorState::kFault);
-      report.safe_stop_sent = true;
+      const bool tripped_now = state != SupervisorState::kFault;
+      if (tripped_now) {
+        // Only a trip from run holds: actuators that never answered have nothing to brake.
+        fault_ticks_ = state == SupervisorState::kRun ? 0 : config_.device.safe_stop.hold_ticks;
+      }
+      if (InDampedHold()) {
+        // The damped stop: the torque falls to zero at the rate limit, with kd. Tripped in this
+        // tick, the poll sent the last torques: the first damping frames go out now; later
+        // ticks' polls carry them.
+        SlewTowards(Joint::Zero(), 1, &command_);
+        if (tripped_now) {
+          bus_.SendDamping(command_);
+        }
+        report.damped_hold = true;
+      } else {
+        command_.setZero();
+        // After the hold (or without one), the exit frames. The poll has sent zero torque with kd,
+        // or, tripped in this tick with no hold, the last torques: zero torque goes out first.
+        bus_.SafeStop(tripped_now);
+        report.safe_stop_sent = true;
+      }
+      ++fault_ticks_;
+    } else if (supervisor_.state() != SupervisorState::kRun) {
+      command_.setZero();
     }
     report.control.torque = command_.template cast<double>();
     report.state = supervisor_.state();
@@ -152,7 +186,7 @@ class ControlLoop {
     return report;
   }
 
-  // Zero torque to every actuator, then the exit frame: the safe stop.
+  // Zero torque to every actuator, then the exit frame: the stop at shutdown (no hold).
   void Stop() {
     command_.setZero();
     bus_.SafeStop(true);
@@ -164,9 +198,11 @@ class ControlLoop {
   const Joint& command() const { return command_; }
   std::uint32_t tick() const { return tick_; }
   const LoopConfig& config() const { return config_; }
-  int RoundTripsPerTick() const { return config_.layout.RoundTripsPerTick(); }
+  int RoundTripsPerTick() const { return config_.device.layout.RoundTripsPerTick(); }
 
  private:
+  bool InDampedHold() const { return fault_ticks_ < config_.device.safe_stop.hold_ticks; }
+
   bool AllConfirmed() const {
     bool all = true;
     for (const bool c : confirmed_) all = all && c;
@@ -193,14 +229,31 @@ class ControlLoop {
     return h;
   }
 
+  // Moves `command` towards `target`, each joint by at most the torque-rate limit over `periods`;
+  // true if some joint was held back.
+  bool SlewTowards(const Joint& target, int periods, Joint* command) const {
+    const Scalar max_step = torque_step_nm_ * static_cast<Scalar>(periods);
+    bool limited = false;
+    for (int j = 0; j < kJoints; ++j) {
+      const Scalar step = target[j] - (*command)[j];
+      if (step > max_step || step < -max_step) {
+        (*command)[j] += step > Scalar(0) ? max_step : -max_step;
+        limited = true;
+      } else {
+        (*command)[j] = target[j];
+      }
+    }
+    return limited;
+  }
+
   // Supervised control: inputs checked, the controller stepped only on a complete tick, its result
-  // checked; a missing reply (not yet a fault) commands zero torque for the tick.
+  // checked and slewed to the torque-rate limit; a missing reply (not yet a fault) holds the last
+  // command for the tick (a drop to zero would be a torque step the rate limit forbids).
   void RunController(const JointFlags& answered, TickReport* report) {
     if (!supervisor_.CheckInputs(Health(answered))) {
       return;
     }
     if (!report->replies_complete) {
-      command_.setZero();
       report->control.status = Status::kTimeout;
       ++periods_since_step_;  // the supervisor trips before this passes its miss limit
       return;
@@ -209,6 +262,7 @@ class ControlLoop {
     m.q = bus_.position();
     m.qd = bus_.velocity();
     m.cuff_force = bus_.force();
+    m.desired_interaction_nm = WallTorque<Scalar, kJoints>(config_.device.walls, m.q, m.qd);
     // Honest time: after skipped ticks the step covers every period since the last one, so the
     // velocity change, the integrals and the operators' samples are not compressed into one.
     const Scalar dt_s = period_s_ * static_cast<Scalar>(periods_since_step_);
@@ -216,10 +270,13 @@ class ControlLoop {
     periods_since_step_ = 1;
     const auto out = controller_.Step(m, dt_s);
     const bool finite = out.status == Status::kOk && out.torque.allFinite();
-    if (!supervisor_.CheckOutputs(finite, out.saturated)) {
+    Joint slewed = command_;
+    const bool rate_limited = finite && SlewTowards(out.torque, report->step_periods, &slewed);
+    report->rate_limited = rate_limited;
+    if (!supervisor_.CheckOutputs(finite, out.saturated, rate_limited)) {
       return;
     }
-    command_ = out.torque;
+    command_ = slewed;
     report->control.error = out.error.template cast<double>();
     report->control.surface = out.surface.template cast<double>();
     report->control.gain1 = out.gain1.template cast<double>();
@@ -236,8 +293,10 @@ class ControlLoop {
   bool last_tick_overran_ = false;
   JointFlags confirmed_{};  // answered the enter frame
   Supervisor supervisor_;
-  Scalar period_s_ = Scalar(0);  // control period [s]
-  int periods_since_step_ = 1;   // control periods since the controller last stepped
+  Scalar period_s_ = Scalar(0);        // control period [s]
+  Scalar torque_step_nm_ = Scalar(0);  // the torque-rate limit over one period [N m]
+  int fault_ticks_ = 0;                // ticks since the last trip
+  int periods_since_step_ = 1;         // control periods since the controller last stepped
   std::uint32_t tick_ = 0;
 };
 

@@ -11,10 +11,12 @@
 //   through with zero torque), or reply_window_misses times in its last reply_window_ticks ticks;
 //   an actuator reporting an error code, or a temperature at its limit (a warning below it); the
 //   cuff force above its limit; the sensor's sample missing for sensor_misses consecutive ticks
-//   (the last sample is used meanwhile) or its overload flag set; a joint position or velocity
-//   outside its limit; the commanded torque saturated for saturation_ticks consecutive ticks; a
-//   NaN or inf in a measurement or in the controller's output; the tick overrunning its period for
-//   overrun_ticks consecutive ticks (0: not checked, for lockstep runs); a bus reporting bus-off.
+//   (the last sample is used meanwhile) or its overload flag set; a joint position outside its
+//   hard range or a velocity outside its limit; the commanded torque saturated for
+//   saturation_ticks consecutive ticks, or slewed by the torque-rate limit for rate_limited_ticks;
+//   a NaN or inf in a measurement or in the controller's output; the tick overrunning its period
+//   for overrun_ticks consecutive ticks (0: not checked, for lockstep runs); a bus reporting
+//   bus-off.
 // Pure logic, no I/O: the control loop feeds it a TickHealth and acts on the state.
 #pragma once
 
@@ -44,6 +46,7 @@ enum class FaultCause : std::uint8_t {
   kActuatorError,
   kOverTemperature,
   kCuffForce,
+  kTorqueRate,
 };
 
 inline const char* FaultCauseName(FaultCause cause) {
@@ -78,6 +81,8 @@ inline const char* FaultCauseName(FaultCause cause) {
       return "over-temperature";
     case FaultCause::kCuffForce:
       return "cuff-force";
+    case FaultCause::kTorqueRate:
+      return "torque-rate";
   }
   return "unknown";
 }
@@ -104,17 +109,23 @@ struct SupervisorLimits {
   // window [misses, ticks; ticks <= 63].
   int reply_window_misses = 10;
   int reply_window_ticks = 50;
-  int sensor_misses = 3;         // consecutive ticks [ticks]
-  int sensor_repeats = 10;       // consecutive bit-identical samples [samples]; 0 = not checked
-  int saturation_ticks = 250;    // consecutive ticks [ticks] (250 ms at 1 kHz)
+  int sensor_misses = 3;    // consecutive ticks [ticks]
+  int sensor_repeats = 10;  // consecutive bit-identical samples [samples]; 0 = not checked
+  // A saturated command means the device cannot render what the controller asks. The shipped
+  // controllers saturate only in transients of a few ticks on every scenario with the device's
+  // limits (docs/safety.md); 50 ms of it is a controller that has lost authority, well before a
+  // person's voluntary reaction (about 150 ms) [ticks].
+  int saturation_ticks = 50;
+  // The torque-rate limit slews the command; slewed this long, the controller is chattering or
+  // running away rather than following the arm [ticks].
+  int rate_limited_ticks = 25;
   int overrun_ticks = 3;         // consecutive ticks [ticks]; 0 = not checked
   int wait_devices_ticks = 100;  // [ticks]
-  // Symmetric joint limits of the device: half a turn either way from the zero pose (the linkage's
-  // stops; inside the actuators' encoder range of +-12.5 rad) [rad], and 20 rad/s, above a human
-  // arm's fastest reaching motion [rad/s].
-  std::array<float, kSupervisedJoints> position_limit_rad = {3.1416F, 3.1416F, 3.1416F, 3.1416F,
-                                                             3.1416F};
-  std::array<float, kSupervisedJoints> velocity_limit_rad_s = {20.0F, 20.0F, 20.0F, 20.0F, 20.0F};
+  // The hard range of every joint (the linkage's stops, from the human range of motion; the
+  // defaults are app/device.hpp's) [rad], and the joint speed limits [rad/s].
+  std::array<float, kSupervisedJoints> position_low_rad = {-1.05F, -0.79F, -1.22F, -2.62F, -1.48F};
+  std::array<float, kSupervisedJoints> position_high_rad = {3.14F, 3.14F, 1.57F, 0.26F, 1.48F};
+  std::array<float, kSupervisedJoints> velocity_limit_rad_s = {6.0F, 6.0F, 6.0F, 8.0F, 15.0F};
   // The interaction force: a zero-force device is pushed with a few newtons; 50 N is ten times the
   // study's peaks and a third of ISO/TS 15066's quasi-static limit for the forearm (160 N) [N].
   float cuff_force_limit_n = 50.0F;
@@ -200,7 +211,7 @@ class Supervisor {
       if (!std::isfinite(h.position_rad[j]) || !std::isfinite(h.velocity_rad_s[j])) {
         return Trip(FaultCause::kNonFinite, j);
       }
-      if (std::fabs(h.position_rad[j]) > limits_.position_limit_rad[j]) {
+      if (!InsideHardRange(j, h.position_rad[j])) {
         return Trip(FaultCause::kPositionLimit, j);
       }
       if (std::fabs(h.velocity_rad_s[j]) > limits_.velocity_limit_rad_s[j]) {
@@ -230,8 +241,9 @@ class Supervisor {
     return true;
   }
 
-  // kRun: the controller's result for this tick. True while running.
-  bool CheckOutputs(bool torque_finite, bool saturated) {
+  // kRun: the controller's result for this tick (its command saturated; the command slewed by
+  // the torque-rate limit). True while running.
+  bool CheckOutputs(bool torque_finite, bool saturated, bool rate_limited = false) {
     if (state_ != SupervisorState::kRun) {
       return false;
     }
@@ -241,6 +253,10 @@ class Supervisor {
     saturated_ticks_ = saturated ? saturated_ticks_ + 1 : 0;
     if (saturated_ticks_ >= limits_.saturation_ticks) {
       return Trip(FaultCause::kTorqueSaturated, -1);
+    }
+    rate_limited_ticks_ = rate_limited ? rate_limited_ticks_ + 1 : 0;
+    if (rate_limited_ticks_ >= limits_.rate_limited_ticks) {
+      return Trip(FaultCause::kTorqueRate, -1);
     }
     return true;
   }
@@ -293,6 +309,7 @@ class Supervisor {
     window_misses_ = {};
     sensor_misses_ = 0;
     saturated_ticks_ = 0;
+    rate_limited_ticks_ = 0;
     overruns_ = 0;
     wait_ticks_ = 0;
   }
@@ -308,12 +325,17 @@ class Supervisor {
     for (int j = 0; j < kSupervisedJoints; ++j) {
       if (!h.replied[j] || h.actuator_error[j] != 0 ||
           (h.temperature_known[j] && !(h.temperature_c[j] < limits_.temperature_limit_c)) ||
-          !(std::fabs(h.position_rad[j]) <= limits_.position_limit_rad[j]) ||
+          !InsideHardRange(j, h.position_rad[j]) ||
           !(std::fabs(h.velocity_rad_s[j]) <= limits_.velocity_limit_rad_s[j])) {
         return false;
       }
     }
     return true;
+  }
+
+  bool InsideHardRange(int j, float position_rad) const {
+    return position_rad >= limits_.position_low_rad[j] &&
+           position_rad <= limits_.position_high_rad[j];
   }
 
   SupervisorLimits limits_{};
@@ -326,6 +348,7 @@ class Supervisor {
   bool temperature_warning_ = false;
   int sensor_misses_ = 0;
   int saturated_ticks_ = 0;
+  int rate_limited_ticks_ = 0;
   int overruns_ = 0;
   int wait_ticks_ = 0;
   bool last_tick_healthy_ = false;

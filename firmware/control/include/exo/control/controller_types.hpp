@@ -3,9 +3,10 @@
 //   Measurements: joint angles q [rad], rates q' [rad/s], and the cuff force f_c [N] as the sensor
 //   reports it, in the sensor frame (frame N of the chain; f_c is the force the human applies to
 //   the exoskeleton).
-//   Output: joint torque commands [N m] and diagnostics. The error of paper eq. (19) with f_d = 0
-//   is e = J(q)^T f_c [N m], the joint torque the human exerts through the cuff; e -> 0 is
-//   transparency.
+//   Output: joint torque commands [N m] and diagnostics. The error of paper eq. (19) is
+//   e = J(q)^T f_c - tau_d [N m]: the joint torque the human exerts through the cuff, less the
+//   torque the device asks of them. tau_d = 0 (f_d = 0, the paper's case) inside the soft range,
+//   where e -> 0 is transparency; at a virtual wall tau_d is the wall's (app/soft_limits.hpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -78,12 +79,14 @@ struct Measurements {
   Eigen::Matrix<Scalar, N, 1> qd = Eigen::Matrix<Scalar, N, 1>::Zero();  // [rad/s]
   Eigen::Matrix<Scalar, 3, 1> cuff_force =
       Eigen::Matrix<Scalar, 3, 1>::Zero();  // [N], sensor frame
+  // tau_d: the joint torque the human should exert, zero but at a virtual wall [N m]
+  Eigen::Matrix<Scalar, N, 1> desired_interaction_nm = Eigen::Matrix<Scalar, N, 1>::Zero();
 };
 
 template <typename Scalar, int N>
 struct ControlOutput {
   Eigen::Matrix<Scalar, N, 1> torque = Eigen::Matrix<Scalar, N, 1>::Zero();  // command [N m]
-  Eigen::Matrix<Scalar, N, 1> error = Eigen::Matrix<Scalar, N, 1>::Zero();   // e = J^T f_c [N m]
+  Eigen::Matrix<Scalar, N, 1> error = Eigen::Matrix<Scalar, N, 1>::Zero();  // J^T f_c - tau_d [N m]
   Eigen::Matrix<Scalar, N, 1> surface =
       Eigen::Matrix<Scalar, N, 1>::Zero();                                  // s (controller's own)
   Eigen::Matrix<Scalar, N, 1> gain1 = Eigen::Matrix<Scalar, N, 1>::Zero();  // K1 (adapted or fixed)

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The parts every controller shares: the nominal model evaluated once per tick, the interaction
-// error e = J^T f_c, the acceleration estimate, nominal friction, and the torque limit.
+// error e = J^T f_c - tau_d, the acceleration estimate, nominal friction, and the torque limit.
 #pragma once
 
 #include <Eigen/Core>
@@ -81,7 +81,7 @@ struct FeedforwardParams {
 template <typename Scalar, int N>
 struct Feedforward {
   model::ModelTerms<Scalar, N> terms;
-  JointVector<Scalar, N> error;         // e = J^T f_c, f_c rotated into the base [N m]
+  JointVector<Scalar, N> error;         // e = J^T f_c - tau_d, f_c rotated into the base [N m]
   JointVector<Scalar, N> acceleration;  // q''^ [rad/s^2]
   JointVector<Scalar, N> friction;      // nominal friction torque [N m] (0 when off)
   JointVector<Scalar, N> model_torque;  // kappa M q''^ + C q' + G + tau_f [N m]
@@ -89,7 +89,8 @@ struct Feedforward {
 
 template <typename Scalar, int N>
 bool AllFinite(const Measurements<Scalar, N>& m) {
-  return m.q.allFinite() && m.qd.allFinite() && m.cuff_force.allFinite();
+  return m.q.allFinite() && m.qd.allFinite() && m.cuff_force.allFinite() &&
+         m.desired_interaction_nm.allFinite();
 }
 
 // The first and last lines of every controller's Step():
@@ -164,7 +165,7 @@ class ModelFeedforward {
     model::ComputeKinematics(chain_, m.q, &kinematics_);
     f.terms = model::EvaluateModel(chain_, kinematics_, m.qd);
     const Eigen::Matrix<Scalar, 3, 1> force_base = f.terms.tool_rotation * m.cuff_force;
-    f.error = f.terms.jacobian.transpose() * force_base;
+    f.error = f.terms.jacobian.transpose() * force_base - m.desired_interaction_nm;
     f.acceleration = estimator_.Update(m.qd, dt_s);
     f.friction = JointVector<Scalar, N>::Zero();
     if (params_.friction) {

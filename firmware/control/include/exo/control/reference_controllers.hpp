@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Two references the paper lacks:
-//   gravity     u = G(q) + tau_f(q'): gravity and nominal friction compensation alone, the
-//               transparency floor any zero-force controller must beat.
+//   gravity     u = G(q) + tau_f(q') - tau_d: gravity and nominal friction compensation alone,
+//               the transparency floor any zero-force controller must beat (it has no force
+//               feedback, so it renders a virtual wall's tau_d open loop).
 //   admittance  M_v q''_r + B_v q'_r = e drives a reference velocity (and position), tracked by a
 //               joint-space PD with model feedforward:
 //               u = M q''_r + C q' + G + tau_f + K_p (q_r - q) + K_d (q'_r - q'),
@@ -40,9 +41,9 @@ class GravityCompensation
   static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) {
     return WithFriction(p);
   }
-  JointVector<Scalar, N> Law(const Measurements<Scalar, N>&, const Feedforward<Scalar, N>& f,
+  JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f,
                              Scalar, ControlOutput<Scalar, N>*) {
-    return f.terms.gravity + f.friction;
+    return f.terms.gravity + f.friction - m.desired_interaction_nm;
   }
 };
 

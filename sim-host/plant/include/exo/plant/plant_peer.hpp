@@ -112,6 +112,7 @@ class PlantPeer {
     return true;
   }
   const Vec<N>& held_torque() const { return held_torque_; }
+  const Plant<N>& plant() const { return *plant_; }
 
  private:
   struct Port final : hal::FrameHandler {
