@@ -39,9 +39,16 @@ target_link_libraries(exo_app_instances PRIVATE exo_app exo_fw_flags)
 if(EXO_TARGET_IS_MCU)
   add_subdirectory(boards/mps2)
 else()
-  # The host board: the firmware application over SocketCAN (boards/host/main.cpp).
+  # The host board: the firmware application over SocketCAN (boards/host/main.cpp), and the host's
+  # configuration files: the strict TOML reader (scenarios use it too) and the device description.
   find_package(CLI11 REQUIRED)
+  find_package(tomlplusplus REQUIRED)
+  add_library(exo_toml_reader INTERFACE)
+  target_include_directories(exo_toml_reader INTERFACE boards/host/include)
+  target_link_libraries(exo_toml_reader INTERFACE tomlplusplus::tomlplusplus)
+  add_library(exo_device_file STATIC boards/host/device_file.cpp)
+  target_link_libraries(exo_device_file PUBLIC exo_app exo_toml_reader exo_host_flags)
   add_executable(exo-fw boards/host/main.cpp)
   target_link_libraries(exo-fw PRIVATE exo_app exo_app_instances exo_control_instances exo_hal_socketcan
-    exo_host_flags CLI11::CLI11)
+    exo_device_file exo_host_flags CLI11::CLI11)
 endif()

@@ -91,6 +91,8 @@ exo_add_unit_test(closed_loop_fixed_test SOURCES unit/study/closed_loop_fixed_te
 target_compile_definitions(closed_loop_fixed_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 exo_add_unit_test(wearable_afitsmc_test SOURCES unit/study/wearable_afitsmc_test.cpp LIBRARIES exo_study)
 target_compile_definitions(wearable_afitsmc_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
+exo_add_unit_test(device_limits_test SOURCES unit/study/device_limits_test.cpp LIBRARIES exo_study)
+target_compile_definitions(device_limits_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 target_compile_definitions(scenario_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 
 # Host-in-the-loop: exo-fw and exo-plant over vcan (natively, or inside user-mode Linux).
@@ -104,6 +106,9 @@ exo_add_unit_test(dbc_test SOURCES unit/drivers/dbc_test.cpp LIBRARIES exo_drive
 target_compile_definitions(dbc_test PRIVATE EXO_DBC_DIR="${PROJECT_SOURCE_DIR}/drivers/dbc")
 
 exo_add_unit_test(supervisor_test SOURCES unit/app/supervisor_test.cpp LIBRARIES exo_app)
+exo_add_unit_test(device_file_test SOURCES unit/app/device_file_test.cpp LIBRARIES exo_device_file)
+target_compile_definitions(device_file_test PRIVATE
+  EXO_DEVICE_FILE="${PROJECT_SOURCE_DIR}/firmware/boards/host/device.toml")
 
 # The fault matrix (docs/safety.md): in process here; the cases that need the kernel (a bus taken
 # down, the plant killed) run over vcan in scripts/fault-vcan.

@@ -14,6 +14,7 @@
 #include <csignal>
 #include <cstdio>
 
+#include "exo/boards/device_file.hpp"
 #include "exo/hal/socketcan_bus.hpp"
 #include "exo/plant/plant_peer.hpp"
 #include "exo/plant/truth_log.hpp"
@@ -48,10 +49,18 @@ int main(int argc, char** argv) {
   app.add_option(
       "--fault", fault_settings,
       "Inject a fault, KEY=VALUE as in a scenario's [faults] table (docs/safety.md); repeatable");
+  std::string device_path;
+  app.add_option("--device", device_path,
+                 "Device description (TOML): the actuators' models and ranges (default: the "
+                 "compiled-in device)");
   exo::study::Scenario scenario;
+  exo::app::DeviceDescription device;
   try {
     app.parse(argc, argv);
     scenario = exo::study::LoadScenario(scenario_path);
+    if (!device_path.empty()) {
+      device = exo::boards::LoadDevice(device_path);
+    }
     for (const std::string& setting : fault_settings) {
       exo::study::ApplyFaultSetting(setting, &scenario.faults);
     }
@@ -61,6 +70,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "exo-plant: %s\n", error.what());
     return 2;
   } catch (const exo::study::ScenarioError& error) {
+    std::fprintf(stderr, "exo-plant: %s\n", error.what());
+    return 2;
+  } catch (const exo::boards::DeviceFileError& error) {
     std::fprintf(stderr, "exo-plant: %s\n", error.what());
     return 2;
   }
@@ -76,7 +88,7 @@ int main(int argc, char** argv) {
         bus0.c_str(), bus1.c_str());
     return 1;
   }
-  const exo::drivers::BusLayout layout;
+  const exo::drivers::BusLayout& layout = device.layout;
   constexpr std::uint32_t kPeriodUs = 1000;  // the firmware's control period (exo-fw --rate 1000)
   exo::plant::Plant<5> plant(exo::study::MakePlantParams(scenario));
   plant.Reset(scenario.q0, scenario.qd0);

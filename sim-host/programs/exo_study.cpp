@@ -18,6 +18,7 @@
 
 #include "closed_loop.hpp"
 #include "endurance.hpp"
+#include "exo/boards/device_file.hpp"
 #include "exo/scenario/scenario.hpp"
 #include "paper.hpp"
 #include "report.hpp"
@@ -47,7 +48,8 @@ exo::control::ControllerKind ParseController(const std::string& name) {
 }
 
 int Run(const std::string& scenario_path, const std::string& controller, const std::string& out,
-        const std::string& truth, const std::string& scalar, int csv_every, bool study_limits) {
+        const std::string& truth, const std::string& scalar, int csv_every, bool study_limits,
+        const std::string& device_path) {
   const exo::study::Scenario scenario = exo::study::LoadScenario(scenario_path);
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
@@ -55,6 +57,9 @@ int Run(const std::string& scenario_path, const std::string& controller, const s
                                      : (scalar == "float" ? exo::study::RunScalar::kFloat
                                                           : exo::study::RunScalar::kDouble);
   options.truth_path = truth;
+  if (!device_path.empty()) {
+    options.device = exo::boards::LoadDevice(device_path);
+  }
   options.study_limits = study_limits;
   options.end_at_fault = !study_limits;
   options.stop_flag = &g_stop;
@@ -124,6 +129,9 @@ int main(int argc, char** argv) {
   run->add_option("--csv-every", csv_every,
                   "Write every Nth tick to timeseries.csv (metrics still use every tick)")
       ->check(CLI::Range(1, 1000000));
+  std::string device_path;
+  run->add_option("--device", device_path,
+                  "Device description (TOML; default: the compiled-in device)");
   bool study_limits = false;
   run->add_flag("--study-limits", study_limits,
                 "The device's motion checks and walls off, for the paper's gains (metrics.json "
@@ -160,7 +168,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (run->parsed()) {
-      return Run(scenario, controller, out, truth, scalar, csv_every, study_limits);
+      return Run(scenario, controller, out, truth, scalar, csv_every, study_limits, device_path);
     }
     if (paper->parsed()) {
       paper_options.plots = !no_plots;
@@ -186,6 +194,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "exo-study: %s\nRun with --help for usage.\n", error.what());
     return 2;
   } catch (const UsageError& error) {
+    std::fprintf(stderr, "exo-study: %s\n", error.what());
+    return 2;
+  } catch (const exo::boards::DeviceFileError& error) {
     std::fprintf(stderr, "exo-study: %s\n", error.what());
     return 2;
   } catch (const exo::study::ScenarioError& error) {

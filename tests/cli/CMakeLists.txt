@@ -68,6 +68,17 @@ exo_cli_case(study-bad-file 2 "bad_key.toml:2: unknown key 'speed'" ${study} run
   --scenario ${CMAKE_CURRENT_BINARY_DIR}/bad_key.toml --controller smc --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
 exo_cli_case(study-missing-file 2 "cannot open scenario file" ${study} run --scenario /nonexistent.toml
   --controller smc --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
+# The device description: the shipped file, a bad one (file and line), and a run that trips the
+# device's limits ends there (SMC with the paper's gains chatters past joint speed limits).
+set(device ${PROJECT_SOURCE_DIR}/firmware/boards/host/device.toml)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad_device.toml "colour = 3\n")
+exo_cli_case(study-run-device 0 "^run: s3 afitsmc: ise" ${study} run --scenario ${scenarios}/s3.toml
+  --controller afitsmc --device ${device} --out ${CMAKE_CURRENT_BINARY_DIR}/study-run-device)
+exo_cli_case(study-bad-device 2 "bad_device.toml:1: unknown key 'colour'" ${study} run
+  --scenario ${scenarios}/s3.toml --controller afitsmc --device ${CMAKE_CURRENT_BINARY_DIR}/bad_device.toml
+  --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
+exo_cli_case(study-run-trip 0 "supervisor fault at tick [0-9]+: velocity-limit.*the run ends there" ${study}
+  run --scenario ${scenarios}/s1.toml --controller smc --out ${CMAKE_CURRENT_BINARY_DIR}/study-run-trip)
 exo_cli_case(study-missing-option 2 "--out" ${study} run --scenario ${scenarios}/s1.toml --controller smc)
 exo_cli_case(study-bad-budget 2 "budget" ${study} paper --out ${CMAKE_CURRENT_BINARY_DIR}/unused --budget 0)
 # The endurance study on a 2 s cut of endurance.toml with 1 s blocks (the full one: docs/results.md).
@@ -95,6 +106,8 @@ exo_cli_case(fw-bad-mode 2 "--mode" ${fw} --mode fast)
 exo_cli_case(fw-bad-rate 2 "--rate" ${fw} --rate 0)
 exo_cli_case(fw-bad-overruns 2 "--max-overruns" ${fw} --max-overruns -1)
 exo_cli_case(fw-no-bus 1 "cannot open nocan0 and nocan1" ${fw} --bus0 nocan0 --bus1 nocan1)
+exo_cli_case(fw-bad-device 2 "bad_device.toml:1: unknown key 'colour'" ${fw}
+  --device ${CMAKE_CURRENT_BINARY_DIR}/bad_device.toml)
 exo_cli_case(plant-no-scenario 2 "--scenario" ${plant})
 exo_cli_case(plant-bad-scenario 2 "bad_key.toml:2: unknown key 'speed'" ${plant}
   --scenario ${CMAKE_CURRENT_BINARY_DIR}/bad_key.toml)
@@ -106,6 +119,8 @@ exo_cli_case(plant-bad-fault-value 2 "--fault: 'faults.loss_bus1' must be in \\[
   --scenario ${scenarios}/s1.toml --fault loss_bus1=1.5)
 exo_cli_case(plant-bad-fault-syntax 2 "--fault: expected KEY=VALUE" ${plant}
   --scenario ${scenarios}/s1.toml --fault silent_motor)
+exo_cli_case(plant-bad-device 2 "bad_device.toml:1: unknown key 'colour'" ${plant}
+  --scenario ${scenarios}/s1.toml --device ${CMAKE_CURRENT_BINARY_DIR}/bad_device.toml)
 exo_cli_case(plant-no-bus 1 "cannot open nocan0 and nocan1" ${plant} --scenario ${scenarios}/s1.toml
   --bus0 nocan0 --bus1 nocan1)
 exo_cli_case(study-run-fixed 0 "^run: s3 afitsmc: ise" ${study} run --scenario ${scenarios}/s3.toml --controller afitsmc

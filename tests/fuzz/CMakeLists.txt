@@ -30,6 +30,12 @@ get_target_property(exo_scenario_sources exo_scenario SOURCES)
 get_target_property(exo_scenario_dir exo_scenario SOURCE_DIR)
 list(TRANSFORM exo_scenario_sources PREPEND ${exo_scenario_dir}/)
 exo_add_fuzzer(fuzz_scenario SOURCES fuzz_scenario.cpp ${exo_scenario_sources}
-  LIBRARIES exo_plant tomlplusplus::tomlplusplus)
+  LIBRARIES exo_plant exo_toml_reader)
 get_target_property(exo_scenario_includes exo_scenario INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(fuzz_scenario PRIVATE ${exo_scenario_includes})
+# The device description's parser, likewise compiled in.
+get_target_property(exo_device_sources exo_device_file SOURCES)
+get_target_property(exo_device_dir exo_device_file SOURCE_DIR)
+list(TRANSFORM exo_device_sources PREPEND ${exo_device_dir}/)
+exo_add_fuzzer(fuzz_device SOURCES fuzz_device.cpp ${exo_device_sources}
+  LIBRARIES exo_app exo_toml_reader)

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "exo/app/control_loop_instances.hpp"
+#include "exo/boards/device_file.hpp"
 #include "exo/hal/host_clock.hpp"
 #include "exo/hal/socketcan_bus.hpp"
 #include "exo/model/exo_model.hpp"
@@ -66,6 +67,10 @@ int main(int argc, char** argv) {
                  "Consecutive overrun ticks before a fault (default: 3 in realtime, not checked in "
                  "lockstep; 0: off)")
       ->check(CLI::Range(0, 1000000));
+  std::string device_path;
+  app.add_option("--device", device_path,
+                 "Device description (TOML; default: the compiled-in device, "
+                 "firmware/boards/host/device.toml)");
   app.add_option(
          "--fault-linger-ticks", fault_linger_ticks,
          "After a fault: ticks of safe torque off before the run ends (0: run to --duration)")
@@ -83,6 +88,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "exo-fw: --controller: unknown controller '%s'\n",
                  controller_name.c_str());
     return 2;
+  }
+  exo::app::DeviceDescription device;
+  if (!device_path.empty()) {
+    try {
+      device = exo::boards::LoadDevice(device_path);
+    } catch (const exo::boards::DeviceFileError& error) {
+      std::fprintf(stderr, "exo-fw: %s\n", error.what());
+      return 2;
+    }
   }
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
@@ -105,6 +119,7 @@ int main(int argc, char** argv) {
   (void)buses[1].SetFilters(sensor_bus, 3);
 
   exo::app::LoopConfig config;
+  config.device = device;
   config.period_us = static_cast<std::uint32_t>(1000000 / rate_hz);
   // Lockstep is about determinism: a slow peer is waited for. Real time is about deadlines.
   config.reply_timeout_us = static_cast<std::uint32_t>(

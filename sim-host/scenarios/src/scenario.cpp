@@ -5,10 +5,10 @@
 
 #include <cmath>
 #include <fstream>
-#include <optional>
 #include <set>
 #include <sstream>
 
+#include "exo/boards/toml_reader.hpp"
 #include "exo/model/exo_model.hpp"
 
 namespace exo::study {
@@ -20,65 +20,10 @@ const double kCoulomb[5] = {0.27, 0.27, 0.27, 0.27, 0.2};
 const double kViscous[5] = {0.005, 0.005, 0.005, 0.005, 0.002};
 const double kArmature[5] = {9.06e-3, 9.06e-3, 9.06e-3, 9.06e-3, 8.8e-4};
 
-// Integers must be written as integers. toml++'s value<int64_t>() would also take a float node and
-// cast it unchecked, which is undefined for a value like 1e100 (found by fuzz_scenario).
-std::optional<std::int64_t> IntegerValue(const toml::node& node) {
-  if (const toml::value<std::int64_t>* integer = node.as_integer()) return integer->get();
-  return std::nullopt;
-}
-
-class Reader {
+// The strict reader with what scenarios add: fixed-size vectors of numbers.
+class Reader : public boards::TomlReader<ScenarioError> {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void Fail(const toml::source_region& where, const std::string& message) const {
-    throw ScenarioError(source_ + ":" + std::to_string(where.begin.line) + ": " + message);
-  }
-
-  // Every key of `table` must be in `allowed`.
-  void OnlyKeys(const toml::table& table, const std::set<std::string>& allowed,
-                const std::string& context) const {
-    for (auto&& [key, value] : table) {
-      if (allowed.count(std::string(key.str())) == 0) {
-        Fail(key.source(), "unknown key '" + context + std::string(key.str()) + "'");
-      }
-    }
-  }
-
-  const toml::node& Required(const toml::table& table, const std::string& key,
-                             const std::string& context) const {
-    const toml::node* node = table.get(key);
-    if (node == nullptr) {
-      Fail(table.source(), "missing required key '" + context + key + "'");
-    }
-    return *node;
-  }
-
-  double Number(const toml::node& node, const std::string& key) const {
-    if (auto v = node.value<double>()) {
-      if (!std::isfinite(*v)) {
-        Fail(node.source(), "'" + key + "' must be a finite number");
-      }
-      return *v;
-    }
-    Fail(node.source(), "'" + key + "' must be a number");
-  }
-
-  double Positive(const toml::node& node, const std::string& key) const {
-    const double v = Number(node, key);
-    if (!(v > 0)) {
-      Fail(node.source(), "'" + key + "' must be positive");
-    }
-    return v;
-  }
-
-  double NonNegative(const toml::node& node, const std::string& key) const {
-    const double v = Number(node, key);
-    if (!(v >= 0)) {
-      Fail(node.source(), "'" + key + "' must not be negative");
-    }
-    return v;
-  }
+  using TomlReader::TomlReader;
 
   template <int N>
   Eigen::Matrix<double, N, 1> Vector(const toml::node& node, const std::string& key) const {
@@ -92,24 +37,6 @@ class Reader {
     }
     return v;
   }
-
-  const toml::table& Table(const toml::node& node, const std::string& key) const {
-    const toml::table* table = node.as_table();
-    if (table == nullptr) {
-      Fail(node.source(), "'" + key + "' must be a table");
-    }
-    return *table;
-  }
-
-  std::string String(const toml::node& node, const std::string& key) const {
-    if (auto v = node.value<std::string>()) {
-      return *v;
-    }
-    Fail(node.source(), "'" + key + "' must be a string");
-  }
-
- private:
-  std::string source_;
 };
 
 ForceTerm ParseForce(const Reader& r, const toml::table& t, int index) {
@@ -166,7 +93,7 @@ void ParseFaults(const Reader& r, const toml::table& t, plant::FaultPlan* f) {
   };
   const auto joint = [&](const char* key, int* out) {
     if (const toml::node* v = t.get(key)) {
-      const auto j = IntegerValue(*v);
+      const auto j = Reader::Integer(*v);
       if (!j || *j < 1 || *j > 5)
         r.Fail(v->source(), std::string("'faults.") + key + "' must be a joint, 1 to 5");
       *out = static_cast<int>(*j) - 1;
@@ -191,13 +118,13 @@ void ParseFaults(const Reader& r, const toml::table& t, plant::FaultPlan* f) {
   flag("sensor_silent", &f->sensor_silent);
   flag("sensor_overload", &f->sensor_overload);
   if (const toml::node* v = t.get("garbage_per_tick")) {
-    const auto n = IntegerValue(*v);
+    const auto n = Reader::Integer(*v);
     if (!n || *n < 0 || *n > 50)
       r.Fail(v->source(), "'faults.garbage_per_tick' must be an integer, 0 to 50");
     f->garbage_per_tick = static_cast<int>(*n);
   }
   if (const toml::node* v = t.get("seed")) {
-    const auto seed = IntegerValue(*v);
+    const auto seed = Reader::Integer(*v);
     if (!seed || *seed < 0) r.Fail(v->source(), "'faults.seed' must be a non-negative integer");
     f->seed = static_cast<std::uint64_t>(*seed);
   }
@@ -357,7 +284,7 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name) 
     if (const toml::node* v = sensor.get("noise_n"))
       s.sensor_noise_n = r.NonNegative(*v, "sensor.noise_n");
     if (const toml::node* v = sensor.get("seed")) {
-      const auto seed = IntegerValue(*v);
+      const auto seed = Reader::Integer(*v);
       if (!seed || *seed < 0) r.Fail(v->source(), "'sensor.seed' must be a non-negative integer");
       s.seed = static_cast<std::uint64_t>(*seed);
     }

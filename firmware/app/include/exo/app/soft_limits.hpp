@@ -26,7 +26,8 @@ struct SoftLimits {
 
 // tau_d for every joint [N m] at positions q [rad] and velocities qd [rad/s].
 template <typename Scalar, int N>
-Eigen::Matrix<Scalar, N, 1> WallTorque(const SoftLimits& walls, const Eigen::Matrix<Scalar, N, 1>& q,
+Eigen::Matrix<Scalar, N, 1> WallTorque(const SoftLimits& walls,
+                                       const Eigen::Matrix<Scalar, N, 1>& q,
                                        const Eigen::Matrix<Scalar, N, 1>& qd) {
   static_assert(N <= kSupervisedJoints, "one wall pair per supervised joint");
   const Scalar k = static_cast<Scalar>(walls.stiffness_nm_rad);

@@ -60,6 +60,27 @@ JointVector<Scalar, N> ActuatorTorqueLimits(const drivers::BusLayout& layout = {
   return limits;
 }
 
+// The default per-joint scale of the joint-space feedback gains of the baselines: 1, and 0.2 on
+// joint 5 (the AK60-6 forearm rotation, about a tenth of the other joints' inertia).
+template <typename Scalar, int N>
+JointVector<Scalar, N> JointGainScale() {
+  JointVector<Scalar, N> scale = JointVector<Scalar, N>::Ones();
+  if (N == drivers::kJoints) {
+    scale[N - 1] = Scalar(0.2);
+  }
+  return scale;
+}
+
+// A per-joint default: `arm` on the AK80-9 joints, `forearm` on joint 5 (the AK60-6).
+template <typename Scalar, int N>
+JointVector<Scalar, N> NominalFriction(Scalar arm, Scalar forearm) {
+  JointVector<Scalar, N> value = JointVector<Scalar, N>::Constant(arm);
+  if (N == drivers::kJoints) {
+    value[N - 1] = forearm;
+  }
+  return value;
+}
+
 template <typename Scalar, int N>
 struct FeedforwardParams {
   // Fraction of M(q) q''^ fed forward. A measured acceleration fed back through the inertia is
@@ -67,10 +88,13 @@ struct FeedforwardParams {
   // destabilises (docs/control.md).
   Scalar inertia_factor{1};
   Scalar acceleration_cutoff_hz{20};
-  // Nominal joint friction tau_f = viscous q' + coulomb tanh(q' / coulomb_width) [N m].
+  // Nominal joint friction tau_f = viscous q' + coulomb tanh(q' / coulomb_width) [N m]. Below
+  // the actuators' own (docs/model.md): compensating more viscous friction than a joint has is
+  // negative damping. Joint 5's AK60-6 has less friction than the AK80-9s; its nominal values
+  // were the AK80-9's, 2.5 times its viscous friction, and gravity compensation ran it away.
   bool friction = false;
-  JointVector<Scalar, N> viscous_nms = JointVector<Scalar, N>::Constant(Scalar(0.005));
-  JointVector<Scalar, N> coulomb_nm = JointVector<Scalar, N>::Constant(Scalar(0.2));
+  JointVector<Scalar, N> viscous_nms = NominalFriction<Scalar, N>(Scalar(0.005), Scalar(0.0015));
+  JointVector<Scalar, N> coulomb_nm = NominalFriction<Scalar, N>(Scalar(0.2), Scalar(0.15));
   Scalar coulomb_width_rad_s{0.05};
   // Command limit per joint [N m]: the default layout's motors (AK80-9 on joints 1-4, 18 N m;
   // AK60-6 on joint 5, 15 N m). ControlLoop sets it from its own layout.

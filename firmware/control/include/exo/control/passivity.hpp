@@ -25,10 +25,14 @@ struct PassivityParams {
       JointVector<Scalar, N>::Constant(Scalar(0.5));  // B_d [N m s/rad]
   Scalar lambda{10};                                  // L [1/s]
   Scalar damping{2};                                  // K_D [N m s/rad]
-  Scalar rate_links{0.5};                             // Gamma for the link scales
-  Scalar rate_viscous{0.05};                          // Gamma for viscous friction
-  Scalar rate_coulomb{0.5};                           // Gamma for Coulomb friction
-  Scalar scale_min{0.5};                              // bounds of the link scales
+  // K_D per joint = damping x this. Joint 5 (forearm rotation) has about a tenth of the others'
+  // inertia (2e-3 kg m^2): K_D dt / I must stay well below 1 at 1 kHz, or the joint chatters
+  // between its torque limits.
+  JointVector<Scalar, N> joint_gain_scale = JointGainScale<Scalar, N>();
+  Scalar rate_links{0.5};     // Gamma for the link scales
+  Scalar rate_viscous{0.05};  // Gamma for viscous friction
+  Scalar rate_coulomb{0.5};   // Gamma for Coulomb friction
+  Scalar scale_min{0.5};      // bounds of the link scales
   Scalar scale_max{2.0};
   Scalar viscous_max{0.1};  // [N m s/rad]
   Scalar coulomb_max{1.0};  // [N m]
@@ -47,8 +51,9 @@ class PassivityController : public ModelBasedController<PassivityController<Scal
   static bool Valid(const PassivityParams<Scalar, N>& p) {
     return (p.virtual_inertia.array() > Scalar(0)).all() &&
            (p.virtual_damping.array() >= Scalar(0)).all() && p.lambda >= Scalar(0) &&
-           p.damping >= Scalar(0) && p.rate_links >= Scalar(0) && p.scale_min > Scalar(0) &&
-           p.scale_max >= p.scale_min && p.coulomb_width_rad_s > Scalar(0);
+           p.damping >= Scalar(0) && (p.joint_gain_scale.array() >= Scalar(0)).all() &&
+           p.rate_links >= Scalar(0) && p.scale_min > Scalar(0) && p.scale_max >= p.scale_min &&
+           p.coulomb_width_rad_s > Scalar(0);
   }
 
   void ResetLaw() {
@@ -75,7 +80,8 @@ class PassivityController : public ModelBasedController<PassivityController<Scal
       coulomb_regressor[i] = Tanh(m.qd[i] / params_.coulomb_width_rad_s);
     }
     const JointVector<Scalar, N> u = y * link_scale_ + viscous_.cwiseProduct(qd_r) +
-                                     coulomb_.cwiseProduct(coulomb_regressor) - params_.damping * s;
+                                     coulomb_.cwiseProduct(coulomb_regressor) -
+                                     params_.damping * params_.joint_gain_scale.cwiseProduct(s);
 
     // Gradient adaptation, then projection onto the box of admissible parameters.
     link_scale_ -= dt_s * params_.rate_links * (y.transpose() * s);

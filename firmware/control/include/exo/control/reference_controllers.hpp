@@ -22,6 +22,8 @@ struct AdmittanceParams {
       JointVector<Scalar, N>::Constant(Scalar(0.5));  // B_v [N m s/rad]
   Scalar stiffness{30};                               // K_p [N m/rad]
   Scalar damping{2};                                  // K_d [N m s/rad]
+  // K_p and K_d per joint = the gains x this (joint 5's small inertia, as PassivityParams).
+  JointVector<Scalar, N> joint_gain_scale = JointGainScale<Scalar, N>();
 };
 
 // Both references compensate the nominal friction.
@@ -58,7 +60,7 @@ class AdmittanceController : public ModelBasedController<AdmittanceController<Sc
   static bool Valid(const AdmittanceParams<Scalar, N>& p) {
     return (p.virtual_inertia.array() > Scalar(0)).all() &&
            (p.virtual_damping.array() >= Scalar(0)).all() && p.stiffness >= Scalar(0) &&
-           p.damping >= Scalar(0);
+           p.damping >= Scalar(0) && (p.joint_gain_scale.array() >= Scalar(0)).all();
   }
   static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) {
     return WithFriction(p);
@@ -71,8 +73,8 @@ class AdmittanceController : public ModelBasedController<AdmittanceController<Sc
         f.error, m.q, m.qd, params_.virtual_inertia, params_.virtual_damping, dt_s);
     out->surface = reference_.velocity() - m.qd;
     return f.terms.mass * qdd_ref + f.terms.coriolis + f.terms.gravity + f.friction +
-           params_.stiffness * (reference_.position() - m.q) +
-           params_.damping * (reference_.velocity() - m.qd);
+           params_.joint_gain_scale.cwiseProduct(params_.stiffness * (reference_.position() - m.q) +
+                                                 params_.damping * (reference_.velocity() - m.qd));
   }
 
   AdmittanceReference<Scalar, N> reference_;
