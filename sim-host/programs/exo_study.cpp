@@ -160,6 +160,9 @@ int main(int argc, char** argv) {
                    "Write every Nth tick to each timeseries.csv")
       ->check(CLI::Range(1, 1000000));
   endurance->add_flag("--no-plots", no_plots, "Skip the PNG plots");
+  std::string endurance_device;
+  endurance->add_option("--device", endurance_device,
+                        "Device description (TOML; default: the compiled-in device)");
   int budget = 30;
   CLI::App* tune = app.add_subcommand("tune", "The fairness tuner on one scenario and controller");
   tune->add_option("--scenario", scenario, "Tuning scenario (TOML)")->required();
@@ -176,6 +179,9 @@ int main(int argc, char** argv) {
     }
     if (endurance->parsed()) {
       endurance_options.plots = !no_plots;
+      if (!endurance_device.empty()) {
+        endurance_options.device = exo::boards::LoadDevice(endurance_device);
+      }
       return exo::study::RunEnduranceStudy(endurance_options);
     }
     if (tune->parsed()) {

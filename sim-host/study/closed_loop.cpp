@@ -107,7 +107,7 @@ app::DeviceDescription StudyDevice(const app::DeviceDescription& device) {
     const drivers::MitRanges& motor = device.layout.actuators[j].ranges;
     study.limits.position_low_rad[j] = -0.999F * motor.position_rad;
     study.limits.position_high_rad[j] = 0.999F * motor.position_rad;
-    study.limits.velocity_limit_rad_s[j] = 0.999F * motor.velocity_rad_s;
+    study.limits.velocity_limit_rad_s[j] = std::numeric_limits<float>::infinity();
     study.walls.low_rad[j] = study.limits.position_low_rad[j];
     study.walls.high_rad[j] = study.limits.position_high_rad[j];
   }

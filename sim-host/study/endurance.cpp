@@ -32,19 +32,23 @@ struct EnduranceRun {
 
 // Runs with the device's limits; a run that trips is run again with the study's limits, so that
 // every controller has 30 minutes of metrics and the trip is still reported.
-EnduranceRun RunOne(const Scenario& scenario, ControllerKind kind, int csv_every) {
+EnduranceRun RunOne(const Scenario& scenario, ControllerKind kind, int csv_every,
+                    const app::DeviceDescription& device) {
   EnduranceRun run;
   run.controller = kind;
   const auto start = std::chrono::steady_clock::now();
   RunOptions options;
   options.controller = kind;
   options.sample_every = csv_every;
+  options.device = device;
+  options.end_at_fault = true;
   run.result = RunInProcess(scenario, options);
   if (run.result.fault_tick >= 0) {
     run.trip_tick = run.result.fault_tick;
     run.trip_cause = run.result.fault_cause;
     run.trip_joint = run.result.fault_joint;
     options.study_limits = true;
+    options.end_at_fault = false;
     run.result = RunInProcess(scenario, options);
   }
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -187,7 +191,7 @@ int RunEnduranceStudy(const EnduranceOptions& options) {
   std::vector<EnduranceRun> runs(std::size(control::kAllControllers));
   std::mutex print;
   Parallel(runs.size(), options.threads, [&](std::size_t i) {
-    runs[i] = RunOne(scenario, control::kAllControllers[i], options.csv_every);
+    runs[i] = RunOne(scenario, control::kAllControllers[i], options.csv_every, options.device);
     const std::string dir =
         options.out_dir + "/" + control::ControllerName(control::kAllControllers[i]);
     std::filesystem::create_directories(dir);

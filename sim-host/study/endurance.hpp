@@ -7,6 +7,8 @@
 
 #include <string>
 
+#include "exo/app/device.hpp"
+
 namespace exo::study {
 
 struct EnduranceOptions {
@@ -15,6 +17,7 @@ struct EnduranceOptions {
   int threads = 0;      // 0: one per hardware thread
   int csv_every = 100;  // timeseries.csv keeps every Nth tick
   bool plots = true;
+  app::DeviceDescription device{};  // the device whose limits the runs use
 };
 
 // Returns the process exit status (0 ok, 1 a run was not finite).

@@ -164,6 +164,10 @@ int RunPaperStudy(const PaperOptions& options) {
         "dt, "
         "ITSE = ∫t eᵀe dt, CE = ∫uᵀu dt, ACM = RMS|e| (eq. 84 with x_d = 0), chatter = Σ|Δu|/T; "
         "e = Jᵀf_c [N m].\n\n"
+     << "Limits: every run here uses the study's limits (`StudyDevice()`: the device's position, "
+        "velocity, saturation and torque-rate checks and its virtual walls off), which the "
+        "paper's gains need; each run's metrics.json says `\"limits\": \"study\"`. "
+        "`exo-study run` and `exo-study endurance` use the device's own (docs/safety.md).\n\n"
      << "Tuning: every controller with gains got the same log-uniform random search, "
      << options.tune_budget
      << " evaluations on `tune.toml` (none of s1-s3), objective ISE + 1e-5·chatter.\n\n";

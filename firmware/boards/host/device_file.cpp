@@ -74,7 +74,8 @@ app::DeviceDescription ParseDevice(const std::string& text, const std::string& s
   const toml::node& joints_node = r.Required(root, "joint", "");
   const toml::array& joints = r.Array(joints_node, "joint");
   if (joints.size() != static_cast<std::size_t>(app::kSupervisedJoints)) {
-    r.Fail(joints_node.source(), "'joint' must list the 5 joints, in the chain's order ([[joint]])");
+    r.Fail(joints_node.source(),
+           "'joint' must list the 5 joints, in the chain's order ([[joint]])");
   }
   for (int j = 0; j < app::kSupervisedJoints; ++j) {
     ParseJoint(r, r.Table(*joints.get(static_cast<std::size_t>(j)), "joint"), j, &d);
@@ -92,8 +93,7 @@ app::DeviceDescription ParseDevice(const std::string& text, const std::string& s
   if (const toml::node* n = root.get("limits")) {
     const toml::table& t = r.Table(*n, "limits");
     r.OnlyKeys(t,
-               {"cuff_force_n", "torque_rate_nm_s", "temperature_warning_c",
-                "temperature_limit_c"},
+               {"cuff_force_n", "torque_rate_nm_s", "temperature_warning_c", "temperature_limit_c"},
                "limits.");
     if (const toml::node* v = t.get("cuff_force_n"))
       d.limits.cuff_force_limit_n = static_cast<float>(r.Positive(*v, "limits.cuff_force_n"));
@@ -113,13 +113,14 @@ app::DeviceDescription ParseDevice(const std::string& text, const std::string& s
     const toml::table& t = r.Table(*n, "safe_stop");
     r.OnlyKeys(t, {"hold_s"}, "safe_stop.");
     if (const toml::node* v = t.get("hold_s")) {
-      d.safe_stop.hold_ticks = static_cast<int>(r.NonNegative(*v, "safe_stop.hold_s") * 1000.0 + 0.5);
+      d.safe_stop.hold_ticks =
+          static_cast<int>(r.NonNegative(*v, "safe_stop.hold_s") * 1000.0 + 0.5);
     }
   }
   if (d.Validate() != Status::kOk) {
     r.Fail(root.source(),
-           "the device does not fit its motors (a range beyond the encoder's, a speed limit at or "
-           "above the motor's, or a damping gain above its kd range)");
+           "the device does not fit its motors (a range beyond the encoder's or a damping gain "
+           "above its kd range)");
   }
   return d;
 }

@@ -79,7 +79,8 @@ TEST_CASE("bad device files are rejected with file, line and key", "[unit][app]"
       {"name = \"d\"\n", "bad.toml:1: missing required key 'joint'"},
       {"colour = 3\n" + Joints(5), "bad.toml:1: unknown key 'colour'"},
       {Joints(4), "bad.toml:1: 'joint' must list the 5 joints"},
-      {Joint() + Joint("[1.0, -1.0]") + Joints(3), "bad.toml:8: 'joint[1].hard_range_rad' must have"},
+      {Joint() + Joint("[1.0, -1.0]") + Joints(3),
+       "bad.toml:8: 'joint[1].hard_range_rad' must have"},
       {Joint() + Joint("[-1.0, 1.0]", "[-1.2, 0.8]") + Joints(3),
        "bad.toml:9: 'joint[1].soft_range_rad' must lie inside"},
       {Joint("[-1.0, 1.0]", "[-0.8, 0.8]", "ak10-1") + Joints(4),
@@ -87,7 +88,8 @@ TEST_CASE("bad device files are rejected with file, line and key", "[unit][app]"
       {Joint("[-13.0, 1.0]", "[-0.8, 0.8]") + Joints(4), "bad.toml:1: the device does not fit"},
       {Joints(5) + "[limits]\ntorque_rate_nm_s = -1\n",
        "bad.toml:27: 'limits.torque_rate_nm_s' must be positive"},
-      {Joints(5) + "[safe_stop]\nhold_ticks = 5\n", "bad.toml:27: unknown key 'safe_stop.hold_ticks'"},
+      {Joints(5) + "[safe_stop]\nhold_ticks = 5\n",
+       "bad.toml:27: unknown key 'safe_stop.hold_ticks'"},
       {"[[joint]\n", "bad.toml:1:"},
   };
   for (const Case& c : cases) {

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "closed_loop.hpp"
 #include "exo/app/control_loop_instances.hpp"
@@ -50,10 +51,13 @@ struct Observed {
   std::string truth_path;
 };
 
+// `push`: forces added to s1's from the fault's start on (the human as the fault).
 Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan,
-                      const exo::app::DeviceDescription& device = {}) {
+                      const exo::app::DeviceDescription& device = {},
+                      const std::vector<exo::study::ForceTerm>& push = {}) {
   exo::study::Scenario scenario =
       exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
+  scenario.force.insert(scenario.force.end(), push.begin(), push.end());
   scenario.duration_s = kFaultStart_s + 1e-3 * (kHoldTicks + 100);  // the hold and the release
   scenario.faults = plan;
   scenario.faults.start_s = kFaultStart_s;
@@ -364,6 +368,56 @@ TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "
   (void)tick();
   CHECK(loop.RequestRecovery());
   CHECK(tick().state == SupervisorState::kRun);
+}
+
+// A 50 ms shove of 200 N (a fall against the device, a spasm). The zero-force controller gives
+// way, so the measured cuff force passes its 50 N limit only some ticks into the shove; the trip
+// is in that tick. The arm is still being shoved into the hold, so its speed there is the shove's,
+// not the stop's: what is checked is the cause, the reaction and the commands.
+TEST_CASE("fault matrix: a cuff force over its limit is a damped stop", "[fault]") {
+  exo::study::ForceTerm shove;
+  shove.kind = exo::study::ForceTerm::Kind::kStep;
+  shove.axis = 0;
+  shove.amplitude_n = 200.0;
+  shove.start_s = kFaultStart_s;
+  shove.end_s = kFaultStart_s + 0.05;
+  const Observed o = RunWithFault("cuff force 200 N shove", {}, {}, {shove});
+  const long reaction = o.first_fault_tick - static_cast<long>(kFaultStart_s * 1000) + 1;
+  std::printf(
+      "fault-matrix: cuff force 200 N shove  -> damped stop (%s), %ld ticks into the "
+      "shove\n",
+      exo::app::FaultCauseName(o.result.fault_cause), reaction);
+  CHECK(o.result.fault_cause == FaultCause::kCuffForce);
+  CHECK(reaction >= 1);
+  CHECK(reaction <= 50);  // within the shove
+  CHECK(o.commands_in_range);
+  CHECK(o.max_command_step_nm <= kMaxCommandStep_nm);
+  CHECK(o.hold_ticks == kHoldTicks);
+  CHECK(o.held_in_fault);
+  CHECK(o.released_in_fault);
+  std::remove(o.truth_path.c_str());
+}
+
+// A device whose torque-rate limit its controller cannot meet (0.05 N m per tick against s1's
+// gravity torque): the slew holds the command back, and after rate_limited_ticks of it the
+// supervisor trips. The fault here is in the device description, active from the first tick, so
+// the arm, never carried, is already sinking when the hold begins: its speed is not the stop's.
+TEST_CASE("fault matrix: a command slewed too long is a damped stop", "[fault]") {
+  exo::app::DeviceDescription slow;
+  slow.torque_rate_limit_nm_s = 50.0F;
+  const Observed o = RunWithFault("slow torque rate", {}, slow);
+  std::printf(
+      "fault-matrix: slow torque rate        -> damped stop (%s) at tick %ld; arm at most "
+      "%.3f rad/s in the hold\n",
+      exo::app::FaultCauseName(o.result.fault_cause), o.first_fault_tick, o.max_hold_speed_rad_s);
+  CHECK(o.result.fault_cause == FaultCause::kTorqueRate);
+  // Counted from the first step that is slewed, the controller's first or second.
+  CHECK(o.first_fault_tick <= exo::app::SupervisorLimits{}.rate_limited_ticks + 2);
+  CHECK(o.max_command_step_nm <= 0.05 + 1e-4);
+  CHECK(o.hold_ticks == kHoldTicks);
+  CHECK(o.held_in_fault);
+  CHECK(o.released_in_fault);
+  std::remove(o.truth_path.c_str());
 }
 
 // The damped stop is what keeps the arm slow: without the hold (the actuators leave motor mode at

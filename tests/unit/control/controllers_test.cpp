@@ -101,6 +101,32 @@ TEST_CASE("windup: holding against a stop stores no torque for later", "[unit][c
   CHECK(peak(paper.feedback_nm, 12.0, 14.0) >= 1.0);
 }
 
+// The admittance reference of passivity and admittance: a user pushing 1 N m against an obstacle
+// for 10 s (the arm does not move) drives the reference no further than its lead bound, so the
+// tracking torque it stores stays bounded; without the bound (an infinite one) it would run on at
+// e / B_v = 2 rad/s, 20 rad in all.
+TEST_CASE("windup: the admittance reference leads a blocked arm by its bound at most",
+          "[unit][controllers]") {
+  using Joint = Eigen::Matrix<double, 5, 1>;
+  const Joint inertia = Joint::Constant(0.05), damping = Joint::Constant(0.5);
+  const Joint q = Joint::Constant(0.3), still = Joint::Zero();
+  const Joint push = Joint::Constant(1.0);
+  exo::control::AdmittanceReference<double, 5> bounded, unbounded;
+  for (int k = 0; k < 10000; ++k) {
+    (void)bounded.Update(push, q, still, inertia, damping, 0.1, 1e-3);
+    (void)unbounded.Update(push, q, still, inertia, damping, 1e9, 1e-3);
+  }
+  std::printf("windup, admittance reference: lead after 10 s %.3f rad bounded, %.1f rad without\n",
+              (bounded.position() - q).maxCoeff(), (unbounded.position() - q).maxCoeff());
+  CHECK((bounded.position() - q).cwiseAbs().maxCoeff() <= 0.1 + 1e-12);
+  CHECK(bounded.velocity().cwiseAbs().maxCoeff() == 0.0);  // held at the bound: not pushing on
+  CHECK((unbounded.position() - q).maxCoeff() > 10.0);
+  // Released, the reference comes back with the arm at once: nothing stored.
+  const Joint no_push = Joint::Zero();
+  (void)bounded.Update(no_push, q, still, inertia, damping, 0.1, 1e-3);
+  CHECK((bounded.position() - q).cwiseAbs().maxCoeff() <= 0.1 + 1e-12);
+}
+
 TEST_CASE("sliding variables reach a band around zero", "[unit][controllers]") {
   for (const auto kind : {ControllerKind::kSmc, ControllerKind::kFitsmc, ControllerKind::kAfitsmc,
                           ControllerKind::kAfsmc, ControllerKind::kPassivity}) {

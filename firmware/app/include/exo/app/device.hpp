@@ -47,7 +47,8 @@ struct DeviceDescription {
   float torque_rate_limit_nm_s = 5000.0F;
   SafeStopParams safe_stop{};
 
-  // Every range ordered and inside what the hardware can carry; kInvalidArgument otherwise.
+  // Every range ordered and inside what the hardware can carry; kInvalidArgument otherwise. A
+  // speed limit at or above the replies' velocity range never trips (the study's devices).
   Status Validate() const {
     if (!layout.Valid() || !(torque_rate_limit_nm_s > 0.0F) || safe_stop.hold_ticks < 0 ||
         !(walls.stiffness_nm_rad >= 0.0F) || !(walls.damping_nms_rad >= 0.0F) ||
@@ -61,8 +62,7 @@ struct DeviceDescription {
       if (!(-motor.position_rad < low && low <= walls.low_rad[j] &&
             walls.low_rad[j] < walls.high_rad[j] && walls.high_rad[j] <= high &&
             high < motor.position_rad) ||
-          !(limits.velocity_limit_rad_s[j] > 0.0F &&
-            limits.velocity_limit_rad_s[j] < motor.velocity_rad_s) ||
+          !(limits.velocity_limit_rad_s[j] > 0.0F) ||
           !(safe_stop.kd_nms_rad[j] >= 0.0F && safe_stop.kd_nms_rad[j] <= motor.kd_max)) {
         return Status::kInvalidArgument;
       }

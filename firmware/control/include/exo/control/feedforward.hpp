@@ -132,25 +132,40 @@ bool InvalidInput(const Measurements<Scalar, N>& m, Scalar dt_s, ControlOutput<S
 // A reference that moves like a virtual mass-damper driven by the interaction torque,
 //   M_v q''_r + B_v q'_r = e  (per joint),
 // starting where the arm is at the first update after a reset. Used by the admittance reference
-// and by the passivity-based controller's admittance reference.
+// and by the passivity-based controller's admittance reference. Anti-windup: the reference never
+// leads the arm by more than `max_lead_rad`; at that bound its velocity away from the arm is
+// dropped. A user pushing against an obstacle (an end stop, a table) would otherwise drive the
+// reference on into it, and the tracking torque would grow until it saturates and then release
+// that stored push onto the user. Returns q''_r (zero on a joint held at the bound).
 template <typename Scalar, int N>
 class AdmittanceReference {
  public:
   void Reset() { started_ = false; }
-  // Returns q''_r; q_r and q'_r advance by explicit Euler over dt.
+  // q_r and q'_r advance by explicit Euler over dt.
   JointVector<Scalar, N> Update(const JointVector<Scalar, N>& error,
                                 const JointVector<Scalar, N>& q, const JointVector<Scalar, N>& qd,
                                 const JointVector<Scalar, N>& inertia,
-                                const JointVector<Scalar, N>& damping, Scalar dt_s) {
+                                const JointVector<Scalar, N>& damping, Scalar max_lead_rad,
+                                Scalar dt_s) {
     if (!started_) {
       position_ = q;
       velocity_ = qd;
       started_ = true;
     }
-    const JointVector<Scalar, N> acceleration =
+    JointVector<Scalar, N> acceleration =
         ((error - damping.cwiseProduct(velocity_)).array() / inertia.array()).matrix();
     velocity_ += acceleration * dt_s;
     position_ += velocity_ * dt_s;
+    for (int i = 0; i < N; ++i) {
+      const Scalar lead = position_[i] - q[i];
+      if (lead > max_lead_rad || lead < -max_lead_rad) {
+        position_[i] = q[i] + (lead > Scalar(0) ? max_lead_rad : -max_lead_rad);
+        if ((velocity_[i] > qd[i]) == (lead > Scalar(0))) {
+          velocity_[i] = qd[i];
+          acceleration[i] = Scalar(0);
+        }
+      }
+    }
     return acceleration;
   }
   const JointVector<Scalar, N>& position() const { return position_; }

@@ -24,7 +24,10 @@ struct PassivityParams {
   JointVector<Scalar, N> virtual_damping =
       JointVector<Scalar, N>::Constant(Scalar(0.5));  // B_d [N m s/rad]
   Scalar lambda{10};                                  // L [1/s]
-  Scalar damping{2};                                  // K_D [N m s/rad]
+  // The admittance reference's largest lead over the arm (anti-windup, feedforward.hpp): with
+  // K_D L = 20 N m/rad it bounds the stored tracking torque near 2 N m [rad].
+  Scalar reference_lead_rad{0.1};
+  Scalar damping{2};  // K_D [N m s/rad]
   // K_D per joint = damping x this. Joint 5 (forearm rotation) has about a tenth of the others'
   // inertia (2e-3 kg m^2): K_D dt / I must stay well below 1 at 1 kHz, or the joint chatters
   // between its torque limits.
@@ -51,8 +54,9 @@ class PassivityController : public ModelBasedController<PassivityController<Scal
   static bool Valid(const PassivityParams<Scalar, N>& p) {
     return (p.virtual_inertia.array() > Scalar(0)).all() &&
            (p.virtual_damping.array() >= Scalar(0)).all() && p.lambda >= Scalar(0) &&
-           p.damping >= Scalar(0) && (p.joint_gain_scale.array() >= Scalar(0)).all() &&
-           p.rate_links >= Scalar(0) && p.scale_min > Scalar(0) && p.scale_max >= p.scale_min &&
+           p.reference_lead_rad > Scalar(0) && p.damping >= Scalar(0) &&
+           (p.joint_gain_scale.array() >= Scalar(0)).all() && p.rate_links >= Scalar(0) &&
+           p.scale_min > Scalar(0) && p.scale_max >= p.scale_min &&
            p.coulomb_width_rad_s > Scalar(0);
   }
 
@@ -65,8 +69,9 @@ class PassivityController : public ModelBasedController<PassivityController<Scal
 
   JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f,
                              Scalar dt_s, ControlOutput<Scalar, N>* out) {
-    const JointVector<Scalar, N> qdd_ref = reference_.Update(
-        f.error, m.q, m.qd, params_.virtual_inertia, params_.virtual_damping, dt_s);
+    const JointVector<Scalar, N> qdd_ref =
+        reference_.Update(f.error, m.q, m.qd, params_.virtual_inertia, params_.virtual_damping,
+                          params_.reference_lead_rad, dt_s);
     const JointVector<Scalar, N> position_error = m.q - reference_.position();
     const JointVector<Scalar, N> velocity_error = m.qd - reference_.velocity();
     const JointVector<Scalar, N> qd_r = reference_.velocity() - params_.lambda * position_error;

@@ -21,7 +21,10 @@ struct AdmittanceParams {
   JointVector<Scalar, N> virtual_damping =
       JointVector<Scalar, N>::Constant(Scalar(0.5));  // B_v [N m s/rad]
   Scalar stiffness{30};                               // K_p [N m/rad]
-  Scalar damping{2};                                  // K_d [N m s/rad]
+  // The reference's largest lead over the arm (anti-windup, feedforward.hpp): K_p x 0.1 rad
+  // bounds the stored tracking torque near 3 N m [rad].
+  Scalar reference_lead_rad{0.1};
+  Scalar damping{2};  // K_d [N m s/rad]
   // K_p and K_d per joint = the gains x this (joint 5's small inertia, as PassivityParams).
   JointVector<Scalar, N> joint_gain_scale = JointGainScale<Scalar, N>();
 };
@@ -60,7 +63,8 @@ class AdmittanceController : public ModelBasedController<AdmittanceController<Sc
   static bool Valid(const AdmittanceParams<Scalar, N>& p) {
     return (p.virtual_inertia.array() > Scalar(0)).all() &&
            (p.virtual_damping.array() >= Scalar(0)).all() && p.stiffness >= Scalar(0) &&
-           p.damping >= Scalar(0) && (p.joint_gain_scale.array() >= Scalar(0)).all();
+           p.damping >= Scalar(0) && (p.joint_gain_scale.array() >= Scalar(0)).all() &&
+           p.reference_lead_rad > Scalar(0);
   }
   static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) {
     return WithFriction(p);
@@ -69,8 +73,9 @@ class AdmittanceController : public ModelBasedController<AdmittanceController<Sc
 
   JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f,
                              Scalar dt_s, ControlOutput<Scalar, N>* out) {
-    const JointVector<Scalar, N> qdd_ref = reference_.Update(
-        f.error, m.q, m.qd, params_.virtual_inertia, params_.virtual_damping, dt_s);
+    const JointVector<Scalar, N> qdd_ref =
+        reference_.Update(f.error, m.q, m.qd, params_.virtual_inertia, params_.virtual_damping,
+                          params_.reference_lead_rad, dt_s);
     out->surface = reference_.velocity() - m.qd;
     return f.terms.mass * qdd_ref + f.terms.coriolis + f.terms.gravity + f.friction +
            params_.joint_gain_scale.cwiseProduct(params_.stiffness * (reference_.position() - m.q) +
