@@ -159,6 +159,17 @@ void ExpectSafeTorqueOff(const std::string& name, const exo::plant::FaultPlan& p
   std::remove(o.truth_path.c_str());
 }
 
+// The damped stop's common checks for the cases whose arm speed is not the stop's: commands in
+// range and within `max_step_nm` per tick, the full hold in motor mode, then released.
+void ExpectHeldThenReleased(const Observed& o, double max_step_nm) {
+  CHECK(o.commands_in_range);
+  CHECK(o.max_command_step_nm <= max_step_nm);
+  CHECK(o.hold_ticks == kHoldTicks);
+  CHECK(o.held_in_fault);
+  CHECK(o.released_in_fault);
+  std::remove(o.truth_path.c_str());
+}
+
 Observed ExpectRideThrough(const std::string& name, const exo::plant::FaultPlan& plan) {
   Observed o = RunWithFault(name, plan);
   std::printf(
@@ -390,12 +401,7 @@ TEST_CASE("fault matrix: a cuff force over its limit is a damped stop", "[fault]
   CHECK(o.result.fault_cause == FaultCause::kCuffForce);
   CHECK(reaction >= 1);
   CHECK(reaction <= 50);  // within the shove
-  CHECK(o.commands_in_range);
-  CHECK(o.max_command_step_nm <= kMaxCommandStep_nm);
-  CHECK(o.hold_ticks == kHoldTicks);
-  CHECK(o.held_in_fault);
-  CHECK(o.released_in_fault);
-  std::remove(o.truth_path.c_str());
+  ExpectHeldThenReleased(o, kMaxCommandStep_nm);
 }
 
 // A device whose torque-rate limit its controller cannot meet (0.05 N m per tick against s1's
@@ -413,11 +419,7 @@ TEST_CASE("fault matrix: a command slewed too long is a damped stop", "[fault]")
   CHECK(o.result.fault_cause == FaultCause::kTorqueRate);
   // Counted from the first step that is slewed, the controller's first or second.
   CHECK(o.first_fault_tick <= exo::app::SupervisorLimits{}.rate_limited_ticks + 2);
-  CHECK(o.max_command_step_nm <= 0.05 + 1e-4);
-  CHECK(o.hold_ticks == kHoldTicks);
-  CHECK(o.held_in_fault);
-  CHECK(o.released_in_fault);
-  std::remove(o.truth_path.c_str());
+  ExpectHeldThenReleased(o, 0.05 + 1e-4);
 }
 
 // The damped stop is what keeps the arm slow: without the hold (the actuators leave motor mode at
