@@ -81,6 +81,12 @@ TEST_CASE("wearable AFITSMC: the first 300 s of the endurance scenario with the 
   CHECK(k2 < 0.8 * wearable.k2_limit);
   REQUIRE(wearable.metrics.release_feedback_nm >= 0);  // there was a rest to measure
   CHECK(wearable.metrics.release_feedback_nm < 1.0);
+  // The decoded commands: inside the motors' ranges, and within the torque-rate limit per tick
+  // plus one step of the 12-bit torque field.
+  CHECK(wearable.max_command_nm <= 18.0);
+  CHECK(wearable.max_command_step_nm <=
+        static_cast<double>(exo::app::DeviceDescription{}.torque_rate_limit_nm_s) * 1e-3 +
+            36.0 / 4095.0);
 
   const auto paper = RunOn(scenario, exo::control::ControllerKind::kAfitsmcPaper, true);
   const auto [paper_k1, paper_k2] = gain_peaks(paper);

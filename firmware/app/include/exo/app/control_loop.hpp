@@ -4,11 +4,11 @@
 // the devices, the poll sends enter-motor-mode frames; running, the torques the controller
 // computed in the previous tick, and the controller then computes the next ones from what came
 // back, with the virtual walls' tau_d (soft_limits.hpp) and its command slewed to the torque-rate
-// limit; in fault, the damped stop: zero torque with the damping gain kd for the hold time, then
-// zero torque and the exit frame to every actuator, every tick while the fault lasts. The frames
-// themselves are bus_schedule.hpp's; the devices' ranges and units are the drivers'. Heap-free;
-// the buses and the clock come from the board's composition root. Commands leaving here are
-// always finite and inside the motor's torque range, and the controllers' torque limits are the
+// limit; in fault, the damped stop: the torque ramped to zero with the damping gain kd for the hold
+// time, then zero torque and the exit frame to every actuator, every tick while the fault lasts.
+// The frames themselves are bus_schedule.hpp's; the devices' ranges and units are the drivers'.
+// Heap-free; the buses and the clock come from the board's composition root. Commands leaving here
+// are always finite and inside the motor's torque range, and the controllers' torque limits are the
 // motors' ranges (drivers::BusLayout::TorqueLimitNm).
 #pragma once
 
@@ -41,7 +41,7 @@ struct TickReport {
   FaultCause cause = FaultCause::kNone;
   int fault_joint = -1;
   bool safe_stop_sent = false;  // zero torque and the exit frame went to every actuator
-  bool damped_hold = false;     // in fault, the hold: zero torque with kd, still in motor mode
+  bool damped_hold = false;     // in fault, the hold: torque ramped to zero with kd, in motor mode
   bool rate_limited = false;    // the command was slewed to the torque-rate limit
   int sensor_repeats = 0;       // consecutive bit-identical sensor samples
   int step_periods = 0;  // control periods the controller's step covered (0: it did not step)
@@ -172,7 +172,9 @@ class ControlLoop {
         bus_.SafeStop(tripped_now);
         report.safe_stop_sent = true;
       }
-      ++fault_ticks_;
+      if (fault_ticks_ < config_.device.safe_stop.hold_ticks) {
+        ++fault_ticks_;  // counts to the hold's end only: a fault may last for days
+      }
     } else if (supervisor_.state() != SupervisorState::kRun) {
       command_.setZero();
     }
@@ -295,7 +297,7 @@ class ControlLoop {
   Supervisor supervisor_;
   Scalar period_s_ = Scalar(0);        // control period [s]
   Scalar torque_step_nm_ = Scalar(0);  // the torque-rate limit over one period [N m]
-  int fault_ticks_ = 0;                // ticks since the last trip
+  int fault_ticks_ = 0;                // ticks since the last trip, up to the hold's length
   int periods_since_step_ = 1;         // control periods since the controller last stepped
   std::uint32_t tick_ = 0;
 };
