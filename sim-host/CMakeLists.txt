@@ -6,6 +6,7 @@
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(Threads REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # The truth model: exoskeleton, hand, cuff (header-only templates on the joint count), and the
 # devices it stands in for, speaking the drivers' codecs.
@@ -18,10 +19,11 @@ target_include_directories(exo_scenario PUBLIC scenarios/include)
 target_link_libraries(exo_scenario PUBLIC exo_host_flags exo_plant PRIVATE exo_toml_reader)
 
 add_library(exo_study STATIC study/closed_loop.cpp study/report.cpp study/tuner.cpp study/paper.cpp
-                             study/endurance.cpp)
+                             study/endurance.cpp study/sweep.cpp study/sweep_merge.cpp)
 target_include_directories(exo_study PUBLIC study)
 target_link_libraries(exo_study PUBLIC exo_host_flags exo_app exo_app_instances exo_control_instances
-  exo_scenario exo_plant exo_hal_loopback Threads::Threads)
+  exo_scenario exo_plant exo_hal_loopback Threads::Threads PRIVATE exo_toml_reader
+  nlohmann_json::nlohmann_json)
 
 add_executable(exo-study programs/exo_study.cpp)
 target_link_libraries(exo-study PRIVATE exo_study exo_device_file CLI11::CLI11)

@@ -102,6 +102,14 @@ set_tests_properties(fault-vcan PROPERTIES LABELS "fault;hil" TIMEOUT 600 RUN_SE
 add_test(NAME hil-vcan COMMAND ${PROJECT_SOURCE_DIR}/scripts/hil ${CMAKE_BINARY_DIR})
 set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RUN_SERIAL ON
   PASS_REGULAR_EXPRESSION "hil: 7 passed, 0 failed")
+# Population sweeps (docs/results.md): the engines (one process, GNU parallel, a Slurm array on a
+# one-node cluster of scripts/slurm-up) give the same bytes; a killed shard is found and resumed.
+add_test(NAME sweep-engines COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep/sweep_engines_test ${CMAKE_BINARY_DIR})
+set_tests_properties(sweep-engines PROPERTIES LABELS sweep TIMEOUT 600 RUN_SERIAL ON
+  PASS_REGULAR_EXPRESSION "sweep: 11 passed, 0 failed")
+exo_add_unit_test(sweep_test SOURCES unit/study/sweep_test.cpp LIBRARIES exo_study)
+target_compile_definitions(sweep_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios"
+  EXO_SWEEP_DIR="${PROJECT_SOURCE_DIR}/sim-host/sweeps")
 exo_add_unit_test(dbc_test SOURCES unit/drivers/dbc_test.cpp LIBRARIES exo_drivers)
 target_compile_definitions(dbc_test PRIVATE EXO_DBC_DIR="${PROJECT_SOURCE_DIR}/drivers/dbc")
 

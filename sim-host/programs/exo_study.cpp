@@ -6,7 +6,13 @@
 //       every controller on s1-s3 with default and tuned gains; DIR/results.md
 //   exo-study endurance --out DIR [--scenario FILE] [--threads N] [--csv-every N] [--no-plots]
 //       every controller on a long scenario with the device's limits; DIR/summary.md and plots
-//   exo-study tune --scenario FILE --controller NAME [--budget N]
+//   exo-study sweep --sweep FILE --out DIR [--shard K/N] [--threads N]
+//       cases K, K+N, ... of a population sweep; DIR/shard-K-of-N.jsonl
+//   exo-study sweep --sweep FILE --case I --controller NAME --out DIR
+//       case I of a sweep in full, as `run` writes it
+//   exo-study merge --out DIR SHARD...
+//       checks the shards, writes DIR/cases.jsonl, DIR/summary.md and plots
+//   exo-study tune (--scenario FILE | --sweep FILE [--objective STAT:METRIC]) --controller NAME
 //       the fairness tuner alone; prints the tuned gains
 // Exit status 0 on success, 2 on bad usage or a bad scenario file, 1 if a run fails.
 #include <CLI/CLI.hpp>
@@ -22,6 +28,7 @@
 #include "exo/scenario/scenario.hpp"
 #include "paper.hpp"
 #include "report.hpp"
+#include "sweep.hpp"
 #include "tuner.hpp"
 
 namespace {
@@ -47,10 +54,27 @@ exo::control::ControllerKind ParseController(const std::string& name) {
   return kind;
 }
 
-int Run(const std::string& scenario_path, const std::string& controller, const std::string& out,
-        const std::string& truth, const std::string& scalar, int csv_every, bool study_limits,
-        const std::string& device_path) {
-  const exo::study::Scenario scenario = exo::study::LoadScenario(scenario_path);
+// "K/N" with 0 <= K < N.
+void ParseShard(const std::string& text, std::size_t* shard, std::size_t* shards) {
+  const std::size_t slash = text.find('/');
+  const auto digits = [](const std::string& part) {
+    return !part.empty() && part.size() < 8 &&
+           part.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (slash == std::string::npos || !digits(text.substr(0, slash)) ||
+      !digits(text.substr(slash + 1))) {
+    throw UsageError("--shard '" + text + "': expected K/N, as in 3/8");
+  }
+  *shard = std::stoul(text.substr(0, slash));
+  *shards = std::stoul(text.substr(slash + 1));
+  if (*shards == 0 || *shard >= *shards) {
+    throw UsageError("--shard '" + text + "': K must lie in 0 to N - 1");
+  }
+}
+
+int Run(const exo::study::Scenario& scenario, const std::string& controller,
+        const std::string& out, const std::string& truth, const std::string& scalar,
+        int csv_every, bool study_limits, const std::string& device_path) {
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
   options.scalar = scalar == "fixed" ? exo::study::RunScalar::kFixed
@@ -163,15 +187,52 @@ int main(int argc, char** argv) {
   std::string endurance_device;
   endurance->add_option("--device", endurance_device,
                         "Device description (TOML; default: the compiled-in device)");
+  exo::study::ShardOptions shard_options;
+  std::string shard_text = "0/1";
+  long case_index = -1;
+  CLI::App* sweep = app.add_subcommand(
+      "sweep", "One shard of a population sweep (JSON lines), or one of its cases in full");
+  sweep->add_option("--sweep", shard_options.sweep_path, "Sweep file (TOML)")->required();
+  sweep->add_option("--out", shard_options.out_dir, "Output directory")->required();
+  sweep->add_option("--shard", shard_text, "K/N: cases K, K+N, ... (default 0/1: every case)");
+  sweep
+      ->add_option("--threads", shard_options.threads,
+                   "Worker threads (default 1: the engines run shards side by side; 0: one per "
+                   "core)")
+      ->check(CLI::Range(0, 256));
+  CLI::Option* case_option =
+      sweep->add_option("--case", case_index, "Run only this case, with --controller, in full")
+          ->check(CLI::Range(0L, 9999999L));
+  sweep->add_option("--controller", controller, "The controller of --case")->needs(case_option);
+  exo::study::MergeOptions merge_options;
+  CLI::App* merge = app.add_subcommand(
+      "merge", "Checks a sweep's shards; writes cases.jsonl, summary.md and plots");
+  merge->add_option("--out", merge_options.out_dir, "Output directory")->required();
+  merge->add_option("shards", merge_options.shard_paths, "Shard files (shard-K-of-N.jsonl)")
+      ->required();
+  merge->add_flag("--no-plots", no_plots, "Skip the PNG plots");
   int budget = 30;
-  CLI::App* tune = app.add_subcommand("tune", "The fairness tuner on one scenario and controller");
-  tune->add_option("--scenario", scenario, "Tuning scenario (TOML)")->required();
+  std::string tune_sweep, objective_text = "p95:ise";
+  int tune_threads = 0;
+  CLI::App* tune =
+      app.add_subcommand("tune", "The fairness tuner on one scenario, or on a sweep's cases");
+  CLI::Option* tune_scenario = tune->add_option("--scenario", scenario, "Tuning scenario (TOML)");
+  CLI::Option* tune_sweep_option =
+      tune->add_option("--sweep", tune_sweep, "Tune on every case of this sweep file instead");
+  tune_scenario->excludes(tune_sweep_option);
+  tune->add_option("--objective", objective_text,
+                   "With --sweep: STAT:METRIC, STAT median|mean|p95|worst, METRIC "
+                   "ise|rms_force|peak_force|chatter|vibration (fewest trips first)")
+      ->needs(tune_sweep_option);
+  tune->add_option("--threads", tune_threads, "With --sweep: worker threads (0: one per core)")
+      ->check(CLI::Range(0, 256));
   tune->add_option("--controller", controller, "Controller name")->required();
   tune->add_option("--budget", budget, "Evaluations")->check(CLI::Range(1, 10000));
   try {
     app.parse(argc, argv);
     if (run->parsed()) {
-      return Run(scenario, controller, out, truth, scalar, csv_every, study_limits, device_path);
+      return Run(exo::study::LoadScenario(scenario), controller, out, truth, scalar, csv_every,
+                 study_limits, device_path);
     }
     if (paper->parsed()) {
       paper_options.plots = !no_plots;
@@ -184,11 +245,46 @@ int main(int argc, char** argv) {
       }
       return exo::study::RunEnduranceStudy(endurance_options);
     }
+    if (sweep->parsed()) {
+      if (case_index >= 0) {
+        if (controller.empty()) throw UsageError("--case needs --controller");
+        const exo::study::Sweep file = exo::study::LoadSweep(shard_options.sweep_path);
+        if (static_cast<std::size_t>(case_index) >= file.count) {
+          throw UsageError("--case " + std::to_string(case_index) + ": the sweep has " +
+                           std::to_string(file.count) + " cases");
+        }
+        return Run(exo::study::MakeCase(file, static_cast<std::size_t>(case_index)).scenario,
+                   controller, shard_options.out_dir, "", "double", 1, false, "");
+      }
+      ParseShard(shard_text, &shard_options.shard, &shard_options.shards);
+      const std::string path = exo::study::RunShard(shard_options);
+      std::printf("sweep: wrote %s\n", path.c_str());
+      return 0;
+    }
+    if (merge->parsed()) {
+      merge_options.plots = !no_plots;
+      exo::study::MergeShards(merge_options);
+      std::printf("merge: %zu shard files; wrote %s/cases.jsonl and %s/summary.md\n",
+                  merge_options.shard_paths.size(), merge_options.out_dir.c_str(),
+                  merge_options.out_dir.c_str());
+      return 0;
+    }
     if (tune->parsed()) {
       const auto kind = ParseController(controller);
-      const auto result = exo::study::Tune(exo::study::LoadScenario(scenario), kind, budget, 1);
-      std::printf("tune: %s %d evaluations, objective %.6g (defaults %.6g)\n", controller.c_str(),
+      if (scenario.empty() && tune_sweep.empty()) throw UsageError("tune needs --scenario or --sweep");
+      const auto result =
+          tune_sweep.empty()
+              ? exo::study::Tune(exo::study::LoadScenario(scenario), kind, budget, 1)
+              : exo::study::TuneOnSweep(exo::study::LoadSweep(tune_sweep), kind,
+                                        exo::study::ParseSweepObjective(objective_text), budget,
+                                        1, tune_threads);
+      std::printf("tune: %s %d evaluations, objective %.6g (defaults %.6g)", controller.c_str(),
                   result.evaluations, result.objective, result.default_objective);
+      if (!tune_sweep.empty()) {
+        std::printf(", %s, trips %d (defaults %d)", objective_text.c_str(), result.trips,
+                    result.default_trips);
+      }
+      std::printf("\n");
       for (const auto& [name, value] : result.gains) {
         std::printf("tune: %s = %.6g\n", name.c_str(), value);
       }
@@ -203,6 +299,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "exo-study: %s\n", error.what());
     return 2;
   } catch (const exo::boards::DeviceFileError& error) {
+    std::fprintf(stderr, "exo-study: %s\n", error.what());
+    return 2;
+  } catch (const exo::study::SweepError& error) {
     std::fprintf(stderr, "exo-study: %s\n", error.what());
     return 2;
   } catch (const exo::study::ScenarioError& error) {

@@ -84,16 +84,26 @@ double TuneObjective(const Metrics& m) {
 }
 
 TuneResult Tune(const Scenario& tuning, ControllerKind controller, int budget, std::uint64_t seed) {
-  TuneResult best;
-  best.controller = controller;
   RunOptions options;
   options.controller = controller;
   options.study_limits = true;
   options.keep_samples = false;
-  const RunResult first = RunInProcess(tuning, options);
-  best.default_objective =
-      first.finite ? TuneObjective(first.metrics) : std::numeric_limits<double>::infinity();
-  best.objective = best.default_objective;
+  return TuneWith(controller, budget, seed, [&](const Params& params) {
+    RunOptions candidate = options;
+    candidate.params = params;
+    const RunResult r = RunInProcess(tuning, candidate);
+    return TuneScore{0, r.finite ? TuneObjective(r.metrics)
+                                 : std::numeric_limits<double>::infinity()};
+  });
+}
+
+TuneResult TuneWith(ControllerKind controller, int budget, std::uint64_t seed,
+                    const TuneEvaluation& evaluate) {
+  TuneResult best;
+  best.controller = controller;
+  TuneScore best_score = evaluate(Params{});
+  best.default_objective = best_score.objective;
+  best.default_trips = best_score.trips;
   best.evaluations = 1;
   const std::vector<Knob> knobs = KnobsFor(controller);
   std::mt19937_64 random(seed);
@@ -107,16 +117,16 @@ TuneResult Tune(const Scenario& tuning, ControllerKind controller, int budget, s
       knob.set(candidate, v);
       values.push_back(v);
     }
-    options.params = candidate;
-    const RunResult r = RunInProcess(tuning, options);
+    const TuneScore score = evaluate(candidate);
     ++best.evaluations;
-    const double j = r.finite ? TuneObjective(r.metrics) : std::numeric_limits<double>::infinity();
-    if (j < best.objective) {
-      best.objective = j;
+    if (score.BetterThan(best_score)) {
+      best_score = score;
       best.params = candidate;
       best_values = values;
     }
   }
+  best.objective = best_score.objective;
+  best.trips = best_score.trips;
   for (std::size_t i = 0; i < knobs.size(); ++i) {
     best.gains.emplace_back(knobs[i].name, best_values[i]);  // NaN: the defaults stayed best
   }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -13,11 +14,21 @@
 
 namespace exo::study {
 
+// What a candidate scored: fewer trips win, then the smaller objective.
+struct TuneScore {
+  int trips = 0;
+  double objective = 0;
+  bool BetterThan(const TuneScore& other) const {
+    return trips != other.trips ? trips < other.trips : objective < other.objective;
+  }
+};
+
 struct TuneResult {
   control::ControllerKind controller{};
   control::ControllerParams<double, 5> params{};
   double objective = 0;          // of the best candidate
   double default_objective = 0;  // of the paper's / default gains
+  int trips = 0, default_trips = 0;  // cases that tripped (sweep tuning; 0 on one scenario)
   int evaluations = 0;
   std::vector<std::pair<std::string, double>> gains;  // the tuned values, for the report
 };
@@ -27,5 +38,10 @@ double TuneObjective(const Metrics& m);
 // `budget` evaluations (the default parameters count as the first).
 TuneResult Tune(const Scenario& tuning, control::ControllerKind controller, int budget,
                 std::uint64_t seed);
+
+// The same search with any score of a candidate's parameters (a sweep's p95 ISE, say).
+using TuneEvaluation = std::function<TuneScore(const control::ControllerParams<double, 5>&)>;
+TuneResult TuneWith(control::ControllerKind controller, int budget, std::uint64_t seed,
+                    const TuneEvaluation& evaluate);
 
 }  // namespace exo::study

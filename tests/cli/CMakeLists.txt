@@ -90,6 +90,24 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/short_endurance.toml "${short_endurance}"
 exo_cli_case(study-endurance 0 "^endurance: wrote .*/summary.md" ${study} endurance
   --scenario ${CMAKE_CURRENT_BINARY_DIR}/short_endurance.toml --no-plots
   --out ${CMAKE_CURRENT_BINARY_DIR}/study-endurance)
+# Population sweeps (the engines and merge checks: tests/sweep, unit/study/sweep_test.cpp).
+set(ci_sweep ${PROJECT_SOURCE_DIR}/tests/sweep/ci.toml)
+exo_cli_case(sweep-case 0 "^run: s2#7 passivity: ise" ${study} sweep --sweep ${ci_sweep} --case 7
+  --controller passivity --out ${CMAKE_CURRENT_BINARY_DIR}/sweep-case)
+exo_cli_case(sweep-bad-file 2 "s1\\.toml:4: unknown key 'description'" ${study} sweep
+  --sweep ${scenarios}/s1.toml --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
+exo_cli_case(sweep-bad-shard 2 "--shard '4/4': K must lie in 0 to N - 1" ${study} sweep
+  --sweep ${ci_sweep} --shard 4/4 --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
+exo_cli_case(sweep-shard-syntax 2 "--shard '1-4': expected K/N" ${study} sweep
+  --sweep ${ci_sweep} --shard 1-4 --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
+exo_cli_case(sweep-case-range 2 "--case 64: the sweep has 64 cases" ${study} sweep
+  --sweep ${ci_sweep} --case 64 --controller gravity --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
+exo_cli_case(merge-missing-shard 2 "nothing.jsonl: cannot open shard file" ${study} merge
+  --out ${CMAKE_CURRENT_BINARY_DIR}/unused ${CMAKE_CURRENT_BINARY_DIR}/nothing.jsonl)
+exo_cli_case(tune-sweep-objective 2 "STAT must be median, mean, p95 or worst" ${study} tune
+  --sweep ${ci_sweep} --controller passivity --objective p50:ise --budget 1)
+exo_cli_case(tune-sweep-and-scenario 2 "excludes" ${study} tune --sweep ${ci_sweep}
+  --scenario ${scenarios}/tune.toml --controller passivity --budget 1)
 exo_cli_case(study-endurance-bad-csv-every 2 "--csv-every" ${study} endurance
   --out ${CMAKE_CURRENT_BINARY_DIR}/unused --csv-every 0)
 exo_cli_case(no-subcommand 2 "subcommand"

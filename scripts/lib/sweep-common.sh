@@ -1,0 +1,61 @@
+# shellcheck shell=bash
+# What scripts/sweep-local and scripts/sweep-slurm share: their options, the exo-study they run,
+# and which shards are still to run (a shard is complete once its shard-K-of-N.jsonl exists:
+# exo-study writes it through a .partial file and renames it at the end).
+
+sweep_usage() {
+  cat >&2 <<USAGE
+usage: $1 --sweep FILE --out DIR [--shards N] [--exo-study PATH] [--no-plots] $2
+USAGE
+  exit 2
+}
+
+# Parses the shared options into sweep_file, out_dir, shards, exo_study, merge_flags; the
+# engine's own options go to the callback engine_option NAME VALUE (returns 1 if unknown).
+sweep_parse() {
+  local name=$1 extra=$2
+  shift 2
+  sweep_file="" out_dir="" shards=4 exo_study="" merge_flags=()
+  while [ $# -gt 0 ]; do
+    case "$1" in
+      --sweep) sweep_file=${2:-}; shift 2 ;;
+      --out) out_dir=${2:-}; shift 2 ;;
+      --shards) shards=${2:-}; shift 2 ;;
+      --exo-study) exo_study=${2:-}; shift 2 ;;
+      --no-plots) merge_flags+=(--no-plots); shift ;;
+      *)
+        if [ $# -ge 2 ] && engine_option "$1" "$2"; then shift 2; else
+          echo "$name: unknown option '$1'" >&2; sweep_usage "$name" "$extra"; fi ;;
+    esac
+  done
+  [ -n "$sweep_file" ] && [ -n "$out_dir" ] || sweep_usage "$name" "$extra"
+  [ -f "$sweep_file" ] || { echo "$name: $sweep_file: no such sweep file" >&2; exit 2; }
+  [[ "$shards" =~ ^[1-9][0-9]*$ ]] || { echo "$name: --shards must be a positive integer" >&2; exit 2; }
+  if [ -z "$exo_study" ]; then
+    local root
+    root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+    for candidate in "$root/build/host-release/sim-host/exo-study" "$root/build/host-debug/sim-host/exo-study"; do
+      if [ -x "$candidate" ]; then exo_study=$candidate; break; fi
+    done
+    [ -n "$exo_study" ] || { echo "$name: no exo-study built (cmake --build --preset host-release), or give --exo-study" >&2; exit 2; }
+  fi
+  sweep_file=$(realpath "$sweep_file")
+  exo_study=$(realpath "$exo_study")
+  mkdir -p "$out_dir"
+  out_dir=$(realpath "$out_dir")
+}
+
+# Sets todo=(shard numbers whose file is missing) and prints how many are complete.
+sweep_todo() {
+  local name=$1 k
+  todo=()
+  for ((k = 0; k < shards; k++)); do
+    [ -f "$out_dir/shard-$k-of-$shards.jsonl" ] || todo+=("$k")
+  done
+  echo "$name: $shards shards: $((shards - ${#todo[@]})) complete, ${#todo[@]} to run"
+}
+
+sweep_shard_files() {
+  local k
+  for ((k = 0; k < shards; k++)); do echo "$out_dir/shard-$k-of-$shards.jsonl"; done
+}

@@ -1,0 +1,266 @@
+// SPDX-License-Identifier: MIT
+// Population sweeps: the shipped sweep loads; a case is a pure function of (file, index) whose
+// values follow the file's distributions and grids; bad sweep files are rejected with the file
+// and the line; merge refuses missing, duplicated, foreign and malformed shards and otherwise
+// gives the same bytes whatever the sharding; the sweep tuner runs its budget.
+#include "sweep.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using exo::study::LoadSweep;
+using exo::study::SweepError;
+
+namespace {
+
+// A scratch folder per test case, removed at its end.
+struct Scratch {
+  fs::path dir;
+  Scratch() {
+    dir = fs::temp_directory_path() /
+          ("exo-sweep-test-" + std::to_string(reinterpret_cast<std::uintptr_t>(this)));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~Scratch() { fs::remove_all(dir); }
+  std::string Write(const std::string& name, const std::string& text) const {
+    const fs::path path = dir / name;
+    std::ofstream(path) << text;
+    return path.string();
+  }
+};
+
+std::string Head(const std::string& more = "", const std::string& count = "8") {
+  return std::string("[sweep]\nname = \"t\"\nscenarios = [\"") + EXO_SCENARIO_DIR +
+         "/s1.toml\", \"" + EXO_SCENARIO_DIR +
+         "/s2.toml\"]\ncontrollers = [\"gravity\"]\ncount = " + count +
+         "\nseed = 5\nduration_s = 0.05\n" + more;
+}
+
+std::string ErrorOf(const Scratch& scratch, const std::string& text) {
+  try {
+    LoadSweep(scratch.Write("bad.toml", text));
+  } catch (const SweepError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::vector<std::string> Lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::string MergeError(const std::string& out, const std::vector<std::string>& shards) {
+  try {
+    exo::study::MergeShards({out, shards, false});
+  } catch (const SweepError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("the population sweep loads: 2000 cases of every controller", "[unit][study]") {
+  const exo::study::Sweep sweep = LoadSweep(EXO_SWEEP_DIR "/population.toml");
+  CHECK(sweep.name == "population");
+  CHECK(sweep.count == 2000);
+  CHECK(sweep.scenarios.size() == 3);
+  CHECK(sweep.controllers.size() == 8);
+  CHECK(sweep.parameters.size() == exo::study::SweepParameterNames().size());
+  CHECK(sweep.fingerprint.size() == 16);
+}
+
+TEST_CASE("a sweep case is a pure function of the file and its index", "[unit][study]") {
+  Scratch scratch;
+  const std::string text =
+      Head("[parameters]\nmass_scale = { uniform = [0.7, 1.4] }\n"
+           "hand_stiffness_nm = { log_uniform = [100.0, 1000.0] }\n"
+           "sensor_bias_x_n = { normal = [0.0, 0.1], min = -0.3, max = 0.3 }\n"
+           "cuff_damping_nsm = { grid = [10.0, 20.0, 40.0] }\n"
+           "force_amplitude_scale = { value = 2.0 }\n",
+           "3000");
+  const exo::study::Sweep sweep = LoadSweep(scratch.Write("a.toml", text));
+  // Parameters are kept in SweepParameterNames() order, whatever the file's order.
+  REQUIRE(sweep.parameters.size() == 5);
+  CHECK(exo::study::SweepParameterNames()[static_cast<std::size_t>(sweep.parameters[2].id)] ==
+        "cuff_damping_nsm");
+  const exo::study::Scenario s1 = exo::study::LoadScenario(EXO_SCENARIO_DIR "/s1.toml");
+  const exo::study::Scenario s2 = exo::study::LoadScenario(EXO_SCENARIO_DIR "/s2.toml");
+  double mass_sum = 0, log_stiffness_sum = 0, bias_squares = 0;
+  const double grid[] = {10, 20, 40};
+  for (std::size_t i = 0; i < sweep.count; ++i) {
+    const exo::study::SweepCase c = exo::study::MakeCase(sweep, i);
+    // Scenarios, then the grid, walked in mixed radix by the index.
+    REQUIRE(c.base == static_cast<int>(i % 2));
+    REQUIRE(c.scenario.cuff_damping_nsm == grid[(i / 2) % 3]);
+    const exo::study::Scenario& base = c.base == 0 ? s1 : s2;
+    // Values land in the scenario: _scale multiplies, the others replace.
+    REQUIRE(c.scenario.mass_scale == base.mass_scale * c.values[0]);
+    REQUIRE(c.scenario.hand_stiffness_nm == c.values[1]);
+    REQUIRE(c.scenario.force[0].amplitude_n == 2.0 * base.force[0].amplitude_n);
+    REQUIRE(c.scenario.duration_s == 0.05);
+    REQUIRE(c.values[0] >= 0.7);
+    REQUIRE(c.values[0] <= 1.4);
+    REQUIRE(c.values[1] >= 100.0);
+    REQUIRE(c.values[1] <= 1000.0);
+    REQUIRE(c.values[2] == c.scenario.cuff_damping_nsm);
+    REQUIRE(std::abs(c.values[3]) <= 0.3);
+    REQUIRE(c.scenario.sensor_bias_n.x() == c.values[3]);
+    mass_sum += c.values[0];
+    log_stiffness_sum += std::log(c.values[1]);
+    bias_squares += c.values[3] * c.values[3];
+  }
+  // The distributions' moments within about four standard errors at 3000 cases.
+  const double n = static_cast<double>(sweep.count);
+  CHECK(mass_sum / n == Approx(1.05).margin(0.015));                        // (0.7 + 1.4) / 2
+  CHECK(log_stiffness_sum / n == Approx(std::log(316.23)).margin(0.05));  // log-uniform: mean log
+  CHECK(std::sqrt(bias_squares / n) == Approx(0.1).margin(0.006));  // clamping at 3 sigma
+
+  // The same index gives the same case, also from a second load; each case has its own noise.
+  const exo::study::Sweep again = LoadSweep(scratch.Write("b.toml", text));
+  CHECK(exo::study::MakeCase(again, 17).values == exo::study::MakeCase(sweep, 17).values);
+  CHECK(exo::study::MakeCase(again, 17).scenario.seed == exo::study::MakeCase(sweep, 17).scenario.seed);
+  CHECK(exo::study::MakeCase(sweep, 17).scenario.seed != exo::study::MakeCase(sweep, 18).scenario.seed);
+  CHECK(sweep.fingerprint == again.fingerprint);
+  // A parameter's value does not depend on which other parameters the file has.
+  const exo::study::Sweep fewer = LoadSweep(scratch.Write(
+      "c.toml", Head("[parameters]\nhand_stiffness_nm = { log_uniform = [100.0, 1000.0] }\n")));
+  CHECK(exo::study::MakeCase(fewer, 17).values[0] == exo::study::MakeCase(sweep, 17).values[1]);
+  CHECK(fewer.fingerprint != sweep.fingerprint);
+}
+
+TEST_CASE("a bad sweep file is rejected with its file and line", "[unit][study]") {
+  Scratch scratch;
+  const std::string file = (scratch.dir / "bad.toml").string();
+  struct Row {
+    std::string text, message;
+  };
+  const Row rows[] = {
+      {"[sweep]\nname = \"t\"\n", ":1: missing required key 'sweep.scenarios'"},
+      {Head("colour = 3\n"), ":8: unknown key 'sweep.colour'"},
+      {Head() + "[parameters]\nheight = { value = 1.0 }\n", ":9: unknown key 'parameters.height'"},
+      {Head("", "0"), ":5: 'sweep.count' must be an integer from 1 to 10000000"},
+      {Head("", "2.0"), ":5: 'sweep.count' must be an integer from 1 to 10000000"},
+      {Head("", "1e300"), ":5: 'sweep.count' must be an integer from 1 to 10000000"},
+      {Head() + "[parameters]\nmass_scale = { uniform = [1.4, 0.7] }\n",
+       ":9: 'parameters.mass_scale.uniform' must be [low, high]"},
+      {Head() + "[parameters]\nmass_scale = { uniform = [0.7] }\n",
+       ":9: 'parameters.mass_scale.uniform' must be an array of 2 numbers"},
+      {Head() + "[parameters]\nmass_scale = { uniform = [0.7, 9.0] }\n",
+       ":9: 'parameters.mass_scale.uniform[1]' must lie in [0.2, 5]"},
+      {Head() + "[parameters]\nhand_damping_nsm = { log_uniform = [0.0, 9.0] }\n",
+       ":9: 'parameters.hand_damping_nsm.log_uniform' must be positive"},
+      {Head() + "[parameters]\nmass_scale = { uniform = [0.7, 1.0], grid = [1.0] }\n",
+       ":9: 'parameters.mass_scale' must have exactly one of"},
+      {Head() + "[parameters]\nmass_scale = { grid = [] }\n",
+       ":9: 'parameters.mass_scale.grid' must hold 1 to 1000 numbers"},
+      {Head() + "[parameters]\nmass_scale = { uniform = [0.7, 1.0], min = 0.8 }\n",
+       ":9: 'parameters.mass_scale': min and max belong to a normal distribution"},
+      {Head() + "[parameters]\nsensor_noise_n = { normal = [0.05, -1.0] }\n",
+       ":9: 'parameters.sensor_noise_n.normal[1]' (deviation) must not be negative"},
+      {Head() + "[parameters]\nmass_scale = 1.2\n", ":9: 'parameters.mass_scale' must be a table"},
+      {"[sweep]\nname = \"t\"\nscenarios = [\"missing.toml\"]\ncontrollers = [\"gravity\"]\n"
+       "count = 1\nseed = 1\n",
+       ":3: scenario 'missing.toml': "},
+      {std::string("[sweep]\nname = \"t\"\nscenarios = [\"") + EXO_SCENARIO_DIR +
+           "/s1.toml\"]\ncontrollers = [\"gravity\", \"magic\"]\ncount = 1\nseed = 1\n",
+       ":4: unknown controller 'magic'"},
+      {std::string("[sweep]\nname = \"t\"\nscenarios = [\"") + EXO_SCENARIO_DIR +
+           "/s1.toml\"]\ncontrollers = [\"smc\", \"smc\"]\ncount = 1\nseed = 1\n",
+       ":4: controller 'smc' is named twice"},
+      {"[sweep\n", ":1: "},
+  };
+  for (const Row& row : rows) {
+    INFO(row.text);
+    const std::string error = ErrorOf(scratch, row.text);
+    CHECK(error.rfind(file + row.message, 0) == 0);
+  }
+  CHECK_THROWS_WITH(LoadSweep((scratch.dir / "nothing.toml").string()),
+                    Catch::Contains("cannot open sweep file"));
+}
+
+TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", "[unit][study]") {
+  Scratch scratch;
+  const std::string sweep_path =
+      scratch.Write("s.toml", Head("[parameters]\nmass_scale = { uniform = [0.7, 1.4] }\n", "6"));
+  const std::string one = (scratch.dir / "one").string();
+  const std::string two = (scratch.dir / "two").string();
+  const std::string single = exo::study::RunShard({sweep_path, one, 0, 1, 1});
+  const std::string first = exo::study::RunShard({sweep_path, two, 0, 2, 2});
+  const std::string second = exo::study::RunShard({sweep_path, two, 1, 2, 1});
+  CHECK(fs::path(second).filename() == "shard-1-of-2.jsonl");
+  CHECK_FALSE(fs::exists(second + ".partial"));
+  exo::study::MergeShards({one, {single}, false});
+  exo::study::MergeShards({two, {second, first}, false});
+  CHECK(Read(one + "/cases.jsonl") == Read(two + "/cases.jsonl"));
+  CHECK(Read(one + "/summary.md") == Read(two + "/summary.md"));
+  CHECK(Read(one + "/summary.md").find("| gravity | ") != std::string::npos);
+
+  const std::string out = (scratch.dir / "bad").string();
+  CHECK(MergeError(out, {first}) ==
+        "missing 3 of 6 cases (1, 3, 5); shard 1 of 2 (shard-1-of-2.jsonl) lacks 3: rerun those "
+        "shards (scripts/sweep-local or sweep-slurm resume)");
+  CHECK(MergeError(out, {first, first}) == first + ":1: shard 0 of 2 is given twice");
+  // A case line copied into another file of the same shard.
+  const std::vector<std::string> lines = Lines(first);
+  REQUIRE(lines.size() == 4);  // the header and cases 0, 2, 4
+  const std::string copy = scratch.Write("copy.jsonl", Read(first) + lines[1] + "\n");
+  CHECK(MergeError(out, {copy, second}) ==
+        "case 0 appears twice: " + copy + ":5 and " + copy + ":2");
+  // A line that is not JSON, and a case in the wrong shard.
+  const std::string header = lines[0] + "\n";
+  const std::string garbage = scratch.Write("garbage.jsonl", header + "{\"case\": 0,\n");
+  CHECK(MergeError(out, {garbage, second}).rfind(garbage + ":2: not JSON", 0) == 0);
+  const std::string wrong = scratch.Write("wrong.jsonl", header + Lines(second)[1] + "\n");
+  CHECK(MergeError(out, {wrong}) == wrong + ":2: case 1 does not belong to shard 0 of 2");
+  // A shard of another sweep (its file differs, so its fingerprint does).
+  const std::string other_sweep = scratch.Write(
+      "o.toml", Head("[parameters]\nmass_scale = { uniform = [0.7, 1.5] }\n", "6"));
+  const std::string foreign =
+      exo::study::RunShard({other_sweep, (scratch.dir / "other").string(), 1, 2, 1});
+  CHECK(MergeError(out, {first, foreign}).rfind(foreign + ":1: the fingerprint", 0) == 0);
+  CHECK(MergeError(out, {(scratch.dir / "none.jsonl").string()}) ==
+        (scratch.dir / "none.jsonl").string() + ": cannot open shard file");
+}
+
+TEST_CASE("sweep statistics: quantiles, objectives and the tuner's budget", "[unit][study]") {
+  using exo::study::Quantile;
+  const double inf = std::numeric_limits<double>::infinity();
+  CHECK(Quantile({1, 2, 3, 4}, 0.5) == Approx(2.5));
+  CHECK(Quantile({1, 2, 3, 4}, 0.95) == Approx(3.85));  // 3 + 0.85 (4 - 3)
+  CHECK(Quantile({1, 2, 3, inf}, 0.95) == inf);
+  CHECK(Quantile({1, 2, 3, inf}, 0.5) == Approx(2.5));
+  CHECK(exo::study::Statistic({4, 1, 3, 2}, exo::study::SweepObjective::Stat::kWorst) == 4);
+  CHECK(exo::study::Statistic({4, 1, 3, 2}, exo::study::SweepObjective::Stat::kMean) == 2.5);
+  CHECK(exo::study::ParseSweepObjective("worst:peak_force").stat ==
+        exo::study::SweepObjective::Stat::kWorst);
+  CHECK_THROWS_WITH(exo::study::ParseSweepObjective("p50:ise"), Catch::Contains("STAT must be"));
+  CHECK_THROWS_WITH(exo::study::ParseSweepObjective("p95:speed"), Catch::Contains("METRIC must be"));
+
+  Scratch scratch;
+  const exo::study::Sweep sweep = LoadSweep(scratch.Write("t.toml", Head("", "3")));
+  const exo::study::TuneResult result = exo::study::TuneOnSweep(
+      sweep, exo::control::ControllerKind::kPassivity, exo::study::ParseSweepObjective("p95:ise"),
+      3, 1, 1);
+  CHECK(result.evaluations == 3);
+  CHECK(std::isfinite(result.default_objective));
+  CHECK(result.objective <= result.default_objective);
+  CHECK(result.gains.size() == 3);
+}
