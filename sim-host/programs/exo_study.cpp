@@ -72,9 +72,9 @@ void ParseShard(const std::string& text, std::size_t* shard, std::size_t* shards
   }
 }
 
-int Run(const exo::study::Scenario& scenario, const std::string& controller,
-        const std::string& out, const std::string& truth, const std::string& scalar,
-        int csv_every, bool study_limits, const std::string& device_path) {
+int Run(const exo::study::Scenario& scenario, const std::string& controller, const std::string& out,
+        const std::string& truth, const std::string& scalar, int csv_every, bool study_limits,
+        const std::string& device_path) {
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
   options.scalar = scalar == "fixed" ? exo::study::RunScalar::kFixed
@@ -271,13 +271,14 @@ int main(int argc, char** argv) {
     }
     if (tune->parsed()) {
       const auto kind = ParseController(controller);
-      if (scenario.empty() && tune_sweep.empty()) throw UsageError("tune needs --scenario or --sweep");
+      if (scenario.empty() && tune_sweep.empty())
+        throw UsageError("tune needs --scenario or --sweep");
       const auto result =
           tune_sweep.empty()
               ? exo::study::Tune(exo::study::LoadScenario(scenario), kind, budget, 1)
               : exo::study::TuneOnSweep(exo::study::LoadSweep(tune_sweep), kind,
-                                        exo::study::ParseSweepObjective(objective_text), budget,
-                                        1, tune_threads);
+                                        exo::study::ParseSweepObjective(objective_text), budget, 1,
+                                        tune_threads);
       std::printf("tune: %s %d evaluations, objective %.6g (defaults %.6g)", controller.c_str(),
                   result.evaluations, result.objective, result.default_objective);
       if (!tune_sweep.empty()) {

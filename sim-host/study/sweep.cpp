@@ -121,8 +121,8 @@ Distribution ParseDistribution(const Reader& r, const toml::node& node, const Pa
     }
   }
   if (given != 1) {
-    r.Fail(t.source(), "'" + key +
-                           "' must have exactly one of value, uniform, log_uniform, normal, grid");
+    r.Fail(t.source(),
+           "'" + key + "' must have exactly one of value, uniform, log_uniform, normal, grid");
   }
   const auto in_range = [&](const toml::node& n, double v, const std::string& what) {
     if (v < info.low || v > info.high) {
@@ -141,7 +141,8 @@ Distribution ParseDistribution(const Reader& r, const toml::node& node, const Pa
     d.b = r.Number(*array.get(1), key + "." + kind + "[1]");
     return &n;
   };
-  if ((t.get("min") != nullptr || t.get("max") != nullptr) && d.kind != Distribution::Kind::kNormal) {
+  if ((t.get("min") != nullptr || t.get("max") != nullptr) &&
+      d.kind != Distribution::Kind::kNormal) {
     r.Fail(t.source(), "'" + key + "': min and max belong to a normal distribution");
   }
   switch (d.kind) {
@@ -166,7 +167,8 @@ Distribution ParseDistribution(const Reader& r, const toml::node& node, const Pa
     case Distribution::Kind::kNormal: {
       const toml::node* n = pair("normal");
       in_range(*n, d.a, key + ".normal[0]");
-      if (!(d.b >= 0)) r.Fail(n->source(), "'" + key + ".normal[1]' (deviation) must not be negative");
+      if (!(d.b >= 0))
+        r.Fail(n->source(), "'" + key + ".normal[1]' (deviation) must not be negative");
       d.low = info.low;
       d.high = info.high;
       if (const toml::node* m = t.get("min")) {
@@ -390,12 +392,15 @@ std::string CaseJson(const Sweep& sweep, const SweepCase& c, const std::vector<C
     const bool ok = r.finite;
     line += std::string(i > 0 ? ", " : "") + "{\"controller\": \"" +
             control::ControllerName(r.controller) + "\", \"finite\": " + (ok ? "true" : "false");
-    const std::pair<const char*, double> metrics[] = {
-        {"ise", m.ise},           {"itse", m.itse},
-        {"ce", m.ce},             {"acm", m.acm},
-        {"chatter", m.chatter},   {"rms_force", m.rms_force},
-        {"peak_force", m.peak_force}, {"vibration_nm", m.vibration_nm},
-        {"max_command_nm", r.max_command_nm}};
+    const std::pair<const char*, double> metrics[] = {{"ise", m.ise},
+                                                      {"itse", m.itse},
+                                                      {"ce", m.ce},
+                                                      {"acm", m.acm},
+                                                      {"chatter", m.chatter},
+                                                      {"rms_force", m.rms_force},
+                                                      {"peak_force", m.peak_force},
+                                                      {"vibration_nm", m.vibration_nm},
+                                                      {"max_command_nm", r.max_command_nm}};
     for (const auto& [name, value] : metrics) {
       line += std::string(", \"") + name + "\": " + (ok ? Number(value) : "null");
     }
@@ -421,18 +426,19 @@ TuneResult TuneOnSweep(const Sweep& sweep, ControllerKind controller,
                        int threads) {
   std::vector<SweepCase> cases;
   for (std::size_t i = 0; i < sweep.count; ++i) cases.push_back(MakeCase(sweep, i));
-  return TuneWith(controller, budget, seed, [&](const control::ControllerParams<double, 5>& params) {
-    std::vector<double> values(cases.size());
-    std::vector<int> tripped(cases.size());
-    Parallel(cases.size(), threads, [&](std::size_t i) {
-      const CaseRun run = RunCase(cases[i].scenario, controller, params);
-      values[i] = run.finite ? MetricOf(run.metrics, objective.metric)
-                             : std::numeric_limits<double>::infinity();
-      tripped[i] = run.trip_tick >= 0 ? 1 : 0;
-    });
-    return TuneScore{std::accumulate(tripped.begin(), tripped.end(), 0),
-                     Statistic(values, objective.stat)};
-  });
+  return TuneWith(controller, budget, seed,
+                  [&](const control::ControllerParams<double, 5>& params) {
+                    std::vector<double> values(cases.size());
+                    std::vector<int> tripped(cases.size());
+                    Parallel(cases.size(), threads, [&](std::size_t i) {
+                      const CaseRun run = RunCase(cases[i].scenario, controller, params);
+                      values[i] = run.finite ? MetricOf(run.metrics, objective.metric)
+                                             : std::numeric_limits<double>::infinity();
+                      tripped[i] = run.trip_tick >= 0 ? 1 : 0;
+                    });
+                    return TuneScore{std::accumulate(tripped.begin(), tripped.end(), 0),
+                                     Statistic(values, objective.stat)};
+                  });
 }
 
 std::string ShardFileName(std::size_t shard, std::size_t shards) {

@@ -24,7 +24,7 @@ struct SweepError : std::runtime_error {
 struct Distribution {
   enum class Kind : std::uint8_t { kValue, kUniform, kLogUniform, kNormal, kGrid };
   Kind kind = Kind::kValue;
-  double a = 0, b = 0;  // value: a; uniform, log_uniform: [a, b]; normal: mean a, deviation b
+  double a = 0, b = 0;       // value: a; uniform, log_uniform: [a, b]; normal: mean a, deviation b
   double low = 0, high = 0;  // normal: clamped to [low, high] (the parameter's range by default)
   std::vector<double> grid;
 };
@@ -56,7 +56,7 @@ Sweep LoadSweep(const std::string& path);
 
 struct SweepCase {
   std::size_t index = 0;
-  int base = 0;  // index into Sweep::scenarios
+  int base = 0;                // index into Sweep::scenarios
   std::vector<double> values;  // one per Sweep::parameters
   Scenario scenario;           // the base scenario with the values applied
 };

@@ -138,8 +138,8 @@ CaseRecord ReadCase(const Header& h, const std::string& where, const std::string
   const json& v = r.value();
   *index = r.Count(v, "case");
   if (*index >= h.count) {
-    r.Fail("case " + std::to_string(*index) + " is outside the sweep's " +
-           std::to_string(h.count) + " cases");
+    r.Fail("case " + std::to_string(*index) + " is outside the sweep's " + std::to_string(h.count) +
+           " cases");
   }
   if (*index % h.shards != h.shard) {
     r.Fail("case " + std::to_string(*index) + " does not belong to shard " +
@@ -215,8 +215,8 @@ struct ControllerSummary {
   std::array<std::vector<double>, kMetricCount> sorted;
   std::size_t trips = 0, diverged = 0;
   std::map<std::string, std::size_t> causes;
-  std::vector<std::size_t> worst;          // case indices, worst peak force first
-  std::vector<double> worst_mean_rank;     // per parameter
+  std::vector<std::size_t> worst;       // case indices, worst peak force first
+  std::vector<double> worst_mean_rank;  // per parameter
 };
 
 ControllerSummary Summarise(const std::vector<CaseRecord>& cases, std::size_t k,
@@ -460,8 +460,8 @@ void MergeShards(const MergeOptions& options) {
     }
     message += missing.size() > 10 ? ", ...)" : ")";
     for (const auto& [shard, count] : missing_by_shard) {
-      message += "; shard " + std::to_string(shard) + " of " + std::to_string(first.shards) +
-                 " (" + ShardFileName(shard, first.shards) + ") lacks " + std::to_string(count);
+      message += "; shard " + std::to_string(shard) + " of " + std::to_string(first.shards) + " (" +
+                 ShardFileName(shard, first.shards) + ") lacks " + std::to_string(count);
     }
     throw SweepError(message + ": rerun those shards (scripts/sweep-local or sweep-slurm resume)");
   }

@@ -92,8 +92,8 @@ TuneResult Tune(const Scenario& tuning, ControllerKind controller, int budget, s
     RunOptions candidate = options;
     candidate.params = params;
     const RunResult r = RunInProcess(tuning, candidate);
-    return TuneScore{0, r.finite ? TuneObjective(r.metrics)
-                                 : std::numeric_limits<double>::infinity()};
+    return TuneScore{0,
+                     r.finite ? TuneObjective(r.metrics) : std::numeric_limits<double>::infinity()};
   });
 }
 

@@ -26,8 +26,8 @@ struct TuneScore {
 struct TuneResult {
   control::ControllerKind controller{};
   control::ControllerParams<double, 5> params{};
-  double objective = 0;          // of the best candidate
-  double default_objective = 0;  // of the paper's / default gains
+  double objective = 0;              // of the best candidate
+  double default_objective = 0;      // of the paper's / default gains
   int trips = 0, default_trips = 0;  // cases that tripped (sweep tuning; 0 on one scenario)
   int evaluations = 0;
   std::vector<std::pair<std::string, double>> gains;  // the tuned values, for the report

@@ -89,13 +89,13 @@ TEST_CASE("the population sweep loads: 2000 cases of every controller", "[unit][
 
 TEST_CASE("a sweep case is a pure function of the file and its index", "[unit][study]") {
   Scratch scratch;
-  const std::string text =
-      Head("[parameters]\nmass_scale = { uniform = [0.7, 1.4] }\n"
-           "hand_stiffness_nm = { log_uniform = [100.0, 1000.0] }\n"
-           "sensor_bias_x_n = { normal = [0.0, 0.1], min = -0.3, max = 0.3 }\n"
-           "cuff_damping_nsm = { grid = [10.0, 20.0, 40.0] }\n"
-           "force_amplitude_scale = { value = 2.0 }\n",
-           "3000");
+  const std::string text = Head(
+      "[parameters]\nmass_scale = { uniform = [0.7, 1.4] }\n"
+      "hand_stiffness_nm = { log_uniform = [100.0, 1000.0] }\n"
+      "sensor_bias_x_n = { normal = [0.0, 0.1], min = -0.3, max = 0.3 }\n"
+      "cuff_damping_nsm = { grid = [10.0, 20.0, 40.0] }\n"
+      "force_amplitude_scale = { value = 2.0 }\n",
+      "3000");
   const exo::study::Sweep sweep = LoadSweep(scratch.Write("a.toml", text));
   // Parameters are kept in SweepParameterNames() order, whatever the file's order.
   REQUIRE(sweep.parameters.size() == 5);
@@ -129,15 +129,17 @@ TEST_CASE("a sweep case is a pure function of the file and its index", "[unit][s
   }
   // The distributions' moments within about four standard errors at 3000 cases.
   const double n = static_cast<double>(sweep.count);
-  CHECK(mass_sum / n == Approx(1.05).margin(0.015));                        // (0.7 + 1.4) / 2
+  CHECK(mass_sum / n == Approx(1.05).margin(0.015));                      // (0.7 + 1.4) / 2
   CHECK(log_stiffness_sum / n == Approx(std::log(316.23)).margin(0.05));  // log-uniform: mean log
-  CHECK(std::sqrt(bias_squares / n) == Approx(0.1).margin(0.006));  // clamping at 3 sigma
+  CHECK(std::sqrt(bias_squares / n) == Approx(0.1).margin(0.006));        // clamping at 3 sigma
 
   // The same index gives the same case, also from a second load; each case has its own noise.
   const exo::study::Sweep again = LoadSweep(scratch.Write("b.toml", text));
   CHECK(exo::study::MakeCase(again, 17).values == exo::study::MakeCase(sweep, 17).values);
-  CHECK(exo::study::MakeCase(again, 17).scenario.seed == exo::study::MakeCase(sweep, 17).scenario.seed);
-  CHECK(exo::study::MakeCase(sweep, 17).scenario.seed != exo::study::MakeCase(sweep, 18).scenario.seed);
+  CHECK(exo::study::MakeCase(again, 17).scenario.seed ==
+        exo::study::MakeCase(sweep, 17).scenario.seed);
+  CHECK(exo::study::MakeCase(sweep, 17).scenario.seed !=
+        exo::study::MakeCase(sweep, 18).scenario.seed);
   CHECK(sweep.fingerprint == again.fingerprint);
   // A parameter's value does not depend on which other parameters the file has.
   const exo::study::Sweep fewer = LoadSweep(scratch.Write(
@@ -231,8 +233,8 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   const std::string wrong = scratch.Write("wrong.jsonl", header + Lines(second)[1] + "\n");
   CHECK(MergeError(out, {wrong}) == wrong + ":2: case 1 does not belong to shard 0 of 2");
   // A shard of another sweep (its file differs, so its fingerprint does).
-  const std::string other_sweep = scratch.Write(
-      "o.toml", Head("[parameters]\nmass_scale = { uniform = [0.7, 1.5] }\n", "6"));
+  const std::string other_sweep =
+      scratch.Write("o.toml", Head("[parameters]\nmass_scale = { uniform = [0.7, 1.5] }\n", "6"));
   const std::string foreign =
       exo::study::RunShard({other_sweep, (scratch.dir / "other").string(), 1, 2, 1});
   CHECK(MergeError(out, {first, foreign}).rfind(foreign + ":1: the fingerprint", 0) == 0);
@@ -252,13 +254,14 @@ TEST_CASE("sweep statistics: quantiles, objectives and the tuner's budget", "[un
   CHECK(exo::study::ParseSweepObjective("worst:peak_force").stat ==
         exo::study::SweepObjective::Stat::kWorst);
   CHECK_THROWS_WITH(exo::study::ParseSweepObjective("p50:ise"), Catch::Contains("STAT must be"));
-  CHECK_THROWS_WITH(exo::study::ParseSweepObjective("p95:speed"), Catch::Contains("METRIC must be"));
+  CHECK_THROWS_WITH(exo::study::ParseSweepObjective("p95:speed"),
+                    Catch::Contains("METRIC must be"));
 
   Scratch scratch;
   const exo::study::Sweep sweep = LoadSweep(scratch.Write("t.toml", Head("", "3")));
-  const exo::study::TuneResult result = exo::study::TuneOnSweep(
-      sweep, exo::control::ControllerKind::kPassivity, exo::study::ParseSweepObjective("p95:ise"),
-      3, 1, 1);
+  const exo::study::TuneResult result =
+      exo::study::TuneOnSweep(sweep, exo::control::ControllerKind::kPassivity,
+                              exo::study::ParseSweepObjective("p95:ise"), 3, 1, 1);
   CHECK(result.evaluations == 3);
   CHECK(std::isfinite(result.default_objective));
   CHECK(result.objective <= result.default_objective);
