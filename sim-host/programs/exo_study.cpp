@@ -204,6 +204,11 @@ int main(int argc, char** argv) {
       sweep->add_option("--case", case_index, "Run only this case, with --controller, in full")
           ->check(CLI::Range(0L, 9999999L));
   sweep->add_option("--controller", controller, "The controller of --case")->needs(case_option);
+  bool case_study_limits = false;
+  sweep
+      ->add_flag("--study-limits", case_study_limits,
+                 "With --case: the study's limits (where a sweep's metrics come from after a trip)")
+      ->needs(case_option);
   exo::study::MergeOptions merge_options;
   CLI::App* merge = app.add_subcommand(
       "merge", "Checks a sweep's shards; writes cases.jsonl, summary.md and plots");
@@ -254,7 +259,7 @@ int main(int argc, char** argv) {
                            std::to_string(file.count) + " cases");
         }
         return Run(exo::study::MakeCase(file, static_cast<std::size_t>(case_index)).scenario,
-                   controller, shard_options.out_dir, "", "double", 1, false, "");
+                   controller, shard_options.out_dir, "", "double", 1, case_study_limits, "");
       }
       ParseShard(shard_text, &shard_options.shard, &shard_options.shards);
       const std::string path = exo::study::RunShard(shard_options);

@@ -219,6 +219,25 @@ double Draw(const Distribution& d, CaseRandom& random) {
   return d.a;
 }
 
+// A JSON string literal: names come from files, so quotes, backslashes and control characters
+// are escaped.
+std::string Quoted(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char escape[8];
+      std::snprintf(escape, sizeof escape, "\\u%04x", static_cast<unsigned>(c));
+      out += escape;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
 std::string Number(double v) {
   if (!std::isfinite(v)) return "null";
   char text[32];
@@ -376,10 +395,9 @@ CaseRun RunCase(const Scenario& scenario, ControllerKind controller,
 }
 
 std::string CaseJson(const Sweep& sweep, const SweepCase& c, const std::vector<CaseRun>& runs) {
-  std::string line = "{\"case\": " + std::to_string(c.index) + ", \"scenario\": \"" +
-                     sweep.scenarios[static_cast<std::size_t>(c.base)].name +
-                     "\", \"noise_seed\": " + std::to_string(c.scenario.seed) +
-                     ", \"parameters\": {";
+  std::string line = "{\"case\": " + std::to_string(c.index) + ", \"scenario\": " +
+                     Quoted(sweep.scenarios[static_cast<std::size_t>(c.base)].name) +
+                     ", \"noise_seed\": " + std::to_string(c.scenario.seed) + ", \"parameters\": {";
   for (std::size_t i = 0; i < sweep.parameters.size(); ++i) {
     line += (i > 0 ? ", \"" : "\"") +
             SweepParameterNames()[static_cast<std::size_t>(sweep.parameters[i].id)] +
@@ -476,7 +494,7 @@ std::string RunShard(const ShardOptions& options) {
   {
     std::ofstream out(partial, std::ios::trunc);
     if (!out) throw SweepError(partial + ": cannot write");
-    out << "{\"sweep\": \"" << sweep.name << "\", \"fingerprint\": \"" << sweep.fingerprint
+    out << "{\"sweep\": " << Quoted(sweep.name) << ", \"fingerprint\": \"" << sweep.fingerprint
         << "\", \"count\": " << sweep.count << ", \"shard\": " << options.shard
         << ", \"shards\": " << options.shards << ", \"controllers\": [";
     for (std::size_t i = 0; i < sweep.controllers.size(); ++i) {

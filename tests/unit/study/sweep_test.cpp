@@ -238,6 +238,14 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   const std::string foreign =
       exo::study::RunShard({other_sweep, (scratch.dir / "other").string(), 1, 2, 1});
   CHECK(MergeError(out, {first, foreign}).rfind(foreign + ":1: the fingerprint", 0) == 0);
+  // Names come from files: a quote in the sweep's name is escaped in the shard's JSON.
+  std::string quoted_text = Head("", "2");
+  quoted_text.replace(quoted_text.find("\"t\""), 3, "'a \"quoted\" \\ name'");
+  const std::string quoted = scratch.Write("q.toml", quoted_text);
+  const std::string quoted_shard =
+      exo::study::RunShard({quoted, (scratch.dir / "q").string(), 0, 1, 1});
+  CHECK(MergeError((scratch.dir / "q").string(), {quoted_shard}).empty());
+  CHECK(Read((scratch.dir / "q/summary.md").string()).find("# Sweep a \"quoted\" \\ name:") == 0);
   CHECK(MergeError(out, {(scratch.dir / "none.jsonl").string()}) ==
         (scratch.dir / "none.jsonl").string() + ": cannot open shard file");
 }
