@@ -14,7 +14,6 @@
 #include <mutex>
 #include <numeric>
 #include <set>
-#include <sstream>
 
 #include "exo/boards/toml_reader.hpp"
 #include "parallel.hpp"
@@ -63,16 +62,6 @@ class Reader : public boards::TomlReader<SweepError> {
  public:
   using TomlReader::TomlReader;
 };
-
-std::string ReadText(const std::string& path, const char* what) {
-  std::ifstream in(path);
-  if (!in) {
-    throw SweepError(path + ": cannot open " + what);
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 std::uint64_t Fnv1a(const std::string& text, std::uint64_t hash = 1469598103934665603ULL) {
   for (const unsigned char c : text) {
@@ -257,7 +246,7 @@ const std::vector<std::string>& SweepParameterNames() {
 }
 
 Sweep LoadSweep(const std::string& path) {
-  const std::string text = ReadText(path, "sweep file");
+  const std::string text = boards::ReadTextFile<SweepError>(path, "sweep file");
   const Reader r(path);
   toml::table root;
   try {
@@ -291,7 +280,7 @@ Sweep LoadSweep(const std::string& path) {
     } catch (const ScenarioError& error) {
       r.Fail(n.source(), std::string("scenario '") + name + "': " + error.what());
     }
-    hash = Fnv1a(ReadText(scenario_path, "scenario file"), hash);
+    hash = Fnv1a(boards::ReadTextFile<SweepError>(scenario_path, "scenario file"), hash);
   }
   const toml::node& controllers_node = r.Required(s, "controllers", "sweep.");
   const toml::array& controllers = r.Array(controllers_node, "sweep.controllers");

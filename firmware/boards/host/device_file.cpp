@@ -1,9 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "exo/boards/device_file.hpp"
 
-#include <fstream>
-#include <sstream>
-
 #include "exo/boards/toml_reader.hpp"
 
 namespace exo::boards {
@@ -126,13 +123,7 @@ app::DeviceDescription ParseDevice(const std::string& text, const std::string& s
 }
 
 app::DeviceDescription LoadDevice(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
-    throw DeviceFileError(path + ": cannot open device file");
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseDevice(text.str(), path);
+  return ParseDevice(ReadTextFile<DeviceFileError>(path, "device file"), path);
 }
 
 }  // namespace exo::boards

@@ -4,9 +4,7 @@
 #include <toml++/toml.h>
 
 #include <cmath>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include "exo/boards/toml_reader.hpp"
 #include "exo/model/exo_model.hpp"
@@ -296,13 +294,7 @@ Scenario ParseScenario(const std::string& text, const std::string& source_name) 
 }
 
 Scenario LoadScenario(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
-    throw ScenarioError(path + ": cannot open scenario file");
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseScenario(text.str(), path);
+  return ParseScenario(boards::ReadTextFile<ScenarioError>(path, "scenario file"), path);
 }
 
 plant::PlantParams<5> MakePlantParams(const Scenario& s) {

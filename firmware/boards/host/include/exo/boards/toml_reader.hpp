@@ -8,12 +8,26 @@
 
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <utility>
 
 namespace exo::boards {
+
+// The whole text of a configuration file; Error("PATH: cannot open WHAT") if it cannot be read.
+template <typename Error>
+std::string ReadTextFile(const std::string& path, const std::string& what) {
+  std::ifstream in(path);
+  if (!in) {
+    throw Error(path + ": cannot open " + what);
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 template <typename Error>
 class TomlReader {
