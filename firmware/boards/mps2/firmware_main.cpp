@@ -6,6 +6,7 @@
 // safe stop. It prints its last tick report and exits 0 only if that happened in time.
 #include <cstdint>
 
+#include "exo/boards/interrupt_mask.hpp"
 #include "exo/boards/mps2_firmware.hpp"
 #include "exo/target/cycle_counter.hpp"
 #include "exo/target/semihost.hpp"
@@ -19,8 +20,13 @@ class UnconnectedCan final : public exo::hal::CanController {
     ++transmitted_;
     return exo::Status::kOk;
   }
+  bool TransmitIdle() const override { return true; }  // the frame left: nobody acknowledged it
   exo::Status ConfigureFilters(const exo::hal::CanFilter*, int) override {
     return exo::Status::kOk;
+  }
+  std::uint32_t MaskInterrupts() override { return exo::boards::MaskInterrupts(); }
+  void UnmaskInterrupts(std::uint32_t previous) override {
+    exo::boards::RestoreInterrupts(previous);
   }
   // Nothing will interrupt: return and let the bus poll its deadline on the clock.
   void WaitForInterrupt() override {}

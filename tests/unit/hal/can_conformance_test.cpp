@@ -85,6 +85,7 @@ TEST_CASE("loopback: a synchronous handler answers within the sender's call", "[
 TEST_CASE("MCU backend: a full interrupt queue keeps the oldest frames and counts the rest",
           "[unit][can][hal]") {
   exo::hal::testing::McuHarness h;
+  h.controller_a().SetMailboxes(32);  // the receive side is under test: every frame leaves at once
   for (int k = 0; k < 16 + 3; ++k) {
     REQUIRE(h.sender().Send(MakeFrame(0x100, 1, static_cast<std::uint8_t>(k))) == Status::kOk);
   }
@@ -107,8 +108,97 @@ TEST_CASE("MCU backend: error interrupts are counted, recovery is the driver's t
   CHECK(h.receiver().counters().error_frames == 2);
   h.node_a().OnBusOffIsr();
   CHECK(h.sender().Send(MakeFrame(0x1, 1)) == Status::kBusOff);
-  h.node_a().RequestRecovery();
-  CHECK(h.controller_a().recovery_requested());
+  CHECK(h.node_a().RequestRecovery() == Status::kOk);
+  CHECK(h.controller_a().recovery_requests() == 1);
+  CHECK(h.sender().counters().recovery_requests == 1);
   h.node_a().OnBusRecoveredIsr();
   CHECK(h.sender().Send(MakeFrame(0x1, 1)) == Status::kOk);
+}
+
+TEST_CASE("MCU backend: a burst longer than the mailboxes waits in the queue and leaves in order",
+          "[unit][can][hal]") {
+  exo::hal::testing::McuHarness h;  // three transmit mailboxes
+  for (int k = 0; k < 10; ++k) {
+    REQUIRE(h.sender().Send(MakeFrame(0x200, 1, static_cast<std::uint8_t>(k))) == Status::kOk);
+  }
+  CHECK(h.node_a().tx_queued() == 7);
+  CanFrame got;
+  for (int k = 0; k < 10; ++k) {
+    REQUIRE(h.receiver().Receive(&got, h.NowMicros() + 10000) == Status::kOk);
+    CHECK(got.data[0] == k);
+  }
+  CHECK(h.sender().Flush(h.NowMicros() + 10000) == Status::kOk);
+  CHECK(h.node_a().tx_queued() == 0);
+  CHECK(h.controller_a().TransmitIdle());
+  CHECK(h.sender().counters().tx_overruns == 0);
+}
+
+TEST_CASE("MCU backend: a full transmit queue refuses and counts, and loses nothing it took",
+          "[unit][can][hal]") {
+  exo::hal::testing::McuHarness h;
+  for (int k = 0; k < 3 + 16; ++k) {  // the mailboxes, then the queue
+    REQUIRE(h.sender().Send(MakeFrame(0x300, 1, static_cast<std::uint8_t>(k))) == Status::kOk);
+  }
+  CHECK(h.sender().Send(MakeFrame(0x300, 1, 99)) == Status::kUnavailable);
+  CHECK(h.sender().counters().tx_overruns == 1);
+  CanFrame got;
+  for (int k = 0; k < 3 + 16; ++k) {
+    REQUIRE(h.receiver().Receive(&got, h.NowMicros() + 10000) == Status::kOk);
+    CHECK(got.data[0] == k);
+  }
+  CHECK(h.sender().Flush(h.NowMicros() + 10000) == Status::kOk);
+  CHECK(h.receiver().Receive(&got, 0) == Status::kTimeout);
+  CHECK(h.receiver().counters().rx_overruns == 0);
+}
+
+TEST_CASE("MCU backend: Flush waits for the wire and keeps its deadline", "[unit][can][hal]") {
+  exo::hal::testing::McuHarness h;
+  h.controller_a().SetStalled(true);  // nobody acknowledges: the mailbox never frees
+  REQUIRE(h.sender().Send(MakeFrame(0x400, 1)) == Status::kOk);
+  const std::uint64_t deadline_us = h.NowMicros() + 500;
+  CHECK(h.sender().Flush(deadline_us) == Status::kTimeout);
+  CHECK(h.NowMicros() >= deadline_us);
+  h.controller_a().SetStalled(false);
+  const std::uint64_t before_us = h.NowMicros();
+  CHECK(h.sender().Flush(before_us + 500) == Status::kOk);
+  CHECK(h.NowMicros() - before_us <= exo::hal::testing::FakeCanController::kDefaultTickUs);
+}
+
+namespace {
+struct LateFrame {
+  exo::hal::testing::FakeCanController* controller;
+  CanFrame frame;
+};
+void RaiseLateFrame(void* context) {
+  auto* late = static_cast<LateFrame*>(context);
+  late->controller->RaiseReceive(late->frame);
+}
+}  // namespace
+
+TEST_CASE("MCU backend: a frame that arrives between the wait's check and its sleep wakes it",
+          "[unit][can][hal]") {
+  exo::hal::testing::McuHarness h;
+  // A 1 kHz tick: a lost wake-up would sleep to the next tick, 1 ms late.
+  h.controller_b().SetTickUs(1000);
+  LateFrame late{&h.controller_b(), MakeFrame(0x55, 1, 7)};
+  h.controller_b().SetSleepHook(RaiseLateFrame, &late);
+  const std::uint64_t before_us = h.NowMicros();
+  CanFrame got;
+  REQUIRE(h.receiver().Receive(&got, before_us + 5000) == Status::kOk);
+  CHECK(got.id == 0x55);
+  CHECK(h.NowMicros() == before_us);  // received without sleeping
+  CHECK_FALSE(h.controller_b().masked());
+}
+
+TEST_CASE("MCU backend: bus-off drops the queued frames and counts them", "[unit][can][hal]") {
+  exo::hal::testing::McuHarness h;
+  for (int k = 0; k < 8; ++k) {
+    REQUIRE(h.sender().Send(MakeFrame(0x600, 1, static_cast<std::uint8_t>(k))) == Status::kOk);
+  }
+  REQUIRE(h.node_a().tx_queued() == 5);
+  h.node_a().OnBusOffIsr();
+  CHECK(h.node_a().tx_queued() == 0);
+  CHECK(h.sender().Send(MakeFrame(0x600, 1)) == Status::kBusOff);
+  CHECK(h.sender().counters().tx_dropped == 5);
+  CHECK(h.sender().Flush(h.NowMicros() + 1000) == Status::kBusOff);
 }

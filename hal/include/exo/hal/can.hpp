@@ -10,6 +10,9 @@
 //   Receive  kOk a frame that passed the filters; kTimeout the absolute deadline passed;
 //            kBusOff; kMalformed a frame arrived that the backend could not represent (counted).
 //   SetFilters kOk; kCapacityExceeded more than kMaxFilters; kInvalidArgument a bad ID or mask.
+//   Flush    kOk every frame Send accepted has left the controller; kTimeout the absolute
+//            deadline passed first; kBusOff.
+//   RequestRecovery kOk bus-off recovery started (or the backend recovers by itself).
 #pragma once
 
 #include <array>
@@ -42,11 +45,13 @@ struct CanCounters {
   std::uint32_t tx_frames = 0;
   std::uint32_t tx_rejected = 0;  // invalid frames refused by Send
   std::uint32_t tx_overruns = 0;  // TX queue full
+  std::uint32_t tx_dropped = 0;   // accepted but never sent: queued when the bus went off
   std::uint32_t rx_frames = 0;    // delivered by Receive
   std::uint32_t rx_filtered = 0;  // dropped by the acceptance filters (software backends)
   std::uint32_t rx_overruns = 0;  // RX queue full, frame lost
   std::uint32_t rx_malformed = 0;
   std::uint32_t error_frames = 0;
+  std::uint32_t recovery_requests = 0;
   bool bus_off = false;
 };
 
@@ -97,6 +102,23 @@ class CanBus {
     return status;
   }
 
+  // Waits until the frames Send accepted are on the wire (a backend with a software transmit
+  // queue drains it from the transmit-complete interrupt): what must leave before the caller
+  // stops talking, as the safe stop's frames. Deadline [us, backend clock].
+  Status Flush(std::uint64_t deadline_us) {
+    const Status status = DoFlush(deadline_us);
+    if (status == Status::kBusOff) {
+      counters_.bus_off = true;
+    }
+    return status;
+  }
+
+  // Starts the controller's recovery from bus-off (ISO 11898-1: 128 x 11 recessive bits).
+  Status RequestRecovery() {
+    ++counters_.recovery_requests;
+    return DoRequestRecovery();
+  }
+
   // Acceptance filters; count = 0 accepts everything.
   Status SetFilters(const CanFilter* filters, int count) {
     if (count < 0 || count > kMaxFilters) {
@@ -121,6 +143,11 @@ class CanBus {
   virtual Status DoSend(const CanFrame& frame) = 0;
   virtual Status DoReceive(CanFrame* frame, std::uint64_t deadline_us) = 0;
   virtual Status DoSetFilters(const CanFilter* filters, int count) = 0;
+  // Backends whose Send hands the frame to a queue that empties by itself (the kernel's, the
+  // loopback's synchronous delivery) have nothing to wait for or to restart: SocketCAN recovers
+  // through the interface's restart-ms.
+  virtual Status DoFlush(std::uint64_t /*deadline_us*/) { return Status::kOk; }
+  virtual Status DoRequestRecovery() { return Status::kOk; }
 
   CanCounters counters_{};
 };

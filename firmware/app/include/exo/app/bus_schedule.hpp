@@ -5,7 +5,8 @@
 //   3. one frame per actuator (a torque command, or the enter frame while waiting for the
 //      devices), each answered at once with its state: the frames on different buses go out
 //      together and their replies are collected together, since the buses are independent;
-//   4. on a fault, the safe stop: zero torque and the exit frame to every actuator.
+//   4. on a fault, the safe stop: zero torque and the exit frame to every actuator, waited for
+//      until they have left (a frame the transmit queue refuses is sent again after the wait).
 // It decodes what arrives into the latest joint state and force, in the firmware's scalar. A
 // reply counts only for an actuator polled in this tick and not yet answered: late, duplicate or
 // unsolicited replies are counted and dropped, and so is anything the firmware does not expect.
@@ -33,7 +34,12 @@ using JointFlags = std::array<bool, kJoints>;
 struct TrafficCounts {
   std::uint32_t malformed = 0;           // frames that failed to decode or were not expected
   std::uint32_t unexpected_replies = 0;  // late, duplicate or unsolicited replies
+  std::uint32_t tx_refused = 0;          // frames a full transmit queue refused (not sent)
 };
+
+// How long the safe stop waits for its frames to leave a bus [us]: a tick's worth of frames on
+// one bus (8 at about 130 us each at 1 Mbit/s) with room for arbitration losses.
+inline constexpr std::uint32_t kStopFlushTimeoutUs = 2000;
 
 template <typename Scalar>
 class BusSchedule {
@@ -65,9 +71,10 @@ class BusSchedule {
     return Status::kOk;
   }
 
-  // Step 1; clears the tick's counters and the bus-off flag.
+  // Step 1; clears the tick's counters and the bus-off flags.
   void BeginTick(std::uint32_t tick) {
     bus_off_ = false;
+    bus_off_on_ = {};
     traffic_ = {};
     for (int b = 0; b < layout_.buses; ++b) {
       SendOn(b, drivers::EncodeSync(static_cast<std::uint8_t>(tick & 0xFF)));
@@ -131,10 +138,11 @@ class BusSchedule {
   void SafeStop(bool zero_torque_first) {
     for (const drivers::MitActuator& a : layout_.actuators) {
       if (zero_torque_first) {
-        SendOn(a.bus, a.TorqueCommand(0.0F));
+        SendStopFrame(a.bus, a.TorqueCommand(0.0F));
       }
-      SendOn(a.bus, a.ExitMotorMode());
+      SendStopFrame(a.bus, a.ExitMotorMode());
     }
+    FlushAll();
     JointFlags all{};
     all.fill(true);
     JointFlags ignored{};
@@ -146,8 +154,9 @@ class BusSchedule {
   void SendDamping(const Joint& torque_nm) {
     for (int j = 0; j < kJoints; ++j) {
       const drivers::MitActuator& a = layout_.actuators[j];
-      SendOn(a.bus, a.DampedTorqueCommand(static_cast<float>(torque_nm[j]), damping_kd_[j]));
+      SendStopFrame(a.bus, a.DampedTorqueCommand(static_cast<float>(torque_nm[j]), damping_kd_[j]));
     }
+    FlushAll();
     JointFlags all{};
     all.fill(true);
     JointFlags ignored{};
@@ -168,11 +177,59 @@ class BusSchedule {
   const drivers::BusLayout& layout() const { return layout_; }
   const TrafficCounts& traffic() const { return traffic_; }
   bool bus_off() const { return bus_off_; }  // some bus reported bus-off in this tick
+  bool bus_off_on(int bus) const { return bus_off_on_[bus]; }
+
+  // Bus-off recovery, once a bus has reported bus-off for `hold_off_ticks` consecutive ticks
+  // (and again every hold_off_ticks while it stays off); true if this tick requested one. Call
+  // once per tick, after its traffic.
+  bool RecoverBusOff(std::uint32_t hold_off_ticks) {
+    bool requested = false;
+    for (int b = 0; b < layout_.buses; ++b) {
+      if (!bus_off_on_[b]) {
+        off_ticks_[b] = 0;
+        continue;
+      }
+      if (++off_ticks_[b] >= hold_off_ticks) {
+        off_ticks_[b] = 0;
+        (void)buses_[b]->RequestRecovery();  // kOk or nothing to do: the next ticks tell
+        requested = true;
+      }
+    }
+    return requested;
+  }
 
  private:
-  void SendOn(int bus, const hal::CanFrame& frame) {
-    if (buses_[bus]->Send(frame) == Status::kBusOff) {
+  // A refused frame of the tick's traffic is counted (the tick report shows it) and the next
+  // tick carries fresh ones: nothing is retried here but the safe stop's frames.
+  void SendOn(int bus, const hal::CanFrame& frame) { (void)SendCounted(bus, frame); }
+
+  Status SendCounted(int bus, const hal::CanFrame& frame) {
+    const Status status = buses_[bus]->Send(frame);
+    if (status == Status::kBusOff) {
       bus_off_ = true;
+      bus_off_on_[bus] = true;
+    } else if (status == Status::kUnavailable) {
+      ++traffic_.tx_refused;
+    }
+    return status;
+  }
+
+  // A frame of the safe stop is not given up on a full transmit queue: the queue is waited out
+  // (bounded) and the frame sent once more.
+  void SendStopFrame(int bus, const hal::CanFrame& frame) {
+    if (SendCounted(bus, frame) == Status::kUnavailable) {
+      (void)buses_[bus]->Flush(clock_->NowMicros() + kStopFlushTimeoutUs);
+      SendOn(bus, frame);
+    }
+  }
+
+  // Waits until the stop's frames have left every bus (bounded per bus).
+  void FlushAll() {
+    for (int b = 0; b < layout_.buses; ++b) {
+      if (buses_[b]->Flush(clock_->NowMicros() + kStopFlushTimeoutUs) == Status::kBusOff) {
+        bus_off_ = true;
+        bus_off_on_[b] = true;
+      }
     }
   }
 
@@ -294,6 +351,8 @@ class BusSchedule {
   Force force_ = Force::Zero();
   TrafficCounts traffic_{};
   bool bus_off_ = false;
+  std::array<bool, kMaxBuses> bus_off_on_{};
+  std::array<std::uint32_t, kMaxBuses> off_ticks_{};  // consecutive ticks a bus reported bus-off
 };
 
 }  // namespace exo::app

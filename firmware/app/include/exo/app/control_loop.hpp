@@ -29,6 +29,11 @@ struct LoopConfig {
   DeviceDescription device{};            // the devices, their limits, the walls, the safe stop
   std::uint32_t period_us = 1000;        // control period
   std::uint32_t reply_timeout_us = 300;  // per poll round
+  // Ticks a bus must report bus-off before the loop starts its recovery (and between retries):
+  // 100 ms. The supervisor has tripped by then (a bus-off is a fault), so recovery only lets the
+  // safe stop's frames out again; the hold-off keeps a shorted or unpowered bus from being
+  // hammered with recoveries (each costs 128 x 11 bit times) and lets an intermittent fault show.
+  std::uint32_t bus_off_recovery_ticks = 100;
 };
 
 struct TickReport {
@@ -37,6 +42,8 @@ struct TickReport {
   bool sensor_fresh = false;                       // a complete sample arrived this tick
   std::uint32_t malformed = 0;                     // frames dropped this tick
   std::uint32_t unexpected_replies = 0;            // late, duplicate or unsolicited replies dropped
+  std::uint32_t tx_refused = 0;                    // frames a full transmit queue refused
+  bool bus_recovery_requested = false;             // bus-off recovery started on some bus
   SupervisorState state = SupervisorState::kBoot;  // after this tick
   FaultCause cause = FaultCause::kNone;
   int fault_joint = -1;
@@ -65,7 +72,8 @@ class ControlLoop {
                    const model::Chain<Scalar, kJoints>& nominal,
                    const control::ControllerParams<Scalar, kJoints>& params) {
     const drivers::BusLayout& layout = config.device.layout;
-    if (config.period_us == 0 || config.device.Validate() != Status::kOk) {
+    if (config.period_us == 0 || config.bus_off_recovery_ticks == 0 ||
+        config.device.Validate() != Status::kOk) {
       return Status::kInvalidArgument;
     }
     control::ControllerParams<Scalar, kJoints> limited = params;
@@ -178,6 +186,8 @@ class ControlLoop {
     } else if (supervisor_.state() != SupervisorState::kRun) {
       command_.setZero();
     }
+    report.tx_refused = bus_.traffic().tx_refused;
+    report.bus_recovery_requested = bus_.RecoverBusOff(config_.bus_off_recovery_ticks);
     report.control.torque = command_.template cast<double>();
     report.state = supervisor_.state();
     report.cause = supervisor_.cause();

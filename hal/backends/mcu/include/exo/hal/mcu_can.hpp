@@ -2,13 +2,19 @@
 // The MCU backend: the CanBus contract over a chip's CAN peripheral. What is chip-specific
 // (mailboxes, filter banks, bit timing, interrupt wiring) lives behind CanController, one
 // implementation per peripheral (bxCAN, FDCAN in classic mode, MCAN, FlexCAN); what is common
-// lives here: the receive queue the interrupt fills, the deadline wait, bus-off and the counters.
+// lives here: the receive queue the interrupt fills, the transmit queue the transmit-complete
+// interrupt drains, the deadline wait, bus-off and the counters.
 //
-// Threading: the peripheral's interrupt handlers call the On*Isr methods (one producer); the
-// control loop calls Send/Receive (one consumer). The queue is single-producer single-consumer
-// with acquire/release indices, so neither side masks interrupts. kRxCapacity is the number of
-// frames a tick may leave unread (a power of two; 16 holds the default layout's 7 frames a tick
-// twice over).
+// Threading: the peripheral's interrupt handlers call the On*Isr methods; the control loop calls
+// Send/Receive/Flush. The receive queue is single-producer single-consumer with acquire/release
+// indices. The transmit queue is filled by the loop with interrupts masked and drained by the
+// transmit-complete interrupt, so that a mailbox freed between "all mailboxes busy" and "queued"
+// cannot strand a frame. The waits check and sleep with interrupts masked: WFI still wakes on an
+// interrupt that became pending after the check, so none is lost.
+//
+// kRxCapacity: the frames a tick may leave unread (16 holds the default layout's 7 frames a tick
+// twice over). kTxCapacity: frames waiting for a mailbox (16 holds a tick's 8 frames on one bus,
+// or the safe stop's 6, behind three busy mailboxes). Both powers of two.
 #pragma once
 
 #include <array>
@@ -25,9 +31,16 @@ class CanController {
  public:
   // Puts the frame in a free transmit mailbox: kOk, kUnavailable (all mailboxes busy), kBusOff.
   virtual Status Transmit(const CanFrame& frame) = 0;
+  // true when no mailbox holds a frame that has yet to leave.
+  virtual bool TransmitIdle() const = 0;
   // Programs the hardware acceptance filters (count = 0: accept everything).
   virtual Status ConfigureFilters(const CanFilter* filters, int count) = 0;
-  // Sleeps until the next interrupt (WFI) or returns at once; the clock's tick interrupt bounds it.
+  // Masks this node's interrupts (PRIMASK on a Cortex-M) and returns what UnmaskInterrupts
+  // restores; an interrupt raised meanwhile stays pending and runs at the unmask.
+  virtual std::uint32_t MaskInterrupts() = 0;
+  virtual void UnmaskInterrupts(std::uint32_t previous) = 0;
+  // Called with interrupts masked: sleeps until an interrupt is pending (WFI), or returns at
+  // once if one already is; the clock's tick interrupt bounds the sleep.
   virtual void WaitForInterrupt() = 0;
   // Starts recovery from bus-off (128 x 11 recessive bits on the wire).
   virtual void RequestBusOffRecovery() = 0;
@@ -36,10 +49,12 @@ class CanController {
   ~CanController() = default;
 };
 
-template <int kRxCapacity = 16>
+template <int kRxCapacity = 16, int kTxCapacity = 16>
 class McuCanBus final : public CanBus {
   static_assert(kRxCapacity >= 2 && (kRxCapacity & (kRxCapacity - 1)) == 0,
                 "receive capacity must be a power of two");
+  static_assert(kTxCapacity >= 2 && (kTxCapacity & (kTxCapacity - 1)) == 0,
+                "transmit capacity must be a power of two");
 
  public:
   McuCanBus(CanController* controller, Clock* clock) : controller_(controller), clock_(clock) {}
@@ -52,27 +67,68 @@ class McuCanBus final : public CanBus {
       isr_overruns_.fetch_add(1, std::memory_order_relaxed);  // oldest frames kept: first in wins
       return;
     }
-    queue_[head & kIndexMask] = frame;
+    queue_[head & kRxMask] = frame;
     head_.store(head + 1, std::memory_order_release);
+  }
+  // Transmit-complete interrupt: mailboxes are free; the queued frames take them, in order.
+  void OnTransmitCompleteIsr() {
+    // Bounded: each pass either empties a queue slot or stops at the first refusal.
+    std::uint32_t tail = tx_tail_.load(std::memory_order_relaxed);
+    const std::uint32_t head = tx_head_.load(std::memory_order_acquire);
+    for (; tail != head; ++tail) {
+      if (controller_->Transmit(tx_queue_[tail & kTxMask]) != Status::kOk) {
+        break;  // every mailbox busy again (the next completion continues), or bus-off
+      }
+    }
+    tx_tail_.store(tail, std::memory_order_release);
   }
   // Error interrupt: an error frame was seen (error counters rose).
   void OnErrorIsr() { isr_error_frames_.fetch_add(1, std::memory_order_relaxed); }
-  // Status-change interrupt: the controller left or rejoined the bus.
-  void OnBusOffIsr() { bus_off_.store(true, std::memory_order_release); }
+  // Status-change interrupt: the controller left or rejoined the bus. Frames still queued at
+  // bus-off are dropped and counted: after a recovery they would be stale commands.
+  void OnBusOffIsr() {
+    bus_off_.store(true, std::memory_order_release);
+    const std::uint32_t head = tx_head_.load(std::memory_order_acquire);
+    isr_tx_dropped_.fetch_add(head - tx_tail_.load(std::memory_order_relaxed),
+                              std::memory_order_relaxed);
+    tx_tail_.store(head, std::memory_order_release);
+  }
   void OnBusRecoveredIsr() { bus_off_.store(false, std::memory_order_release); }
 
   bool bus_off() const { return bus_off_.load(std::memory_order_acquire); }
-  void RequestRecovery() { controller_->RequestBusOffRecovery(); }
+  int tx_queued() const {  // frames waiting for a mailbox
+    return static_cast<int>(tx_head_.load(std::memory_order_relaxed) -
+                            tx_tail_.load(std::memory_order_acquire));
+  }
 
  private:
-  static constexpr std::uint32_t kIndexMask = static_cast<std::uint32_t>(kRxCapacity) - 1U;
+  static constexpr std::uint32_t kRxMask = static_cast<std::uint32_t>(kRxCapacity) - 1U;
+  static constexpr std::uint32_t kTxMask = static_cast<std::uint32_t>(kTxCapacity) - 1U;
 
+  // Into a free mailbox if nothing waits before it, else behind the waiting frames.
   Status DoSend(const CanFrame& frame) override {
     FoldIsrCounters();
     if (bus_off()) {
       return Status::kBusOff;
     }
-    return controller_->Transmit(frame);
+    const std::uint32_t previous = controller_->MaskInterrupts();
+    const std::uint32_t head = tx_head_.load(std::memory_order_relaxed);
+    const std::uint32_t tail = tx_tail_.load(std::memory_order_acquire);
+    Status status = Status::kUnavailable;
+    if (head == tail) {
+      status = controller_->Transmit(frame);
+    }
+    if (status == Status::kUnavailable) {
+      if (head - tail == static_cast<std::uint32_t>(kTxCapacity)) {
+        controller_->UnmaskInterrupts(previous);
+        return Status::kUnavailable;  // counted as a TX overrun by CanBus::Send
+      }
+      tx_queue_[head & kTxMask] = frame;
+      tx_head_.store(head + 1, std::memory_order_release);
+      status = Status::kOk;
+    }
+    controller_->UnmaskInterrupts(previous);
+    return status;
   }
 
   // Waits by sleeping between interrupts; the deadline [us] is on the board's clock.
@@ -81,7 +137,7 @@ class McuCanBus final : public CanBus {
       FoldIsrCounters();
       const std::uint32_t tail = tail_.load(std::memory_order_relaxed);
       if (head_.load(std::memory_order_acquire) != tail) {
-        *frame = queue_[tail & kIndexMask];
+        *frame = queue_[tail & kRxMask];
         tail_.store(tail + 1, std::memory_order_release);
         return Status::kOk;
       }
@@ -91,7 +147,23 @@ class McuCanBus final : public CanBus {
       if (clock_->NowMicros() >= deadline_us) {
         return Status::kTimeout;
       }
-      controller_->WaitForInterrupt();
+      SleepUnless([this, tail] { return head_.load(std::memory_order_acquire) != tail; });
+    }
+  }
+
+  Status DoFlush(std::uint64_t deadline_us) override {
+    for (;;) {
+      FoldIsrCounters();
+      if (bus_off()) {
+        return Status::kBusOff;
+      }
+      if (TransmitDone()) {
+        return Status::kOk;
+      }
+      if (clock_->NowMicros() >= deadline_us) {
+        return Status::kTimeout;
+      }
+      SleepUnless([this] { return TransmitDone(); });
     }
   }
 
@@ -99,10 +171,32 @@ class McuCanBus final : public CanBus {
     return controller_->ConfigureFilters(filters, count);
   }
 
+  Status DoRequestRecovery() override {
+    controller_->RequestBusOffRecovery();
+    return Status::kOk;
+  }
+
+  bool TransmitDone() const {
+    return tx_head_.load(std::memory_order_relaxed) == tx_tail_.load(std::memory_order_acquire) &&
+           controller_->TransmitIdle();
+  }
+
+  // The check that decides to sleep and the sleep itself, with interrupts masked: an interrupt
+  // after the check is pending, so WFI returns at once instead of sleeping past it.
+  template <typename Done>
+  void SleepUnless(Done&& done) {
+    const std::uint32_t previous = controller_->MaskInterrupts();
+    if (!done() && !bus_off()) {
+      controller_->WaitForInterrupt();
+    }
+    controller_->UnmaskInterrupts(previous);
+  }
+
   // The interrupt counts into atomics; the consumer side owns the plain counters.
   void FoldIsrCounters() {
     mutable_counters().rx_overruns += isr_overruns_.exchange(0, std::memory_order_relaxed);
     mutable_counters().error_frames += isr_error_frames_.exchange(0, std::memory_order_relaxed);
+    mutable_counters().tx_dropped += isr_tx_dropped_.exchange(0, std::memory_order_relaxed);
   }
 
   CanController* controller_;
@@ -110,8 +204,13 @@ class McuCanBus final : public CanBus {
   std::array<CanFrame, kRxCapacity> queue_{};
   std::atomic<std::uint32_t> head_{0};  // written by the interrupt only
   std::atomic<std::uint32_t> tail_{0};  // written by the consumer only
+  // The transmit queue: the loop writes tx_head_ (with interrupts masked), the interrupts tx_tail_.
+  std::array<CanFrame, kTxCapacity> tx_queue_{};
+  std::atomic<std::uint32_t> tx_head_{0};
+  std::atomic<std::uint32_t> tx_tail_{0};
   std::atomic<std::uint32_t> isr_overruns_{0};
   std::atomic<std::uint32_t> isr_error_frames_{0};
+  std::atomic<std::uint32_t> isr_tx_dropped_{0};
   std::atomic<bool> bus_off_{false};
 };
 
