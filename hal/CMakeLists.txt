@@ -20,6 +20,11 @@ add_library(exo_hal_mcu INTERFACE)
 target_include_directories(exo_hal_mcu INTERFACE backends/mcu/include)
 target_link_libraries(exo_hal_mcu INTERFACE exo_hal)
 
+# The serial CAN transport's line format (SLCAN): header-only, host and target.
+add_library(exo_hal_slcan INTERFACE)
+target_include_directories(exo_hal_slcan INTERFACE backends/slcan/include)
+target_link_libraries(exo_hal_slcan INTERFACE exo_hal)
+
 # Test doubles: the conformance suite (any backend) and FakeCanController (a CanController).
 add_library(exo_hal_testing INTERFACE)
 target_include_directories(exo_hal_testing INTERFACE testing/include)

@@ -25,6 +25,7 @@ exo_add_fuzzer(fuzz_mit_reply SOURCES fuzz_mit_reply.cpp LIBRARIES exo_drivers)
 exo_add_fuzzer(fuzz_mit_command SOURCES fuzz_mit_command.cpp LIBRARIES exo_drivers)
 exo_add_fuzzer(fuzz_rft SOURCES fuzz_rft.cpp LIBRARIES exo_drivers)
 exo_add_fuzzer(fuzz_sync SOURCES fuzz_sync.cpp LIBRARIES exo_drivers)
+exo_add_fuzzer(fuzz_slcan SOURCES fuzz_slcan.cpp LIBRARIES exo_hal_slcan)
 # The parser's source is compiled into the fuzzer so that it is instrumented with it.
 get_target_property(exo_scenario_sources exo_scenario SOURCES)
 get_target_property(exo_scenario_dir exo_scenario SOURCE_DIR)

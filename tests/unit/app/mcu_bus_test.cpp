@@ -48,7 +48,8 @@ std::vector<std::pair<std::uint32_t, bool>> StopFrames(std::initializer_list<std
 
 }  // namespace
 
-TEST_CASE("the safe stop reaches every actuator behind three transmit mailboxes", "[unit][app][can]") {
+TEST_CASE("the safe stop reaches every actuator behind three transmit mailboxes",
+          "[unit][app][can]") {
   TwoBuses buses;
   exo::app::BusSchedule<float> schedule(buses.firmware_side(), &buses.clock);
   REQUIRE(schedule.Configure(exo::drivers::BusLayout{}, 300) == Status::kOk);
@@ -108,6 +109,6 @@ TEST_CASE("the loop starts bus-off recovery after its hold-off, and again while 
   CHECK(exo::app::LoopConfig{}.bus_off_recovery_ticks == 100);
   config.bus_off_recovery_ticks = 0;
   CHECK(loop.Configure(config, exo::control::ControllerKind::kGravity,
-                       exo::model::MakeExoChain<double>().Cast<float>(), {}) ==
-        Status::kInvalidArgument);
+                       exo::model::MakeExoChain<double>().Cast<float>(),
+                       {}) == Status::kInvalidArgument);
 }
