@@ -2,10 +2,10 @@
 // The SLCAN line format: the Lawicel format's examples encode and decode as written, every frame
 // kind and length round-trips, and every malformed line is counted and dropped without losing
 // the next one.
-#include "exo/hal/slcan_codec.hpp"
-
 #include <catch2/catch.hpp>
 #include <string>
+
+#include "exo/hal/slcan_codec.hpp"
 
 using exo::Status;
 using exo::hal::CanFrame;
@@ -39,7 +39,8 @@ CanFrame Frame(std::uint32_t id, std::uint8_t dlc, bool extended, bool remote,
   f.extended = extended;
   f.remote = remote;
   if (!remote) {
-    for (int i = 0; i < dlc; ++i) f.data[static_cast<std::size_t>(i)] = data[static_cast<std::size_t>(i)];
+    for (int i = 0; i < dlc; ++i)
+      f.data[static_cast<std::size_t>(i)] = data[static_cast<std::size_t>(i)];
   }
   return f;
 }
@@ -60,7 +61,9 @@ TEST_CASE("SLCAN: the format's own lines encode and decode as written", "[unit][
   const Row rows[] = {
       {Frame(0x123, 0, false, false), "t1230\r"},
       {Frame(0x456, 3, false, false, {0x11, 0x22, 0x33}), "t4563112233\r"},
-      {Frame(0x7FF, 8, false, false, {0, 1, 2, 3, 0xFC, 0xFD, 0xFE, 0xFF}), "t7FF80001020" "3FCFDFEFF\r"},
+      {Frame(0x7FF, 8, false, false, {0, 1, 2, 3, 0xFC, 0xFD, 0xFE, 0xFF}),
+       "t7FF80001020"
+       "3FCFDFEFF\r"},
       {Frame(0x12ABCDEF, 2, true, false, {0xAA, 0x55}), "T12ABCDEF2AA55\r"},
       {Frame(0x123, 4, false, true), "r1234\r"},
       {Frame(0x1FFFFFFF, 0, true, true), "R1FFFFFFF0\r"},
@@ -93,7 +96,8 @@ TEST_CASE("SLCAN: every kind, length and ID limit round-trips", "[unit][can][hal
         if (id > (extended ? exo::hal::kExtendedIdMask : exo::hal::kStandardIdMask)) continue;
         for (std::uint8_t dlc = 0; dlc <= 8; ++dlc) {
           std::array<std::uint8_t, 8> data{};
-          for (int i = 0; i < 8; ++i) data[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(37 * i + dlc + id);
+          for (int i = 0; i < 8; ++i)
+            data[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(37 * i + dlc + id);
           const CanFrame f = Frame(id, dlc, extended, remote, data);
           int malformed = 0;
           const auto frames = Decode(decoder, Encode(f), &malformed);
@@ -108,7 +112,8 @@ TEST_CASE("SLCAN: every kind, length and ID limit round-trips", "[unit][can][hal
   CHECK(decoder.malformed() == 0);
 }
 
-TEST_CASE("SLCAN: invalid frames do not encode, lines that do not fit are refused", "[unit][can][hal]") {
+TEST_CASE("SLCAN: invalid frames do not encode, lines that do not fit are refused",
+          "[unit][can][hal]") {
   char line[exo::hal::kSlcanMaxLine];
   CHECK(exo::hal::EncodeSlcan(Frame(0x800, 0, false, false), line, sizeof line) == 0);
   CHECK(exo::hal::EncodeSlcan(Frame(0x20000000, 0, true, false), line, sizeof line) == 0);
@@ -120,18 +125,20 @@ TEST_CASE("SLCAN: invalid frames do not encode, lines that do not fit are refuse
   CHECK(exo::hal::EncodeSlcan(Frame(0x1, 8, true, false), line, sizeof line) == 27);
 }
 
-TEST_CASE("SLCAN: a malformed line is counted and dropped, the next one decodes", "[unit][can][hal]") {
+TEST_CASE("SLCAN: a malformed line is counted and dropped, the next one decodes",
+          "[unit][can][hal]") {
   const char* bad[] = {
-      "x1230",           // no such kind
-      "t12G1FF",         // not hex
-      "t1239",           // length 9
-      "t12311",          // length 3, one byte
-      "t12311223344",    // length 3, four bytes
-      "t800" "0",        // an 11-bit ID beyond 0x7FF
-      "T200000000",      // a 29-bit ID beyond 0x1FFFFFFF
-      "t12",             // cut short
-      "r12300",          // a remote frame with data digits
-      "t4563112233EA5",  // a 3-digit timestamp
+      "x1230",         // no such kind
+      "t12G1FF",       // not hex
+      "t1239",         // length 9
+      "t12311",        // length 3, one byte
+      "t12311223344",  // length 3, four bytes
+      "t800"
+      "0",                                  // an 11-bit ID beyond 0x7FF
+      "T200000000",                         // a 29-bit ID beyond 0x1FFFFFFF
+      "t12",                                // cut short
+      "r12300",                             // a remote frame with data digits
+      "t4563112233EA5",                     // a 3-digit timestamp
       "t45631122334455667788990011223344",  // longer than any line
   };
   SlcanDecoder decoder;
