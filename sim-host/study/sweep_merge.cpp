@@ -390,7 +390,7 @@ bool WritePlots(const std::string& dir, const Header& h,
          << ": mean percentile of the worst 5 % (by peak force) minus 0.5'\nset xlabel ''\n"
          << "set ylabel 'high values: > 0'\nset yrange [-0.5:0.5]\nset style data histogram\n"
          << "set style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
-         << "set xtics rotate by -30\nset key top right\n"
+         << "set xtics rotate by -30\nset bmargin 7\nset rmargin 8\nset key top right\n"
          << "plot for [i=2:" << h.controllers.size() + 1 << "] '" << data
          << "/worst_parameters.dat' using i:xtic(1) title columnheader(i)\n";
     }
