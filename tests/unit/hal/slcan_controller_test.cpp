@@ -15,8 +15,8 @@ namespace {
 
 // A UART with a one-byte transmit register and a receive register the peer fills.
 struct FakeUart {
-  std::string wire_out;          // what the peer has read
-  std::deque<std::uint8_t> rx;   // what the peer has sent, not yet read by the controller
+  std::string wire_out;         // what the peer has read
+  std::deque<std::uint8_t> rx;  // what the peer has sent, not yet read by the controller
   bool tx_full = false;
   std::uint8_t tx_register = 0;
   bool tx_interrupt = false;
@@ -96,7 +96,8 @@ TEST_CASE("SLCAN controller: a burst longer than its line buffers leaves in orde
   Node node;
   std::string expected;
   for (int k = 0; k < 8; ++k) {  // three line buffers, five frames in the backend's queue
-    const CanFrame f = Frame(0x100 + static_cast<std::uint32_t>(k), static_cast<std::uint8_t>(k), 0xA0);
+    const CanFrame f =
+        Frame(0x100 + static_cast<std::uint32_t>(k), static_cast<std::uint8_t>(k), 0xA0);
     REQUIRE(node.bus.Send(f) == Status::kOk);
     expected += Line(f);
   }
@@ -123,6 +124,7 @@ TEST_CASE("SLCAN controller: received lines become frames, filtered; bad lines a
   REQUIRE(node.bus.Receive(&got, node.clock.NowMicros() + 1000) == Status::kOk);
   CHECK(got.dlc == 1);
   CHECK(got.data[0] == 0xAB);
-  CHECK(node.bus.Receive(&got, node.clock.NowMicros() + 1000) == Status::kTimeout);  // 0x456 filtered
+  CHECK(node.bus.Receive(&got, node.clock.NowMicros() + 1000) ==
+        Status::kTimeout);  // 0x456 filtered
   CHECK(node.controller.malformed_lines() == 1);
 }

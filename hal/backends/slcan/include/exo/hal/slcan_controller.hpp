@@ -90,7 +90,8 @@ class SlcanController final : public CanController {
     // Bounded: at most every byte of every line.
     for (int guard = 0; guard < kLines * kSlcanMaxLine && busy_ > 0; ++guard) {
       Line& line = lines_[static_cast<std::size_t>(head_)];
-      if (!uart_->TryWrite(static_cast<std::uint8_t>(line.text[static_cast<std::size_t>(line.sent)]))) {
+      if (!uart_->TryWrite(
+              static_cast<std::uint8_t>(line.text[static_cast<std::size_t>(line.sent)]))) {
         break;
       }
       if (++line.sent == line.length) {
