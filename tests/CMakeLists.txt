@@ -105,8 +105,8 @@ set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RUN_SERIAL ON
 # Population sweeps (docs/results.md): the engines (one process, GNU parallel, a Slurm array on a
 # one-node cluster of scripts/slurm-up) give the same bytes; a killed shard is found and resumed.
 add_test(NAME sweep-engines COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep/sweep_engines_test ${CMAKE_BINARY_DIR})
-set_tests_properties(sweep-engines PROPERTIES LABELS sweep TIMEOUT 600 RUN_SERIAL ON
-  PASS_REGULAR_EXPRESSION "sweep: 11 passed, 0 failed")
+set_tests_properties(sweep-engines PROPERTIES LABELS sweep TIMEOUT 600
+  PASS_REGULAR_EXPRESSION "sweep: 12 passed, 0 failed")
 exo_add_unit_test(sweep_test SOURCES unit/study/sweep_test.cpp LIBRARIES exo_study)
 target_compile_definitions(sweep_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios"
   EXO_SWEEP_DIR="${PROJECT_SOURCE_DIR}/sim-host/sweeps")

@@ -104,8 +104,14 @@ exo_cli_case(sweep-case-range 2 "--case 64: the sweep has 64 cases" ${study} swe
   --sweep ${ci_sweep} --case 64 --controller gravity --out ${CMAKE_CURRENT_BINARY_DIR}/unused)
 exo_cli_case(merge-missing-shard 2 "nothing.jsonl: cannot open shard file" ${study} merge
   --out ${CMAKE_CURRENT_BINARY_DIR}/unused ${CMAKE_CURRENT_BINARY_DIR}/nothing.jsonl)
-exo_cli_case(tune-sweep 0 "^tune: gravity 1 evaluations, objective [0-9.e+-]+ .*worst:peak_force, trips [0-9]+ \\(defaults [0-9]+\\)$"
-  ${study} tune --sweep ${ci_sweep} --controller gravity --objective worst:peak_force --budget 1)
+# Tuning runs every case per evaluation: a 3-case cut of the CI sweep keeps it to seconds.
+file(READ ${ci_sweep} ci_sweep_text)
+string(REPLACE "count = 64" "count = 3" tune_sweep_text "${ci_sweep_text}")
+string(REPLACE "../../sim-host/scenarios" "${scenarios}" tune_sweep_text "${tune_sweep_text}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/tune_sweep.toml "${tune_sweep_text}")
+exo_cli_case(tune-sweep 0 "^tune: passivity 2 evaluations, objective [0-9.e+-]+ .*worst:peak_force, trips [0-9]+ \\(defaults [0-9]+\\)$"
+  ${study} tune --sweep ${CMAKE_CURRENT_BINARY_DIR}/tune_sweep.toml --controller passivity
+  --objective worst:peak_force --budget 2)
 exo_cli_case(tune-sweep-objective 2 "STAT must be median, mean, p95 or worst" ${study} tune
   --sweep ${ci_sweep} --controller passivity --objective p50:ise --budget 1)
 exo_cli_case(tune-sweep-and-scenario 2 "excludes" ${study} tune --sweep ${ci_sweep}

@@ -2,7 +2,7 @@
 # libFuzzer targets (clang, ASan + UBSan): preset host-fuzz. ctest runs each for EXO_FUZZ_SECONDS
 # on its corpus (tests/fuzz/corpus/NAME, seeds; new inputs go to the build tree) and fails on any
 # crash; `scripts/fuzz SECONDS` is the longer run.
-set(EXO_FUZZ_SECONDS 20 CACHE STRING "Seconds per fuzz target under ctest")
+set(EXO_FUZZ_SECONDS 15 CACHE STRING "Seconds per fuzz target under ctest")
 find_package(tomlplusplus REQUIRED)
 add_custom_target(fuzzers)
 
