@@ -40,6 +40,10 @@ if(NOT EXO_TARGET_IS_MCU)
   target_include_directories(exo_hal_host INTERFACE backends/host/include)
   target_link_libraries(exo_hal_host INTERFACE exo_hal)
 
+  # The host end of the serial CAN transport (exo-plant against a board image in QEMU).
+  add_library(exo_hal_slcan_socket STATIC backends/slcan/src/slcan_socket_bus.cpp)
+  target_link_libraries(exo_hal_slcan_socket PUBLIC exo_hal_slcan PRIVATE exo_fw_flags)
+
   add_library(exo_hal_socketcan STATIC backends/socketcan/src/socketcan_bus.cpp)
   target_include_directories(exo_hal_socketcan PUBLIC backends/socketcan/include)
   target_link_libraries(exo_hal_socketcan PUBLIC exo_hal exo_hal_host PRIVATE exo_fw_flags)

@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: MIT
 // exo-study: closed-loop runs of the firmware against the plant, in process.
 //   exo-study run --scenario FILE --controller NAME --out DIR [--scalar double|float|fixed]
+//       [--duration S] [--candump FILE]
 //       timeseries.csv, metrics.json and plots (PNG, via gnuplot) in DIR
+//   exo-study compare A B [--tolerance 0.01] [--frame-ticks 1000]
+//       two runs' metrics.json (ise, ce, max_command_nm) and frames.candump side by side; exit 1
+//       if a metric differs by more than the tolerance or a frame differs
 //   exo-study paper --out DIR [--scenarios DIR] [--budget N] [--threads N] [--no-plots]
 //       every controller on s1-s3 with default and tuned gains; DIR/results.md
 //   exo-study endurance --out DIR [--scenario FILE] [--threads N] [--csv-every N] [--no-plots]
@@ -23,6 +27,7 @@
 #include <string>
 
 #include "closed_loop.hpp"
+#include "compare.hpp"
 #include "endurance.hpp"
 #include "exo/boards/device_file.hpp"
 #include "exo/scenario/scenario.hpp"
@@ -74,13 +79,14 @@ void ParseShard(const std::string& text, std::size_t* shard, std::size_t* shards
 
 int Run(const exo::study::Scenario& scenario, const std::string& controller, const std::string& out,
         const std::string& truth, const std::string& scalar, int csv_every, bool study_limits,
-        const std::string& device_path) {
+        const std::string& device_path, const std::string& candump = "") {
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
   options.scalar = scalar == "fixed" ? exo::study::RunScalar::kFixed
                                      : (scalar == "float" ? exo::study::RunScalar::kFloat
                                                           : exo::study::RunScalar::kDouble);
   options.truth_path = truth;
+  options.candump_path = candump;
   if (!device_path.empty()) {
     options.device = exo::boards::LoadDevice(device_path);
   }
@@ -132,6 +138,33 @@ int Run(const exo::study::Scenario& scenario, const std::string& controller, con
   return result.finite ? 0 : 1;
 }
 
+// `a` against `b` (the reference): the metrics, then the frames of the first `frame_ticks` ticks.
+int Compare(const std::string& a, const std::string& b, double tolerance, long frame_ticks) {
+  bool ok = true;
+  for (const auto& d : exo::study::CompareMetrics(a + "/metrics.json", b + "/metrics.json",
+                                                  {"ise", "ce", "max_command_nm"})) {
+    const bool within = d.relative <= tolerance;
+    ok = ok && within;
+    std::printf("compare: %-14s %.9g vs %.9g: %.3g %% %s\n", d.key.c_str(), d.a, d.b,
+                100 * d.relative, within ? "ok" : "beyond the tolerance");
+  }
+  if (frame_ticks > 0) {
+    const auto frames =
+        exo::study::CompareFrames(a + "/frames.candump", b + "/frames.candump", frame_ticks);
+    std::printf(
+        "compare: frames of %ld ticks: %ld compared, %ld equal, %ld differ in the torque field "
+        "only (at most %d LSB), %ld otherwise\n",
+        frame_ticks, frames.frames, frames.equal, frames.torque_only, frames.max_torque_lsb,
+        frames.other);
+    for (const std::string& line : frames.first_differences) {
+      std::printf("compare:   %s\n", line.c_str());
+    }
+    ok = ok && frames.frames > 0 && frames.equal == frames.frames;
+  }
+  std::printf("compare: %s\n", ok ? "same" : "DIFFERENT");
+  return ok ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -156,10 +189,31 @@ int main(int argc, char** argv) {
   std::string device_path;
   run->add_option("--device", device_path,
                   "Device description (TOML; default: the compiled-in device)");
+  double run_duration_s = 0;
+  run->add_option("--duration", run_duration_s,
+                  "Run this long instead of the scenario's duration [s]")
+      ->check(CLI::Range(0.001, 86400.0));
+  std::string candump;
+  run->add_option("--candump", candump,
+                  "Log every frame the plant receives here (candump -L, as exo-plant --candump)");
   bool study_limits = false;
   run->add_flag("--study-limits", study_limits,
                 "The device's motion checks and walls off, for the paper's gains (metrics.json "
                 "says limits: study)");
+  CLI::App* compare = app.add_subcommand(
+      "compare", "Two runs side by side: metrics within a tolerance, frames bit for bit");
+  std::vector<std::string> compare_dirs;
+  double tolerance = 0.01;
+  long frame_ticks = 1000;
+  compare->add_option("runs", compare_dirs, "Two output folders: metrics.json, frames.candump")
+      ->required()
+      ->expected(2);
+  compare
+      ->add_option("--tolerance", tolerance,
+                   "Largest relative difference of ise, ce, max_command_nm")
+      ->check(CLI::Range(0.0, 1.0));
+  compare->add_option("--frame-ticks", frame_ticks, "Compare the frames of this many ticks")
+      ->check(CLI::NonNegativeNumber);
   exo::study::PaperOptions paper_options;
   CLI::App* paper =
       app.add_subcommand("paper", "Every controller on s1-s3, default and tuned gains, results.md");
@@ -236,8 +290,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (run->parsed()) {
-      return Run(exo::study::LoadScenario(scenario), controller, out, truth, scalar, csv_every,
-                 study_limits, device_path);
+      exo::study::Scenario file = exo::study::LoadScenario(scenario);
+      if (run_duration_s > 0) file.duration_s = run_duration_s;
+      return Run(file, controller, out, truth, scalar, csv_every, study_limits, device_path,
+                 candump);
+    }
+    if (compare->parsed()) {
+      return Compare(compare_dirs[0], compare_dirs[1], tolerance, frame_ticks);
     }
     if (paper->parsed()) {
       paper_options.plots = !no_plots;

@@ -2,6 +2,7 @@
 #include "closed_loop.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #include "exo/hal/clock.hpp"
 #include "exo/hal/loopback_can.hpp"
 #include "exo/model/exo_model.hpp"
+#include "exo/plant/candump.hpp"
 #include "exo/plant/plant_peer.hpp"
 #include "exo/plant/truth_log.hpp"
 
@@ -228,9 +230,39 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
       [&scenario](double t) { return scenario.VoluntaryForce(t); }, options.substeps,
       scenario.faults);
 
+  hal::VirtualClock clock;
+  // The frames the plant receives, logged on their way in when asked.
+  struct LoggingPort final : hal::FrameHandler {
+    void OnFrame(const hal::CanFrame& frame) override {
+      hal::CanFrame stamped = frame;
+      stamped.timestamp_ns = clock->NowMicros() * 1000U;
+      plant::WriteCandumpLine(log, interface, stamped);
+      next->OnFrame(frame);
+    }
+    std::FILE* log = nullptr;
+    const char* interface = nullptr;
+    hal::FrameHandler* next = nullptr;
+    hal::VirtualClock* clock = nullptr;
+  };
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> candump(nullptr, &std::fclose);
+  std::array<LoggingPort, app::kMaxBuses> logging;
+  std::array<hal::FrameHandler*, app::kMaxBuses> plant_ports = {peer.port(0), peer.port(1)};
+  if (!options.candump_path.empty()) {
+    candump.reset(std::fopen(options.candump_path.c_str(), "w"));
+    if (!candump) {
+      throw std::runtime_error("cannot write " + options.candump_path);
+    }
+    for (int b = 0; b < app::kMaxBuses; ++b) {
+      logging[b].log = candump.get();
+      logging[b].interface = b == 0 ? "vcan0" : "vcan1";
+      logging[b].next = peer.port(b);
+      logging[b].clock = &clock;
+      plant_ports[b] = &logging[b];
+    }
+  }
   std::array<hal::LoopbackMedium, app::kMaxBuses> media;
   hal::LoopbackNode fw0(&media[0]), fw1(&media[1]);
-  hal::LoopbackNode plant0(&media[0], peer.port(0)), plant1(&media[1], peer.port(1));
+  hal::LoopbackNode plant0(&media[0], plant_ports[0]), plant1(&media[1], plant_ports[1]);
   (void)media[0].Attach(&fw0);
   (void)media[0].Attach(&plant0);
   (void)media[1].Attach(&fw1);
@@ -245,7 +277,6 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
     peer.OnAdvance([&] { truth.Write(plant, peer.held_torque()); });
   }
 
-  hal::VirtualClock clock;
   RunResult result;
   result.study_limits = options.study_limits;
   switch (options.controller) {

@@ -100,6 +100,8 @@ struct RunOptions {
   bool study_limits = false;
   bool end_at_fault = false;  // a run that trips ends with the tick of the trip
   std::string truth_path;     // if set: the plant's ground-truth log (plant/truth_log.hpp)
+  // If set: every frame the plant receives, as candump -L lines on vcan0/vcan1 (plant/candump.hpp)
+  std::string candump_path;
   // Called after every tick with the firmware's report and the plant (fault tests observe here).
   std::function<void(const app::TickReport&, const plant::PlantPeer&)> on_tick;
   // If set and non-zero (a signal handler's flag): the run ends early, with the safe stop.

@@ -112,11 +112,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   // Only what the firmware listens to: replies, the sensor's data, nothing else.
-  const exo::hal::CanFilter motor_bus[] = {{0x000, 0x7FF, false}};
-  const exo::hal::CanFilter sensor_bus[] = {
-      {0x000, 0x7FF, false}, {0x001, 0x7FF, false}, {0x002, 0x7FF, false}};
-  (void)buses[0].SetFilters(motor_bus, 1);
-  (void)buses[1].SetFilters(sensor_bus, 3);
+  for (int b = 0; b < 2; ++b) {
+    exo::hal::CanFilter filters[exo::drivers::BusLayout::kMaxReceiveFilters];
+    (void)buses[b].SetFilters(filters, device.layout.ReceiveFilters(b, filters));
+  }
 
   exo::app::LoopConfig config;
   config.device = device;

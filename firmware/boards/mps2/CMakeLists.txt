@@ -23,7 +23,7 @@ target_compile_definitions(exo_board_scalar INTERFACE
 target_link_libraries(exo_board_scalar INTERFACE exo_core)
 
 # The firmware image: the composition root with the production controller.
-exo_add_image(exo-fw-mps2 SOURCES firmware_main.cpp LIBRARIES exo_app exo_hal_mcu exo_board_scalar)
+exo_add_image(exo-fw-mps2 SOURCES firmware_main.cpp LIBRARIES exo_app exo_hal_mcu exo_hal_slcan exo_board_scalar)
 add_test(NAME board-firmware-safe-state COMMAND exo-fw-mps2)
 set_tests_properties(board-firmware-safe-state PROPERTIES LABELS target TIMEOUT 300
   PASS_REGULAR_EXPRESSION "firmware: safe state reached")

@@ -8,6 +8,7 @@ namespace exo::target {
 namespace {
 
 constexpr int kSysWrite0 = 0x04;
+constexpr int kSysGetCmdline = 0x15;
 constexpr int kSysExitExtended = 0x20;
 constexpr std::uint32_t kAdpStoppedApplicationExit = 0x20026;
 
@@ -29,6 +30,19 @@ char* FormatUnsigned(std::uint64_t value, char* end) {
 }
 
 }  // namespace
+
+int CommandLine(char* buffer, int capacity) {
+  if (capacity < 1) return -1;
+  struct {
+    char* buffer;
+    int length;
+  } block{buffer, capacity};
+  if (SemihostCall(kSysGetCmdline, &block) != 0) {
+    buffer[0] = '\0';
+    return -1;
+  }
+  return block.length;
+}
 
 void Print(const char* text) {
   SemihostCall(kSysWrite0, text);

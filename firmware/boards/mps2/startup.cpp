@@ -1,13 +1,16 @@
 // SPDX-License-Identifier: MIT
-// Reset and fault vectors of the MPS2 images under QEMU. Runs main() and reports its return value
-// as the exit status over semihosting, so ctest sees a failing target check as a failing test.
+// Reset, fault and interrupt vectors of the MPS2 images under QEMU. Paints the main stack (for its
+// high-water mark), runs main() and reports its return value as the exit status over semihosting,
+// so ctest sees a failing target check as a failing test.
 #include <cstdint>
 
 #include "exo/target/semihost.hpp"
+#include "exo/target/stack_watermark.hpp"
 
 extern "C" {
 extern std::uint32_t __bss_start;
 extern std::uint32_t __bss_end;
+extern std::uint32_t __stack_bottom;
 extern std::uint32_t __stack_top;
 extern void (*__init_array_start[])();
 extern void (*__init_array_end[])();
@@ -16,6 +19,42 @@ int main();
 void Reset_Handler();
 void SysTick_Handler();
 [[noreturn]] void ExoStartup();
+
+// External interrupts 0-31 (the MPS2 FPGA images' peripherals): an image defines the handlers of
+// the interrupts it enables; any other one that fires is a bug.
+void ExoUnexpectedIrq();  // never returns: it ends the run
+void Irq0_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq1_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq2_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq3_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq4_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq5_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq6_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq7_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq8_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq9_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq10_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq11_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq12_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq13_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq14_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq15_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq16_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq17_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq18_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq19_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq20_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq21_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq22_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq23_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq24_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq25_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq26_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq27_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq28_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq29_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq30_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
+void Irq31_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
 
 // C++ runtime hooks: static destructors never run on an MCU, pure virtual calls are a bug.
 void* __dso_handle = nullptr;
@@ -47,6 +86,36 @@ namespace {
 
 }  // namespace
 
+extern "C" void ExoUnexpectedIrq() {
+  UnexpectedInterrupt();
+}
+
+namespace exo::target {
+
+// Every word of the stack below the reset handler's frame holds the pattern until something
+// writes it; 64 bytes are left for ExoStartup's own frame.
+void PaintStack() {
+  std::uint32_t* sp;
+  asm volatile("mov %0, sp" : "=r"(sp));
+  for (std::uint32_t* word = &__stack_bottom; word < sp - 16; ++word) {
+    *word = kStackPaint;
+  }
+}
+
+std::uint32_t StackHighWaterBytes() {
+  const std::uint32_t* word = &__stack_bottom;
+  while (word < &__stack_top && *word == kStackPaint) ++word;
+  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_top) -
+                                    reinterpret_cast<std::uintptr_t>(word));
+}
+
+std::uint32_t StackSizeBytes() {
+  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_top) -
+                                    reinterpret_cast<std::uintptr_t>(&__stack_bottom));
+}
+
+}  // namespace exo::target
+
 // The reset handler enables the FPU (if the core has one) before any compiled code can touch an
 // FP register, then continues in C++.
 extern "C" __attribute__((naked)) void Reset_Handler() {
@@ -63,6 +132,7 @@ extern "C" __attribute__((naked)) void Reset_Handler() {
 }
 
 extern "C" void ExoStartup() {
+  exo::target::PaintStack();
   for (std::uint32_t* word = &__bss_start; word < &__bss_end; ++word) {
     *word = 0;
   }
@@ -74,8 +144,8 @@ extern "C" void ExoStartup() {
 
 using Vector = void (*)();
 
-// Armv7-M exception table: initial stack pointer, then the 15 system exceptions.
-extern "C" __attribute__((section(".isr_vector"), used)) const Vector g_vector_table[16] = {
+// Armv7-M exception table: initial stack pointer, the 15 system exceptions, 32 interrupts.
+extern "C" __attribute__((section(".isr_vector"), used)) const Vector g_vector_table[16 + 32] = {
     reinterpret_cast<Vector>(&__stack_top),
     Reset_Handler,
     FaultHandler,  // NMI
@@ -92,4 +162,36 @@ extern "C" __attribute__((section(".isr_vector"), used)) const Vector g_vector_t
     nullptr,
     UnexpectedInterrupt,  // PendSV
     SysTick_Handler,
+    Irq0_Handler,
+    Irq1_Handler,
+    Irq2_Handler,
+    Irq3_Handler,
+    Irq4_Handler,
+    Irq5_Handler,
+    Irq6_Handler,
+    Irq7_Handler,
+    Irq8_Handler,
+    Irq9_Handler,
+    Irq10_Handler,
+    Irq11_Handler,
+    Irq12_Handler,
+    Irq13_Handler,
+    Irq14_Handler,
+    Irq15_Handler,
+    Irq16_Handler,
+    Irq17_Handler,
+    Irq18_Handler,
+    Irq19_Handler,
+    Irq20_Handler,
+    Irq21_Handler,
+    Irq22_Handler,
+    Irq23_Handler,
+    Irq24_Handler,
+    Irq25_Handler,
+    Irq26_Handler,
+    Irq27_Handler,
+    Irq28_Handler,
+    Irq29_Handler,
+    Irq30_Handler,
+    Irq31_Handler,
 };

@@ -41,13 +41,15 @@ exo::hal::VirtualClock* g_clock = nullptr;
 void (*g_tx_isr)() = nullptr;
 void (*g_rx_isr)() = nullptr;
 
-// The core: WFI lets one byte time pass (10 bits at 1 Mbaud), the peer reads the transmit
-// register, and the interrupts fire.
+// The core: WFI lets one byte time pass (10 bits at 1 Mbaud), or less if the deadline's timer
+// comes first; the peer reads the transmit register, and the interrupts fire.
 struct FakeCore {
   static std::uint32_t Mask() { return 0; }
   static void Restore(std::uint32_t) {}
-  static void Wait() {
-    g_clock->Advance(10);
+  static void Wait(std::uint64_t deadline_us) {
+    const std::uint64_t now_us = g_clock->NowMicros();
+    g_clock->Advance(
+        deadline_us <= now_us ? 0 : (deadline_us - now_us < 10 ? deadline_us - now_us : 10));
     if (g_uart->tx_full) {
       g_uart->wire_out.push_back(static_cast<char>(g_uart->tx_register));
       g_uart->tx_full = false;

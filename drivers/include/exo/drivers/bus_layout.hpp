@@ -8,6 +8,8 @@
 #include <cstdint>
 
 #include "exo/drivers/mit_actuator.hpp"
+#include "exo/drivers/rft_sensor.hpp"
+#include "exo/hal/can.hpp"
 
 namespace exo::drivers {
 
@@ -32,6 +34,19 @@ struct BusLayout {
     }
     return true;
   }
+
+  // The receive filters of `bus`: what the firmware listens to there (the actuators' replies, and
+  // the sensor's two frames on its bus), written to out[0, 3); returns their count.
+  int ReceiveFilters(int bus, hal::CanFilter* out) const {
+    int n = 0;
+    out[n++] = {kMitReplyId, hal::kStandardIdMask, false};
+    if (bus == sensor_bus) {
+      out[n++] = {kRftFirstId, hal::kStandardIdMask, false};
+      out[n++] = {kRftSecondId, hal::kStandardIdMask, false};
+    }
+    return n;
+  }
+  static constexpr int kMaxReceiveFilters = 3;
 
   // The joint of the n-th actuator on `bus` (in joint order), or -1.
   int NthActuatorOnBus(int bus, int n) const {

@@ -89,6 +89,9 @@ class PlantPeer {
   void AttachBus(int bus, hal::CanBus* node) { nodes_[bus] = node; }
   // Called after every physics advance (t(k-1) -> t(k)), e.g. to log the ground truth.
   void OnAdvance(std::function<void()> callback) { after_advance_ = std::move(callback); }
+  // Called at every new SYNC, after the advance (if any): the state at the start of tick k,
+  // t = k dt, which is what the in-process loop samples after its tick k.
+  void OnTickStart(std::function<void()> callback) { on_tick_start_ = std::move(callback); }
   // For transports that deliver frames themselves (SocketCAN): feed one received frame.
   void Feed(int bus, const hal::CanFrame& frame) { OnFrame(bus, frame); }
 
@@ -224,6 +227,9 @@ class PlantPeer {
     have_sync_ = true;
     last_sync_ = counter;
     ++syncs_;
+    if (on_tick_start_) {
+      on_tick_start_();
+    }
     if (sensor_running_ && !(FaultsActive() && faults_.sensor_silent)) {
       EmitSensorSample();
     }
@@ -328,6 +334,7 @@ class PlantPeer {
   std::array<Port, drivers::kMaxBuses> ports_;
   std::array<hal::CanBus*, drivers::kMaxBuses> nodes_{};
   std::function<void()> after_advance_;
+  std::function<void()> on_tick_start_;
   std::array<drivers::MitCommand, N> commands_{};
   std::array<bool, N> motor_mode_{};
   std::array<bool, N> ever_enabled_{};

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// PRIMASK on the Cortex-M: the mask the MCU CAN backend's check-and-sleep and transmit queue use.
-// A pending interrupt still ends WFI while PRIMASK is set; it runs at the unmask.
+// The Cortex-M core's interrupt control for the drivers: PRIMASK (the mask the MCU CAN backend's
+// check-and-sleep and transmit queue use; a pending interrupt still ends WFI while PRIMASK is set
+// and runs at the unmask), WFI, and the NVIC's enable bits (Armv7-M ARM, B3.4).
 #pragma once
 
 #include <cstdint>
@@ -20,6 +21,12 @@ inline void RestoreInterrupts(std::uint32_t previous) {
 
 inline void WaitForInterrupt() {
   asm volatile("dsb\n wfi" : : : "memory");
+}
+
+// Enables external interrupt `irq` (0-based, after the 16 system exceptions) in the NVIC.
+inline void EnableIrq(int irq) {
+  auto* iser = reinterpret_cast<volatile std::uint32_t*>(0xE000E100U);
+  iser[irq / 32] = 1U << (irq % 32);
 }
 
 }  // namespace exo::boards

@@ -1,41 +1,115 @@
 // SPDX-License-Identifier: MIT
-// The MPS2 boards' composition root: two CAN buses on the MCU backend over the board's CAN
-// peripherals, the SysTick clock, and the control loop in the board's scalar (float on the
-// Cortex-M4F, double on the M7, Q11.20 on the M3) with the production controller and the device's
-// bus layout and limits. Everything is a member: the image's RAM is this object, in .bss.
+// The MPS2 boards' composition root: the SysTick clock; two CAN buses on the MCU backend, each
+// carried as SLCAN over a CMSDK UART (QEMU emulates no CAN controller on these boards: UART0 is
+// bus 0, UART1 bus 1); and the control loop in the board's scalar (float on the Cortex-M4F,
+// double on the M7, Q11.20 on the M3) with the production controller and the device's bus layout
+// and limits. Everything is a member: the image's RAM is this object, in .bss. The image's
+// interrupt handlers call OnUartReceive/OnUartTransmit.
 #pragma once
 
 #include <array>
+#include <cstdint>
 
 #include "exo/app/control_loop.hpp"
 #include "exo/boards/board_scalar.hpp"
+#include "exo/boards/cmsdk_timer.hpp"
+#include "exo/boards/cmsdk_uart.hpp"
+#include "exo/boards/interrupt_mask.hpp"
 #include "exo/boards/systick_clock.hpp"
 #include "exo/hal/mcu_can.hpp"
+#include "exo/hal/slcan_controller.hpp"
 #include "exo/model/exo_model.hpp"
+#include "exo/target/cycle_counter.hpp"
 
 namespace exo::boards {
 
 inline constexpr control::ControllerKind kProductionController = control::ControllerKind::kAfitsmc;
 
+// The core's mask and sleep for the SLCAN transport. Wait() arms timer 0 for the deadline before
+// WFI, so that a reply that never comes ends the wait at its deadline; it keeps the SysTick counts
+// spent asleep, so that a tick's work can be told from its waiting for the bus.
+struct CortexMCore {
+  static std::uint32_t Mask() { return MaskInterrupts(); }
+  static void Restore(std::uint32_t previous) { RestoreInterrupts(previous); }
+  static void Wait(std::uint64_t deadline_us) {
+    const std::uint64_t before = target::CycleCounter::Ticks();
+    const std::uint64_t deadline = deadline_us * SysTickClock::kCountsPerMicrosecond;
+    if (deadline <= before) return;
+    const std::uint64_t counts = deadline - before;
+    timer().ArmOneShot(counts > 0xFFFFFFFFU ? 0xFFFFFFFFU : static_cast<std::uint32_t>(counts));
+    WaitForInterrupt();
+    timer().Disarm();
+    slept_ticks_ += target::CycleCounter::Ticks() - before;
+  }
+  static void OnTimerIrq() { timer().Disarm(); }
+  static std::uint64_t slept_ticks() { return slept_ticks_; }  // [SysTick counts] since reset
+
+ private:
+  static CmsdkTimer timer() { return CmsdkTimer(CmsdkTimer::kTimer0Base); }
+  inline static std::uint64_t slept_ticks_ = 0;
+};
+
+// The production configuration: the 1 kHz period, replies within 300 us of each poll round.
+inline app::LoopConfig RealTimeConfig() {
+  return app::LoopConfig{};
+}
+
+// Lockstep against a simulated plant (scripts/fil): the plant steps on SYNC, so the next tick
+// starts when the last one is done and a slow peer is waited for (a reply round's deadline is 1 s,
+// not 300 us) instead of being an overrun.
+inline app::LoopConfig LockstepConfig() {
+  app::LoopConfig config;
+  config.reply_timeout_us = 1000000;
+  config.device.limits.overrun_ticks = 0;
+  return config;
+}
+
 class Mps2Firmware {
  public:
   using Loop = app::ControlLoop<BoardScalar, control::kFirmwareReducers>;
+  using Transport = hal::SlcanController<CmsdkUart, CortexMCore>;
+  using Bus = hal::McuCanBus<16>;
 
-  // `can0`, `can1`: the peripheral drivers of bus 0 and bus 1.
-  Mps2Firmware(hal::CanController* can0, hal::CanController* can1)
-      : bus0_(can0, &clock_), bus1_(can1, &clock_), loop_({&bus0_, &bus1_}, &clock_) {}
+  Mps2Firmware()
+      : uarts_{CmsdkUart(CmsdkUart::BaseOf(0)), CmsdkUart(CmsdkUart::BaseOf(1))},
+        transports_{Transport(&uarts_[0], &clock_), Transport(&uarts_[1], &clock_)},
+        buses_{Bus(&transports_[0], &clock_), Bus(&transports_[1], &clock_)},
+        loop_({&buses_[0], &buses_[1]}, &clock_) {}
 
-  Status Configure() {
-    return loop_.Configure(app::LoopConfig{}, kProductionController,
-                           model::MakeExoChain<double>().Cast<BoardScalar>(), {});
+  // Configures the loop, then the transports, their filters and their interrupts.
+  Status Configure(const app::LoopConfig& config) {
+    const Status status = loop_.Configure(config, kProductionController,
+                                          model::MakeExoChain<double>().Cast<BoardScalar>(), {});
+    if (status != Status::kOk) return status;
+    for (int b = 0; b < app::kMaxBuses; ++b) {
+      transports_[b].Attach(&buses_[b]);
+      hal::CanFilter filters[drivers::BusLayout::kMaxReceiveFilters];
+      const int count = config.device.layout.ReceiveFilters(b, filters);
+      if (buses_[b].SetFilters(filters, count) != Status::kOk) return Status::kInvalidArgument;
+      uarts_[b].Enable();
+      EnableIrq(CmsdkUart::ReceiveIrq(b));
+      EnableIrq(CmsdkUart::TransmitIrq(b));
+    }
+    EnableIrq(CmsdkTimer::kTimer0Irq);
+    return Status::kOk;
   }
 
-  // The receive and status interrupts of bus b land here.
-  hal::McuCanBus<16>& bus(int b) { return b == 0 ? bus0_ : bus1_; }
+  // The UART interrupts of bus b.
+  void OnUartReceive(int b) {
+    uarts_[b].AcknowledgeRx();
+    transports_[b].OnUartRxIsr();
+  }
+  void OnUartTransmit(int b) {
+    uarts_[b].AcknowledgeTx();
+    transports_[b].OnUartTxIsr();
+  }
+
   Loop& loop() { return loop_; }
   hal::Clock& clock() { return clock_; }
+  const Bus& bus(int b) const { return buses_[b]; }
+  const Transport& transport(int b) const { return transports_[b]; }
 
-  // One period: the tick, then the wait for the next period's start [us].
+  // One real-time period: the tick, then the wait for the next period's start [us].
   app::TickReport TickAndWait(std::uint64_t period_start_us) {
     const app::TickReport report = loop_.Tick();
     clock_.SleepUntil(period_start_us + loop_.config().period_us);
@@ -44,8 +118,9 @@ class Mps2Firmware {
 
  private:
   SysTickClock clock_;
-  hal::McuCanBus<16> bus0_;
-  hal::McuCanBus<16> bus1_;
+  std::array<CmsdkUart, app::kMaxBuses> uarts_;
+  std::array<Transport, app::kMaxBuses> transports_;
+  std::array<Bus, app::kMaxBuses> buses_;
   Loop loop_;
 };
 

@@ -14,6 +14,9 @@ void PrintInt(std::int64_t value);
 void PrintDouble(double value, int significant = 10);
 // Prints value in fixed notation with `decimals` digits after the point (|value| < 9.2e18).
 void PrintFixed(double value, int decimals = 1);
+// The image's command line (QEMU: -semihosting-config ...,arg=A,arg=B gives "A B"), NUL-terminated
+// in buffer[0, capacity): its length, or -1 if the host gave none or it does not fit.
+int CommandLine(char* buffer, int capacity);
 // Ends the run; QEMU exits with `status` (0 = success).
 [[noreturn]] void Exit(int status);
 

@@ -39,9 +39,11 @@ class CanController {
   // restores; an interrupt raised meanwhile stays pending and runs at the unmask.
   virtual std::uint32_t MaskInterrupts() = 0;
   virtual void UnmaskInterrupts(std::uint32_t previous) = 0;
-  // Called with interrupts masked: sleeps until an interrupt is pending (WFI), or returns at
-  // once if one already is; the clock's tick interrupt bounds the sleep.
-  virtual void WaitForInterrupt() = 0;
+  // Called with interrupts masked: sleeps until an interrupt is pending (WFI) or the deadline
+  // [us, on the bus's clock] has come, or returns at once if one already is pending. A board
+  // arms a timer for the deadline: a wait for a reply that never comes must end at its
+  // deadline, not at whatever interrupt happens next.
+  virtual void WaitForInterrupt(std::uint64_t deadline_us) = 0;
   // Starts recovery from bus-off (128 x 11 recessive bits on the wire).
   virtual void RequestBusOffRecovery() = 0;
 
@@ -147,7 +149,8 @@ class McuCanBus final : public CanBus {
       if (clock_->NowMicros() >= deadline_us) {
         return Status::kTimeout;
       }
-      SleepUnless([this, tail] { return head_.load(std::memory_order_acquire) != tail; });
+      SleepUnless(deadline_us,
+                  [this, tail] { return head_.load(std::memory_order_acquire) != tail; });
     }
   }
 
@@ -163,7 +166,7 @@ class McuCanBus final : public CanBus {
       if (clock_->NowMicros() >= deadline_us) {
         return Status::kTimeout;
       }
-      SleepUnless([this] { return TransmitDone(); });
+      SleepUnless(deadline_us, [this] { return TransmitDone(); });
     }
   }
 
@@ -184,10 +187,10 @@ class McuCanBus final : public CanBus {
   // The check that decides to sleep and the sleep itself, with interrupts masked: an interrupt
   // after the check is pending, so WFI returns at once instead of sleeping past it.
   template <typename Done>
-  void SleepUnless(Done&& done) {
+  void SleepUnless(std::uint64_t deadline_us, Done&& done) {
     const std::uint32_t previous = controller_->MaskInterrupts();
     if (!done() && !bus_off()) {
-      controller_->WaitForInterrupt();
+      controller_->WaitForInterrupt(deadline_us);
     }
     controller_->UnmaskInterrupts(previous);
   }

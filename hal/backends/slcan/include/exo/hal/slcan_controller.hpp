@@ -10,7 +10,8 @@
 // is full), bool TxDone() (the transmitter holds no byte), bool TryRead(std::uint8_t*) (false:
 // nothing received), void SetTxInterrupt(bool).
 // `Core` gives the core's interrupt mask and sleep as static functions: std::uint32_t Mask(),
-// void Restore(std::uint32_t), void Wait() (WFI).
+// void Restore(std::uint32_t), void Wait(std::uint64_t deadline_us) (WFI, a timer armed for the
+// deadline on the clock given here).
 #pragma once
 
 #include <array>
@@ -71,7 +72,7 @@ class SlcanController final : public CanController {
   }
   std::uint32_t MaskInterrupts() override { return Core::Mask(); }
   void UnmaskInterrupts(std::uint32_t previous) override { Core::Restore(previous); }
-  void WaitForInterrupt() override { Core::Wait(); }
+  void WaitForInterrupt(std::uint64_t deadline_us) override { Core::Wait(deadline_us); }
   void RequestBusOffRecovery() override {}
 
   std::uint32_t malformed_lines() const { return decoder_.malformed(); }

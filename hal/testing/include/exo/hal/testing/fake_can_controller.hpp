@@ -108,8 +108,9 @@ class FakeCanController final : public CanController {
     }
   }
   // WFI: returns at once on a pending interrupt; otherwise sleeps to the next interrupt, which is
-  // the tick (the wire's completions happen then too).
-  void WaitForInterrupt() override {
+  // the tick (the wire's completions happen then too) or the deadline's timer, whichever comes
+  // first. One that has come already ends the sleep at once.
+  void WaitForInterrupt(std::uint64_t deadline_us) override {
     if (sleep_hook_ != nullptr) {
       void (*hook)(void*) = sleep_hook_;
       sleep_hook_ = nullptr;
@@ -118,13 +119,23 @@ class FakeCanController final : public CanController {
     if (pending_count_ > 0 || pending_transmit_complete_) {
       return;
     }
-    clock_->Advance(tick_us_);
+    const std::uint64_t now_us = clock_->NowMicros();
+    if (deadline_us <= now_us) {
+      ++deadline_wakes_;
+      return;
+    }
+    const std::uint64_t sleep_us =
+        deadline_us - now_us < tick_us_ ? deadline_us - now_us : tick_us_;
+    deadline_wakes_ += sleep_us < tick_us_ ? 1U : 0U;
+    clock_->Advance(sleep_us);
     CompleteTransmissions();
     peer_->CompleteTransmissions();
   }
   void RequestBusOffRecovery() override { ++recovery_requests_; }
 
   int recovery_requests() const { return recovery_requests_; }
+  // Sleeps the deadline's timer ended (before the tick would have).
+  std::uint32_t deadline_wakes() const { return deadline_wakes_; }
   std::uint32_t transmitted() const { return transmitted_; }
   std::uint32_t fifo_overruns() const { return fifo_overruns_; }
   bool masked() const { return masked_; }
@@ -147,6 +158,7 @@ class FakeCanController final : public CanController {
   bool down_ = false;
   bool stalled_ = false;
   int recovery_requests_ = 0;
+  std::uint32_t deadline_wakes_ = 0;
   std::uint32_t transmitted_ = 0;
   std::uint32_t fifo_overruns_ = 0;
 };
