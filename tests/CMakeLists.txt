@@ -114,6 +114,9 @@ exo_add_unit_test(dbc_test SOURCES unit/drivers/dbc_test.cpp LIBRARIES exo_drive
 target_compile_definitions(dbc_test PRIVATE EXO_DBC_DIR="${PROJECT_SOURCE_DIR}/drivers/dbc")
 
 exo_add_unit_test(slcan_test SOURCES unit/hal/slcan_test.cpp LIBRARIES exo_hal_slcan)
+exo_add_unit_test(slcan_socket_bus_test SOURCES unit/hal/slcan_socket_bus_test.cpp
+  LIBRARIES exo_hal_slcan_socket)
+exo_add_unit_test(compare_test SOURCES unit/study/compare_test.cpp LIBRARIES exo_study)
 exo_add_unit_test(slcan_controller_test SOURCES unit/hal/slcan_controller_test.cpp
   LIBRARIES exo_hal_slcan exo_hal_mcu)
 exo_add_unit_test(mcu_bus_test SOURCES unit/app/mcu_bus_test.cpp

@@ -58,9 +58,13 @@ endif()
 # exo_add_image(NAME SOURCES ... [LIBRARIES ...]): a target image that runs under QEMU through
 # CMAKE_CROSSCOMPILING_EMULATOR semantics (the CROSSCOMPILING_EMULATOR property).
 function(exo_add_image name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
+  cmake_parse_arguments(ARG "" "STACK_BYTES" "SOURCES;LIBRARIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE exo_target_runtime exo_fw_flags ${ARG_LIBRARIES})
+  if(ARG_STACK_BYTES)
+    # The main stack's size (mps2.ld's default: 64 KiB, for the tests and benchmarks).
+    target_link_options(${name} PRIVATE LINKER:--defsym=__exo_stack_size=${ARG_STACK_BYTES})
+  endif()
   target_link_options(${name} PRIVATE LINKER:-Map=$<TARGET_FILE:${name}>.map)
   set_target_properties(${name} PROPERTIES SUFFIX ".elf" CROSSCOMPILING_EMULATOR "${EXO_QEMU_RUN}")
 endfunction()

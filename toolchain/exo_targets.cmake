@@ -19,8 +19,10 @@ add_library(exo_embedded INTERFACE)
 target_compile_options(exo_embedded INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti -fno-threadsafe-statics>
   -ffunction-sections -fdata-sections
-  # The compensated (Kahan) sums of the fractional operators must survive optimisation.
-  -fno-fast-math)
+  # The compensated (Kahan) sums of the fractional operators must survive optimisation, and a
+  # board computes what the host computes: no fused multiply-add the source did not write
+  # (firmware in the loop compares the image's frames with the host's bit for bit).
+  -fno-fast-math -ffp-contract=off)
 if(EXO_TARGET_IS_MCU)
   # No function may take more than 8 KiB of the 64 KiB main stack (toolchain/boards/mps2/mps2.ld);
   # a double-precision model evaluation with its kinematics takes about 3 KiB.

@@ -276,6 +276,9 @@ int main(int argc, char** argv) {
     std::printf("exo-plant: faults injected from %.3f s: %u frames lost, %u garbage frames\n",
                 scenario.faults.start_s, peer.dropped_frames(), peer.injected_frames());
   }
+  if (peer.all_motors_released()) {
+    std::printf("exo-plant: all actuators released (motor mode entered, then left)\n");
+  }
   if (serial) {
     std::printf("exo-plant: %u / %u malformed SLCAN lines\n", serial_buses[0].malformed_lines(),
                 serial_buses[1].malformed_lines());

@@ -21,11 +21,11 @@ std::vector<MetricDifference> CompareMetrics(const std::string& a_path, const st
                                              const std::vector<std::string>& keys);
 
 struct FrameComparison {
-  long frames = 0;          // compared, both buses
-  long equal = 0;           // bit-identical
-  long torque_only = 0;     // MIT commands that differ in the torque field alone
-  int max_torque_lsb = 0;   // the largest such difference [torque field LSB]
-  long other = 0;           // any other difference (ID, length, another field, a missing frame)
+  long frames = 0;         // compared, both buses
+  long equal = 0;          // bit-identical
+  long torque_only = 0;    // MIT commands that differ in the torque field alone
+  int max_torque_lsb = 0;  // the largest such difference [torque field LSB]
+  long other = 0;          // any other difference (ID, length, another field, a missing frame)
   std::vector<std::string> first_differences;  // up to 20, each naming the bus, tick and frames
 };
 

@@ -22,8 +22,34 @@ target_compile_definitions(exo_board_scalar INTERFACE
   EXO_BOARD_SCALAR_FIXED=$<STREQUAL:${EXO_SCALAR},fixed>)
 target_link_libraries(exo_board_scalar INTERFACE exo_core)
 
-# The firmware image: the composition root with the production controller.
-exo_add_image(exo-fw-mps2 SOURCES firmware_main.cpp LIBRARIES exo_app exo_hal_mcu exo_hal_slcan exo_board_scalar)
+# The firmware image: the composition root with the production controller. Its stack: the
+# high-water mark measured in the loop (scripts/fil: 5.2 KiB on cm4f and cm3, 6.5 KiB on cm7)
+# plus at least half again (docs/performance.md); fil-case checks that a third stays unused.
+exo_add_image(exo-fw-mps2 SOURCES firmware_main.cpp
+  LIBRARIES exo_app exo_hal_mcu exo_hal_slcan exo_board_scalar STACK_BYTES 10240)
 add_test(NAME board-firmware-safe-state COMMAND exo-fw-mps2)
 set_tests_properties(board-firmware-safe-state PROPERTIES LABELS target TIMEOUT 300
   PASS_REGULAR_EXPRESSION "firmware: safe state reached")
+
+# Firmware in the loop (label fil): the image in QEMU against exo-plant over SLCAN, compared with
+# the in-process loop of the board's scalar. Needs a host build's exo-plant and exo-study.
+set(EXO_HOST_BUILD "${PROJECT_SOURCE_DIR}/build/host-debug" CACHE PATH
+  "Host build with exo-plant and exo-study, for the fil tests")
+# s1 for its full 10 s on the Cortex-M4F (about 14 ms per lockstep tick); 2 s on the others.
+if(EXO_CORE_NAME STREQUAL "cm4f")
+  set(fil_seconds 10)
+else()
+  set(fil_seconds 2)
+endif()
+set(fil_case ${PROJECT_SOURCE_DIR}/tests/fil/fil-case)
+set(fil_scenario ${PROJECT_SOURCE_DIR}/sim-host/scenarios/s1.toml)
+add_test(NAME fil-s1-${EXO_CORE_NAME}
+  COMMAND ${fil_case} compare ${EXO_CORE_NAME} ${fil_scenario} ${fil_seconds} ${CMAKE_BINARY_DIR}/fil/s1)
+set_tests_properties(fil-s1-${EXO_CORE_NAME} PROPERTIES LABELS fil TIMEOUT 900
+  ENVIRONMENT EXO_HOST_BUILD=${EXO_HOST_BUILD} PASS_REGULAR_EXPRESSION "fil-case: passed")
+if(EXO_CORE_NAME STREQUAL "cm4f")
+  add_test(NAME fil-silent-actuator-${EXO_CORE_NAME}
+    COMMAND ${fil_case} fault ${EXO_CORE_NAME} ${fil_scenario} 3 0.3 ${CMAKE_BINARY_DIR}/fil/silent)
+  set_tests_properties(fil-silent-actuator-${EXO_CORE_NAME} PROPERTIES LABELS fil TIMEOUT 300
+    ENVIRONMENT EXO_HOST_BUILD=${EXO_HOST_BUILD} PASS_REGULAR_EXPRESSION "fil-case: passed")
+endif()

@@ -95,16 +95,18 @@ int FirmwareInTheLoop(std::uint32_t ticks) {
   loop.Start();
   exo::app::TickReport report;
   exo::app::SupervisorState last_state = exo::app::SupervisorState::kBoot;
-  std::uint64_t worst = 0, worst_tick = 0, sum = 0, counted = 0;
+  std::uint64_t worst = 0, worst_tick = 0, sum = 0, isr_sum = 0, counted = 0;
   for (std::uint32_t k = 0; k < ticks; ++k) {
     const std::uint64_t t0 = exo::target::CycleCounter::Ticks();
     const std::uint64_t slept0 = exo::boards::CortexMCore::slept_ticks();
+    const std::uint64_t isr0 = g_firmware.isr_ticks();
     report = loop.Tick();
     const std::uint64_t work = (exo::target::CycleCounter::Ticks() - t0) -
                                (exo::boards::CortexMCore::slept_ticks() - slept0);
     // The control ticks: start-up waits on each actuator in turn and is not a period's work.
     if (report.state == exo::app::SupervisorState::kRun) {
       sum += work;
+      isr_sum += g_firmware.isr_ticks() - isr0;
       ++counted;
       if (work > worst) {
         worst = work;
@@ -123,6 +125,8 @@ int FirmwareInTheLoop(std::uint32_t ticks) {
   };
   PrintBench("tick", instructions(worst), " instructions (worst)\n");
   PrintBench("tick mean", counted > 0 ? instructions(sum / counted) : 0, " instructions\n");
+  PrintBench("uart isr mean", counted > 0 ? instructions(isr_sum / counted) : 0,
+             " instructions per tick (the serial transport's byte interrupts)\n");
   exo::target::Print("fil: worst tick ");
   exo::target::PrintInt(static_cast<std::int64_t>(worst_tick));
   exo::target::Print(" of ");
@@ -133,6 +137,9 @@ int FirmwareInTheLoop(std::uint32_t ticks) {
   exo::target::PrintInt(g_firmware.transport(1).malformed_lines());
   exo::target::Print("\n");
   PrintBench("stack", exo::target::StackHighWaterBytes(), " bytes\n");
+  exo::target::Print("fil: stack reserved ");
+  exo::target::PrintInt(exo::target::StackSizeBytes());
+  exo::target::Print(" bytes\n");
   return 0;
 }
 

@@ -12,7 +12,7 @@ MEMORY
 }
 
 /* The main stack; -Wstack-usage keeps each function's frame far below it. */
-__exo_stack_size = 64K;
+PROVIDE(__exo_stack_size = 64K);
 
 SECTIONS
 {

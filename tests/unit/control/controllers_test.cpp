@@ -416,3 +416,22 @@ TEST_CASE("the embedded AFITSMC configuration behaves like the paper's", "[unit]
   CHECK(fast.ise > 0.5 * paper.ise);
   CHECK(fast.peak_force_late < 2.0 * paper.peak_force_late);
 }
+
+TEST_CASE("a controller set compiles in only its controllers and refuses the others",
+          "[unit][controllers]") {
+  using exo::control::ControllerBit;
+  using Full = exo::control::Controller<double, 1>;
+  using OnlyAfitsmc = exo::control::Controller<double, 1, 21, exo::control::kAllReducers,
+                                               ControllerBit(ControllerKind::kAfitsmc)>;
+  // The passivity, AFSMC, gravity and admittance controllers' state is left out.
+  CHECK(sizeof(OnlyAfitsmc) < sizeof(Full));
+  static OnlyAfitsmc controller;
+  const auto nominal = exo::test::OneDofChain();
+  for (const auto kind : exo::control::kAllControllers) {
+    INFO(ControllerName(kind));
+    const Status expected =
+        kind == ControllerKind::kAfitsmc ? Status::kOk : Status::kInvalidArgument;
+    CHECK(controller.Configure(kind, nominal, Params{}) == expected);
+  }
+  CHECK(controller.kind() == ControllerKind::kAfitsmc);
+}

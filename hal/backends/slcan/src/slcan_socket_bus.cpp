@@ -132,7 +132,8 @@ Status SlcanSocketBus::DoSend(const CanFrame& frame) {
   // The socket is non-blocking for reads; a full send buffer is waited out (the peer is slow,
   // not gone), at most 1 s.
   for (int attempts = 0; sent < length && attempts < 1000; ++attempts) {
-    const ssize_t n = ::send(fd_, line + sent, static_cast<std::size_t>(length - sent), MSG_NOSIGNAL);
+    const ssize_t n =
+        ::send(fd_, line + sent, static_cast<std::size_t>(length - sent), MSG_NOSIGNAL);
     if (n > 0) {
       sent += static_cast<int>(n);
       continue;

@@ -56,8 +56,10 @@ struct TickReport {
   control::ControlOutput<double, kJoints> control{};  // as double for logs, whatever the Scalar
 };
 
-// kReducers: the IT2 type reducers compiled in (a board ships control::kFirmwareReducers).
-template <typename Scalar, control::ReducerSet kReducers = control::kAllReducers>
+// kReducers: the IT2 type reducers compiled in (a board ships control::kFirmwareReducers);
+// kControllers: the controllers compiled in (a board ships its production controller only).
+template <typename Scalar, control::ReducerSet kReducers = control::kAllReducers,
+          control::ControllerSet kControllers = control::kEveryController>
 class ControlLoop {
  public:
   using Joint = Eigen::Matrix<Scalar, kJoints, 1>;
@@ -300,7 +302,7 @@ class ControlLoop {
   Schedule bus_;
   hal::Clock* clock_;
   LoopConfig config_{};
-  control::Controller<Scalar, kJoints, 21, kReducers> controller_;
+  control::Controller<Scalar, kJoints, 21, kReducers, kControllers> controller_;
   Joint command_ = Joint::Zero();
   bool last_tick_overran_ = false;
   JointFlags confirmed_{};  // answered the enter frame

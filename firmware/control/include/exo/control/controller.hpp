@@ -5,6 +5,8 @@
 // in float, dominated by the twenty fractional operators of the FITSMC family.
 #pragma once
 
+#include <type_traits>
+
 #include "exo/control/afsmc.hpp"
 #include "exo/control/controller_types.hpp"
 #include "exo/control/passivity.hpp"
@@ -23,31 +25,55 @@ struct ControllerParams {
 };
 
 // kSections: the fractional operators' capacity; kReducers: the type reducers compiled in (the
-// firmware image carries kFirmwareReducers only).
-template <typename Scalar, int N, int kSections = 21, ReducerSet kReducers = kAllReducers>
+// firmware image carries kFirmwareReducers only); kControllers: the controllers compiled in (a
+// board image carries its production controller only).
+template <typename Scalar, int N, int kSections = 21, ReducerSet kReducers = kAllReducers,
+          ControllerSet kControllers = kEveryController>
 class Controller {
+  static constexpr ControllerSet kSlidingFamily =
+      ControllerBit(ControllerKind::kSmc) | ControllerBit(ControllerKind::kFitsmc) |
+      ControllerBit(ControllerKind::kAfitsmc) | ControllerBit(ControllerKind::kAfitsmcPaper);
+  static constexpr bool kSliding = (kControllers & kSlidingFamily) != 0;
+  static constexpr bool kPassivity = Contains(kControllers, ControllerKind::kPassivity);
+  static constexpr bool kAfsmc = Contains(kControllers, ControllerKind::kAfsmc);
+  static constexpr bool kGravity = Contains(kControllers, ControllerKind::kGravity);
+  static constexpr bool kAdmittance = Contains(kControllers, ControllerKind::kAdmittance);
+  struct Absent {};  // a controller left out: no state
+  template <bool kIn, typename T>
+  using Slot = std::conditional_t<kIn, T, Absent>;
+
  public:
   Status Configure(ControllerKind kind, const model::Chain<Scalar, N>& nominal,
                    const ControllerParams<Scalar, N>& params) {
     Status status = Status::kInvalidArgument;
+    if (!Contains(kControllers, kind)) {
+      return status;  // not compiled into this image
+    }
     switch (kind) {
       case ControllerKind::kSmc:
       case ControllerKind::kFitsmc:
       case ControllerKind::kAfitsmc:
       case ControllerKind::kAfitsmcPaper:
-        status = sliding_.Configure(kind, nominal, params.feedforward, params.sliding);
+        if constexpr (kSliding) {
+          status = sliding_.Configure(kind, nominal, params.feedforward, params.sliding);
+        }
         break;
       case ControllerKind::kPassivity:
-        status = passivity_.Configure(nominal, params.feedforward, params.passivity);
+        if constexpr (kPassivity) {
+          status = passivity_.Configure(nominal, params.feedforward, params.passivity);
+        }
         break;
       case ControllerKind::kAfsmc:
-        status = afsmc_.Configure(nominal, params.feedforward, params.afsmc);
+        if constexpr (kAfsmc) status = afsmc_.Configure(nominal, params.feedforward, params.afsmc);
         break;
       case ControllerKind::kGravity:
-        status = gravity_.Configure(nominal, params.feedforward, NoParams{});
+        if constexpr (kGravity)
+          status = gravity_.Configure(nominal, params.feedforward, NoParams{});
         break;
       case ControllerKind::kAdmittance:
-        status = admittance_.Configure(nominal, params.feedforward, params.admittance);
+        if constexpr (kAdmittance) {
+          status = admittance_.Configure(nominal, params.feedforward, params.admittance);
+        }
         break;
     }
     if (status == Status::kOk) {
@@ -63,19 +89,19 @@ class Controller {
       case ControllerKind::kFitsmc:
       case ControllerKind::kAfitsmc:
       case ControllerKind::kAfitsmcPaper:
-        sliding_.Reset();
+        if constexpr (kSliding) sliding_.Reset();
         break;
       case ControllerKind::kPassivity:
-        passivity_.Reset();
+        if constexpr (kPassivity) passivity_.Reset();
         break;
       case ControllerKind::kAfsmc:
-        afsmc_.Reset();
+        if constexpr (kAfsmc) afsmc_.Reset();
         break;
       case ControllerKind::kGravity:
-        gravity_.Reset();
+        if constexpr (kGravity) gravity_.Reset();
         break;
       case ControllerKind::kAdmittance:
-        admittance_.Reset();
+        if constexpr (kAdmittance) admittance_.Reset();
         break;
     }
   }
@@ -92,15 +118,20 @@ class Controller {
       case ControllerKind::kFitsmc:
       case ControllerKind::kAfitsmc:
       case ControllerKind::kAfitsmcPaper:
-        return sliding_.Step(m, dt_s);
+        if constexpr (kSliding) return sliding_.Step(m, dt_s);
+        break;
       case ControllerKind::kPassivity:
-        return passivity_.Step(m, dt_s);
+        if constexpr (kPassivity) return passivity_.Step(m, dt_s);
+        break;
       case ControllerKind::kAfsmc:
-        return afsmc_.Step(m, dt_s);
+        if constexpr (kAfsmc) return afsmc_.Step(m, dt_s);
+        break;
       case ControllerKind::kGravity:
-        return gravity_.Step(m, dt_s);
+        if constexpr (kGravity) return gravity_.Step(m, dt_s);
+        break;
       case ControllerKind::kAdmittance:
-        return admittance_.Step(m, dt_s);
+        if constexpr (kAdmittance) return admittance_.Step(m, dt_s);
+        break;
     }
     return {};
   }
@@ -111,11 +142,11 @@ class Controller {
  private:
   ControllerKind kind_ = ControllerKind::kGravity;
   bool configured_ = false;
-  SlidingModeController<Scalar, N, kSections, kReducers> sliding_;
-  PassivityController<Scalar, N> passivity_;
-  AfsmcController<Scalar, N> afsmc_;
-  GravityCompensation<Scalar, N> gravity_;
-  AdmittanceController<Scalar, N> admittance_;
+  Slot<kSliding, SlidingModeController<Scalar, N, kSections, kReducers>> sliding_;
+  Slot<kPassivity, PassivityController<Scalar, N>> passivity_;
+  Slot<kAfsmc, AfsmcController<Scalar, N>> afsmc_;
+  Slot<kGravity, GravityCompensation<Scalar, N>> gravity_;
+  Slot<kAdmittance, AdmittanceController<Scalar, N>> admittance_;
 };
 
 }  // namespace exo::control

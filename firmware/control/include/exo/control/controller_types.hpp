@@ -33,6 +33,17 @@ inline constexpr ControllerKind kAllControllers[] = {
     ControllerKind::kAfitsmcPaper, ControllerKind::kPassivity, ControllerKind::kAfsmc,
     ControllerKind::kGravity,      ControllerKind::kAdmittance};
 
+// The controllers an object can run, as a bit set: a firmware image compiles only the ones in its
+// set (the others' code and state are left out; configuring one is refused).
+using ControllerSet = std::uint16_t;
+constexpr ControllerSet ControllerBit(ControllerKind kind) {
+  return static_cast<ControllerSet>(1U << static_cast<unsigned>(kind));
+}
+inline constexpr ControllerSet kEveryController = 0xFF;
+constexpr bool Contains(ControllerSet set, ControllerKind kind) {
+  return (set & ControllerBit(kind)) != 0;
+}
+
 // The names used everywhere: command lines, files, tables.
 constexpr const char* ControllerName(ControllerKind kind) {
   switch (kind) {

@@ -66,7 +66,8 @@ inline app::LoopConfig LockstepConfig() {
 
 class Mps2Firmware {
  public:
-  using Loop = app::ControlLoop<BoardScalar, control::kFirmwareReducers>;
+  using Loop = app::ControlLoop<BoardScalar, control::kFirmwareReducers,
+                                control::ControllerBit(kProductionController)>;
   using Transport = hal::SlcanController<CmsdkUart, CortexMCore>;
   using Bus = hal::McuCanBus<16>;
 
@@ -94,15 +95,20 @@ class Mps2Firmware {
     return Status::kOk;
   }
 
-  // The UART interrupts of bus b.
+  // The UART interrupts of bus b; their time is kept, as the serial transport's share of a tick.
   void OnUartReceive(int b) {
+    const std::uint64_t start = target::CycleCounter::Ticks();
     uarts_[b].AcknowledgeRx();
     transports_[b].OnUartRxIsr();
+    isr_ticks_ += target::CycleCounter::Ticks() - start;
   }
   void OnUartTransmit(int b) {
+    const std::uint64_t start = target::CycleCounter::Ticks();
     uarts_[b].AcknowledgeTx();
     transports_[b].OnUartTxIsr();
+    isr_ticks_ += target::CycleCounter::Ticks() - start;
   }
+  std::uint64_t isr_ticks() const { return isr_ticks_; }  // [SysTick counts] in UART handlers
 
   Loop& loop() { return loop_; }
   hal::Clock& clock() { return clock_; }
@@ -122,6 +128,7 @@ class Mps2Firmware {
   std::array<Transport, app::kMaxBuses> transports_;
   std::array<Bus, app::kMaxBuses> buses_;
   Loop loop_;
+  volatile std::uint64_t isr_ticks_ = 0;  // written by the handlers only
 };
 
 }  // namespace exo::boards
