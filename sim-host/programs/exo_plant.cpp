@@ -168,16 +168,8 @@ int main(int argc, char** argv) {
   bool finite = true;
   if (!out_dir.empty()) {
     peer.OnTickStart([&] {
-      exo::study::Sample sample;
-      sample.t_s = plant.time_s();
-      sample.q = plant.state().q;
-      sample.qd = plant.state().qd;
-      sample.torque = peer.held_torque();
-      sample.error = plant.InteractionTorque();
-      sample.cuff_force = plant.CuffForce();
-      sample.surface.setZero();  // the controller's diagnostics stay in the firmware
-      sample.gain1.setZero();
-      sample.gain2.setZero();
+      // The controller's diagnostics stay in the firmware: zero here.
+      const exo::study::Sample sample = exo::study::PlantSample(plant, peer.held_torque());
       finite = finite && sample.q.allFinite() && sample.error.allFinite();
       metrics.Add(sample);
       if ((peer.syncs() - 1) % static_cast<std::uint32_t>(csv_every) == 0) {

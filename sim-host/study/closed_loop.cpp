@@ -102,6 +102,20 @@ Metrics ComputeMetrics(const std::vector<Sample>& samples, double dt_s) {
   return accumulator.Finish();
 }
 
+Sample PlantSample(const plant::Plant<5>& plant, const Eigen::Matrix<double, 5, 1>& held_torque) {
+  Sample s;
+  s.t_s = plant.time_s();
+  s.q = plant.state().q;
+  s.qd = plant.state().qd;
+  s.torque = held_torque;
+  s.error = plant.InteractionTorque();
+  s.cuff_force = plant.CuffForce();
+  s.surface.setZero();
+  s.gain1.setZero();
+  s.gain2.setZero();
+  return s;
+}
+
 app::DeviceDescription StudyDevice(const app::DeviceDescription& device) {
   app::DeviceDescription study = device;
   for (int j = 0; j < app::kSupervisedJoints; ++j) {
@@ -174,13 +188,7 @@ void RunTicks(const Scenario& scenario, const RunOptions& options, const app::Lo
         (report.replies_complete && (report.sensor_fresh || k == 0)) ? 0U : 1U;
     result.max_bus_bits =
         std::max({result.max_bus_bits, peer.bits_last_tick(0), peer.bits_last_tick(1)});
-    Sample s;
-    s.t_s = plant.time_s();
-    s.q = plant.state().q;
-    s.qd = plant.state().qd;
-    s.torque = peer.held_torque();
-    s.error = plant.InteractionTorque();
-    s.cuff_force = plant.CuffForce();
+    Sample s = PlantSample(plant, peer.held_torque());
     s.surface = report.control.surface;
     s.gain1 = report.control.gain1;
     s.gain2 = report.control.gain2;

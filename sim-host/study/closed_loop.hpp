@@ -27,6 +27,9 @@ struct Sample {
   Eigen::Matrix<double, 5, 1> surface, gain1, gain2;  // controller diagnostics
 };
 
+// The plant's truth now, with the torques the actuators held; the controller's diagnostics zero.
+Sample PlantSample(const plant::Plant<5>& plant, const Eigen::Matrix<double, 5, 1>& held_torque);
+
 // One window of a run (every 60 s of it).
 struct WindowMetrics {
   double t0_s = 0, t1_s = 0;

@@ -4,7 +4,8 @@
 // argv[0]; QEMU gives the image's path when it has no -semihosting-config arg=) picks the run:
 //   (none)         the self-test: the UARTs lead nowhere (QEMU's -serial null), so no actuator
 //                  answers; within the supervisor's wait the image must reach the safe state
-//                  (devices-timeout) and keep sending the safe stop. Exit 0 only if it did.
+//                  (devices-timeout) and keep sending the safe stop, every tick keeping its
+//                  period (each wait for a reply ends at its deadline). Exit 0 only if it did.
 //   fil TICKS      firmware in the loop (scripts/fil): lockstep against exo-plant on the UARTs for
 //                  TICKS ticks, then the stop. Prints a tick report every 1 000 ticks and at each
 //                  change of state, then the tick's cost in emulated instructions (work only:

@@ -3,14 +3,14 @@
 // plays the board's UART: lines split anywhere arrive as frames in order, a malformed line is
 // counted and the next one still decodes, the filters apply, sent frames arrive as SLCAN lines,
 // and the peer hanging up is seen.
+#include "exo/hal/slcan_socket_bus.hpp"
+
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <string>
-
-#include "exo/hal/slcan_socket_bus.hpp"
 
 using exo::Status;
 using exo::hal::CanFrame;
@@ -69,8 +69,7 @@ TEST_CASE("slcan socket: lines split anywhere arrive as frames, in order", "[slc
   CHECK(p.bus.counters().rx_frames == 2);
 }
 
-TEST_CASE("slcan socket: a malformed line is counted and the next one decodes",
-          "[slcan][socket]") {
+TEST_CASE("slcan socket: a malformed line is counted and the next one decodes", "[slcan][socket]") {
   Pair p;
   p.Write("t0019zz\rt0021AB\r");
   const auto frames = p.Take(1);
@@ -114,8 +113,7 @@ TEST_CASE("slcan socket: a sent frame arrives as its SLCAN line; Receive honours
   CHECK(got.id == 0x005);
 }
 
-TEST_CASE("slcan socket: the peer hanging up is seen, and sends are refused",
-          "[slcan][socket]") {
+TEST_CASE("slcan socket: the peer hanging up is seen, and sends are refused", "[slcan][socket]") {
   Pair p;
   ::close(p.client);
   p.client = -1;

@@ -2,11 +2,11 @@
 // exo-study compare: frames compared bus by bus up to the SYNC of the tick asked for, a
 // difference in an MIT command's torque field alone told apart (with its size in LSB) from any
 // other, and metrics compared relative to the second run.
+#include "compare.hpp"
+
 #include <catch2/catch.hpp>
 #include <fstream>
 #include <string>
-
-#include "compare.hpp"
 
 namespace {
 
@@ -40,7 +40,7 @@ TEST_CASE("compare: identical runs, whatever the timestamps and the interleaving
 TEST_CASE("compare: a torque-field difference is counted in LSB, anything else apart",
           "[compare]") {
   std::string other = kRun;
-  other.replace(other.find("000000815"), 9, "000000818");  // torque +3 LSB, tick 1
+  other.replace(other.find("000000815"), 9, "000000818");         // torque +3 LSB, tick 1
   other.replace(other.find("7FF0000007FB"), 12, "7FF1000007FB");  // kd changed, tick 0
   const auto r = exo::study::CompareFrames(Write("a", kRun), Write("c", other), 2);
   CHECK(r.frames == 8);
@@ -70,5 +70,6 @@ TEST_CASE("compare: metrics relative to the second run; a missing key names its 
   REQUIRE(d.size() == 2);
   CHECK(d[0].relative == Approx(0.01));
   CHECK(d[1].relative == 0.0);
-  CHECK_THROWS_WITH(exo::study::CompareMetrics(a, b, {"peak"}), Catch::Contains("exo-compare-test-m1"));
+  CHECK_THROWS_WITH(exo::study::CompareMetrics(a, b, {"peak"}),
+                    Catch::Contains("exo-compare-test-m1"));
 }
