@@ -190,6 +190,19 @@ TEST_CASE("MCU backend: a frame that arrives between the wait's check and its sl
   CHECK_FALSE(h.controller_b().masked());
 }
 
+TEST_CASE("MCU backend: a wait for a frame that never comes ends at its deadline",
+          "[unit][can][hal]") {
+  exo::hal::testing::McuHarness h;
+  // The peripheral's next unrelated interrupt is 10 ms away: without a timer armed for the
+  // deadline, the wait would sleep to it (on the MPS2 boards, SysTick's wrap: 0.67 s).
+  h.controller_b().SetTickUs(10000);
+  const std::uint64_t before_us = h.NowMicros();
+  CanFrame got;
+  CHECK(h.receiver().Receive(&got, before_us + 300) == Status::kTimeout);
+  CHECK(h.NowMicros() == before_us + 300);
+  CHECK(h.controller_b().deadline_wakes() == 1);
+}
+
 TEST_CASE("MCU backend: bus-off drops the queued frames and counts them", "[unit][can][hal]") {
   exo::hal::testing::McuHarness h;
   for (int k = 0; k < 8; ++k) {
