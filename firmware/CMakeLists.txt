@@ -7,9 +7,12 @@
 # dialect: host tests compile them with exceptions on (Catch2 needs them). The *_instances
 # libraries compile every kernel explicitly instantiated under the firmware flags
 # (-fno-exceptions -fno-rtti ...), so a kernel that needs the heap, exceptions or RTTI fails the
-# build on every preset, and the target images compile them for real. On the host, code that
-# includes exo/app/control_loop_instances.hpp or exo/control/controller_instances.hpp links these
-# instances instead of compiling its own copies.
+# host builds. On the host, code that includes exo/app/control_loop_instances.hpp or
+# exo/control/controller_instances.hpp links these instances instead of compiling its own copies.
+# On a board nothing links them: its images compile what they ship (the control loop in the
+# board's scalar, the controller banks of the target tests in float, double and Q11.20) under the
+# same flags and link it with the heap trapped, so the instances are built there only on request
+# (they took 3 minutes of CI per board for no check the images do not make).
 
 add_library(exo_core INTERFACE)
 target_include_directories(exo_core INTERFACE core/include)
@@ -37,6 +40,8 @@ add_library(exo_app_instances STATIC app/src/instances.cpp)
 target_link_libraries(exo_app_instances PRIVATE exo_app exo_fw_flags)
 
 if(EXO_TARGET_IS_MCU)
+  set_target_properties(exo_control_instances exo_model_instances exo_app_instances
+    PROPERTIES EXCLUDE_FROM_ALL TRUE)
   add_subdirectory(boards/mps2)
 else()
   # The host board: the firmware application over SocketCAN (boards/host/main.cpp), and the host's

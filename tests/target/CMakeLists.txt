@@ -51,13 +51,16 @@ foreach(probe malloc new)
 endforeach()
 
 # Benchmarks: figures only (scripts/bench collects the "bench:" lines); they fail only if the
-# image itself fails to run.
-exo_add_image(bench_kernels SOURCES bench_kernels_main.cpp LIBRARIES exo_control exo_model)
-add_test(NAME bench-kernels COMMAND bench_kernels)
-set_tests_properties(bench-kernels PROPERTIES LABELS bench TIMEOUT 600)
+# image itself fails to run. scripts/test builds the boards without them (-DEXO_BUILD_BENCHMARKS=OFF).
+option(EXO_BUILD_BENCHMARKS "Build the benchmarks" ON)
+if(EXO_BUILD_BENCHMARKS)
+  exo_add_image(bench_kernels SOURCES bench_kernels_main.cpp LIBRARIES exo_control exo_model)
+  add_test(NAME bench-kernels COMMAND bench_kernels)
+  set_tests_properties(bench-kernels PROPERTIES LABELS bench TIMEOUT 600)
 
-exo_add_image(bench_controllers SOURCES bench_controllers_main.cpp LIBRARIES exo_control exo_model
-  exo_board_scalar)
-target_include_directories(bench_controllers PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-add_test(NAME bench-controllers COMMAND bench_controllers)
-set_tests_properties(bench-controllers PROPERTIES LABELS bench TIMEOUT 600)
+  exo_add_image(bench_controllers SOURCES bench_controllers_main.cpp
+    LIBRARIES exo_control exo_model exo_board_scalar)
+  target_include_directories(bench_controllers PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME bench-controllers COMMAND bench_controllers)
+  set_tests_properties(bench-controllers PROPERTIES LABELS bench TIMEOUT 600)
+endif()
