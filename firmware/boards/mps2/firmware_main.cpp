@@ -25,8 +25,10 @@ exo::boards::Mps2Firmware g_firmware;
 // Instructions per SysTick count under -icount shift=0 (measured at boot).
 double g_instructions_per_tick = 40.0;
 
-void PrintReport(const exo::app::TickReport& report) {
-  exo::target::Print("fil: tick ");
+// `prefix`: "fil" or "firmware", the run's name in the log.
+void PrintReport(const char* prefix, const exo::app::TickReport& report) {
+  exo::target::Print(prefix);
+  exo::target::Print(": tick ");
   exo::target::PrintInt(report.tick);
   exo::target::Print(" state ");
   exo::target::Print(exo::app::SupervisorStateName(report.state));
@@ -68,7 +70,7 @@ int SelfTest() {
   const std::uint64_t elapsed_us = g_firmware.clock().NowMicros() - start_us;
   const std::uint64_t allowed_us =
       static_cast<std::uint64_t>(tick) * loop.config().period_us * 3U / 2U;
-  PrintReport(report);
+  PrintReport("firmware", report);
   exo::target::Print("firmware: ");
   exo::target::PrintInt(tick);
   exo::target::Print(" ticks in ");
@@ -96,18 +98,18 @@ int FirmwareInTheLoop(std::uint32_t ticks) {
   loop.Start();
   exo::app::TickReport report;
   exo::app::SupervisorState last_state = exo::app::SupervisorState::kBoot;
-  std::uint64_t worst = 0, worst_tick = 0, sum = 0, isr_sum = 0, counted = 0;
+  std::uint64_t worst = 0, worst_tick = 0, sum = 0, interrupts = 0, counted = 0;
   for (std::uint32_t k = 0; k < ticks; ++k) {
     const std::uint64_t t0 = exo::target::CycleCounter::Ticks();
     const std::uint64_t slept0 = exo::boards::CortexMCore::slept_ticks();
-    const std::uint64_t isr0 = g_firmware.isr_ticks();
+    const std::uint32_t interrupts0 = g_firmware.uart_interrupts();
     report = loop.Tick();
     const std::uint64_t work = (exo::target::CycleCounter::Ticks() - t0) -
                                (exo::boards::CortexMCore::slept_ticks() - slept0);
     // The control ticks: start-up waits on each actuator in turn and is not a period's work.
     if (report.state == exo::app::SupervisorState::kRun) {
       sum += work;
-      isr_sum += g_firmware.isr_ticks() - isr0;
+      interrupts += g_firmware.uart_interrupts() - interrupts0;
       ++counted;
       if (work > worst) {
         worst = work;
@@ -115,19 +117,19 @@ int FirmwareInTheLoop(std::uint32_t ticks) {
       }
     }
     if (report.state != last_state || k % 1000U == 0U) {
-      PrintReport(report);
+      PrintReport("fil", report);
       last_state = report.state;
     }
   }
   loop.Stop();
-  PrintReport(report);
+  PrintReport("fil", report);
   const auto instructions = [](std::uint64_t counts) {
     return static_cast<std::uint64_t>(static_cast<double>(counts) * g_instructions_per_tick + 0.5);
   };
   PrintBench("tick", instructions(worst), " instructions (worst)\n");
   PrintBench("tick mean", counted > 0 ? instructions(sum / counted) : 0, " instructions\n");
-  PrintBench("uart isr mean", counted > 0 ? instructions(isr_sum / counted) : 0,
-             " instructions per tick (the serial transport's byte interrupts)\n");
+  PrintBench("uart interrupts mean", counted > 0 ? (interrupts + counted / 2) / counted : 0,
+             " per tick (the serial transport interrupts once per byte received)\n");
   exo::target::Print("fil: worst tick ");
   exo::target::PrintInt(static_cast<std::int64_t>(worst_tick));
   exo::target::Print(" of ");

@@ -95,20 +95,19 @@ class Mps2Firmware {
     return Status::kOk;
   }
 
-  // The UART interrupts of bus b; their time is kept, as the serial transport's share of a tick.
+  // The UART interrupts of bus b; they are counted (one increment: timing each one would cost
+  // more than many of them do).
   void OnUartReceive(int b) {
-    const std::uint64_t start = target::CycleCounter::Ticks();
     uarts_[b].AcknowledgeRx();
     transports_[b].OnUartRxIsr();
-    isr_ticks_ += target::CycleCounter::Ticks() - start;
+    uart_interrupts_ = uart_interrupts_ + 1U;
   }
   void OnUartTransmit(int b) {
-    const std::uint64_t start = target::CycleCounter::Ticks();
     uarts_[b].AcknowledgeTx();
     transports_[b].OnUartTxIsr();
-    isr_ticks_ += target::CycleCounter::Ticks() - start;
+    uart_interrupts_ = uart_interrupts_ + 1U;
   }
-  std::uint64_t isr_ticks() const { return isr_ticks_; }  // [SysTick counts] in UART handlers
+  std::uint32_t uart_interrupts() const { return uart_interrupts_; }  // since reset
 
   Loop& loop() { return loop_; }
   hal::Clock& clock() { return clock_; }
@@ -128,7 +127,7 @@ class Mps2Firmware {
   std::array<Transport, app::kMaxBuses> transports_;
   std::array<Bus, app::kMaxBuses> buses_;
   Loop loop_;
-  volatile std::uint64_t isr_ticks_ = 0;  // written by the handlers only
+  volatile std::uint32_t uart_interrupts_ = 0;  // written by the handlers only
 };
 
 }  // namespace exo::boards
