@@ -110,8 +110,11 @@ app::DeviceDescription ParseDevice(const std::string& text, const std::string& s
     const toml::table& t = r.Table(*n, "safe_stop");
     r.OnlyKeys(t, {"hold_s"}, "safe_stop.");
     if (const toml::node* v = t.get("hold_s")) {
-      d.safe_stop.hold_ticks =
-          static_cast<int>(r.NonNegative(*v, "safe_stop.hold_s") * 1000.0 + 0.5);
+      // Bounded before the conversion to ticks: a huge value would overflow int (found by
+      // fuzz_device).
+      const double hold_s = r.NonNegative(*v, "safe_stop.hold_s");
+      if (hold_s > 60.0) r.Fail(v->source(), "'safe_stop.hold_s' must be at most 60 s");
+      d.safe_stop.hold_ticks = static_cast<int>(hold_s * 1000.0 + 0.5);
     }
   }
   if (d.Validate() != Status::kOk) {
