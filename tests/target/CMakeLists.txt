@@ -54,7 +54,7 @@ endforeach()
 # image itself fails to run. scripts/test builds the boards without them (-DEXO_BUILD_BENCHMARKS=OFF).
 option(EXO_BUILD_BENCHMARKS "Build the benchmarks" ON)
 if(EXO_BUILD_BENCHMARKS)
-  exo_add_image(bench_kernels SOURCES bench_kernels_main.cpp LIBRARIES exo_control exo_model)
+  exo_add_image(bench_kernels SOURCES bench_kernels_main.cpp LIBRARIES exo_control exo_model exo_board_scalar)
   add_test(NAME bench-kernels COMMAND bench_kernels)
   set_tests_properties(bench-kernels PROPERTIES LABELS bench TIMEOUT 600)
 

@@ -1,5 +1,8 @@
 // SPDX-License-Identifier: MIT
-// Emulated instruction cost of the control kernels on this core.
+// Emulated instruction cost of the control kernels on this core, in the board's scalar (float on
+// Cortex-M4F, double on M7, Q11.20 on M3): one line per kernel, so that every change to a kernel
+// shows in numbers beside the others (docs/performance.md has the table).
+#include "exo/boards/board_scalar.hpp"
 #include "exo/control/adaptive_gain.hpp"
 #include "exo/control/gain_fis.hpp"
 #include "exo/control/oustaloup.hpp"
@@ -9,7 +12,9 @@
 
 namespace {
 
-template <typename Scalar, int kSections>
+using Scalar = exo::boards::BoardScalar;
+
+template <int kSections>
 void BenchOustaloup(const char* what, double per_tick) {
   exo::control::FractionalOperator<Scalar, kSections> op;
   if (op.Configure(exo::control::OustaloupSpec{-0.5, kSections, 1e-3, 1e3, 1e-3}) !=
@@ -17,18 +22,17 @@ void BenchOustaloup(const char* what, double per_tick) {
     exo::target::Print("bench: configuration refused\n");
     exo::target::Exit(1);
   }
-  volatile Scalar sink = 0;
+  volatile float sink = 0;
   Scalar input = Scalar(1);
   const double cost = exo::target::InstructionsPer(
       [&] {
-        sink = op.Step(input);
+        sink = static_cast<float>(op.Step(input));
         input = -input;
       },
       2000, per_tick);
   exo::target::PrintBench(what, cost, "instructions/sample");
 }
 
-template <typename Scalar>
 void BenchFis(exo::control::TypeReducer reducer, const char* what, double per_tick) {
   exo::control::GainFis<Scalar> fis;
   std::array<Scalar, 5> lower{}, upper{};
@@ -40,19 +44,19 @@ void BenchFis(exo::control::TypeReducer reducer, const char* what, double per_ti
                     exo::control::MakeGainFisRules(), lower, upper, reducer) != exo::Status::kOk) {
     exo::target::Exit(1);
   }
-  volatile Scalar sink = 0;
+  volatile float sink = 0;
   Scalar e = Scalar(-2.5);
   const double cost = exo::target::InstructionsPer(
       [&] {
-        sink = fis.Evaluate({e}).y;
+        sink = static_cast<float>(fis.Evaluate({e}).y);
         e = e > Scalar(2.5) ? Scalar(-2.5) : e + Scalar(0.01);
       },
       1000, per_tick);
   exo::target::PrintBench(what, cost, "instructions/evaluation");
 }
 
-template <typename Scalar>
-void BenchGainAdaptation(const char* what, double per_tick) {
+// The gain FIS of one joint: the firing alone, then firing, both reductions and both updates.
+void BenchGainAdaptation(double per_tick) {
   exo::control::GainFis<Scalar> fis;
   std::array<Scalar, 5> c{};
   if (fis.Configure(exo::control::MakeGainFisSets<Scalar>(Scalar(1)),
@@ -60,59 +64,126 @@ void BenchGainAdaptation(const char* what, double per_tick) {
                     exo::control::TypeReducer::kPaper) != exo::Status::kOk) {
     exo::target::Exit(1);
   }
+  volatile float sink = 0;
+  Scalar e = Scalar(-2.5);
+  const double firing = exo::target::InstructionsPer(
+      [&] {
+        std::array<Scalar, 5> lo, hi;
+        fis.Fire({e}, &lo, &hi);
+        sink = static_cast<float>(lo[2] + hi[3]);
+        e = e > Scalar(2.5) ? Scalar(-2.5) : e + Scalar(0.01);
+      },
+      1000, per_tick);
+  exo::target::PrintBench("gain fis firing", firing, "instructions/joint");
   exo::control::AdaptiveGain<Scalar, 5> k1, k2;
   exo::control::AdaptiveGainParams<Scalar> p;
   (void)k1.Configure(p, exo::control::TypeReducer::kPaper);
   p.surface_power = Scalar(1.5);
   (void)k2.Configure(p, exo::control::TypeReducer::kPaper);
-  volatile Scalar sink = 0;
-  Scalar e = Scalar(-2.5);
-  const double cost = exo::target::InstructionsPer(
+  const double adaptation = exo::target::InstructionsPer(
       [&] {
         std::array<Scalar, 5> lo, hi;
         fis.Fire({e}, &lo, &hi);
-        sink = k1.Evaluate(lo, hi) + k2.Evaluate(lo, hi);
+        sink = static_cast<float>(k1.Evaluate(lo, hi) + k2.Evaluate(lo, hi));
         k1.Adapt(e, Scalar(1e-3));
         k2.Adapt(e, Scalar(1e-3));
         e = e > Scalar(2.5) ? Scalar(-2.5) : e + Scalar(0.01);
       },
       1000, per_tick);
-  exo::target::PrintBench(what, cost, "instructions/joint");
+  exo::target::PrintBench("afitsmc gain adaptation (fire + K1 + K2)", adaptation,
+                          "instructions/joint");
 }
 
-template <typename Scalar>
-void BenchModel(const char* what, double per_tick) {
+void BenchModel(double per_tick) {
   const auto chain = exo::model::MakeExoChain<double>().Cast<Scalar>();
   exo::model::VectorN<Scalar, 5> q, qd;
   q << Scalar(0.4), Scalar(0.4), Scalar(-0.1), Scalar(-0.1), Scalar(0.1);
   qd << Scalar(-0.4), Scalar(0.6), Scalar(-1.5), Scalar(-1.5), Scalar(1);
-  volatile Scalar sink = 0;
-  const double cost = exo::target::InstructionsPer(
+  volatile float sink = 0;
+  static exo::model::Kinematics<Scalar, 5> kin;
+  const double kinematics = exo::target::InstructionsPer(
       [&] {
-        const auto terms = exo::model::EvaluateModel(chain, q, qd);
-        sink = terms.mass(1, 1) + terms.coriolis[2] + terms.gravity[3] + terms.jacobian(0, 0);
+        exo::model::ComputeKinematics(chain, q, &kin);
+        sink = static_cast<float>(kin.tool[0]);
         q[0] += Scalar(1e-3);
       },
       200, per_tick);
-  exo::target::PrintBench(what, cost, "instructions/evaluation");
+  exo::target::PrintBench("model kinematics", kinematics, "instructions/evaluation");
+  const double jacobian = exo::target::InstructionsPer(
+      [&] { sink = static_cast<float>(exo::model::ToolJacobian(kin)(0, 1)); }, 200, per_tick);
+  exo::target::PrintBench("model jacobian", jacobian, "instructions/evaluation");
+  const double inertial = exo::target::InstructionsPer(
+      [&] {
+        const auto composites = exo::model::ComputeComposites(chain, kin);
+        sink = static_cast<float>(exo::model::MassMatrix(kin, composites)(1, 2) +
+                                  exo::model::Gravity(chain, kin, composites)[1]);
+      },
+      200, per_tick);
+  exo::target::PrintBench("model composites+M+G", inertial, "instructions/evaluation");
+  const double coriolis = exo::target::InstructionsPer(
+      [&] {
+        sink = static_cast<float>(exo::model::CoriolisTimesVelocity(chain, kin, qd)[2]);
+        qd[1] += Scalar(1e-3);
+      },
+      200, per_tick);
+  exo::target::PrintBench("model coriolis", coriolis, "instructions/evaluation");
+  const double whole = exo::target::InstructionsPer(
+      [&] {
+        const auto terms = exo::model::EvaluateModel(chain, q, qd);
+        sink = static_cast<float>(terms.mass(1, 1) + terms.coriolis[2] + terms.gravity[3] +
+                                  terms.jacobian(0, 0));
+        q[0] += Scalar(1e-3);
+      },
+      200, per_tick);
+  exo::target::PrintBench("model FK+J+M+Cqd+G", whole, "instructions/evaluation");
+}
+
+// The scalar functions the kernels lean on.
+void BenchMath(double per_tick) {
+  volatile float sink = 0;
+  Scalar x = Scalar(0.3);
+  const double sin_cos = exo::target::InstructionsPer(
+      [&] {
+        sink = static_cast<float>(exo::Sin(x) + exo::Cos(x));
+        x = x + Scalar(0.001);
+      },
+      1000, per_tick);
+  exo::target::PrintBench("math sin+cos", sin_cos, "instructions/call");
+  const double exp = exo::target::InstructionsPer(
+      [&] {
+        sink = static_cast<float>(exo::Exp(-x));
+        x = x + Scalar(0.001);
+      },
+      1000, per_tick);
+  exo::target::PrintBench("math exp", exp, "instructions/call");
+  const double sqrt = exo::target::InstructionsPer(
+      [&] {
+        sink = static_cast<float>(exo::Sqrt(x));
+        x = x + Scalar(0.001);
+      },
+      1000, per_tick);
+  exo::target::PrintBench("math sqrt", sqrt, "instructions/call");
+  Scalar y = Scalar(1.7);
+  const double quotient = exo::target::InstructionsPer(
+      [&] {
+        sink = static_cast<float>(y / x);
+        x = x + Scalar(0.001);
+      },
+      1000, per_tick);
+  exo::target::PrintBench("math division", quotient, "instructions/call");
 }
 
 }  // namespace
 
 int main() {
   const double per_tick = exo::target::StartInstructionCounting();
-  BenchOustaloup<float, 21>("oustaloup M=21 float", per_tick);
-  BenchOustaloup<float, 10>("oustaloup M=10 float", per_tick);
-  BenchOustaloup<double, 21>("oustaloup M=21 double", per_tick);
-  BenchOustaloup<double, 10>("oustaloup M=10 double", per_tick);
-  BenchFis<float>(exo::control::TypeReducer::kPaper, "it2 fis 5 rules paper float", per_tick);
-  BenchFis<float>(exo::control::TypeReducer::kEiasc, "it2 fis 5 rules eiasc float", per_tick);
-  BenchFis<float>(exo::control::TypeReducer::kEnhancedKarnikMendel, "it2 fis 5 rules ekm float",
-                  per_tick);
-  BenchFis<double>(exo::control::TypeReducer::kPaper, "it2 fis 5 rules paper double", per_tick);
-  BenchGainAdaptation<float>("afitsmc gain adaptation (fire + K1 + K2) float", per_tick);
-  BenchGainAdaptation<double>("afitsmc gain adaptation (fire + K1 + K2) double", per_tick);
-  BenchModel<float>("model FK+J+M+Cqd+G float", per_tick);
-  BenchModel<double>("model FK+J+M+Cqd+G double", per_tick);
+  BenchMath(per_tick);
+  BenchOustaloup<21>("oustaloup M=21", per_tick);
+  BenchOustaloup<10>("oustaloup M=10", per_tick);
+  BenchFis(exo::control::TypeReducer::kPaper, "it2 fis 5 rules paper", per_tick);
+  BenchFis(exo::control::TypeReducer::kEiasc, "it2 fis 5 rules eiasc", per_tick);
+  BenchFis(exo::control::TypeReducer::kEnhancedKarnikMendel, "it2 fis 5 rules ekm", per_tick);
+  BenchGainAdaptation(per_tick);
+  BenchModel(per_tick);
   return 0;
 }

@@ -3,8 +3,8 @@
 // number, usable as an Eigen scalar (NumTraits below) and by every kernel template.
 //
 // Arithmetic (docs/performance.md has the per-quantity ranges):
-//   + - saturate to [lowest, highest] (64-bit sum, then clamped);
-//   *   64-bit product, rounded to nearest, saturated;
+//   + - saturate to [lowest, highest] (on the sum's overflow flag);
+//   *   64-bit product, rounded to nearest, saturated (one compare of its high word);
 //   /   64-bit dividend (a << F) / b, truncated toward zero, saturated; x / 0 saturates to the
 //       signed end of the range (0 / 0 is 0);
 //   conversions from double/float round to nearest and saturate; NaN converts to 0.
@@ -72,20 +72,34 @@ class Fixed {
                : static_cast<std::int32_t>(raw);
   }
 
-  constexpr Fixed operator-() const { return FromRaw(Saturate(-static_cast<std::int64_t>(raw_))); }
+  constexpr Fixed operator-() const {
+    return FromRaw(raw_ == std::numeric_limits<std::int32_t>::min()
+                       ? std::numeric_limits<std::int32_t>::max()
+                       : -raw_);
+  }
   constexpr Fixed operator+() const { return *this; }
+  // The sum's overflow flag decides the saturation (ADDS and a branch on a Cortex-M3, where a
+  // 64-bit sum and two 64-bit compares took nine instructions).
   constexpr Fixed& operator+=(Fixed b) {
-    raw_ = Saturate(static_cast<std::int64_t>(raw_) + b.raw_);
+    std::int32_t sum = 0;
+    raw_ = __builtin_add_overflow(raw_, b.raw_, &sum) ? SaturatedToward(b.raw_) : sum;
     return *this;
   }
   constexpr Fixed& operator-=(Fixed b) {
-    raw_ = Saturate(static_cast<std::int64_t>(raw_) - b.raw_);
+    std::int32_t difference = 0;
+    raw_ = __builtin_sub_overflow(raw_, b.raw_, &difference) ? SaturatedToward(b.raw_ < 0 ? 1 : -1)
+                                                             : difference;
     return *this;
   }
+  // One 32x32->64 multiply-accumulate with the rounding constant, one shift; the result fits in
+  // 32 bits exactly when the product's high word is in [-2^(F-1), 2^(F-1)), one unsigned compare.
   constexpr Fixed& operator*=(Fixed b) {
     const std::int64_t product =
         static_cast<std::int64_t>(raw_) * b.raw_ + (std::int64_t{1} << (kFrac - 1));
-    raw_ = Saturate(product >> kFrac);
+    const auto high = static_cast<std::uint32_t>(static_cast<std::uint64_t>(product) >> 32);
+    raw_ = high + (std::uint32_t{1} << (kFrac - 1)) >= (std::uint32_t{1} << kFrac)
+               ? SaturatedToward(product < 0 ? -1 : 1)
+               : static_cast<std::int32_t>(static_cast<std::uint64_t>(product) >> kFrac);
     return *this;
   }
   constexpr Fixed& operator/=(Fixed b) {
@@ -122,6 +136,12 @@ class Fixed {
     if (scaled >= 2147483520.0F) return std::numeric_limits<std::int32_t>::max();
     if (scaled <= -2147483648.0F) return std::numeric_limits<std::int32_t>::min();
     return static_cast<std::int32_t>(scaled >= 0 ? scaled + 0.5F : scaled - 0.5F);
+  }
+
+  // The end of the range on the side of `direction`'s sign.
+  static constexpr std::int32_t SaturatedToward(std::int32_t direction) {
+    return direction < 0 ? std::numeric_limits<std::int32_t>::min()
+                         : std::numeric_limits<std::int32_t>::max();
   }
 
   std::int32_t raw_ = 0;

@@ -26,20 +26,41 @@ constexpr std::int32_t Q30(double v) {
   return static_cast<std::int32_t>(v * 1073741824.0 + (v >= 0 ? 0.5 : -0.5));
 }
 
-// floor(sqrt(n)) for n < 2^62, bit by bit (32 iterations, no division).
+// floor(sqrt(n)) for n < 2^62, exact. n is normalised by an even shift into [2^62, 2^64), its top
+// word x (x / 2^30 in [1, 4)) gets 1/sqrt from a 48-entry table (under 1.5 % off) and three
+// Newton steps y <- y (3 - x y^2) / 2 in 32-bit unsigned multiplies (relative error 1.5e-2 ->
+// 3.4e-4 -> 1.7e-7, then the 32-bit products' own 1e-9); x y is then sqrt(n) within a few units,
+// which the last loops, bounded, correct to the exact floor with 64-bit squares. About 60 instructions on a Cortex-M3, where
+// the bit-by-bit root took 32 iterations of 64-bit shifts and compares (about 590).
 constexpr std::uint32_t IntegerSqrt(std::uint64_t n) {
-  std::uint64_t result = 0;
-  std::uint64_t bit = std::uint64_t{1} << 62;
-  for (int i = 0; i < 32; ++i) {
-    if (n >= result + bit) {
-      n -= result + bit;
-      result = (result >> 1) + bit;
-    } else {
-      result >>= 1;
-    }
-    bit >>= 2;
+  if (n == 0) return 0;
+  // 1/sqrt(x / 2^30) in Q31 at the geometric middle of each interval of the top six bits
+  // k = 16..63 of x: at most 1.5 % off.
+  constexpr std::uint32_t kInverseRootQ31[48] = {
+      2115181459U, 2053806388U, 1997484097U, 1945556994U, 1897481430U, 1852803502U,
+      1811140857U, 1772168805U, 1735609603U, 1701224066U, 1668804948U, 1638171658U,
+      1609166007U, 1581648755U, 1555496792U, 1530600810U, 1506863375U, 1484197319U,
+      1462524387U, 1441774103U, 1421882800U, 1402792795U, 1384451691U, 1366811762U,
+      1349829437U, 1333464844U, 1317681415U, 1302445543U, 1287726281U, 1273495077U,
+      1259725540U, 1246393235U, 1233475500U, 1220951284U, 1208801003U, 1197006413U,
+      1185550488U, 1174417326U, 1163592048U, 1153060720U, 1142810274U, 1132828443U,
+      1123103694U, 1113625178U, 1104382676U, 1095366553U, 1086567716U, 1077977574U,
+  };
+  const int even_shift = __builtin_clzll(n) & ~1;
+  const std::uint64_t m = n << even_shift;
+  const auto x = static_cast<std::uint32_t>(m >> 32);  // Q30, [1, 4)
+  std::uint32_t y = kInverseRootQ31[(x >> 26) - 16];   // Q31, (0.5, 1]
+  for (int step = 0; step < 3; ++step) {
+    const auto y2 = static_cast<std::uint32_t>((static_cast<std::uint64_t>(y) * y) >> 31);  // Q31
+    const auto t = static_cast<std::uint32_t>((static_cast<std::uint64_t>(x) * y2) >> 31);  // Q30
+    y = static_cast<std::uint32_t>((static_cast<std::uint64_t>(y) * ((3U << 30) - t)) >> 31);
   }
-  return static_cast<std::uint32_t>(result);
+  // sqrt(m) = sqrt(x / 2^30) 2^31 = x y / 2^30; then undo the normalisation.
+  const std::uint64_t root_m = (static_cast<std::uint64_t>(x) * y) >> 30;
+  std::uint64_t r = root_m >> (even_shift / 2);
+  for (int fix = 0; fix < 8 && r * r > n; ++fix) --r;
+  for (int fix = 0; fix < 8 && (r + 1) * (r + 1) <= n; ++fix) ++r;
+  return static_cast<std::uint32_t>(r);
 }
 
 // Converts a Q2.30 value to Q(31-F).F, rounded.
@@ -82,7 +103,13 @@ constexpr Fixed<F> Exp(Fixed<F> x) {
   // n = round(x / ln 2), r = x - n ln 2 in [-ln2/2, ln2/2], in Q2.30.
   const std::int64_t x_q30 = static_cast<std::int64_t>(x.raw()) * (std::int64_t{1} << (kQ30 - F));
   const std::int64_t ln2_q30 = Q30(kLn2);
-  const std::int64_t n = (x_q30 >= 0 ? x_q30 + ln2_q30 / 2 : x_q30 - ln2_q30 / 2) / ln2_q30;
+  // round(x / ln 2) by a multiply with 1/ln 2 in Q30 (a 64-bit division cost about 130
+  // instructions on a Cortex-M3); near a tie n may differ from the exact rounding by one, which
+  // leaves |r| within 1e-8 of ln2/2, inside the polynomial's bound.
+  constexpr std::int64_t kInverseLn2Q30 = Q30(1.0 / kLn2);
+  const std::int64_t n = (static_cast<std::int64_t>(x.raw()) * kInverseLn2Q30 +
+                          (std::int64_t{1} << (F + kQ30 - 1))) >>
+                         (F + kQ30);
   const std::int32_t r = static_cast<std::int32_t>(x_q30 - n * ln2_q30);
   // e^r = sum r^k / k!, k <= 7 (remainder below 2e-9 for |r| <= 0.347), Horner in Q2.30.
   std::int32_t p = Q30(1.0 / 5040.0);
@@ -166,7 +193,9 @@ constexpr Fixed<F> Sin(Fixed<F> x) {
   // Reduce x to [-pi, pi] in Q(2^-40) precision: x - round(x / 2 pi) 2 pi.
   constexpr std::int64_t kTwoPiQ40 = static_cast<std::int64_t>(2.0 * kPi * 1099511627776.0 + 0.5);
   const std::int64_t x_q40 = static_cast<std::int64_t>(x.raw()) * (std::int64_t{1} << (40 - F));
-  std::int64_t turns = x_q40 / kTwoPiQ40;
+  // Joint angles are within a turn: the 64-bit division only runs beyond it.
+  const std::int64_t turns =
+      x_q40 > kTwoPiQ40 || x_q40 < -kTwoPiQ40 ? x_q40 / kTwoPiQ40 : std::int64_t{0};
   std::int64_t rest = x_q40 - turns * kTwoPiQ40;
   if (rest > kTwoPiQ40 / 2) rest -= kTwoPiQ40;
   if (rest < -kTwoPiQ40 / 2) rest += kTwoPiQ40;
