@@ -58,12 +58,17 @@ class AdaptiveGain {
     }
     params_ = params;
     reducer_ = reducer;
+    // The per-tick constants: the law's eta/2 and the box and rest of each centre (K / 2).
+    half_rate_ = params.rate / Scalar(2);
+    centre_low_ = params.gain_min / Scalar(2);
+    centre_high_ = params.gain_max / Scalar(2);
+    centre_rest_ = params.initial_gain / Scalar(2);
     return Reset();
   }
 
   Status Reset() {
-    upper_.fill(params_.initial_gain / Scalar(2));
-    lower_.fill(params_.initial_gain / Scalar(2));
+    upper_.fill(centre_rest_);
+    lower_.fill(centre_rest_);
     pending_upper_per_s_.fill(Scalar(0));
     pending_lower_per_s_.fill(Scalar(0));
     gain_ = params_.initial_gain;
@@ -72,10 +77,14 @@ class AdaptiveGain {
 
   // K^ for this tick's firing (eq. 60). Keeps the reduction for Adapt().
   Scalar Evaluate(const Firing& lower, const Firing& upper) {
-    reduction_ = rules_.Reduce(reducer_, lower, upper);
     Scalar gain(0);
-    for (int i = 0; i < kRules; ++i) {
-      gain += upper_[i] * reduction_.zeta_u[i] + lower_[i] * reduction_.zeta_l[i];
+    if (reducer_ == TypeReducer::kPaper && ReducePaperInPlace(lower, upper)) {
+      gain = reduction_.y_l + reduction_.y_r;  // W_L . zeta_L + W_U . zeta_U
+    } else {
+      reduction_ = rules_.Reduce(reducer_, lower, upper);
+      for (int i = 0; i < kRules; ++i) {
+        gain += upper_[i] * reduction_.zeta_u[i] + lower_[i] * reduction_.zeta_l[i];
+      }
     }
     gain_ = Clamp(gain, params_.gain_min, params_.gain_max);  // rounding only: the box holds it
     return gain_;
@@ -88,15 +97,14 @@ class AdaptiveGain {
       return;
     }
     const Scalar excess = Abs(surface) - params_.dead_zone;
-    const Scalar drive = excess > Scalar(0)
-                             ? params_.rate / Scalar(2) * PowAbs(excess, params_.surface_power)
-                             : Scalar(0);
+    const Scalar drive =
+        excess > Scalar(0) ? half_rate_ * PowAbs(excess, params_.surface_power) : Scalar(0);
     if (!IsFinite(drive)) {
       return;
     }
-    const Scalar low = params_.gain_min / Scalar(2);
-    const Scalar high = params_.gain_max / Scalar(2);
-    const Scalar rest = params_.initial_gain / Scalar(2);
+    const Scalar low = centre_low_;
+    const Scalar high = centre_high_;
+    const Scalar rest = centre_rest_;
     if (!(dt_s == step_dt_s_)) {  // the period is constant: one division per configuration
       step_dt_s_ = dt_s;
       inverse_dt_per_s_ = Scalar(1) / dt_s;
@@ -107,14 +115,17 @@ class AdaptiveGain {
       Scalar lo = lower_[i] + Step(drive * reduction_.zeta_l[i], lower_[i] - rest, dt_s,
                                    &pending_lower_per_s_[i]);
       if (lo > up) {  // projection onto {W_L <= W_U}: both to their mean
-        const Scalar mean = (lo + up) / Scalar(2);
+        const Scalar mean = (lo + up) * Scalar(0.5);
         lo = up = mean;
       }
       upper_[i] = Clamp(up, low, high);
       lower_[i] = Clamp(lo, low, high);
     }
     // Ordered and finite here; the index orders are repaired only for reducers that read them.
-    (void)rules_.UpdateConsequents(lower_.data(), upper_.data(), NeedsOrder(reducer_));
+    // The paper's reducer reads the centres in place (ReducePaperInPlace), its fallback none.
+    if (reducer_ != TypeReducer::kPaper) {
+      (void)rules_.UpdateConsequents(lower_.data(), upper_.data(), NeedsOrder(reducer_));
+    }
   }
 
   Scalar gain() const { return gain_; }
@@ -123,6 +134,74 @@ class AdaptiveGain {
   const Reduction<Scalar, kRules>& last_reduction() const { return reduction_; }
 
  private:
+  // The paper's reduction, eqs. (48)-(57), on the centres in place: what ReducePaper computes,
+  // term for term, without its copies, with one reciprocal per side for the normalisation. The
+  // means keep their divisions: with equal centres (the state after a reset) the sign of y_i
+  // minus the mean must come out 0 as ReducePaper's does, which a division-free form of the same
+  // sign does not give under rounding.
+  // The firing is clipped to 0 <= lower <= upper as CentreOfSets::Reduce clips it. Returns false
+  // when no rule fires or a side has no weight, for the generic path's fallback.
+  bool ReducePaperInPlace(const Firing& lower_in, const Firing& upper_in) {
+    if constexpr (!Contains(kReducers, TypeReducer::kPaper)) {
+      return false;
+    }
+    Firing lower, upper;
+    Scalar sum_hi(0), sum_lo(0), hi_wr(0), lo_wl(0);
+    for (int i = 0; i < kRules; ++i) {
+      const Scalar hi = IsFinite(upper_in[i]) && upper_in[i] > Scalar(0) ? upper_in[i] : Scalar(0);
+      const Scalar lo_raw =
+          IsFinite(lower_in[i]) && lower_in[i] > Scalar(0) ? lower_in[i] : Scalar(0);
+      const Scalar lo = lo_raw < hi ? lo_raw : hi;
+      upper[i] = hi;
+      lower[i] = lo;
+      sum_hi += hi;
+      sum_lo += lo;
+      hi_wr += hi * upper_[i];
+      lo_wl += lo * lower_[i];
+    }
+    if (!(sum_hi > Scalar(0))) {
+      return false;
+    }
+    const Scalar mean_upper = hi_wr / sum_hi;
+    Scalar mean_lower(0);
+    if (sum_lo > Scalar(0)) {
+      mean_lower = lo_wl / sum_lo;
+    } else {  // eq. (51) is undefined without lower firing; the mean of both firings stands in
+      Scalar mid_wl(0);
+      for (int i = 0; i < kRules; ++i) {
+        mid_wl += (lower[i] + upper[i]) * lower_[i];
+      }
+      mean_lower = mid_wl / sum_hi;
+    }
+    Scalar den_u(0), den_l(0), num_u(0), num_l(0);
+    for (int i = 0; i < kRules; ++i) {
+      const Scalar both = upper[i] + lower[i];
+      const Scalar spread = upper[i] - lower[i];
+      const Scalar w_u = both + spread * Sign(upper_[i] - mean_upper);
+      const Scalar w_l = both + spread * Sign(lower_[i] - mean_lower);
+      reduction_.zeta_u[i] = w_u;
+      reduction_.zeta_l[i] = w_l;
+      den_u += w_u;
+      den_l += w_l;
+      num_u += w_u * upper_[i];
+      num_l += w_l * lower_[i];
+    }
+    if (!(den_u > Scalar(0)) || !(den_l > Scalar(0))) {
+      return false;
+    }
+    const Scalar inverse_u = Scalar(1) / den_u;
+    const Scalar inverse_l = Scalar(1) / den_l;
+    for (int i = 0; i < kRules; ++i) {
+      reduction_.zeta_u[i] = reduction_.zeta_u[i] * inverse_u;
+      reduction_.zeta_l[i] = reduction_.zeta_l[i] * inverse_l;
+    }
+    reduction_.y_r = num_u * inverse_u;
+    reduction_.y_l = num_l * inverse_l;
+    reduction_.y = (reduction_.y_l + reduction_.y_r) * Scalar(0.5);
+    reduction_.fallback = false;
+    return true;
+  }
+
   // One centre's Euler step [gain units] for its drive [1/s] and its offset from rest. The rate is
   // resolved finely but a step of dt = 1 ms is a few LSB in Q11.20, so what rounding drops from a
   // step is kept in `pending` [1/s] and added to the next one (error feedback): small drives and
@@ -142,6 +221,10 @@ class AdaptiveGain {
   std::array<Scalar, kRules> lower_{};
   std::array<Scalar, kRules> pending_upper_per_s_{};
   std::array<Scalar, kRules> pending_lower_per_s_{};
+  Scalar half_rate_{0};    // eta / 2
+  Scalar centre_low_{0};   // K_min / 2
+  Scalar centre_high_{0};  // K_max / 2
+  Scalar centre_rest_{0};  // initial K / 2
   Scalar step_dt_s_{0};
   Scalar inverse_dt_per_s_{0};
   Scalar gain_{0};

@@ -21,7 +21,10 @@ using JointVector = Eigen::Matrix<Scalar, N, 1>;
 template <typename Scalar, int N>
 class AccelerationEstimator {
  public:
-  void Configure(Scalar cutoff_hz) { cutoff_hz_ = cutoff_hz; }
+  void Configure(Scalar cutoff_hz) {
+    cutoff_hz_ = cutoff_hz;
+    step_dt_s_ = Scalar(0);
+  }
   void Reset() {
     primed_ = false;
     estimate_.setZero();
@@ -29,11 +32,14 @@ class AccelerationEstimator {
 
   const JointVector<Scalar, N>& Update(const JointVector<Scalar, N>& qd, Scalar dt_s) {
     if (primed_ && dt_s > Scalar(0)) {
-      const JointVector<Scalar, N> raw = (qd - previous_) / dt_s;
-      // Exact discretisation of a first-order lag: alpha = 1 - exp(-2 pi fc dt).
-      const Scalar alpha =
-          Scalar(1) - Exp(-Scalar(2) * Scalar(3.14159265358979) * cutoff_hz_ * dt_s);
-      estimate_ += alpha * (raw - estimate_);
+      if (!(dt_s == step_dt_s_)) {  // the period is constant: one division and exp per change
+        step_dt_s_ = dt_s;
+        inverse_dt_per_s_ = Scalar(1) / dt_s;
+        // Exact discretisation of a first-order lag: alpha = 1 - exp(-2 pi fc dt).
+        alpha_ = Scalar(1) - Exp(-Scalar(2) * Scalar(3.14159265358979) * cutoff_hz_ * dt_s);
+      }
+      const JointVector<Scalar, N> raw = (qd - previous_) * inverse_dt_per_s_;
+      estimate_ += alpha_ * (raw - estimate_);
     }
     previous_ = qd;
     primed_ = true;
@@ -43,6 +49,9 @@ class AccelerationEstimator {
 
  private:
   Scalar cutoff_hz_{20};
+  Scalar step_dt_s_{0};         // the period alpha_ and inverse_dt_per_s_ are for [s]
+  Scalar inverse_dt_per_s_{0};  // [1/s]
+  Scalar alpha_{0};
   bool primed_ = false;
   JointVector<Scalar, N> previous_ = JointVector<Scalar, N>::Zero();
   JointVector<Scalar, N> estimate_ = JointVector<Scalar, N>::Zero();

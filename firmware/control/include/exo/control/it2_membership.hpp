@@ -29,12 +29,23 @@ template <typename Scalar>
 struct It2Membership {
   MembershipKind kind = MembershipKind::kGaussianUncertainMean;
   std::array<Scalar, 9> p{};
+  // Derived by the factories, so that Evaluate() divides by nothing: 1/sigma of the lower and the
+  // upper Gaussian [1/input units] and the middle of an uncertain mean.
+  Scalar inverse_sigma_lower{0};
+  Scalar inverse_sigma_upper{0};
+  Scalar mean_midpoint{0};
 
   static It2Membership GaussianUncertainMean(Scalar m1, Scalar m2, Scalar sigma) {
-    return {MembershipKind::kGaussianUncertainMean, {m1, m2, sigma}};
+    const Scalar inverse = Scalar(1) / sigma;
+    return {MembershipKind::kGaussianUncertainMean, {m1, m2, sigma}, inverse, inverse,
+            (m1 + m2) / Scalar(2)};
   }
   static It2Membership GaussianUncertainWidth(Scalar mean, Scalar sigma_lower, Scalar sigma_upper) {
-    return {MembershipKind::kGaussianUncertainWidth, {mean, sigma_lower, sigma_upper}};
+    return {MembershipKind::kGaussianUncertainWidth,
+            {mean, sigma_lower, sigma_upper},
+            Scalar(1) / sigma_lower,
+            Scalar(1) / sigma_upper,
+            mean};
   }
   static It2Membership Triangular(Scalar a, Scalar b, Scalar c, Scalar la, Scalar lb, Scalar lc,
                                   Scalar lower_height) {
@@ -78,16 +89,17 @@ struct It2Membership {
     Interval<Scalar> grade;
     switch (kind) {
       case MembershipKind::kGaussianUncertainMean: {
-        const Scalar m1 = p[0], m2 = p[1], sigma = p[2];
-        grade.upper =
-            x < m1 ? Gaussian(x, m1, sigma) : (x > m2 ? Gaussian(x, m2, sigma) : Scalar(1));
+        const Scalar m1 = p[0], m2 = p[1], inverse_sigma = inverse_sigma_upper;
+        grade.upper = x < m1   ? Gaussian(x, m1, inverse_sigma)
+                      : x > m2 ? Gaussian(x, m2, inverse_sigma)
+                               : Scalar(1);
         // The lower grade is the smaller of the two extreme Gaussians: the farther mean.
-        grade.lower = x <= (m1 + m2) / Scalar(2) ? Gaussian(x, m2, sigma) : Gaussian(x, m1, sigma);
+        grade.lower = Gaussian(x, x <= mean_midpoint ? m2 : m1, inverse_sigma);
         break;
       }
       case MembershipKind::kGaussianUncertainWidth:
-        grade.upper = Gaussian(x, p[0], p[2]);
-        grade.lower = Gaussian(x, p[0], p[1]);
+        grade.upper = Gaussian(x, p[0], inverse_sigma_upper);
+        grade.lower = Gaussian(x, p[0], inverse_sigma_lower);
         break;
       case MembershipKind::kTriangular:
         grade.upper = Trapezoid(x, p[0], p[1], p[1], p[2], Scalar(1));
@@ -104,8 +116,8 @@ struct It2Membership {
   }
 
  private:
-  static Scalar Gaussian(Scalar x, Scalar mean, Scalar sigma) {
-    const Scalar z = (x - mean) / sigma;
+  static Scalar Gaussian(Scalar x, Scalar mean, Scalar inverse_sigma) {
+    const Scalar z = (x - mean) * inverse_sigma;
     return Exp(Scalar(-0.5) * z * z);  // underflows to 0, never NaN, for finite x
   }
   // Trapezoid with feet a, d, shoulders b, c and height h; vertical edges where a == b or c == d.

@@ -157,12 +157,11 @@ class CentreOfSets {
         break;
     }
     if (reducer != TypeReducer::kNieTan && reducer != TypeReducer::kBegianMelekMendel) {
-      result.y = (result.y_l + result.y_r) / Scalar(2);
+      result.y = (result.y_l + result.y_r) * Scalar(0.5);
     }
     return result;
   }
 
- private:
  private:
   RuleBase<Scalar, kMaxRules> rb_{};
 };
