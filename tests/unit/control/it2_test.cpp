@@ -329,6 +329,39 @@ TEST_CASE("edge inputs never give NaN: no firing, equal centres, hostile firing"
   CHECK(spread.Configure(yl, yr, kCapacity + 1) == Status::kCapacityExceeded);
 }
 
+// An error far outside the sets fires them by denormal grades; 1/den of their sum overflows, so a
+// normalisation by reciprocal alone gave inf * 0 = NaN weights (found by the fault matrix's
+// 200 N shove). Both paper paths must stay finite and normalised there.
+TEST_CASE("the paper's reduction and the adaptive gain stay finite on denormal firing",
+          "[unit][it2][adaptive]") {
+  const double tiny = 1e-310;  // a denormal double, as exp(-713) is
+  const Firing lower = ToFiring({0.0, tiny, 0.0}), upper = ToFiring({tiny, 3 * tiny, tiny});
+  const double yl[] = {1.0, 2.0, 3.0}, yr[] = {1.5, 2.5, 3.5};
+  Cos rules;
+  REQUIRE(rules.Configure(yl, yr, 3) == Status::kOk);
+  const auto r = rules.Reduce(TypeReducer::kPaper, lower, upper);
+  CHECK(std::isfinite(r.y_l));
+  CHECK(std::isfinite(r.y_r));
+  CHECK(r.y_l >= 1.0);
+  CHECK(r.y_r <= 3.5);
+  AdaptiveGain<double, 5> gain;
+  REQUIRE(gain.Configure(AdaptiveGainParams<double>{}, TypeReducer::kPaper) == Status::kOk);
+  const AdaptiveGain<double, 5>::Firing lo{0.0, tiny, 0.0, 0.0, 0.0};
+  const AdaptiveGain<double, 5>::Firing hi{tiny, 3 * tiny, tiny, 0.0, 0.0};
+  CHECK(std::isfinite(gain.Evaluate(lo, hi)));
+  double sum_u = 0, sum_l = 0;
+  for (int i = 0; i < 5; ++i) {
+    REQUIRE(std::isfinite(gain.last_reduction().zeta_u[i]));
+    REQUIRE(std::isfinite(gain.last_reduction().zeta_l[i]));
+    sum_u += gain.last_reduction().zeta_u[i];
+    sum_l += gain.last_reduction().zeta_l[i];
+  }
+  CHECK_THAT(sum_u, WithinAbs(1.0, 1e-12));
+  CHECK_THAT(sum_l, WithinAbs(1.0, 1e-12));
+  gain.Adapt(0.5, 1e-3);
+  CHECK(std::isfinite(gain.Evaluate(lo, hi)));
+}
+
 TEST_CASE("an FIS fires on huge inputs without NaN", "[unit][it2]") {
   using Fis = exo::control::It2Fis<double, 1, 3, 3>;
   Fis::Sets sets{{{It2Membership<double>::GaussianUncertainMean(-1.1, -0.9, 0.5),

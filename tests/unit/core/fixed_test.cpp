@@ -3,9 +3,14 @@
 // function over a dense grid of its domain with the bound stated in fixed.hpp, and Eigen use.
 #include "exo/core/fixed.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdint>
 #include <functional>
+#include <limits>
+#include <random>
+#include <vector>
 
 #include "exo/core/scalar.hpp"
 
@@ -66,6 +71,75 @@ TEST_CASE("fixed: arithmetic is exact or rounded, and saturates instead of wrapp
   CHECK(exo::Floor(Q(-1.25)) == Q(-2));
   CHECK(exo::Floor(Q(1.75)) == Q(1));
   CHECK(exo::Abs(Q(-3.5)) == Q(3.5));
+}
+
+// The fast integer paths against their plain 64-bit oracles, bit for bit: the product, the
+// quotient (the library's 64-bit division, saturated), the sums (64-bit, clamped) and the integer
+// square root (bit by bit), on random raw values of every magnitude and on the range's edges.
+namespace {
+
+std::int32_t Saturated(std::int64_t v) {
+  return static_cast<std::int32_t>(std::clamp<std::int64_t>(
+      v, std::numeric_limits<std::int32_t>::min(), std::numeric_limits<std::int32_t>::max()));
+}
+std::int32_t OracleQuotient(std::int32_t a, std::int32_t b) {
+  if (b == 0) return a > 0 ? Q::Highest().raw() : (a < 0 ? Q::Lowest().raw() : 0);
+  return Saturated(static_cast<std::int64_t>(a) * (1 << 20) / b);
+}
+std::int32_t OracleProduct(std::int32_t a, std::int32_t b) {
+  return Saturated((static_cast<std::int64_t>(a) * b + (1 << 19)) >> 20);
+}
+std::uint32_t OracleRoot(std::uint64_t n) {
+  std::uint64_t result = 0;
+  for (std::uint64_t bit = std::uint64_t{1} << 62; bit != 0; bit >>= 2) {
+    if (n >= result + bit) {
+      n -= result + bit;
+      result = (result >> 1) + bit;
+    } else {
+      result >>= 1;
+    }
+  }
+  return static_cast<std::uint32_t>(result);
+}
+
+}  // namespace
+
+TEST_CASE("fixed: fast products, quotients, sums and roots equal their 64-bit oracles",
+          "[unit][core][fixed]") {
+  std::mt19937 random(2026);
+  std::vector<std::int32_t> values = {0,       1,           -1,          2,       -2,
+                                      1 << 20, -(1 << 20),  (1 << 20) + 1, 65535,  65536,
+                                      65537,   -65536,      0x7FFF0000,  0xFFFF,  Q::Highest().raw(),
+                                      Q::Lowest().raw(), Q::Lowest().raw() + 1};
+  for (int i = 0; i < 4000; ++i) {
+    values.push_back(static_cast<std::int32_t>(random()) >> (random() % 31));
+  }
+  long mismatches = 0;
+  for (const std::int32_t a : values) {
+    for (int k = 0; k < 60; ++k) {
+      const std::int32_t b = k < 17 ? values[k] : static_cast<std::int32_t>(random()) >> (random() % 31);
+      const Q x = Q::FromRaw(a), y = Q::FromRaw(b);
+      mismatches += (x / y).raw() != OracleQuotient(a, b);
+      mismatches += (x * y).raw() != OracleProduct(a, b);
+      mismatches += (x + y).raw() != Saturated(static_cast<std::int64_t>(a) + b);
+      mismatches += (x - y).raw() != Saturated(static_cast<std::int64_t>(a) - b);
+    }
+    mismatches += (-Q::FromRaw(a)).raw() != Saturated(-static_cast<std::int64_t>(a));
+  }
+  CHECK(mismatches == 0);
+  long root_mismatches = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const std::uint64_t n = (static_cast<std::uint64_t>(random()) << 32 | random()) >> (2 + random() % 62);
+    root_mismatches += exo::fixed_detail::IntegerSqrt(n) != OracleRoot(n);
+  }
+  for (std::uint64_t r = 1; r < 200000; r += 7) {  // around perfect squares, where a floor slips
+    for (const std::uint64_t n : {r * r - 1, r * r, r * r + 1}) {
+      root_mismatches += exo::fixed_detail::IntegerSqrt(n) != OracleRoot(n);
+    }
+  }
+  const std::uint64_t top = (std::uint64_t{1} << 62) - 1;
+  root_mismatches += exo::fixed_detail::IntegerSqrt(top) != OracleRoot(top);
+  CHECK(root_mismatches == 0);
 }
 
 TEST_CASE("fixed: math functions within their stated bounds", "[unit][core][fixed]") {

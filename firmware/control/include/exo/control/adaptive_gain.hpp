@@ -135,7 +135,7 @@ class AdaptiveGain {
 
  private:
   // The paper's reduction, eqs. (48)-(57), on the centres in place: what ReducePaper computes,
-  // term for term, without its copies, with one reciprocal per side for the normalisation. The
+  // term for term, without its copies, normalised as it is (NormaliseWeights). The
   // means keep their divisions: with equal centres (the state after a reset) the sign of y_i
   // minus the mean must come out 0 as ReducePaper's does, which a division-free form of the same
   // sign does not give under rounding.
@@ -189,14 +189,8 @@ class AdaptiveGain {
     if (!(den_u > Scalar(0)) || !(den_l > Scalar(0))) {
       return false;
     }
-    const Scalar inverse_u = Scalar(1) / den_u;
-    const Scalar inverse_l = Scalar(1) / den_l;
-    for (int i = 0; i < kRules; ++i) {
-      reduction_.zeta_u[i] = reduction_.zeta_u[i] * inverse_u;
-      reduction_.zeta_l[i] = reduction_.zeta_l[i] * inverse_l;
-    }
-    reduction_.y_r = num_u * inverse_u;
-    reduction_.y_l = num_l * inverse_l;
+    reduction_.y_r = NormaliseWeights(num_u, den_u, kRules, &reduction_.zeta_u);
+    reduction_.y_l = NormaliseWeights(num_l, den_l, kRules, &reduction_.zeta_l);
     reduction_.y = (reduction_.y_l + reduction_.y_r) * Scalar(0.5);
     reduction_.fallback = false;
     return true;

@@ -143,6 +143,15 @@ void FiringIntervals(const std::array<std::array<It2Membership<Scalar>, kSets>, 
                      const std::array<std::array<std::uint8_t, kInputs>, kRules>& antecedents,
                      const std::array<Scalar, kInputs>& inputs, std::array<Scalar, kRules>* lower,
                      std::array<Scalar, kRules>* upper) {
+  if constexpr (kInputs == 1) {
+    // One input (the gain FIS): a rule's firing is its set's grade, the product of one factor.
+    for (int j = 0; j < kRules; ++j) {
+      const Interval<Scalar> g = sets[0][antecedents[j][0]].Evaluate(inputs[0]);
+      (*lower)[j] = g.lower;
+      (*upper)[j] = g.upper;
+    }
+    return;
+  }
   std::array<std::array<Interval<Scalar>, kSets>, kInputs> grades;
   for (int i = 0; i < kInputs; ++i) {
     for (int m = 0; m < kSets; ++m) {

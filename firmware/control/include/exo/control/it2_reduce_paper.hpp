@@ -44,15 +44,8 @@ bool ReducePaper(const RuleBase<Scalar, kMaxRules>& rb,
   if (!(den_u > Scalar(0)) || !(den_l > Scalar(0))) {
     return false;
   }
-  // Two reciprocals instead of twelve divisions (each a 64-bit division in fixed point).
-  const Scalar inverse_u = Scalar(1) / den_u;
-  const Scalar inverse_l = Scalar(1) / den_l;
-  for (int i = 0; i < rb.rules; ++i) {
-    out->zeta_u[i] = out->zeta_u[i] * inverse_u;
-    out->zeta_l[i] = out->zeta_l[i] * inverse_l;
-  }
-  out->y_r = num_u * inverse_u;  // Y_U, eq. (53)
-  out->y_l = num_l * inverse_l;  // Y_L, eq. (54)
+  out->y_r = NormaliseWeights(num_u, den_u, rb.rules, &out->zeta_u);  // Y_U, eq. (53)
+  out->y_l = NormaliseWeights(num_l, den_l, rb.rules, &out->zeta_l);  // Y_L, eq. (54)
   return true;
 }
 

@@ -17,6 +17,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 #include "exo/core/scalar.hpp"
@@ -97,6 +98,25 @@ struct Reduction {
 
 template <typename Scalar, int kMaxRules>
 using RuleFiring = std::array<Scalar, kMaxRules>;
+
+// zeta = w / den and y = num / den, by one reciprocal when den is at least 1e-3: below it 1/den
+// would overflow in float for a denormal sum of firings and saturate in Q11.20 (range 2048),
+// so weak firing keeps its divisions.
+template <typename Scalar, std::size_t kSize>
+Scalar NormaliseWeights(Scalar numerator, Scalar denominator, int rules,
+                        std::array<Scalar, kSize>* zeta) {
+  if (denominator >= Scalar(1e-3)) {
+    const Scalar inverse = Scalar(1) / denominator;
+    for (int i = 0; i < rules; ++i) {
+      (*zeta)[i] = (*zeta)[i] * inverse;
+    }
+    return numerator * inverse;
+  }
+  for (int i = 0; i < rules; ++i) {
+    (*zeta)[i] = (*zeta)[i] / denominator;
+  }
+  return numerator / denominator;
+}
 
 // Consequents, uncertainty weights and the index orders sorted by yl and by yr, checked and
 // sorted by CentreOfSets; read-only for the reducers.

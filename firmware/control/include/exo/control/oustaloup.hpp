@@ -257,7 +257,13 @@ class FractionalOperator {
       return output_;
     }
     Scalar x = input_gain_ * input;
-    if (tustin_) {
+    if (tustin_ && sections_ == kMaxSections) {
+      // The configured capacity, the usual case: a loop of known length, unrolled.
+#pragma GCC unroll 32
+      for (int k = 0; k < kMaxSections; ++k) {
+        x = StepSection<true>(coefficients_[k], states_[k], x);
+      }
+    } else if (tustin_) {
       for (int k = 0; k < sections_; ++k) {
         x = StepSection<true>(coefficients_[k], states_[k], x);
       }

@@ -104,14 +104,20 @@ class FractionalOperator<Fixed<F>, kMaxSections, kCompensated> {
   Scalar Step(Scalar input) {
     std::int64_t x = fixed_operator::Scale(
         static_cast<std::int64_t>(input.raw()) * (std::int64_t{1} << kToState), input_gain_);
-    for (int k = 0; k < sections_; ++k) {
-      const Section& c = coefficients_[k];
-      SectionState& s = states_[k];
-      const std::int64_t drive =
-          tustin_ ? fixed_operator::Scale(x + s.previous_input, c.beta) : s.previous_input;
-      s.v += drive - fixed_operator::Scale(s.v, c.delta);
-      s.previous_input = x;
-      x += fixed_operator::Scale(s.v, c.residue);
+    if (tustin_ && sections_ == kMaxSections) {
+      // The configured capacity, the usual case: a loop of known length, unrolled.
+#pragma GCC unroll 32
+      for (int k = 0; k < kMaxSections; ++k) {
+        x = StepSection<true>(coefficients_[k], states_[k], x);
+      }
+    } else if (tustin_) {
+      for (int k = 0; k < sections_; ++k) {
+        x = StepSection<true>(coefficients_[k], states_[k], x);
+      }
+    } else {
+      for (int k = 0; k < sections_; ++k) {
+        x = StepSection<false>(coefficients_[k], states_[k], x);
+      }
     }
     const std::int64_t rounded = (x + (std::int64_t{1} << (kToState - 1))) >> kToState;
     output_ = Scalar::FromRaw(Scalar::Saturate(rounded));
@@ -132,6 +138,16 @@ class FractionalOperator<Fixed<F>, kMaxSections, kCompensated> {
     std::int64_t previous_input = 0;  // Q40
     std::int64_t v = 0;               // Q40
   };
+
+  // One section on its Q40 input x; returns its Q40 output.
+  template <bool kTustin>
+  static std::int64_t StepSection(const Section& c, SectionState& s, std::int64_t x) {
+    const std::int64_t drive =
+        kTustin ? fixed_operator::Scale(x + s.previous_input, c.beta) : s.previous_input;
+    s.v += drive - fixed_operator::Scale(s.v, c.delta);
+    s.previous_input = x;
+    return x + fixed_operator::Scale(s.v, c.residue);
+  }
 
   std::array<Section, kMaxSections> coefficients_{};
   std::array<SectionState, kMaxSections> states_{};

@@ -38,6 +38,24 @@ struct Kinematics {
   Vector3<Scalar> axis(int i) const { return rotation[i].col(2); }
 };
 
+// r Rz(angle) [rad]: Rz mixes the first two columns and keeps the third, so the product is 12
+// multiplies where a general 3x3 product takes 27; each column sums its terms in the order the
+// general product does (the dropped terms are exact zeros), so the result is the same.
+template <typename Scalar>
+Matrix3<Scalar> TimesRotationZ(const Matrix3<Scalar>& r, Scalar angle_rad) {
+  const Scalar c = Cos(angle_rad);
+  const Scalar s = Sin(angle_rad);
+  Matrix3<Scalar> out;
+  for (int row = 0; row < 3; ++row) {
+    const Scalar x = r(row, 0);
+    const Scalar y = r(row, 1);
+    out(row, 0) = x * c + y * s;
+    out(row, 1) = x * (-s) + y * c;
+    out(row, 2) = r(row, 2);
+  }
+  return out;
+}
+
 // Fills `out` in place (no copy of its 1-2 KiB: this runs every tick).
 template <typename Scalar, int N>
 void ComputeKinematics(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& q,
@@ -47,7 +65,7 @@ void ComputeKinematics(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& 
   kin.origin[0].setZero();
   for (int i = 0; i < N; ++i) {
     const Link<Scalar>& link = chain.links[i];
-    const Matrix3<Scalar> joint = kin.rotation[i] * RotationZ(q[i]);
+    const Matrix3<Scalar> joint = TimesRotationZ(kin.rotation[i], q[i]);
     kin.rotation[i + 1] = joint * link.rotation;
     kin.origin[i + 1] = kin.origin[i] + joint * link.translation;
     kin.com[i] = kin.origin[i + 1] + kin.rotation[i + 1] * link.com;
@@ -140,8 +158,10 @@ Composites<Scalar, N> ComputeComposites(const Chain<Scalar, N>& chain,
   for (int k = N - 1; k >= 0; --k) {
     const Scalar m = chain.links[k].mass;
     const Scalar total = mass + m;
+    // One reciprocal for the three coordinates (three divisions in fixed point are 64-bit ones).
     const Vector3<Scalar> joined =
-        total > Scalar(0) ? Vector3<Scalar>((mass * com + m * kin.com[k]) / total) : kin.com[k];
+        total > Scalar(0) ? Vector3<Scalar>((mass * com + m * kin.com[k]) * (Scalar(1) / total))
+                          : kin.com[k];
     inertia = kin.inertia[k] + m * ParallelAxis<Scalar>(kin.com[k] - joined) + inertia +
               mass * ParallelAxis<Scalar>(com - joined);
     mass = total;
