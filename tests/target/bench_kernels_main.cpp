@@ -2,6 +2,8 @@
 // Emulated instruction cost of the control kernels on this core, in the board's scalar (float on
 // Cortex-M4F, double on M7, Q11.20 on M3): one line per kernel, so that every change to a kernel
 // shows in numbers beside the others (docs/performance.md has the table).
+#include <cstdint>
+
 #include "exo/boards/board_scalar.hpp"
 #include "exo/control/adaptive_gain.hpp"
 #include "exo/control/gain_fis.hpp"
@@ -14,6 +16,21 @@ namespace {
 
 using Scalar = exo::boards::BoardScalar;
 
+// Keeps a result from being optimised away without converting it: a fixed-point value to float
+// would be a software conversion on the Cortex-M3, as costly as the kernels it follows.
+struct Sink {
+  volatile float value = 0;
+  volatile std::int32_t raw = 0;
+  template <typename T>
+  void operator=(T x) {
+    if constexpr (exo::kIsFixedPoint<T>) {
+      raw = x.raw();
+    } else {
+      value = static_cast<float>(x);
+    }
+  }
+};
+
 template <int kSections>
 void BenchOustaloup(const char* what, double per_tick) {
   exo::control::FractionalOperator<Scalar, kSections> op;
@@ -22,11 +39,11 @@ void BenchOustaloup(const char* what, double per_tick) {
     exo::target::Print("bench: configuration refused\n");
     exo::target::Exit(1);
   }
-  volatile float sink = 0;
+  Sink sink;
   Scalar input = Scalar(1);
   const double cost = exo::target::InstructionsPer(
       [&] {
-        sink = static_cast<float>(op.Step(input));
+        sink = op.Step(input);
         input = -input;
       },
       2000, per_tick);
@@ -44,11 +61,11 @@ void BenchFis(exo::control::TypeReducer reducer, const char* what, double per_ti
                     exo::control::MakeGainFisRules(), lower, upper, reducer) != exo::Status::kOk) {
     exo::target::Exit(1);
   }
-  volatile float sink = 0;
+  Sink sink;
   Scalar e = Scalar(-2.5);
   const double cost = exo::target::InstructionsPer(
       [&] {
-        sink = static_cast<float>(fis.Evaluate({e}).y);
+        sink = fis.Evaluate({e}).y;
         e = e > Scalar(2.5) ? Scalar(-2.5) : e + Scalar(0.01);
       },
       1000, per_tick);
@@ -64,13 +81,13 @@ void BenchGainAdaptation(double per_tick) {
                     exo::control::TypeReducer::kPaper) != exo::Status::kOk) {
     exo::target::Exit(1);
   }
-  volatile float sink = 0;
+  Sink sink;
   Scalar e = Scalar(-2.5);
   const double firing = exo::target::InstructionsPer(
       [&] {
         std::array<Scalar, 5> lo, hi;
         fis.Fire({e}, &lo, &hi);
-        sink = static_cast<float>(lo[2] + hi[3]);
+        sink = lo[2] + hi[3];
         e = e > Scalar(2.5) ? Scalar(-2.5) : e + Scalar(0.01);
       },
       1000, per_tick);
@@ -84,7 +101,7 @@ void BenchGainAdaptation(double per_tick) {
       [&] {
         std::array<Scalar, 5> lo, hi;
         fis.Fire({e}, &lo, &hi);
-        sink = static_cast<float>(k1.Evaluate(lo, hi) + k2.Evaluate(lo, hi));
+        sink = k1.Evaluate(lo, hi) + k2.Evaluate(lo, hi);
         k1.Adapt(e, Scalar(1e-3));
         k2.Adapt(e, Scalar(1e-3));
         e = e > Scalar(2.5) ? Scalar(-2.5) : e + Scalar(0.01);
@@ -99,30 +116,30 @@ void BenchModel(double per_tick) {
   exo::model::VectorN<Scalar, 5> q, qd;
   q << Scalar(0.4), Scalar(0.4), Scalar(-0.1), Scalar(-0.1), Scalar(0.1);
   qd << Scalar(-0.4), Scalar(0.6), Scalar(-1.5), Scalar(-1.5), Scalar(1);
-  volatile float sink = 0;
+  Sink sink;
   static exo::model::Kinematics<Scalar, 5> kin;
   const double kinematics = exo::target::InstructionsPer(
       [&] {
         exo::model::ComputeKinematics(chain, q, &kin);
-        sink = static_cast<float>(kin.tool[0]);
+        sink = kin.tool[0];
         q[0] += Scalar(1e-3);
       },
       200, per_tick);
   exo::target::PrintBench("model kinematics", kinematics, "instructions/evaluation");
   const double jacobian = exo::target::InstructionsPer(
-      [&] { sink = static_cast<float>(exo::model::ToolJacobian(kin)(0, 1)); }, 200, per_tick);
+      [&] { sink = exo::model::ToolJacobian(kin)(0, 1); }, 200, per_tick);
   exo::target::PrintBench("model jacobian", jacobian, "instructions/evaluation");
   const double inertial = exo::target::InstructionsPer(
       [&] {
         const auto composites = exo::model::ComputeComposites(chain, kin);
-        sink = static_cast<float>(exo::model::MassMatrix(kin, composites)(1, 2) +
-                                  exo::model::Gravity(chain, kin, composites)[1]);
+        sink = exo::model::MassMatrix(kin, composites)(1, 2) +
+               exo::model::Gravity(chain, kin, composites)[1];
       },
       200, per_tick);
   exo::target::PrintBench("model composites+M+G", inertial, "instructions/evaluation");
   const double coriolis = exo::target::InstructionsPer(
       [&] {
-        sink = static_cast<float>(exo::model::CoriolisTimesVelocity(chain, kin, qd)[2]);
+        sink = exo::model::CoriolisTimesVelocity(chain, kin, qd)[2];
         qd[1] += Scalar(1e-3);
       },
       200, per_tick);
@@ -130,8 +147,7 @@ void BenchModel(double per_tick) {
   const double whole = exo::target::InstructionsPer(
       [&] {
         const auto terms = exo::model::EvaluateModel(chain, q, qd);
-        sink = static_cast<float>(terms.mass(1, 1) + terms.coriolis[2] + terms.gravity[3] +
-                                  terms.jacobian(0, 0));
+        sink = terms.mass(1, 1) + terms.coriolis[2] + terms.gravity[3] + terms.jacobian(0, 0);
         q[0] += Scalar(1e-3);
       },
       200, per_tick);
@@ -140,25 +156,25 @@ void BenchModel(double per_tick) {
 
 // The scalar functions the kernels lean on.
 void BenchMath(double per_tick) {
-  volatile float sink = 0;
+  Sink sink;
   Scalar x = Scalar(0.3);
   const double sin_cos = exo::target::InstructionsPer(
       [&] {
-        sink = static_cast<float>(exo::Sin(x) + exo::Cos(x));
+        sink = exo::Sin(x) + exo::Cos(x);
         x = x + Scalar(0.001);
       },
       1000, per_tick);
   exo::target::PrintBench("math sin+cos", sin_cos, "instructions/call");
   const double exp = exo::target::InstructionsPer(
       [&] {
-        sink = static_cast<float>(exo::Exp(-x));
+        sink = exo::Exp(-x);
         x = x + Scalar(0.001);
       },
       1000, per_tick);
   exo::target::PrintBench("math exp", exp, "instructions/call");
   const double sqrt = exo::target::InstructionsPer(
       [&] {
-        sink = static_cast<float>(exo::Sqrt(x));
+        sink = exo::Sqrt(x);
         x = x + Scalar(0.001);
       },
       1000, per_tick);
@@ -166,7 +182,7 @@ void BenchMath(double per_tick) {
   Scalar y = Scalar(1.7);
   const double quotient = exo::target::InstructionsPer(
       [&] {
-        sink = static_cast<float>(y / x);
+        sink = y / x;
         x = x + Scalar(0.001);
       },
       1000, per_tick);

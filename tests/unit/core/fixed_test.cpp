@@ -107,17 +107,31 @@ std::uint32_t OracleRoot(std::uint64_t n) {
 TEST_CASE("fixed: fast products, quotients, sums and roots equal their 64-bit oracles",
           "[unit][core][fixed]") {
   std::mt19937 random(2026);
-  std::vector<std::int32_t> values = {0,       1,           -1,          2,       -2,
-                                      1 << 20, -(1 << 20),  (1 << 20) + 1, 65535,  65536,
-                                      65537,   -65536,      0x7FFF0000,  0xFFFF,  Q::Highest().raw(),
-                                      Q::Lowest().raw(), Q::Lowest().raw() + 1};
+  std::vector<std::int32_t> values = {0,
+                                      1,
+                                      -1,
+                                      2,
+                                      -2,
+                                      1 << 20,
+                                      -(1 << 20),
+                                      (1 << 20) + 1,
+                                      65535,
+                                      65536,
+                                      65537,
+                                      -65536,
+                                      0x7FFF0000,
+                                      0xFFFF,
+                                      Q::Highest().raw(),
+                                      Q::Lowest().raw(),
+                                      Q::Lowest().raw() + 1};
   for (int i = 0; i < 4000; ++i) {
     values.push_back(static_cast<std::int32_t>(random()) >> (random() % 31));
   }
   long mismatches = 0;
   for (const std::int32_t a : values) {
     for (int k = 0; k < 60; ++k) {
-      const std::int32_t b = k < 17 ? values[k] : static_cast<std::int32_t>(random()) >> (random() % 31);
+      const std::int32_t b =
+          k < 17 ? values[k] : static_cast<std::int32_t>(random()) >> (random() % 31);
       const Q x = Q::FromRaw(a), y = Q::FromRaw(b);
       mismatches += (x / y).raw() != OracleQuotient(a, b);
       mismatches += (x * y).raw() != OracleProduct(a, b);
@@ -129,7 +143,8 @@ TEST_CASE("fixed: fast products, quotients, sums and roots equal their 64-bit or
   CHECK(mismatches == 0);
   long root_mismatches = 0;
   for (int i = 0; i < 200000; ++i) {
-    const std::uint64_t n = (static_cast<std::uint64_t>(random()) << 32 | random()) >> (2 + random() % 62);
+    const std::uint64_t n =
+        (static_cast<std::uint64_t>(random()) << 32 | random()) >> (2 + random() % 62);
     root_mismatches += exo::fixed_detail::IntegerSqrt(n) != OracleRoot(n);
   }
   for (std::uint64_t r = 1; r < 200000; r += 7) {  // around perfect squares, where a floor slips

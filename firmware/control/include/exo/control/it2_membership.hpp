@@ -37,7 +37,10 @@ struct It2Membership {
 
   static It2Membership GaussianUncertainMean(Scalar m1, Scalar m2, Scalar sigma) {
     const Scalar inverse = Scalar(1) / sigma;
-    return {MembershipKind::kGaussianUncertainMean, {m1, m2, sigma}, inverse, inverse,
+    return {MembershipKind::kGaussianUncertainMean,
+            {m1, m2, sigma},
+            inverse,
+            inverse,
             (m1 + m2) / Scalar(2)};
   }
   static It2Membership GaussianUncertainWidth(Scalar mean, Scalar sigma_lower, Scalar sigma_upper) {

@@ -19,6 +19,7 @@
 #include <complex>
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 
 #include "exo/core/scalar.hpp"
 
@@ -258,11 +259,8 @@ class FractionalOperator {
     }
     Scalar x = input_gain_ * input;
     if (tustin_ && sections_ == kMaxSections) {
-      // The configured capacity, the usual case: a loop of known length, unrolled.
-#pragma GCC unroll 32
-      for (int k = 0; k < kMaxSections; ++k) {
-        x = StepSection<true>(coefficients_[k], states_[k], x);
-      }
+      // The configured capacity, the usual case: every section inline, no loop.
+      x = StepEverySection(x, std::make_integer_sequence<int, kMaxSections>{});
     } else if (tustin_) {
       for (int k = 0; k < sections_; ++k) {
         x = StepSection<true>(coefficients_[k], states_[k], x);
@@ -291,6 +289,12 @@ class FractionalOperator {
     Scalar v{0};               // state of 1/(s + p)
     Scalar carry{0};           // Kahan: rounding error of the last state update
   };
+
+  template <int... kSection>
+  Scalar StepEverySection(Scalar x, std::integer_sequence<int, kSection...>) {
+    ((x = StepSection<true>(coefficients_[kSection], states_[kSection], x)), ...);
+    return x;
+  }
 
   template <bool kTustin>
   static Scalar StepSection(const Section& c, SectionState& s, Scalar x) {

@@ -15,6 +15,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 
 #include "exo/core/fixed.hpp"
 
@@ -105,11 +106,8 @@ class FractionalOperator<Fixed<F>, kMaxSections, kCompensated> {
     std::int64_t x = fixed_operator::Scale(
         static_cast<std::int64_t>(input.raw()) * (std::int64_t{1} << kToState), input_gain_);
     if (tustin_ && sections_ == kMaxSections) {
-      // The configured capacity, the usual case: a loop of known length, unrolled.
-#pragma GCC unroll 32
-      for (int k = 0; k < kMaxSections; ++k) {
-        x = StepSection<true>(coefficients_[k], states_[k], x);
-      }
+      // The configured capacity, the usual case: every section inline, no loop.
+      x = StepEverySection(x, std::make_integer_sequence<int, kMaxSections>{});
     } else if (tustin_) {
       for (int k = 0; k < sections_; ++k) {
         x = StepSection<true>(coefficients_[k], states_[k], x);
@@ -140,6 +138,12 @@ class FractionalOperator<Fixed<F>, kMaxSections, kCompensated> {
   };
 
   // One section on its Q40 input x; returns its Q40 output.
+  template <int... kSection>
+  std::int64_t StepEverySection(std::int64_t x, std::integer_sequence<int, kSection...>) {
+    ((x = StepSection<true>(coefficients_[kSection], states_[kSection], x)), ...);
+    return x;
+  }
+
   template <bool kTustin>
   static std::int64_t StepSection(const Section& c, SectionState& s, std::int64_t x) {
     const std::int64_t drive =

@@ -5,8 +5,8 @@
 // Arithmetic (docs/performance.md has the per-quantity ranges):
 //   + - saturate to [lowest, highest] (on the sum's overflow flag);
 //   *   64-bit product, rounded to nearest, saturated (one compare of its high word);
-//   /   (a << F) / b by a 64/32-bit long division, truncated toward zero, saturated; x / 0
-//       saturates to the signed end of the range (0 / 0 is 0);
+//   /   64-bit dividend (a << F) / b, truncated toward zero, saturated; x / 0 saturates to the
+//       signed end of the range (0 / 0 is 0);
 //   conversions from double/float round to nearest and saturate; NaN converts to 0.
 // There is no NaN or inf: IsFinite is always true, and overflow is a saturated value, which the
 // supervisor's limits see as such.
@@ -107,65 +107,10 @@ class Fixed {
       raw_ = raw_ > 0 ? Highest().raw_ : (raw_ < 0 ? Lowest().raw_ : 0);
       return *this;
     }
-    // |a| 2^F / |b| by a 64/32-bit long division (DivideWide) instead of the C library's 64/64-bit
-    // one, then the sign; a quotient that does not fit saturates.
-    const std::uint64_t numerator = static_cast<std::uint64_t>(Magnitude(raw_)) << kFrac;
-    const std::uint32_t divisor = Magnitude(b.raw_);
-    const bool negative = (raw_ < 0) != (b.raw_ < 0);
-    const auto numerator_high = static_cast<std::uint32_t>(numerator >> 32);
-    if (numerator_high >= divisor) {  // the quotient needs more than 32 bits
-      raw_ = SaturatedToward(negative ? -1 : 1);
-      return *this;
-    }
-    const std::uint32_t quotient =
-        DivideWide(numerator_high, static_cast<std::uint32_t>(numerator), divisor);
-    if (negative) {
-      raw_ = quotient >= (std::uint32_t{1} << 31)
-                 ? std::numeric_limits<std::int32_t>::min()
-                 : -static_cast<std::int32_t>(quotient);
-    } else {
-      raw_ = quotient > static_cast<std::uint32_t>(std::numeric_limits<std::int32_t>::max())
-                 ? std::numeric_limits<std::int32_t>::max()
-                 : static_cast<std::int32_t>(quotient);
-    }
+    // The C library's 64-bit division: a 64/32-bit long division on the hardware's 32-bit one
+    // measured 72 instructions against its 78 on the Cortex-M3, not worth its own code.
+    raw_ = Saturate((static_cast<std::int64_t>(raw_) * kRawOne) / b.raw_);
     return *this;
-  }
-
-  // floor((high 2^32 + low) / divisor) for high < divisor, so that the quotient fits 32 bits:
-  // long division in two 16-bit digits, each estimated by a 32/16-bit hardware division and
-  // corrected at most twice (Knuth's algorithm D; Warren, Hacker's Delight, 2nd ed., 9-4).
-  // About 40 instructions on a Cortex-M3 against about 130 for the library's 64-bit division.
-  static constexpr std::uint32_t DivideWide(std::uint32_t high, std::uint32_t low,
-                                            std::uint32_t divisor) {
-    constexpr std::uint32_t kDigit = std::uint32_t{1} << 16;
-    const int shift = __builtin_clz(divisor);  // normalise: the divisor's top bit set
-    const std::uint32_t v = divisor << shift;
-    const std::uint32_t v_high = v >> 16;
-    const std::uint32_t v_low = v & 0xFFFFU;
-    const std::uint32_t u32 = shift == 0 ? high : (high << shift) | (low >> (32 - shift));
-    const std::uint32_t u10 = low << shift;
-    const std::uint32_t u1 = u10 >> 16;
-    const std::uint32_t u0 = u10 & 0xFFFFU;
-    std::uint32_t q1 = u32 / v_high;
-    std::uint32_t rest = u32 - q1 * v_high;
-    for (int fix = 0; fix < 2 && rest < kDigit && (q1 >= kDigit || q1 * v_low > (rest << 16) + u1);
-         ++fix) {
-      --q1;
-      rest += v_high;
-    }
-    const std::uint32_t u21 = (u32 << 16) + u1 - q1 * v;  // modulo 2^32, as the algorithm needs
-    std::uint32_t q0 = u21 / v_high;
-    rest = u21 - q0 * v_high;
-    for (int fix = 0; fix < 2 && rest < kDigit && (q0 >= kDigit || q0 * v_low > (rest << 16) + u0);
-         ++fix) {
-      --q0;
-      rest += v_high;
-    }
-    return (q1 << 16) + q0;
-  }
-  static constexpr std::uint32_t Magnitude(std::int32_t raw) {
-    return raw < 0 ? std::uint32_t{0} - static_cast<std::uint32_t>(raw)
-                   : static_cast<std::uint32_t>(raw);
   }
 
   friend constexpr Fixed operator+(Fixed a, Fixed b) { return a += b; }
