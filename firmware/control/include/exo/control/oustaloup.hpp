@@ -212,6 +212,34 @@ OustaloupCheck DiscretizeOustaloup(const OustaloupSpec& spec, double* input_gain
   return OustaloupCheck::kOk;
 }
 
+namespace oustaloup_detail {
+
+template <typename Realisation, typename Value, typename Coefficients, typename States,
+          int... kSection>
+Value StepInline(Value x, const Coefficients& c, States& s,
+                 std::integer_sequence<int, kSection...>) {
+  ((x = Realisation::template StepSection<true>(c[kSection], s[kSection], x)), ...);
+  return x;
+}
+
+// The cascade of both realisations, section after section on the running value x: at the
+// configured capacity (the usual case) every section inline, no loop; else a loop over the
+// configured count. `Realisation::StepSection<kTustin>(coefficients, state, x)` is one section.
+template <typename Realisation, int kCapacity, typename Value, typename Coefficients,
+          typename States>
+Value StepCascade(Value x, int sections, bool tustin, const Coefficients& c, States& s) {
+  if (tustin && sections == kCapacity) {
+    return StepInline<Realisation>(x, c, s, std::make_integer_sequence<int, kCapacity>{});
+  }
+  for (int k = 0; k < sections; ++k) {
+    x = tustin ? Realisation::template StepSection<true>(c[k], s[k], x)
+               : Realisation::template StepSection<false>(c[k], s[k], x);
+  }
+  return x;
+}
+
+}  // namespace oustaloup_detail
+
 // The realisation. Capacity kMaxSections is a compile-time bound; the section count is set at
 // configuration. Compensation defaults on for float, where it is needed, and off for double,
 // where it buys nothing measurable (docs/fractional.md).
@@ -258,18 +286,8 @@ class FractionalOperator {
       return output_;
     }
     Scalar x = input_gain_ * input;
-    if (tustin_ && sections_ == kMaxSections) {
-      // The configured capacity, the usual case: every section inline, no loop.
-      x = StepEverySection(x, std::make_integer_sequence<int, kMaxSections>{});
-    } else if (tustin_) {
-      for (int k = 0; k < sections_; ++k) {
-        x = StepSection<true>(coefficients_[k], states_[k], x);
-      }
-    } else {
-      for (int k = 0; k < sections_; ++k) {
-        x = StepSection<false>(coefficients_[k], states_[k], x);
-      }
-    }
+    x = oustaloup_detail::StepCascade<SectionKernel, kMaxSections>(x, sections_, tustin_,
+                                                                   coefficients_, states_);
     output_ = x;
     return x;
   }
@@ -290,27 +308,24 @@ class FractionalOperator {
     Scalar carry{0};           // Kahan: rounding error of the last state update
   };
 
-  template <int... kSection>
-  Scalar StepEverySection(Scalar x, std::integer_sequence<int, kSection...>) {
-    ((x = StepSection<true>(coefficients_[kSection], states_[kSection], x)), ...);
-    return x;
-  }
-
-  template <bool kTustin>
-  static Scalar StepSection(const Section& c, SectionState& s, Scalar x) {
-    const Scalar drive = kTustin ? c.beta * (x + s.previous_input) : s.previous_input;
-    const Scalar increment = drive - c.delta * s.v;
-    if constexpr (kCompensated) {
-      const Scalar corrected = increment - s.carry;
-      const Scalar sum = s.v + corrected;
-      s.carry = (sum - s.v) - corrected;
-      s.v = sum;
-    } else {
-      s.v = s.v + increment;
+  // One section, a pure function of its coefficients and state (shared cascade: StepCascade).
+  struct SectionKernel {
+    template <bool kTustin>
+    static Scalar StepSection(const Section& c, SectionState& s, Scalar x) {
+      const Scalar drive = kTustin ? c.beta * (x + s.previous_input) : s.previous_input;
+      const Scalar increment = drive - c.delta * s.v;
+      if constexpr (kCompensated) {
+        const Scalar corrected = increment - s.carry;
+        const Scalar sum = s.v + corrected;
+        s.carry = (sum - s.v) - corrected;
+        s.v = sum;
+      } else {
+        s.v = s.v + increment;
+      }
+      s.previous_input = x;
+      return x + c.residue * s.v;
     }
-    s.previous_input = x;
-    return x + c.residue * s.v;
-  }
+  };
 
   std::array<Section, kMaxSections> coefficients_{};
   std::array<SectionState, kMaxSections> states_{};

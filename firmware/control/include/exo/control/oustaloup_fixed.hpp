@@ -105,18 +105,8 @@ class FractionalOperator<Fixed<F>, kMaxSections, kCompensated> {
   Scalar Step(Scalar input) {
     std::int64_t x = fixed_operator::Scale(
         static_cast<std::int64_t>(input.raw()) * (std::int64_t{1} << kToState), input_gain_);
-    if (tustin_ && sections_ == kMaxSections) {
-      // The configured capacity, the usual case: every section inline, no loop.
-      x = StepEverySection(x, std::make_integer_sequence<int, kMaxSections>{});
-    } else if (tustin_) {
-      for (int k = 0; k < sections_; ++k) {
-        x = StepSection<true>(coefficients_[k], states_[k], x);
-      }
-    } else {
-      for (int k = 0; k < sections_; ++k) {
-        x = StepSection<false>(coefficients_[k], states_[k], x);
-      }
-    }
+    x = oustaloup_detail::StepCascade<SectionKernel, kMaxSections>(x, sections_, tustin_,
+                                                                   coefficients_, states_);
     const std::int64_t rounded = (x + (std::int64_t{1} << (kToState - 1))) >> kToState;
     output_ = Scalar::FromRaw(Scalar::Saturate(rounded));
     return output_;
@@ -137,21 +127,18 @@ class FractionalOperator<Fixed<F>, kMaxSections, kCompensated> {
     std::int64_t v = 0;               // Q40
   };
 
-  // One section on its Q40 input x; returns its Q40 output.
-  template <int... kSection>
-  std::int64_t StepEverySection(std::int64_t x, std::integer_sequence<int, kSection...>) {
-    ((x = StepSection<true>(coefficients_[kSection], states_[kSection], x)), ...);
-    return x;
-  }
-
-  template <bool kTustin>
-  static std::int64_t StepSection(const Section& c, SectionState& s, std::int64_t x) {
-    const std::int64_t drive =
-        kTustin ? fixed_operator::Scale(x + s.previous_input, c.beta) : s.previous_input;
-    s.v += drive - fixed_operator::Scale(s.v, c.delta);
-    s.previous_input = x;
-    return x + fixed_operator::Scale(s.v, c.residue);
-  }
+  // One section on its Q40 input x, returning its Q40 output: a pure function of its coefficients
+  // and state, for the cascade shared with the floating-point realisation (StepCascade).
+  struct SectionKernel {
+    template <bool kTustin>
+    static std::int64_t StepSection(const Section& c, SectionState& s, std::int64_t x) {
+      const std::int64_t drive =
+          kTustin ? fixed_operator::Scale(x + s.previous_input, c.beta) : s.previous_input;
+      s.v += drive - fixed_operator::Scale(s.v, c.delta);
+      s.previous_input = x;
+      return x + fixed_operator::Scale(s.v, c.residue);
+    }
+  };
 
   std::array<Section, kMaxSections> coefficients_{};
   std::array<SectionState, kMaxSections> states_{};
