@@ -113,6 +113,10 @@ TEST_CASE("IT2 membership functions give ordered intervals with the right values
 
   // Invalid shapes are refused at configuration.
   CHECK_FALSE(It2Membership<double>::GaussianUncertainMean(6, 4, 1).Valid());
+  // Built without the factory, a Gaussian lacks its derived 1/sigma and would grade 1 everywhere.
+  const It2Membership<double> bare{exo::control::MembershipKind::kGaussianUncertainMean,
+                                   {4.0, 6.0, 1.0}};
+  CHECK_FALSE(bare.Valid());
   CHECK_FALSE(It2Membership<double>::GaussianUncertainWidth(0, 2, 1).Valid());
   CHECK_FALSE(It2Membership<double>::Triangular(0, 2, 4, -1, 2, 3, 0.5).Valid());
   CHECK_FALSE(It2Membership<double>::Triangular(0, 2, 4, 1, 2, 3, 1.5).Valid());

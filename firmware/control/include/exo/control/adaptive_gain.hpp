@@ -81,7 +81,10 @@ class AdaptiveGain {
     if (reducer_ == TypeReducer::kPaper && ReducePaperInPlace(lower, upper)) {
       gain = reduction_.y_l + reduction_.y_r;  // W_L . zeta_L + W_U . zeta_U
     } else {
-      reduction_ = rules_.Reduce(reducer_, lower, upper);
+      // The paper's reducer fails only where CentreOfSets would fall back (its rule base does not
+      // hold the adapted centres: Adapt() leaves them in place for this reducer).
+      reduction_ = reducer_ == TypeReducer::kPaper ? rules_.rule_base().Fallback()
+                                                   : rules_.Reduce(reducer_, lower, upper);
       for (int i = 0; i < kRules; ++i) {
         gain += upper_[i] * reduction_.zeta_u[i] + lower_[i] * reduction_.zeta_l[i];
       }
@@ -140,7 +143,7 @@ class AdaptiveGain {
   // minus the mean must come out 0 as ReducePaper's does, which a division-free form of the same
   // sign does not give under rounding.
   // The firing is clipped to 0 <= lower <= upper as CentreOfSets::Reduce clips it. Returns false
-  // when no rule fires or a side has no weight, for the generic path's fallback.
+  // when no rule fires or a side has no weight: CentreOfSets falls back there.
   bool ReducePaperInPlace(const Firing& lower_in, const Firing& upper_in) {
     if constexpr (!Contains(kReducers, TypeReducer::kPaper)) {
       return false;

@@ -60,7 +60,7 @@ struct It2Membership {
   }
 
   // Checks the parameters once, at configuration: widths positive, corners ordered, heights in
-  // (0, 1], LMF inside the UMF's support.
+  // (0, 1], LMF inside the UMF's support, the derived values consistent.
   bool Valid() const {
     auto ordered = [](Scalar a, Scalar b) { return a <= b; };
     for (const Scalar value : p) {
@@ -69,10 +69,14 @@ struct It2Membership {
       }
     }
     switch (kind) {
+      // The derived values must be the factories' (a set built without them would evaluate to 1).
       case MembershipKind::kGaussianUncertainMean:
-        return ordered(p[0], p[1]) && p[2] > Scalar(0);
+        return ordered(p[0], p[1]) && p[2] > Scalar(0) && inverse_sigma_upper == Scalar(1) / p[2] &&
+               inverse_sigma_lower == inverse_sigma_upper &&
+               mean_midpoint == (p[0] + p[1]) / Scalar(2);
       case MembershipKind::kGaussianUncertainWidth:
-        return p[1] > Scalar(0) && ordered(p[1], p[2]);
+        return p[1] > Scalar(0) && ordered(p[1], p[2]) && inverse_sigma_lower == Scalar(1) / p[1] &&
+               inverse_sigma_upper == Scalar(1) / p[2] && mean_midpoint == p[0];
       case MembershipKind::kTriangular:
         return ordered(p[0], p[1]) && ordered(p[1], p[2]) && p[0] < p[2] && ordered(p[3], p[4]) &&
                ordered(p[4], p[5]) && p[3] < p[5] && ordered(p[0], p[3]) && ordered(p[5], p[2]) &&
