@@ -152,6 +152,26 @@ void BenchModel(double per_tick) {
       },
       200, per_tick);
   exo::target::PrintBench("model FK+J+M+Cqd+G", whole, "instructions/evaluation");
+  exo::model::VectorN<Scalar, 5> qdd;
+  qdd << Scalar(0.5), Scalar(-1), Scalar(2), Scalar(-0.5), Scalar(3);
+  const double newton_euler = exo::target::InstructionsPer(
+      [&] {
+        sink = exo::model::InverseDynamics(chain, kin, qd, qdd)[2];
+        qd[1] += Scalar(1e-3);
+      },
+      200, per_tick);
+  exo::target::PrintBench("model newton-euler M qdd+Cqd+G", newton_euler,
+                          "instructions/evaluation");
+  // What the controllers' feed-forward evaluates per tick (ModelFeedforward::Evaluate).
+  const double controller_model = exo::target::InstructionsPer(
+      [&] {
+        exo::model::ComputeKinematics(chain, q, &kin);
+        sink = exo::model::ToolJacobian(kin)(0, 2) +
+               exo::model::InverseDynamics(chain, kin, qd, qdd)[3];
+        q[0] += Scalar(1e-3);
+      },
+      200, per_tick);
+  exo::target::PrintBench("model FK+J+newton-euler", controller_model, "instructions/evaluation");
 }
 
 // The scalar functions the kernels lean on.

@@ -110,14 +110,15 @@ struct FeedforwardParams {
   JointVector<Scalar, N> torque_limit_nm = ActuatorTorqueLimits<Scalar, N>();
 };
 
-// Everything derived from the measurements in one tick.
+// Everything derived from the measurements in one tick. The model enters only as the torque a law
+// feeds forward: M, C q' and G are never formed apart (one Newton-Euler pass gives their sum for
+// a fraction of the composite-body M and G; docs/performance.md).
 template <typename Scalar, int N>
 struct Feedforward {
-  model::ModelTerms<Scalar, N> terms;
   JointVector<Scalar, N> error;         // e = J^T f_c - tau_d, f_c rotated into the base [N m]
   JointVector<Scalar, N> acceleration;  // q''^ [rad/s^2]
   JointVector<Scalar, N> friction;      // nominal friction torque [N m] (0 when off)
-  JointVector<Scalar, N> model_torque;  // kappa M q''^ + C q' + G + tau_f [N m]
+  JointVector<Scalar, N> model_torque;  // kappa M q''^ + C q' + G + tau_f [N m], one pass
 };
 
 template <typename Scalar, int N>
@@ -211,9 +212,8 @@ class ModelFeedforward {
   Feedforward<Scalar, N> Evaluate(const Measurements<Scalar, N>& m, Scalar dt_s) {
     Feedforward<Scalar, N> f;
     model::ComputeKinematics(chain_, m.q, &kinematics_);
-    f.terms = model::EvaluateModel(chain_, kinematics_, m.qd);
-    const Eigen::Matrix<Scalar, 3, 1> force_base = f.terms.tool_rotation * m.cuff_force;
-    f.error = f.terms.jacobian.transpose() * force_base - m.desired_interaction_nm;
+    const Eigen::Matrix<Scalar, 3, 1> force_base = kinematics_.rotation[N] * m.cuff_force;
+    f.error = model::ToolJacobian(kinematics_).transpose() * force_base - m.desired_interaction_nm;
     f.acceleration = estimator_.Update(m.qd, dt_s);
     f.friction = JointVector<Scalar, N>::Zero();
     if (params_.friction) {
@@ -222,9 +222,17 @@ class ModelFeedforward {
                         params_.coulomb_nm[i] * Tanh(m.qd[i] / params_.coulomb_width_rad_s);
       }
     }
-    f.model_torque = params_.inertia_factor * (f.terms.mass * f.acceleration) + f.terms.coriolis +
-                     f.terms.gravity + f.friction;
+    f.model_torque =
+        InverseDynamics(m.qd, JointVector<Scalar, N>(params_.inertia_factor * f.acceleration)) +
+        f.friction;
     return f;
+  }
+
+  // M q'' + C(q, q') q' + G [N m] at the last Evaluate()'s q, by Newton-Euler: G alone for
+  // q' = q'' = 0.
+  JointVector<Scalar, N> InverseDynamics(const JointVector<Scalar, N>& qd,
+                                         const JointVector<Scalar, N>& qdd) const {
+    return model::InverseDynamics(chain_, kinematics_, qd, qdd);
   }
 
   // The command of a tick: zero and kNotFinite if any joint is not finite, else clamped.

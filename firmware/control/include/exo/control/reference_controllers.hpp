@@ -41,6 +41,7 @@ class GravityCompensation
     : public ModelBasedController<GravityCompensation<Scalar, N>, Scalar, N, NoParams> {
   using Base = ModelBasedController<GravityCompensation<Scalar, N>, Scalar, N, NoParams>;
   friend Base;
+  using Base::feedforward_;
 
   static bool Valid(const NoParams&) { return true; }
   static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) {
@@ -48,7 +49,9 @@ class GravityCompensation
   }
   JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f,
                              Scalar, ControlOutput<Scalar, N>*) {
-    return f.terms.gravity + f.friction - m.desired_interaction_nm;
+    const JointVector<Scalar, N> still = JointVector<Scalar, N>::Zero();
+    return feedforward_.InverseDynamics(still, still) + f.friction -
+           m.desired_interaction_nm;
   }
 };
 
@@ -58,6 +61,7 @@ class AdmittanceController : public ModelBasedController<AdmittanceController<Sc
   using Base =
       ModelBasedController<AdmittanceController<Scalar, N>, Scalar, N, AdmittanceParams<Scalar, N>>;
   friend Base;
+  using Base::feedforward_;
   using Base::params_;
 
   static bool Valid(const AdmittanceParams<Scalar, N>& p) {
@@ -77,7 +81,7 @@ class AdmittanceController : public ModelBasedController<AdmittanceController<Sc
         reference_.Update(f.error, m.q, m.qd, params_.virtual_inertia, params_.virtual_damping,
                           params_.reference_lead_rad, dt_s);
     out->surface = reference_.velocity() - m.qd;
-    return f.terms.mass * qdd_ref + f.terms.coriolis + f.terms.gravity + f.friction +
+    return feedforward_.InverseDynamics(m.qd, qdd_ref) + f.friction +
            params_.joint_gain_scale.cwiseProduct(params_.stiffness * (reference_.position() - m.q) +
                                                  params_.damping * (reference_.velocity() - m.qd));
   }
