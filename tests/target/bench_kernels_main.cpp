@@ -101,7 +101,8 @@ void BenchGainAdaptation(double per_tick) {
       [&] {
         std::array<Scalar, 5> lo, hi;
         fis.Fire({e}, &lo, &hi);
-        sink = k1.Evaluate(lo, hi) + k2.Evaluate(lo, hi);
+        const auto firing = decltype(k1)::Prepare(lo, hi);  // once per joint, as the controller
+        sink = k1.Evaluate(firing) + k2.Evaluate(firing);
         k1.Adapt(e, Scalar(1e-3));
         k2.Adapt(e, Scalar(1e-3));
         e = e > Scalar(2.5) ? Scalar(-2.5) : e + Scalar(0.01);

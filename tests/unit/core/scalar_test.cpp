@@ -42,3 +42,41 @@ TEST_CASE("PowAbs and SignedPow: fast paths agree with pow, and zero is exact", 
   CHECK(exo::Sign(-2.0F) == -1.0F);
   CHECK(exo::Clamp(5, 0, 3) == 3);
 }
+
+TEST_CASE("float SinCos is within 1.5e-7 of sin and cos, and the library's beyond its range",
+          "[unit][scalar]") {
+  double worst = 0;
+  const auto check = [&worst](float x) {
+    float s = 0, c = 0;
+    exo::SinCos(x, &s, &c);
+    const double xd = static_cast<double>(x);
+    worst = std::max({worst, std::fabs(static_cast<double>(s) - std::sin(xd)),
+                      std::fabs(static_cast<double>(c) - std::cos(xd))});
+  };
+  for (int i = 0; i <= 400000; ++i) {  // joint angles, densely
+    check(-8.0F + 16.0F * static_cast<float>(i) / 400000.0F);
+  }
+  for (int i = 0; i <= 200000; ++i) {  // the whole reduced range
+    check(-8192.0F + 16384.0F * static_cast<float>(i) / 200000.0F);
+  }
+  for (int k = -5215; k <= 5215; k += 7) {  // next to the quadrant boundaries
+    const float boundary = static_cast<float>(k * 1.5707963267948966);
+    check(std::nextafter(boundary, -1e9F));
+    check(boundary);
+    check(std::nextafter(boundary, 1e9F));
+  }
+  INFO("max absolute error " << worst);
+  CHECK(worst < 1.5e-7);
+  float s = 1, c = 0;
+  exo::SinCos(0.0F, &s, &c);
+  CHECK(s == 0.0F);
+  CHECK(c == 1.0F);
+  exo::SinCos(1e6F, &s, &c);
+  CHECK(s == std::sin(1e6F));
+  CHECK(c == std::cos(1e6F));
+  exo::SinCos(std::numeric_limits<float>::quiet_NaN(), &s, &c);
+  CHECK((std::isnan(s) && std::isnan(c)));
+  double sd = 0, cd = 0;
+  exo::SinCos(0.7, &sd, &cd);
+  CHECK((sd == std::sin(0.7) && cd == std::cos(0.7)));
+}

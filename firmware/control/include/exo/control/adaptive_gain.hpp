@@ -75,16 +75,49 @@ class AdaptiveGain {
     return rules_.Configure(lower_.data(), upper_.data(), kRules);
   }
 
+  // A firing as the paper's reducer reads it: clipped to 0 <= lower <= upper (as CentreOfSets
+  // clips it), with the sums and the per-rule terms both gains of a joint share. One per joint and
+  // tick: K1 and K2 read the same firing.
+  struct PreparedFiring {
+    Firing lower{};
+    Firing upper{};
+    Firing both{};    // upper + lower
+    Firing spread{};  // upper - lower
+    Scalar sum_lower{0};
+    Scalar sum_upper{0};
+  };
+
+  static PreparedFiring Prepare(const Firing& lower_in, const Firing& upper_in) {
+    PreparedFiring f;
+    for (int i = 0; i < kRules; ++i) {
+      const Scalar hi = IsFinite(upper_in[i]) && upper_in[i] > Scalar(0) ? upper_in[i] : Scalar(0);
+      const Scalar lo_raw =
+          IsFinite(lower_in[i]) && lower_in[i] > Scalar(0) ? lower_in[i] : Scalar(0);
+      const Scalar lo = lo_raw < hi ? lo_raw : hi;
+      f.upper[i] = hi;
+      f.lower[i] = lo;
+      f.both[i] = hi + lo;
+      f.spread[i] = hi - lo;
+      f.sum_upper += hi;
+      f.sum_lower += lo;
+    }
+    return f;
+  }
+
   // K^ for this tick's firing (eq. 60). Keeps the reduction for Adapt().
   Scalar Evaluate(const Firing& lower, const Firing& upper) {
+    return Evaluate(Prepare(lower, upper));
+  }
+  Scalar Evaluate(const PreparedFiring& firing) {
     Scalar gain(0);
-    if (reducer_ == TypeReducer::kPaper && ReducePaperInPlace(lower, upper)) {
+    if (reducer_ == TypeReducer::kPaper && ReducePaperInPlace(firing)) {
       gain = reduction_.y_l + reduction_.y_r;  // W_L . zeta_L + W_U . zeta_U
     } else {
       // The paper's reducer fails only where CentreOfSets would fall back (its rule base does not
       // hold the adapted centres: Adapt() leaves them in place for this reducer).
-      reduction_ = reducer_ == TypeReducer::kPaper ? rules_.rule_base().Fallback()
-                                                   : rules_.Reduce(reducer_, lower, upper);
+      reduction_ = reducer_ == TypeReducer::kPaper
+                       ? rules_.rule_base().Fallback()
+                       : rules_.Reduce(reducer_, firing.lower, firing.upper);
       for (int i = 0; i < kRules; ++i) {
         gain += upper_[i] * reduction_.zeta_u[i] + lower_[i] * reduction_.zeta_l[i];
       }
@@ -142,46 +175,34 @@ class AdaptiveGain {
   // means keep their divisions: with equal centres (the state after a reset) the sign of y_i
   // minus the mean must come out 0 as ReducePaper's does, which a division-free form of the same
   // sign does not give under rounding.
-  // The firing is clipped to 0 <= lower <= upper as CentreOfSets::Reduce clips it. Returns false
-  // when no rule fires or a side has no weight: CentreOfSets falls back there.
-  bool ReducePaperInPlace(const Firing& lower_in, const Firing& upper_in) {
+  // Returns false when no rule fires or a side has no weight: CentreOfSets falls back there.
+  bool ReducePaperInPlace(const PreparedFiring& f) {
     if constexpr (!Contains(kReducers, TypeReducer::kPaper)) {
       return false;
     }
-    Firing lower, upper;
-    Scalar sum_hi(0), sum_lo(0), hi_wr(0), lo_wl(0);
-    for (int i = 0; i < kRules; ++i) {
-      const Scalar hi = IsFinite(upper_in[i]) && upper_in[i] > Scalar(0) ? upper_in[i] : Scalar(0);
-      const Scalar lo_raw =
-          IsFinite(lower_in[i]) && lower_in[i] > Scalar(0) ? lower_in[i] : Scalar(0);
-      const Scalar lo = lo_raw < hi ? lo_raw : hi;
-      upper[i] = hi;
-      lower[i] = lo;
-      sum_hi += hi;
-      sum_lo += lo;
-      hi_wr += hi * upper_[i];
-      lo_wl += lo * lower_[i];
-    }
-    if (!(sum_hi > Scalar(0))) {
+    if (!(f.sum_upper > Scalar(0))) {
       return false;
     }
-    const Scalar mean_upper = hi_wr / sum_hi;
+    Scalar hi_wr(0), lo_wl(0);
+    for (int i = 0; i < kRules; ++i) {
+      hi_wr += f.upper[i] * upper_[i];
+      lo_wl += f.lower[i] * lower_[i];
+    }
+    const Scalar mean_upper = hi_wr / f.sum_upper;
     Scalar mean_lower(0);
-    if (sum_lo > Scalar(0)) {
-      mean_lower = lo_wl / sum_lo;
+    if (f.sum_lower > Scalar(0)) {
+      mean_lower = lo_wl / f.sum_lower;
     } else {  // eq. (51) is undefined without lower firing; the mean of both firings stands in
       Scalar mid_wl(0);
       for (int i = 0; i < kRules; ++i) {
-        mid_wl += (lower[i] + upper[i]) * lower_[i];
+        mid_wl += f.both[i] * lower_[i];
       }
-      mean_lower = mid_wl / sum_hi;
+      mean_lower = mid_wl / f.sum_upper;
     }
     Scalar den_u(0), den_l(0), num_u(0), num_l(0);
     for (int i = 0; i < kRules; ++i) {
-      const Scalar both = upper[i] + lower[i];
-      const Scalar spread = upper[i] - lower[i];
-      const Scalar w_u = both + spread * Sign(upper_[i] - mean_upper);
-      const Scalar w_l = both + spread * Sign(lower_[i] - mean_lower);
+      const Scalar w_u = f.both[i] + f.spread[i] * Sign(upper_[i] - mean_upper);
+      const Scalar w_l = f.both[i] + f.spread[i] * Sign(lower_[i] - mean_lower);
       reduction_.zeta_u[i] = w_u;
       reduction_.zeta_l[i] = w_l;
       den_u += w_u;
@@ -203,7 +224,11 @@ class AdaptiveGain {
   // resolved finely but a step of dt = 1 ms is a few LSB in Q11.20, so what rounding drops from a
   // step is kept in `pending` [1/s] and added to the next one (error feedback): small drives and
   // leaks still move the centre on average, as they do in double.
+  // In floating point a product's rounding is relative and nothing is lost that way.
   Scalar Step(Scalar drive_per_s, Scalar offset, Scalar dt_s, Scalar* pending_per_s) const {
+    if constexpr (kIsFloatingPoint<Scalar>) {
+      return (drive_per_s - params_.leak_per_s * offset) * dt_s;
+    }
     const Scalar rate_per_s = drive_per_s - params_.leak_per_s * offset + *pending_per_s;
     const Scalar step = rate_per_s * dt_s;
     *pending_per_s = rate_per_s - step * inverse_dt_per_s_;

@@ -128,7 +128,6 @@ class SlidingModeController
           }
         }
       }
-      using Gain = AdaptiveGain<Scalar, kGainFisRules, kReducers>;
       if (!Gain::Valid(AdaptationOf(params, next_kind_, params.adapt_k1), params.reducer) ||
           !Gain::Valid(AdaptationOf(params, next_kind_, params.adapt_k2), params.reducer)) {
         return false;
@@ -232,8 +231,9 @@ class SlidingModeController
       if (update_gains) {
         typename GainFis<Scalar, kReducers>::Firing lower, upper;
         fis_.Fire({e}, &lower, &upper);
-        gain1_[i].Evaluate(lower, upper);
-        gain2_[i].Evaluate(lower, upper);
+        const auto firing = Gain::Prepare(lower, upper);
+        gain1_[i].Evaluate(firing);
+        gain2_[i].Evaluate(firing);
       }
       if (Adaptive()) {
         k1 = gain1_[i].gain();
@@ -252,6 +252,8 @@ class SlidingModeController
     tick_ = tick_ + 1 >= params_.gain_update_divider ? 0 : tick_ + 1;
     return u;
   }
+
+  using Gain = AdaptiveGain<Scalar, kGainFisRules, kReducers>;
 
   static bool IsAdaptive(ControllerKind kind) {
     return kind == ControllerKind::kAfitsmc || kind == ControllerKind::kAfitsmcPaper;
@@ -305,8 +307,8 @@ class SlidingModeController
   std::array<FractionalOperator<Scalar, kSections>, N> operator1_{};
   std::array<FractionalOperator<Scalar, kSections>, N> operator2_{};
   GainFis<Scalar, kReducers> fis_;
-  std::array<AdaptiveGain<Scalar, kGainFisRules, kReducers>, N> gain1_{};
-  std::array<AdaptiveGain<Scalar, kGainFisRules, kReducers>, N> gain2_{};
+  std::array<Gain, N> gain1_{};
+  std::array<Gain, N> gain2_{};
   JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
   JointVector<Scalar, N> feedback_ = JointVector<Scalar, N>::Zero();  // last fractional term [N m]
   JointVector<Scalar, N> exponential_cap_ = JointVector<Scalar, N>::Zero();

@@ -43,8 +43,8 @@ struct Kinematics {
 // general product does (the dropped terms are exact zeros), so the result is the same.
 template <typename Scalar>
 Matrix3<Scalar> TimesRotationZ(const Matrix3<Scalar>& r, Scalar angle_rad) {
-  const Scalar c = Cos(angle_rad);
-  const Scalar s = Sin(angle_rad);
+  Scalar s, c;
+  SinCos(angle_rad, &s, &c);
   Matrix3<Scalar> out;
   for (int row = 0; row < 3; ++row) {
     const Scalar x = r(row, 0);
