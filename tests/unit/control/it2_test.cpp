@@ -12,9 +12,11 @@
 
 #include "alloc_counter.hpp"
 #include "exo/control/adaptive_gain.hpp"
+#include "exo/control/gain_fis.hpp"
 #include "exo/control/it2_fis.hpp"
 #include "exo/control/it2_membership.hpp"
 #include "exo/control/it2_type_reduction.hpp"
+#include "exo/core/fixed.hpp"
 #include "reference_data.hpp"
 
 using Catch::Matchers::WithinAbs;
@@ -471,4 +473,66 @@ TEST_CASE("FIS evaluation and adaptation allocate nothing", "[unit][it2]") {
   }
   CHECK(scope.Allocations() == 0);
   CHECK(std::isfinite(sum));
+}
+
+namespace {
+
+// The largest difference between the grid firing in Scalar and the sets' firing in double (the
+// definition: It2Fis::Fire on MakeGainFisSets) over inputs in units of the scale.
+template <typename Scalar>
+double WorstGridFiringError(double scale, const std::vector<double>& inputs) {
+  exo::control::GainFis<double> sets;
+  const std::array<double, 5> unused{};
+  REQUIRE(sets.Configure(exo::control::MakeGainFisSets(scale), exo::control::MakeGainFisRules(),
+                         unused, unused, TypeReducer::kPaper) == Status::kOk);
+  exo::control::GainFisFiring<Scalar> grid;
+  REQUIRE(grid.Configure(static_cast<Scalar>(scale)) == Status::kOk);
+  double worst = 0;
+  for (const double u : inputs) {
+    const Scalar x = static_cast<Scalar>(u * scale);
+    std::array<double, 5> lower, upper;
+    sets.Fire({static_cast<double>(x)}, &lower, &upper);
+    std::array<Scalar, 5> grid_lower, grid_upper;
+    grid.Fire(x, &grid_lower, &grid_upper);
+    for (int k = 0; k < 5; ++k) {
+      INFO("x " << static_cast<double>(x) << " set " << k);
+      REQUIRE(static_cast<double>(grid_lower[k]) <= static_cast<double>(grid_upper[k]));
+      worst = std::max({worst, std::fabs(static_cast<double>(grid_lower[k]) - lower[k]),
+                        std::fabs(static_cast<double>(grid_upper[k]) - upper[k])});
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("the gain FIS's grid firing equals its sets' firing within its bound", "[unit][it2]") {
+  std::vector<double> inputs;
+  for (int i = -80000; i <= 80000; ++i) {  // eight scales either side, densely
+    inputs.push_back(i * 1e-4);
+  }
+  for (const double far : {9.0, 12.5, 40.0, 1e3}) {  // outside the sets
+    inputs.push_back(far);
+    inputs.push_back(-far);
+  }
+  for (int k = -2; k <= 2; ++k) {  // the means, centres and boundaries exactly
+    for (const double offset : {-0.5, -0.1, 0.0, 0.1, 0.5}) {
+      inputs.push_back(k + offset);
+    }
+  }
+  for (const double scale : {1.0, 0.3, 2.5}) {
+    INFO("scale " << scale);
+    CHECK(WorstGridFiringError<double>(scale, inputs) < 1e-12);
+    CHECK(WorstGridFiringError<float>(scale, inputs) < 1e-6);
+    CHECK(WorstGridFiringError<exo::Q20>(scale, inputs) < 8.0 / (1 << 20));
+  }
+  exo::control::GainFisFiring<float> grid;
+  CHECK(grid.Configure(0.0F) == Status::kInvalidArgument);
+  CHECK(grid.Configure(std::numeric_limits<float>::quiet_NaN()) == Status::kInvalidArgument);
+  REQUIRE(grid.Configure(1.0F) == Status::kOk);
+  std::array<float, 5> lower, upper;
+  grid.Fire(std::numeric_limits<float>::infinity(), &lower, &upper);
+  for (int k = 0; k < 5; ++k) {
+    CHECK((lower[k] == 0.0F && upper[k] == 0.0F));
+  }
 }

@@ -6,7 +6,12 @@
 // mean uncertain by +/- 10 % of the scale, width 0.5 scale; rule i fires on set i.
 #pragma once
 
+#include <array>
+#include <cmath>
+
 #include "exo/control/it2_fis.hpp"
+#include "exo/core/scalar.hpp"
+#include "exo/status.hpp"
 
 namespace exo::control {
 
@@ -35,5 +40,98 @@ inline GainFis<float>::Antecedents MakeGainFisRules() {
   }
   return rules;
 }
+
+// The firing of the gain FIS, the same function as It2Fis::Fire on MakeGainFisSets, computed
+// from the sets' structure. In units of the scale (v = x / scale) the ten Gaussians (two extreme
+// means per set) lie on two grids of unit spacing, m1_k = k - 2 - 0.1 and m2_k = k - 2 + 0.1, with
+// sigma = 1/2, and neighbours on a grid differ by a factor that changes geometrically along it:
+//   A_{k+1} / A_k = exp(4 (v - m1_k) - 2),  the next factor = this one times exp(-4),
+// the second grid's factor being the first's times exp(-0.8) (exp(+0.8) downwards). Four
+// exponentials at the set nearest v (its two Gaussians, the factor up and the factor down) give
+// all ten, where the sets take ten. The recurrence runs outwards from that set, so its factors
+// only shrink the values, and outside the grid only the decaying direction runs. The normalised
+// input makes every constant of the recurrence exact and the rounding independent of the scale:
+// within 1e-12 of the sets' firing in double, 1e-6 in float and 8 LSB in Q11.20 (tested over
+// the whole input range).
+template <typename Scalar>
+class GainFisFiring {
+ public:
+  using Firing = std::array<Scalar, kGainFisSets>;
+
+  // The sets of MakeGainFisSets(error_scale_nm) [N m].
+  Status Configure(Scalar error_scale_nm) {
+    if (!IsFinite(error_scale_nm) || !(error_scale_nm > Scalar(0))) {
+      return Status::kInvalidArgument;
+    }
+    inverse_scale_ = Scalar(1) / error_scale_nm;
+    return Status::kOk;
+  }
+
+  // Firing interval of each rule (rule k fires on set k) for the error x [N m]; a non-finite x
+  // fires nothing, as It2Membership::Evaluate.
+  void Fire(Scalar x, Firing* lower, Firing* upper) const {
+    if (!IsFinite(x)) {
+      lower->fill(Scalar(0));
+      upper->fill(Scalar(0));
+      return;
+    }
+    const Scalar v = x * inverse_scale_;
+    int nearest = 0;  // the set whose centre k - 2 is nearest v
+    for (int k = 0; k + 1 < kGainFisSets; ++k) {
+      nearest += v > Scalar(k) - Scalar(1.5) ? 1 : 0;
+    }
+    // Offsets from the nearest set's two means: a from m1 = c - 0.1, b from m2 = c + 0.1.
+    const Scalar u = v - Scalar(nearest - 2);
+    const Scalar a = u + kHalfSpread;
+    const Scalar b = u - kHalfSpread;
+    Firing first, second;  // Gaussians about every m1 and every m2: exp(-2 d^2)
+    first[nearest] = Exp(Scalar(-2) * (a * a));
+    second[nearest] = Exp(Scalar(-2) * (b * b));
+    const Scalar a_term = Scalar(4) * a;
+    if (nearest + 1 < kGainFisSets) {
+      Scalar ratio = Exp(a_term - Scalar(2));
+      Scalar ratio_second = ratio * kSecondGridUp;
+      for (int k = nearest + 1; k < kGainFisSets; ++k) {
+        first[k] = first[k - 1] * ratio;
+        second[k] = second[k - 1] * ratio_second;
+        ratio = ratio * kRatioStep;
+        ratio_second = ratio_second * kRatioStep;
+      }
+    }
+    if (nearest > 0) {
+      Scalar ratio = Exp(-a_term - Scalar(2));
+      Scalar ratio_second = ratio * kSecondGridDown;
+      for (int k = nearest - 1; k >= 0; --k) {
+        first[k] = first[k + 1] * ratio;
+        second[k] = second[k + 1] * ratio_second;
+        ratio = ratio * kRatioStep;
+        ratio_second = ratio_second * kRatioStep;
+      }
+    }
+    // As It2Membership::Evaluate: the upper grade is 1 between the means, else the nearer mean's
+    // Gaussian; the lower grade the farther mean's, never above the upper.
+    for (int k = 0; k < kGainFisSets; ++k) {
+      const Scalar centre = Scalar(k - 2);
+      Scalar up, lo;
+      if (v <= centre) {
+        up = v < centre - kHalfSpread ? first[k] : Scalar(1);
+        lo = second[k];
+      } else {
+        up = v > centre + kHalfSpread ? second[k] : Scalar(1);
+        lo = first[k];
+      }
+      (*upper)[k] = up;
+      (*lower)[k] = lo < up ? lo : up;
+    }
+  }
+
+ private:
+  static constexpr Scalar kHalfSpread = Scalar(0.1);                     // of a mean
+  static constexpr Scalar kRatioStep = Scalar(0.018315638888734179);     // exp(-4)
+  static constexpr Scalar kSecondGridUp = Scalar(0.44932896411722156);   // exp(-0.8)
+  static constexpr Scalar kSecondGridDown = Scalar(2.2255409284924676);  // exp(0.8)
+
+  Scalar inverse_scale_{1};  // [1/(N m)]
+};
 
 }  // namespace exo::control

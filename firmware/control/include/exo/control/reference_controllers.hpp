@@ -50,8 +50,7 @@ class GravityCompensation
   JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f,
                              Scalar, ControlOutput<Scalar, N>*) {
     const JointVector<Scalar, N> still = JointVector<Scalar, N>::Zero();
-    return feedforward_.InverseDynamics(still, still) + f.friction -
-           m.desired_interaction_nm;
+    return feedforward_.InverseDynamics(still, still) + f.friction - m.desired_interaction_nm;
   }
 };
 

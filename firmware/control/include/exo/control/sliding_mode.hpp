@@ -169,9 +169,7 @@ class SlidingModeController
       }
     }
     if (Adaptive()) {
-      const std::array<Scalar, kGainFisRules> unused{};
-      (void)fis_.Configure(MakeGainFisSets<Scalar>(params_.fis_error_scale_nm), MakeGainFisRules(),
-                           unused, unused, params_.reducer);
+      (void)firing_.Configure(params_.fis_error_scale_nm);
       for (int i = 0; i < N; ++i) {
         (void)gain1_[i].Configure(AdaptationOf(params_, kind_, params_.adapt_k1), params_.reducer);
         (void)gain2_[i].Configure(AdaptationOf(params_, kind_, params_.adapt_k2), params_.reducer);
@@ -229,8 +227,8 @@ class SlidingModeController
       Scalar k2 = params_.k2;
       const bool update_gains = Adaptive() && tick_ == 0;
       if (update_gains) {
-        typename GainFis<Scalar, kReducers>::Firing lower, upper;
-        fis_.Fire({e}, &lower, &upper);
+        typename GainFisFiring<Scalar>::Firing lower, upper;
+        firing_.Fire(e, &lower, &upper);
         const auto firing = Gain::Prepare(lower, upper);
         gain1_[i].Evaluate(firing);
         gain2_[i].Evaluate(firing);
@@ -306,7 +304,7 @@ class SlidingModeController
   ControllerKind next_kind_ = ControllerKind::kFitsmc;  // the kind being configured
   std::array<FractionalOperator<Scalar, kSections>, N> operator1_{};
   std::array<FractionalOperator<Scalar, kSections>, N> operator2_{};
-  GainFis<Scalar, kReducers> fis_;
+  GainFisFiring<Scalar> firing_;  // the FIS's firing; the gains reduce it with their centres
   std::array<Gain, N> gain1_{};
   std::array<Gain, N> gain2_{};
   JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
