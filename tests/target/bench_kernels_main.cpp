@@ -92,6 +92,19 @@ void BenchGainAdaptation(double per_tick) {
       },
       1000, per_tick);
   exo::target::PrintBench("gain fis firing", firing, "instructions/joint");
+  exo::control::GainFisFiring<Scalar> grid;
+  if (grid.Configure(Scalar(1)) != exo::Status::kOk) {
+    exo::target::Exit(1);
+  }
+  const double grid_firing = exo::target::InstructionsPer(
+      [&] {
+        std::array<Scalar, 5> lo, hi;
+        grid.Fire(e, &lo, &hi);
+        sink = lo[2] + hi[3];
+        e = e > Scalar(2.5) ? Scalar(-2.5) : e + Scalar(0.01);
+      },
+      1000, per_tick);
+  exo::target::PrintBench("gain fis grid firing", grid_firing, "instructions/joint");
   exo::control::AdaptiveGain<Scalar, 5> k1, k2;
   exo::control::AdaptiveGainParams<Scalar> p;
   (void)k1.Configure(p, exo::control::TypeReducer::kPaper);
@@ -100,9 +113,9 @@ void BenchGainAdaptation(double per_tick) {
   const double adaptation = exo::target::InstructionsPer(
       [&] {
         std::array<Scalar, 5> lo, hi;
-        fis.Fire({e}, &lo, &hi);
-        const auto firing = decltype(k1)::Prepare(lo, hi);  // once per joint, as the controller
-        sink = k1.Evaluate(firing) + k2.Evaluate(firing);
+        grid.Fire(e, &lo, &hi);  // as the controller fires
+        const auto prepared = decltype(k1)::Prepare(lo, hi);  // once per joint, as the controller
+        sink = k1.Evaluate(prepared) + k2.Evaluate(prepared);
         k1.Adapt(e, Scalar(1e-3));
         k2.Adapt(e, Scalar(1e-3));
         e = e > Scalar(2.5) ? Scalar(-2.5) : e + Scalar(0.01);
@@ -186,6 +199,15 @@ void BenchMath(double per_tick) {
       },
       1000, per_tick);
   exo::target::PrintBench("math sin+cos", sin_cos, "instructions/call");
+  const double sincos = exo::target::InstructionsPer(
+      [&] {
+        Scalar s, c;
+        exo::SinCos(x, &s, &c);
+        sink = s + c;
+        x = x + Scalar(0.001);
+      },
+      1000, per_tick);
+  exo::target::PrintBench("math sincos", sincos, "instructions/call");
   const double exp = exo::target::InstructionsPer(
       [&] {
         sink = exo::Exp(-x);

@@ -105,6 +105,18 @@ inline Scalar SignedPow(Scalar x, Scalar p) {
   return Sign(x) * PowAbs(x, p);
 }
 
+// a b + c. float: fused, with one rounding, as the Cortex-M4F's VFMA computes it (-ffp-contract=off
+// keeps the compiler from fusing anything on its own) and as the C library's fmaf does on any
+// host: the same bits everywhere, so the boards and the host still agree bit for bit, in fewer
+// instructions on the board. Every other scalar: the product, then the sum.
+template <typename Scalar>
+inline Scalar MulAdd(Scalar a, Scalar b, Scalar c) {
+  return a * b + c;
+}
+inline float MulAdd(float a, float b, float c) {
+  return std::fma(a, b, c);
+}
+
 // exp(x). double: the C library. float: Cody-Waite reduction x = n ln2 + r, |r| <= ln2/2, and a
 // degree-6 Taylor polynomial (truncation below 1.3e-7 relative), then 2^n through the exponent
 // bits; about 25 instructions on a Cortex-M4F instead of a library call. Saturates to 0 below
@@ -128,12 +140,12 @@ inline float Exp(float x) {
   const float n = static_cast<float>(exponent);
   const float r = (x - n * kLn2High) - n * kLn2Low;
   float p = 1.0F / 720.0F;
-  p = p * r + 1.0F / 120.0F;
-  p = p * r + 1.0F / 24.0F;
-  p = p * r + 1.0F / 6.0F;
-  p = p * r + 0.5F;
-  p = p * r + 1.0F;
-  p = p * r + 1.0F;
+  p = MulAdd(p, r, 1.0F / 120.0F);
+  p = MulAdd(p, r, 1.0F / 24.0F);
+  p = MulAdd(p, r, 1.0F / 6.0F);
+  p = MulAdd(p, r, 0.5F);
+  p = MulAdd(p, r, 1.0F);
+  p = MulAdd(p, r, 1.0F);
   // Scale by 2^n: n in [-126, 127] here, so the biased exponent stays normal.
   std::int32_t bits = 0;
   std::memcpy(&bits, &p, sizeof bits);
@@ -146,10 +158,10 @@ inline float Exp(float x) {
 // sin and cos of one angle [rad], as the kinematics need them for every joint. Any scalar: its
 // own Sin and Cos. float: one Cody-Waite reduction r = x - n pi/2 (pi/2 in three parts, the
 // first of 8 bits so that n * part is exact for |x| < 8192) shared by both, Taylor polynomials on
-// |r| <= pi/4 (sin to r^11, cos to r^12: truncation below 2e-9) and the quadrant n mod 4 to pick
-// and sign them: within 1.5e-7 of the exact values (tested), about 40 instructions for the pair on
-// a Cortex-M4F where the C library's two calls take 129. Beyond |x| = 8192, and for NaN, the C
-// library's.
+// |r| <= pi/4 (sin to r^9, cos to r^10: truncation below 3e-8) and the quadrant n mod 4 to pick
+// and sign them: within 1.5e-7 of the exact values (tested); on a Cortex-M4F the pair costs about
+// half the C library's two calls beyond pi/4 (below pi/4 the library's fast path is as cheap).
+// Beyond |x| = 8192, and for NaN, the C library's.
 template <typename Scalar>
 inline void SinCos(Scalar x, Scalar* sine, Scalar* cosine) {
   *sine = Sin(x);
@@ -170,19 +182,17 @@ inline void SinCos(float x, float* sine, float* cosine) {
   const float n = static_cast<float>(quadrant);
   const float r = ((x - n * kHalfPiHigh) - n * kHalfPiMiddle) - n * kHalfPiLow;
   const float r2 = r * r;
-  float sp = 1.0F / 39916800.0F;  // sin r = r (1 - r^2/3! + r^4/5! - ...)
-  sp = sp * r2 - 1.0F / 362880.0F;
-  sp = sp * r2 + 1.0F / 5040.0F;
-  sp = sp * r2 - 1.0F / 120.0F;
-  sp = sp * r2 + 1.0F / 6.0F;
-  const float sin_r = r - r * r2 * sp;
-  float cp = 1.0F / 479001600.0F;  // cos r = 1 - r^2/2! + r^4/4! - ...
-  cp = cp * r2 - 1.0F / 3628800.0F;
-  cp = cp * r2 + 1.0F / 40320.0F;
-  cp = cp * r2 - 1.0F / 720.0F;
-  cp = cp * r2 + 1.0F / 24.0F;
-  cp = cp * r2 - 0.5F;
-  const float cos_r = 1.0F + r2 * cp;
+  float sp = -1.0F / 362880.0F;  // sin r = r (1 - r^2/3! + r^4/5! - ...)
+  sp = MulAdd(sp, r2, 1.0F / 5040.0F);
+  sp = MulAdd(sp, r2, -1.0F / 120.0F);
+  sp = MulAdd(sp, r2, 1.0F / 6.0F);
+  const float sin_r = MulAdd(-r * r2, sp, r);
+  float cp = -1.0F / 3628800.0F;  // cos r = 1 - r^2/2! + r^4/4! - ...
+  cp = MulAdd(cp, r2, 1.0F / 40320.0F);
+  cp = MulAdd(cp, r2, -1.0F / 720.0F);
+  cp = MulAdd(cp, r2, 1.0F / 24.0F);
+  cp = MulAdd(cp, r2, -0.5F);
+  const float cos_r = MulAdd(r2, cp, 1.0F);
   switch (static_cast<std::uint32_t>(quadrant) & 3U) {
     case 0:
       *sine = sin_r;
