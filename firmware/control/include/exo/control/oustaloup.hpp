@@ -313,7 +313,7 @@ class FractionalOperator {
     template <bool kTustin>
     static Scalar StepSection(const Section& c, SectionState& s, Scalar x) {
       const Scalar drive = kTustin ? c.beta * (x + s.previous_input) : s.previous_input;
-      const Scalar increment = MulAdd(-c.delta, s.v, drive);
+      const Scalar increment = drive - c.delta * s.v;
       if constexpr (kCompensated) {
         const Scalar corrected = increment - s.carry;
         const Scalar sum = s.v + corrected;
@@ -323,7 +323,7 @@ class FractionalOperator {
         s.v = s.v + increment;
       }
       s.previous_input = x;
-      return MulAdd(c.residue, s.v, x);
+      return x + c.residue * s.v;
     }
   };
 
