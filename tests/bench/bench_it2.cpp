@@ -36,11 +36,10 @@ void BenchFis(TypeReducer reducer, const char* what) {
   exo::bench::Report(what, ns, "ns/evaluation");
 }
 
+// As the controller runs it: the grid firing, prepared once for both gains.
 void BenchGainAdaptation() {
-  exo::control::GainFis<double> fis;
-  std::array<double, 5> c{};
-  if (fis.Configure(exo::control::MakeGainFisSets(1.0), exo::control::MakeGainFisRules(), c, c,
-                    TypeReducer::kPaper) != exo::Status::kOk) {
+  exo::control::GainFisFiring<double> firing;
+  if (firing.Configure(1.0) != exo::Status::kOk) {
     std::exit(1);
   }
   exo::control::AdaptiveGain<double, 5> k1, k2;
@@ -53,8 +52,9 @@ void BenchGainAdaptation() {
   const double ns = exo::bench::BestNanosecondsPerCall(
       [&] {
         std::array<double, 5> lo, hi;
-        fis.Fire({e}, &lo, &hi);
-        sink = k1.Evaluate(lo, hi) + k2.Evaluate(lo, hi);
+        firing.Fire(e, &lo, &hi);
+        const auto prepared = decltype(k1)::Prepare(lo, hi);
+        sink = k1.Evaluate(prepared) + k2.Evaluate(prepared);
         k1.Adapt(e, 1e-3);
         k2.Adapt(e, 1e-3);
         e = e > 2.5 ? -2.5 : e + 0.01;

@@ -113,7 +113,7 @@ void BenchGainAdaptation(double per_tick) {
   const double adaptation = exo::target::InstructionsPer(
       [&] {
         std::array<Scalar, 5> lo, hi;
-        grid.Fire(e, &lo, &hi);  // as the controller fires
+        grid.Fire(e, &lo, &hi);                               // as the controller fires
         const auto prepared = decltype(k1)::Prepare(lo, hi);  // once per joint, as the controller
         sink = k1.Evaluate(prepared) + k2.Evaluate(prepared);
         k1.Adapt(e, Scalar(1e-3));

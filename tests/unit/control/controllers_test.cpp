@@ -435,3 +435,27 @@ TEST_CASE("a controller set compiles in only its controllers and refuses the oth
   }
   CHECK(controller.kind() == ControllerKind::kAfitsmc);
 }
+
+TEST_CASE("the feed-forward's one Newton-Euler pass is kappa M q''^ + C q' + G of the model",
+          "[unit][controllers]") {
+  const auto chain = exo::model::MakeExoChain<double>();
+  exo::control::FeedforwardParams<double, 5> p;
+  p.inertia_factor = 0.7;
+  exo::control::ModelFeedforward<double, 5> feedforward;
+  REQUIRE(feedforward.Configure(chain, p) == Status::kOk);
+  exo::control::Measurements<double, 5> m;
+  m.q << 0.4, 0.4, -0.1, -0.1, 0.1;
+  m.qd << -0.4, 0.6, -1.5, -1.5, 1.0;
+  (void)feedforward.Evaluate(m, 1e-3);
+  m.q << 0.41, 0.39, -0.12, -0.09, 0.11;
+  m.qd << -0.3, 0.5, -1.2, -1.7, 1.4;  // a velocity change: q''^ is not zero
+  const auto f = feedforward.Evaluate(m, 1e-3);
+  REQUIRE(f.acceleration.cwiseAbs().maxCoeff() > 1.0);
+  const auto terms = exo::model::EvaluateModel(chain, m.q, m.qd);
+  const Eigen::Matrix<double, 5, 1> expected =
+      0.7 * terms.mass * f.acceleration + terms.coriolis + terms.gravity;
+  CHECK((f.model_torque - expected).norm() < 1e-12 * expected.norm());
+  const Eigen::Matrix<double, 5, 1> still = Eigen::Matrix<double, 5, 1>::Zero();
+  CHECK((feedforward.InverseDynamics(still, still) - terms.gravity).norm() <
+        1e-12 * terms.gravity.norm());
+}

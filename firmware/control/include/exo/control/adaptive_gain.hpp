@@ -81,8 +81,9 @@ class AdaptiveGain {
   struct PreparedFiring {
     Firing lower{};
     Firing upper{};
-    Firing both{};    // upper + lower
-    Firing spread{};  // upper - lower
+    Firing both{};     // upper + lower
+    Firing raised{};   // both + (upper - lower): a rule's weight above the mean
+    Firing lowered{};  // both - (upper - lower): below it
     Scalar sum_lower{0};
     Scalar sum_upper{0};
   };
@@ -96,8 +97,10 @@ class AdaptiveGain {
       const Scalar lo = lo_raw < hi ? lo_raw : hi;
       f.upper[i] = hi;
       f.lower[i] = lo;
+      const Scalar spread = hi - lo;
       f.both[i] = hi + lo;
-      f.spread[i] = hi - lo;
+      f.raised[i] = f.both[i] + spread;
+      f.lowered[i] = f.both[i] - spread;
       f.sum_upper += hi;
       f.sum_lower += lo;
     }
@@ -200,9 +203,13 @@ class AdaptiveGain {
       mean_lower = mid_wl / f.sum_upper;
     }
     Scalar den_u(0), den_l(0), num_u(0), num_l(0);
+    // both + spread sgn(y_i - mean), eq. (52), as a choice of three (the same bits).
+    const auto weight = [&f](int i, Scalar centre, Scalar mean) {
+      return centre > mean ? f.raised[i] : (centre < mean ? f.lowered[i] : f.both[i]);
+    };
     for (int i = 0; i < kRules; ++i) {
-      const Scalar w_u = f.both[i] + f.spread[i] * Sign(upper_[i] - mean_upper);
-      const Scalar w_l = f.both[i] + f.spread[i] * Sign(lower_[i] - mean_lower);
+      const Scalar w_u = weight(i, upper_[i], mean_upper);
+      const Scalar w_l = weight(i, lower_[i], mean_lower);
       reduction_.zeta_u[i] = w_u;
       reduction_.zeta_l[i] = w_l;
       den_u += w_u;

@@ -7,7 +7,6 @@
 #pragma once
 
 #include <array>
-#include <cmath>
 
 #include "exo/control/it2_fis.hpp"
 #include "exo/core/scalar.hpp"
@@ -21,6 +20,8 @@ constexpr int kGainFisRules = 5;
 template <typename Scalar, ReducerSet kReducers = kAllReducers>
 using GainFis = It2Fis<Scalar, 1, kGainFisSets, kGainFisRules, kReducers>;
 
+// GainFisFiring below is built on this layout (spacing, spread and width in units of the scale);
+// its test compares the two, so a change here that it does not follow fails there.
 template <typename Scalar>
 typename GainFis<Scalar>::Sets MakeGainFisSets(Scalar error_scale_nm) {
   typename GainFis<Scalar>::Sets sets{};
@@ -48,8 +49,9 @@ inline GainFis<float>::Antecedents MakeGainFisRules() {
 //   A_{k+1} / A_k = exp(4 (v - m1_k) - 2),  the next factor = this one times exp(-4),
 // the second grid's factor being the first's times exp(-0.8) (exp(+0.8) downwards). Four
 // exponentials at the set nearest v (its two Gaussians, the factor up and the factor down) give
-// all ten, where the sets take ten. The recurrence runs outwards from that set, so its factors
-// only shrink the values, and outside the grid only the decaying direction runs. The normalised
+// all ten, where the sets take ten. The recurrence runs outwards from that set, so the values
+// fall away from it (only the first factor can exceed 1, by at most e^0.4), and outside the grid
+// only the decaying direction runs: nothing overflows. The normalised
 // input makes every constant of the recurrence exact and the rounding independent of the scale:
 // within 1e-12 of the sets' firing in double, 1e-6 in float and 8 LSB in Q11.20 (tested over
 // the whole input range).
