@@ -74,6 +74,7 @@ exo_add_unit_test(oustaloup_fixed_test SOURCES unit/control/oustaloup_fixed_test
 find_library(EXO_KDL_LIBRARY orocos-kdl REQUIRED)
 exo_add_unit_test(model_test SOURCES unit/model/model_test.cpp LIBRARIES exo_model ${EXO_KDL_LIBRARY})
 target_include_directories(model_test PRIVATE unit/model)
+exo_add_unit_test(force_weighting_test SOURCES unit/model/force_weighting_test.cpp LIBRARIES exo_model exo_core)
 exo_add_bench(bench_model SOURCES bench/bench_model.cpp LIBRARIES exo_model ${EXO_KDL_LIBRARY})
 exo_add_unit_test(controllers_test SOURCES unit/control/controllers_test.cpp
   LIBRARIES exo_control exo_control_instances exo_plant)

@@ -46,6 +46,37 @@ TEST_CASE("wearable AFITSMC: a tenth of the paper's chattering at no more than 1
   }
 }
 
+// The goal of transparency: the wearable law leaves at most a fifth of the cuff force that
+// gravity compensation alone leaves. On s1 and s3 much of that force is a push along the nearly
+// straight arm, which J^T f_c hardly shows; without the force weighting (mu = 0) s1 misses the
+// goal, which is what the weighting is for (docs/control.md).
+TEST_CASE("wearable AFITSMC: at most a fifth of gravity compensation's RMS cuff force",
+          "[unit][study][wearable][long]") {
+  for (const char* name : {"s1", "s2", "s3"}) {
+    const exo::study::Scenario scenario =
+        exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/" + name + ".toml");
+    const auto wearable = RunOn(scenario, exo::control::ControllerKind::kAfitsmc, true);
+    const auto gravity = RunOn(scenario, exo::control::ControllerKind::kGravity, true);
+    std::printf("%s: RMS cuff force afitsmc %.4f N, gravity %.4f N (%.1f %%)\n", name,
+                wearable.metrics.rms_force, gravity.metrics.rms_force,
+                100 * wearable.metrics.rms_force / gravity.metrics.rms_force);
+    INFO(name);
+    CHECK(wearable.fault_tick < 0);
+    CHECK(wearable.metrics.rms_force <= 0.2 * gravity.metrics.rms_force);
+  }
+  exo::study::RunOptions unweighted;
+  unweighted.controller = exo::control::ControllerKind::kAfitsmc;
+  unweighted.params.sliding.force_weighting_m = 0;
+  unweighted.keep_samples = false;
+  const exo::study::Scenario s1 =
+      exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
+  const auto without = exo::study::RunInProcess(s1, unweighted);
+  const auto gravity = RunOn(s1, exo::control::ControllerKind::kGravity, true);
+  std::printf("s1 without the force weighting: %.4f N (%.1f %%)\n", without.metrics.rms_force,
+              100 * without.metrics.rms_force / gravity.metrics.rms_force);
+  CHECK(without.metrics.rms_force > 0.2 * gravity.metrics.rms_force);
+}
+
 // The CI-sized part of endurance.toml (the full 30 minutes: `exo-study endurance`,
 // docs/results.md): its first 300 s hold pushes on all three axes, rests, and the 20 s lean on
 // joint 2's end stop with its release at 240 s. With the device's own limits the wearable law

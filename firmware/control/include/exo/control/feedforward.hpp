@@ -116,6 +116,7 @@ struct FeedforwardParams {
 template <typename Scalar, int N>
 struct Feedforward {
   JointVector<Scalar, N> error;         // e = J^T f_c - tau_d, f_c rotated into the base [N m]
+  Eigen::Matrix<Scalar, 3, 1> force_base;  // f_c rotated into the base [N]
   JointVector<Scalar, N> acceleration;  // q''^ [rad/s^2]
   JointVector<Scalar, N> friction;      // nominal friction torque [N m] (0 when off)
   JointVector<Scalar, N> model_torque;  // kappa M q''^ + C q' + G + tau_f [N m], one pass
@@ -212,8 +213,9 @@ class ModelFeedforward {
   Feedforward<Scalar, N> Evaluate(const Measurements<Scalar, N>& m, Scalar dt_s) {
     Feedforward<Scalar, N> f;
     model::ComputeKinematics(chain_, m.q, &kinematics_);
-    const Eigen::Matrix<Scalar, 3, 1> force_base = kinematics_.rotation[N] * m.cuff_force;
-    f.error = model::ToolJacobian(kinematics_).transpose() * force_base - m.desired_interaction_nm;
+    f.force_base = kinematics_.rotation[N] * m.cuff_force;
+    jacobian_ = model::ToolJacobian(kinematics_);
+    f.error = jacobian_.transpose() * f.force_base - m.desired_interaction_nm;
     f.acceleration = estimator_.Update(m.qd, dt_s);
     f.friction = JointVector<Scalar, N>::Zero();
     if (params_.friction) {
@@ -261,11 +263,14 @@ class ModelFeedforward {
   const model::Chain<Scalar, N>& chain() const { return chain_; }
   // The kinematics of the last Evaluate(), for controllers that need more of the model.
   const model::Kinematics<Scalar, N>& kinematics() const { return kinematics_; }
+  // The tool Jacobian at the last Evaluate()'s q [m/rad].
+  const model::Jacobian<Scalar, N>& jacobian() const { return jacobian_; }
   const FeedforwardParams<Scalar, N>& params() const { return params_; }
 
  private:
   model::Chain<Scalar, N> chain_{};
   model::Kinematics<Scalar, N> kinematics_{};
+  model::Jacobian<Scalar, N> jacobian_ = model::Jacobian<Scalar, N>::Zero();
   FeedforwardParams<Scalar, N> params_{};
   AccelerationEstimator<Scalar, N> estimator_;
 };

@@ -22,6 +22,7 @@
 #include "exo/control/gain_fis.hpp"
 #include "exo/control/model_based_controller.hpp"
 #include "exo/control/oustaloup.hpp"
+#include "exo/model/force_weighting.hpp"
 
 namespace exo::control {
 
@@ -63,6 +64,13 @@ struct SlidingModeParams {
   Scalar feedback_scale{1.33};
   Scalar adapt_dead_zone_nm{0.05};
   Scalar adapt_leak_per_s{0.2};
+  //   force weighting mu and lambda [m] and its limit [N m] (model/force_weighting.hpp): the
+  //     operators integrate e + clamp((mu^2 - lambda^2) J^T (J J^T + lambda^2 I)^-1 f_c, +-limit),
+  //     which raises the part of a light cuff force that a near-singular pose hides from J^T f_c;
+  //     mu = 0 switches it off.
+  double force_weighting_m = 0.2;
+  double force_weighting_damping_m = 0.02;
+  Scalar force_weighting_limit_nm{0.05};
   // AFITSMC: adaptation of K1 (p = 1) and K2 (p = 1.5), and the FIS on e.
   AdaptiveGainParams<Scalar> adapt_k1{Scalar(5), Scalar(1), Scalar(0), Scalar(20), Scalar(0.5)};
   AdaptiveGainParams<Scalar> adapt_k2{Scalar(5), Scalar(1.5), Scalar(0), Scalar(10), Scalar(0.5)};
@@ -105,7 +113,11 @@ class SlidingModeController
            params.feedback_limit_nm > Scalar(0) && params.boundary_layer_nm > Scalar(0) &&
            params.memory_band_low_rad_s > 0 && params.feedback_scale > Scalar(0) &&
            params.memory_band_low_rad_s < params.band_high_rad_s &&
-           params.adapt_dead_zone_nm >= Scalar(0) && params.adapt_leak_per_s >= Scalar(0);
+           params.adapt_dead_zone_nm >= Scalar(0) && params.adapt_leak_per_s >= Scalar(0) &&
+           (params.force_weighting_m == 0.0 ||
+            (model::ForceWeighting<Scalar>::Valid(params.force_weighting_m,
+                                                  params.force_weighting_damping_m) &&
+             params.force_weighting_limit_nm > Scalar(0)));
   }
 
   // The parts' checks for next_kind_, before anything is changed.
@@ -147,6 +159,11 @@ class SlidingModeController
     alpha1_ = params_.alpha1 * scale;
     alpha2_ = params_.alpha2 * scale;
     inverse_boundary_layer_ = Scalar(1) / params_.boundary_layer_nm;
+    weighted_ = Wearable() && params_.force_weighting_m > 0.0;
+    if (weighted_) {
+      weighting_ = model::ForceWeighting<Scalar>::Make(params_.force_weighting_m,
+                                                      params_.force_weighting_damping_m);
+    }
     const bool limited = kind_ != ControllerKind::kAfitsmcPaper;
     const Scalar wearable_bound = params_.alpha1 > Scalar(0)
                                       ? params_.feedback_limit_nm / params_.alpha1
@@ -198,6 +215,17 @@ class SlidingModeController
     }
     const bool limited = kind_ != ControllerKind::kAfitsmcPaper;
     const Scalar limit = params_.feedback_limit_nm;
+    // What the integral and fractional operators integrate: e, or for the wearable law e with
+    // the weak directions of a light cuff force raised. The surface and the FIS see e itself.
+    JointVector<Scalar, N> integrated = f.error;
+    if (weighted_) {
+      const JointVector<Scalar, N> boost =
+          model::WeakDirectionBoost(feedforward_.jacobian(), f.force_base, weighting_);
+      const Scalar bound = params_.force_weighting_limit_nm;
+      for (int i = 0; i < N; ++i) {
+        integrated[i] += Clamp(boost[i], -bound, bound);
+      }
+    }
     for (int i = 0; i < N; ++i) {
       const Scalar e = f.error[i];
       Scalar feedback(0);
@@ -206,8 +234,9 @@ class SlidingModeController
         feedback = alpha1_ * integral_[i];
       } else {
         // Conditional integration: at the limit, an input that would push further is not fed.
-        const bool hold = limited && Abs(feedback_[i]) >= limit && e * feedback_[i] > Scalar(0);
-        const Scalar input = hold ? Scalar(0) : e;
+        const bool hold =
+            limited && Abs(feedback_[i]) >= limit && integrated[i] * feedback_[i] > Scalar(0);
+        const Scalar input = hold ? Scalar(0) : integrated[i];
         // After skipped ticks the operators advance every period since their last sample, with
         // this sample held (zero-order hold): their time is the loop's, not the step count.
         const Scalar shaped = SignedPow(input, params_.gamma);
@@ -313,6 +342,8 @@ class SlidingModeController
   Scalar log_k3_{0};
   Scalar alpha1_{0}, alpha2_{0};      // a1, a2 of the law in use
   Scalar inverse_boundary_layer_{0};  // 1 / phi [1/(N m)]
+  bool weighted_ = false;                     // the wearable law with the force weighting
+  model::ForceWeighting<Scalar> weighting_{};
   Scalar integral_bound_nms_{0};      // SMC's integral clamp [N m s]
   std::array<Scalar, kMaxCatchUpPeriods - 1> catch_up_threshold_s_{};  // (k + 1.5) sample times [s]
   int tick_ = 0;

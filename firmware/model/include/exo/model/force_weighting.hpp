@@ -1,0 +1,75 @@
+// SPDX-License-Identifier: MIT
+// The weak-direction boost of a cuff force (docs/control.md, "Forces the joints cannot see"):
+//   boost = (mu^2 - lambda^2) J^T (J J^T + lambda^2 I)^-1 f   [N m]
+// Along a left singular vector of J with singular value sigma [m/rad], J^T f + boost is
+// sigma (sigma^2 + mu^2) / (sigma^2 + lambda^2) f: unchanged where sigma >> mu, raised by up to
+// mu^2 / lambda^2 near a singular pose, where J^T f alone is below the sensor's noise although
+// the cuff is loaded. lambda > 0 keeps the solve bounded at the singularity itself (damped least
+// squares).
+// The solve is scaled by 1 / (mu^2 - lambda^2) so that no intermediate exceeds about
+// |f| (mu^2 - lambda^2) / lambda^2 (100 |f| for mu = 10 lambda): inside Q11.20's range for the
+// sensor's force range.
+#pragma once
+
+#include <cmath>
+
+#include "exo/model/chain.hpp"
+#include "exo/model/dynamics.hpp"
+
+namespace exo::model {
+
+// x = A^-1 b for a symmetric positive definite 3x3 A, by LDL^T without square roots: three
+// reciprocals of the pivots, the rest products and sums. Reads the lower triangle only.
+template <typename Scalar>
+Vector3<Scalar> SolveSymmetricPositive3(const Eigen::Matrix<Scalar, 3, 3>& a,
+                                        const Vector3<Scalar>& b) {
+  const Scalar inverse_d1 = Scalar(1) / a(0, 0);
+  const Scalar l21 = a(1, 0) * inverse_d1;
+  const Scalar l31 = a(2, 0) * inverse_d1;
+  const Scalar d2 = a(1, 1) - l21 * a(1, 0);
+  const Scalar inverse_d2 = Scalar(1) / d2;
+  const Scalar l32 = (a(2, 1) - l31 * a(1, 0)) * inverse_d2;
+  const Scalar d3 = a(2, 2) - l31 * a(2, 0) - l32 * l32 * d2;
+  const Scalar inverse_d3 = Scalar(1) / d3;
+  const Scalar y2 = b[1] - l21 * b[0];
+  const Scalar y3 = b[2] - l31 * b[0] - l32 * y2;
+  Vector3<Scalar> x;
+  x[2] = y3 * inverse_d3;
+  x[1] = y2 * inverse_d2 - l32 * x[2];
+  x[0] = b[0] * inverse_d1 - l21 * x[1] - l31 * x[2];
+  return x;
+}
+
+// The boost's configuration-time constants, from mu > lambda > 0 [m].
+template <typename Scalar>
+struct ForceWeighting {
+  Scalar root_inverse_span_per_m{0};  // 1 / sqrt(mu^2 - lambda^2) [1/m]
+  Scalar damping_ratio{0};            // lambda^2 / (mu^2 - lambda^2) [1]
+
+  static bool Valid(double mu_m, double lambda_m) { return lambda_m > 0 && mu_m > lambda_m; }
+  static ForceWeighting Make(double mu_m, double lambda_m) {
+    const double span_m2 = mu_m * mu_m - lambda_m * lambda_m;
+    return ForceWeighting{static_cast<Scalar>(1.0 / std::sqrt(span_m2)),
+                          static_cast<Scalar>(lambda_m * lambda_m / span_m2)};
+  }
+};
+
+// boost [N m] of the force f [N] (base frame) through the tool Jacobian j [m/rad]. The Jacobian
+// is scaled before its rows are multiplied, not their products after: in Q11.20 the products'
+// rounding then enters the solve unamplified.
+template <typename Scalar, int N>
+Eigen::Matrix<Scalar, N, 1> WeakDirectionBoost(const Jacobian<Scalar, N>& j,
+                                               const Vector3<Scalar>& force_n,
+                                               const ForceWeighting<Scalar>& w) {
+  const Jacobian<Scalar, N> scaled_j = j * w.root_inverse_span_per_m;
+  Eigen::Matrix<Scalar, 3, 3> scaled;  // (J J^T + lambda^2 I) / (mu^2 - lambda^2), lower half
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c <= r; ++c) {
+      scaled(r, c) = scaled_j.row(r).dot(scaled_j.row(c));
+    }
+    scaled(r, r) += w.damping_ratio;
+  }
+  return j.transpose() * SolveSymmetricPositive3(scaled, force_n);
+}
+
+}  // namespace exo::model
