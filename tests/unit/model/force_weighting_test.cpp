@@ -17,20 +17,20 @@ using Vec5 = Eigen::Matrix<double, 5, 1>;
 
 namespace {
 
-constexpr double kMu = 0.2;       // the wearable AFITSMC's defaults [m]
+constexpr double kMu = 0.2;  // the wearable AFITSMC's defaults [m]
 constexpr double kLambda = 0.02;
 
 // J^T f + boost by the SVD: sum over singular triples of u_k . f sigma_k (sigma^2 + mu^2) /
 // (sigma^2 + lambda^2) v_k.
 Vec5 WeightedBySvd(const em::Jacobian<double, 5>& j, const Eigen::Vector3d& f, double mu,
                    double lambda) {
-  const Eigen::JacobiSVD<Eigen::Matrix<double, 3, 5>> svd(j, Eigen::ComputeFullU |
-                                                                 Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 3, 5>> svd(
+      j, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Vec5 out = Vec5::Zero();
   for (int k = 0; k < 3; ++k) {
     const double s = svd.singularValues()[k];
-    out += svd.matrixV().col(k) * (svd.matrixU().col(k).dot(f) * s * (s * s + mu * mu) /
-                                   (s * s + lambda * lambda));
+    out += svd.matrixV().col(k) *
+           (svd.matrixU().col(k).dot(f) * s * (s * s + mu * mu) / (s * s + lambda * lambda));
   }
   return out;
 }
@@ -106,8 +106,8 @@ TEST_CASE("e plus the weak-direction boost raises each singular direction as its
   const auto weighting = em::ForceWeighting<double>::Make(kMu, kLambda);
   double worst = 0;
   for (const auto& s : Samples(1000, 1)) {
-    const Vec5 weighted = s.jacobian.transpose() * s.force +
-                          em::WeakDirectionBoost(s.jacobian, s.force, weighting);
+    const Vec5 weighted =
+        s.jacobian.transpose() * s.force + em::WeakDirectionBoost(s.jacobian, s.force, weighting);
     const Vec5 expected = WeightedBySvd(s.jacobian, s.force, kMu, kLambda);
     worst = std::max(worst, (weighted - expected).cwiseAbs().maxCoeff() /
                                 std::max(expected.cwiseAbs().maxCoeff(), 1e-9));
@@ -138,9 +138,7 @@ TEST_CASE("e plus the weak-direction boost raises each singular direction as its
     return (j.transpose() * f + em::WeakDirectionBoost(j, f, weighting)).norm() /
            (j.transpose() * f).norm();
   };
-  const auto expected = [](double s) {
-    return (s * s + kMu * kMu) / (s * s + kLambda * kLambda);
-  };
+  const auto expected = [](double s) { return (s * s + kMu * kMu) / (s * s + kLambda * kLambda); };
   CHECK(gain(svd.matrixU().col(2)) == Approx(expected(sigma[2])));
   CHECK(gain(svd.matrixU().col(2)) > 5.0);
   CHECK(gain(svd.matrixU().col(0)) == Approx(expected(sigma[0])));

@@ -115,11 +115,11 @@ struct FeedforwardParams {
 // a fraction of the composite-body M and G; docs/performance.md).
 template <typename Scalar, int N>
 struct Feedforward {
-  JointVector<Scalar, N> error;         // e = J^T f_c - tau_d, f_c rotated into the base [N m]
+  JointVector<Scalar, N> error;            // e = J^T f_c - tau_d, f_c rotated into the base [N m]
   Eigen::Matrix<Scalar, 3, 1> force_base;  // f_c rotated into the base [N]
-  JointVector<Scalar, N> acceleration;  // q''^ [rad/s^2]
-  JointVector<Scalar, N> friction;      // nominal friction torque [N m] (0 when off)
-  JointVector<Scalar, N> model_torque;  // kappa M q''^ + C q' + G + tau_f [N m], one pass
+  JointVector<Scalar, N> acceleration;     // q''^ [rad/s^2]
+  JointVector<Scalar, N> friction;         // nominal friction torque [N m] (0 when off)
+  JointVector<Scalar, N> model_torque;     // kappa M q''^ + C q' + G + tau_f [N m], one pass
 };
 
 template <typename Scalar, int N>

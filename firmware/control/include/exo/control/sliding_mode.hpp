@@ -162,7 +162,7 @@ class SlidingModeController
     weighted_ = Wearable() && params_.force_weighting_m > 0.0;
     if (weighted_) {
       weighting_ = model::ForceWeighting<Scalar>::Make(params_.force_weighting_m,
-                                                      params_.force_weighting_damping_m);
+                                                       params_.force_weighting_damping_m);
     }
     const bool limited = kind_ != ControllerKind::kAfitsmcPaper;
     const Scalar wearable_bound = params_.alpha1 > Scalar(0)
@@ -342,9 +342,9 @@ class SlidingModeController
   Scalar log_k3_{0};
   Scalar alpha1_{0}, alpha2_{0};      // a1, a2 of the law in use
   Scalar inverse_boundary_layer_{0};  // 1 / phi [1/(N m)]
-  bool weighted_ = false;                     // the wearable law with the force weighting
+  bool weighted_ = false;             // the wearable law with the force weighting
   model::ForceWeighting<Scalar> weighting_{};
-  Scalar integral_bound_nms_{0};      // SMC's integral clamp [N m s]
+  Scalar integral_bound_nms_{0};  // SMC's integral clamp [N m s]
   std::array<Scalar, kMaxCatchUpPeriods - 1> catch_up_threshold_s_{};  // (k + 1.5) sample times [s]
   int tick_ = 0;
 };
