@@ -10,6 +10,7 @@
 #include "exo/control/oustaloup.hpp"
 #include "exo/model/dynamics.hpp"
 #include "exo/model/exo_model.hpp"
+#include "exo/model/force_weighting.hpp"
 #include "exo/target/bench.hpp"
 
 namespace {
@@ -186,6 +187,17 @@ void BenchModel(double per_tick) {
       },
       200, per_tick);
   exo::target::PrintBench("model FK+J+newton-euler", controller_model, "instructions/evaluation");
+  // The wearable AFITSMC's weak-direction boost of the cuff force (mu = 0.2 m, lambda = 0.02 m).
+  const auto weighting = exo::model::ForceWeighting<Scalar>::Make(0.2, 0.02);
+  const exo::model::Jacobian<Scalar, 5> jacobian_at_s1 = exo::model::ToolJacobian(kin);
+  exo::model::Vector3<Scalar> force(Scalar(0.1), Scalar(-0.2), Scalar(0.2));
+  const double boost = exo::target::InstructionsPer(
+      [&] {
+        sink = exo::model::WeakDirectionBoost(jacobian_at_s1, force, weighting)[3];
+        force[2] += Scalar(1e-3);
+      },
+      200, per_tick);
+  exo::target::PrintBench("model force weighting boost", boost, "instructions/evaluation");
 }
 
 // The scalar functions the kernels lean on.
