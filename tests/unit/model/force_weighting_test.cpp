@@ -41,12 +41,12 @@ struct Sample {
 };
 
 // Poses over the joints' whole range, some of them with the elbow nearly straight (the weak
-// direction along the arm), and cuff forces up to 10 N.
-std::vector<Sample> Samples(int count, std::uint64_t seed) {
+// direction along the arm), and cuff forces up to `force_n` per axis.
+std::vector<Sample> Samples(int count, std::uint64_t seed, double force_n) {
   const auto chain = em::MakeExoChain<double>();
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> angle(-2.0, 2.0), near_straight(-0.05, 0.05),
-      force(-10.0, 10.0);
+      force(-force_n, force_n);
   std::vector<Sample> samples;
   for (int n = 0; n < count; ++n) {
     Vec5 q;
@@ -105,7 +105,7 @@ TEST_CASE("e plus the weak-direction boost raises each singular direction as its
           "[unit][model]") {
   const auto weighting = em::ForceWeighting<double>::Make(kMu, kLambda);
   double worst = 0;
-  for (const auto& s : Samples(1000, 1)) {
+  for (const auto& s : Samples(1000, 1, em::kWeightedForceRangeN)) {
     const Vec5 weighted =
         s.jacobian.transpose() * s.force + em::WeakDirectionBoost(s.jacobian, s.force, weighting);
     const Vec5 expected = WeightedBySvd(s.jacobian, s.force, kMu, kLambda);
@@ -146,7 +146,7 @@ TEST_CASE("e plus the weak-direction boost raises each singular direction as its
 }
 
 TEST_CASE("the boost in float and Q11.20 is within its bound of double", "[unit][model]") {
-  const auto samples = Samples(1000, 2);
+  const auto samples = Samples(1000, 2, 10.0);
   // Per newton of cuff force. The solve's smallest pivot is about lambda^2 / (mu^2 - lambda^2)
   // = 0.01 and carries the rounding of the scaled J J^T: a few ulp in float, a few LSB (3e-6)
   // in Q11.20, i.e. 3e-4 of it, and the weak component of the solution (up to 100 / N) and the
@@ -160,4 +160,23 @@ TEST_CASE("the boost in float and Q11.20 is within its bound of double", "[unit]
   INFO("float " << worst_float << " m, Q11.20 " << worst_fixed << " m");
   CHECK(worst_float < 3e-5);
   CHECK(worst_fixed < 2e-3);
+
+  // Up to the supervisor's 50 N limit the clipped force keeps Q11.20 inside its range: the same
+  // bound, where an overflow would give an error of the boost's own size.
+  const double worst_fixed_large = WorstErrorAgainstDouble<exo::Q20>(Samples(1000, 3, 50.0));
+  INFO("Q11.20 up to 50 N " << worst_fixed_large << " m");
+  CHECK(worst_fixed_large < 2e-3);
+}
+
+TEST_CASE("the boost clips the force to its range per axis", "[unit][model]") {
+  const auto chain = em::MakeExoChain<double>();
+  const auto j = em::ToolJacobian(em::ComputeKinematics(chain, Vec5(0.4, 0.4, -0.1, -0.1, 0.1)));
+  const auto weighting = em::ForceWeighting<double>::Make(kMu, kLambda);
+  const double range = em::kWeightedForceRangeN;
+  CHECK((em::WeakDirectionBoost(j, Eigen::Vector3d(40.0, -range, 3.0), weighting) -
+         em::WeakDirectionBoost(j, Eigen::Vector3d(range, -50.0, 3.0), weighting))
+            .norm() < 1e-12);
+  CHECK((em::WeakDirectionBoost(j, Eigen::Vector3d(3.0, 0, 0), weighting) -
+         em::WeakDirectionBoost(j, Eigen::Vector3d(6.0, 0, 0), weighting) * 0.5)
+            .norm() < 1e-12);
 }

@@ -8,7 +8,8 @@
 //   AFITSMC-PAPER  FITSMC with K1, K2 adapted per joint by the IT2 FIS on e (eqs. 60-72)
 //   AFITSMC  the wearable variant: the same surface, reaching law and FIS, with the feedback term
 //            limited (conditional integration), operators with a finite memory, sat(s / phi)
-//            for sgn(s), and gains that relax when |s| is inside a dead zone (docs/control.md)
+//            for sgn(s), gains that relax when |s| is inside a dead zone, and operators fed e
+//            plus the clamped weak-direction boost of the cuff force (docs/control.md)
 // SMC and FITSMC get the feedback limit too.
 // docs/control.md maps every term to the paper and lists the errata (the exponential term is read
 // as (K3^|s| - 1) sgn(s); the printed (K3|s| - 1) is not odd and does not vanish at s = 0).

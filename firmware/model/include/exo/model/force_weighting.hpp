@@ -7,8 +7,10 @@
 // the cuff is loaded. lambda > 0 keeps the solve bounded at the singularity itself (damped least
 // squares).
 // The solve is scaled by 1 / (mu^2 - lambda^2) so that no intermediate exceeds about
-// |f| (mu^2 - lambda^2) / lambda^2 (100 |f| for mu = 10 lambda): inside Q11.20's range for the
-// sensor's force range.
+// |f| (mu^2 - lambda^2) / lambda^2 (100 |f| for mu = 10 lambda), and f is clipped to
+// +-kWeightedForceRangeN per axis first, so that this stays inside Q11.20's +-2048 up to the
+// supervisor's 50 N cuff-force limit: 100 x 8 x sqrt(3) = 1386. A push beyond 8 N is plain in
+// J^T f itself; the controller clamps the boost to a small fraction of it anyway.
 #pragma once
 
 #include <cmath>
@@ -17,6 +19,8 @@
 #include "exo/model/dynamics.hpp"
 
 namespace exo::model {
+
+inline constexpr double kWeightedForceRangeN = 8.0;  // per axis [N]
 
 // x = A^-1 b for a symmetric positive definite 3x3 A, by LDL^T without square roots: three
 // reciprocals of the pivots, the rest products and sums. Reads the lower triangle only.
@@ -54,13 +58,18 @@ struct ForceWeighting {
   }
 };
 
-// boost [N m] of the force f [N] (base frame) through the tool Jacobian j [m/rad]. The Jacobian
+// boost [N m] of the force f [N] (base frame, clipped) through the tool Jacobian j [m/rad]. The Jacobian
 // is scaled before its rows are multiplied, not their products after: in Q11.20 the products'
 // rounding then enters the solve unamplified.
 template <typename Scalar, int N>
 Eigen::Matrix<Scalar, N, 1> WeakDirectionBoost(const Jacobian<Scalar, N>& j,
                                                const Vector3<Scalar>& force_n,
                                                const ForceWeighting<Scalar>& w) {
+  const Scalar range(kWeightedForceRangeN);
+  Vector3<Scalar> clipped;
+  for (int r = 0; r < 3; ++r) {
+    clipped[r] = force_n[r] > range ? range : force_n[r] < -range ? -range : force_n[r];
+  }
   const Jacobian<Scalar, N> scaled_j = j * w.root_inverse_span_per_m;
   Eigen::Matrix<Scalar, 3, 3> scaled;  // (J J^T + lambda^2 I) / (mu^2 - lambda^2), lower half
   for (int r = 0; r < 3; ++r) {
@@ -69,7 +78,7 @@ Eigen::Matrix<Scalar, N, 1> WeakDirectionBoost(const Jacobian<Scalar, N>& j,
     }
     scaled(r, r) += w.damping_ratio;
   }
-  return j.transpose() * SolveSymmetricPositive3(scaled, force_n);
+  return j.transpose() * SolveSymmetricPositive3(scaled, clipped);
 }
 
 }  // namespace exo::model
