@@ -58,9 +58,9 @@ struct ForceWeighting {
   }
 };
 
-// boost [N m] of the force f [N] (base frame, clipped) through the tool Jacobian j [m/rad]. The Jacobian
-// is scaled before its rows are multiplied, not their products after: in Q11.20 the products'
-// rounding then enters the solve unamplified.
+// boost [N m] of the force f [N] (base frame, clipped) through the tool Jacobian j [m/rad]. The
+// Jacobian is scaled before its rows are multiplied, not their products after: in Q11.20 the
+// products' rounding then enters the solve unamplified.
 template <typename Scalar, int N>
 Eigen::Matrix<Scalar, N, 1> WeakDirectionBoost(const Jacobian<Scalar, N>& j,
                                                const Vector3<Scalar>& force_n,
