@@ -68,7 +68,7 @@ Eigen::Matrix<Scalar, N, 1> WeakDirectionBoost(const Jacobian<Scalar, N>& j,
   const Scalar range(kWeightedForceRangeN);
   Vector3<Scalar> clipped;
   for (int r = 0; r < 3; ++r) {
-    clipped[r] = force_n[r] > range ? range : force_n[r] < -range ? -range : force_n[r];
+    clipped[r] = Clamp(force_n[r], -range, range);
   }
   const Jacobian<Scalar, N> scaled_j = j * w.root_inverse_span_per_m;
   Eigen::Matrix<Scalar, 3, 3> scaled;  // (J J^T + lambda^2 I) / (mu^2 - lambda^2), lower half
