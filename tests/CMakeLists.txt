@@ -70,6 +70,8 @@ exo_add_bench(bench_it2 SOURCES bench/bench_it2.cpp LIBRARIES exo_control)
 exo_add_unit_test(scalar_test SOURCES unit/core/scalar_test.cpp LIBRARIES exo_core)
 exo_add_unit_test(fixed_test SOURCES unit/core/fixed_test.cpp LIBRARIES exo_core exo_eigen)
 exo_add_unit_test(oustaloup_fixed_test SOURCES unit/control/oustaloup_fixed_test.cpp LIBRARIES exo_control)
+exo_add_unit_test(oustaloup_parallel_test SOURCES unit/control/oustaloup_parallel_test.cpp
+  LIBRARIES exo_control exo_reference_data)
 
 find_library(EXO_KDL_LIBRARY orocos-kdl REQUIRED)
 exo_add_unit_test(model_test SOURCES unit/model/model_test.cpp LIBRARIES exo_model ${EXO_KDL_LIBRARY})

@@ -8,6 +8,7 @@
 #include "exo/control/adaptive_gain.hpp"
 #include "exo/control/gain_fis.hpp"
 #include "exo/control/oustaloup.hpp"
+#include "exo/control/oustaloup_parallel.hpp"
 #include "exo/model/dynamics.hpp"
 #include "exo/model/exo_model.hpp"
 #include "exo/model/force_weighting.hpp"
@@ -32,9 +33,9 @@ struct Sink {
   }
 };
 
-template <int kSections>
+template <int kSections, template <typename, int, bool> class Operator>
 void BenchOustaloup(const char* what, double per_tick) {
-  exo::control::FractionalOperator<Scalar, kSections> op;
+  Operator<Scalar, kSections, std::is_same_v<Scalar, float>> op;
   if (op.Configure(exo::control::OustaloupSpec{-0.5, kSections, 1e-3, 1e3, 1e-3}) !=
       exo::control::OustaloupCheck::kOk) {
     exo::target::Print("bench: configuration refused\n");
@@ -249,8 +250,10 @@ void BenchMath(double per_tick) {
 int main() {
   const double per_tick = exo::target::StartInstructionCounting();
   BenchMath(per_tick);
-  BenchOustaloup<21>("oustaloup M=21", per_tick);
-  BenchOustaloup<10>("oustaloup M=10", per_tick);
+  BenchOustaloup<21, exo::control::FractionalOperator>("oustaloup cascade M=21", per_tick);
+  BenchOustaloup<10, exo::control::FractionalOperator>("oustaloup cascade M=10", per_tick);
+  BenchOustaloup<21, exo::control::ParallelFractionalOperator>("oustaloup M=21", per_tick);
+  BenchOustaloup<10, exo::control::ParallelFractionalOperator>("oustaloup M=10", per_tick);
   BenchFis(exo::control::TypeReducer::kPaper, "it2 fis 5 rules paper", per_tick);
   BenchFis(exo::control::TypeReducer::kEiasc, "it2 fis 5 rules eiasc", per_tick);
   BenchFis(exo::control::TypeReducer::kEnhancedKarnikMendel, "it2 fis 5 rules ekm", per_tick);

@@ -5,6 +5,7 @@
 #include "exo/control/controller_instances.hpp"
 #include "exo/control/it2_fis.hpp"
 #include "exo/control/oustaloup.hpp"
+#include "exo/control/oustaloup_parallel.hpp"
 #include "exo/core/fixed.hpp"
 
 namespace exo::control {
@@ -14,6 +15,11 @@ template class FractionalOperator<double, 21>;
 template class FractionalOperator<float, 10>;
 template class FractionalOperator<double, 10>;
 template class FractionalOperator<Q20, 21>;
+template class ParallelFractionalOperator<float, 21>;
+template class ParallelFractionalOperator<double, 21>;
+template class ParallelFractionalOperator<float, 10>;
+template class ParallelFractionalOperator<Q20, 21>;
+template OustaloupCheck DecomposeOustaloup<21>(const OustaloupSpec&, ParallelOustaloup<21>*);
 template OustaloupCheck DesignOustaloup<21>(const OustaloupSpec&, OustaloupDesign<21>*);
 
 template class CentreOfSets<float, 5>;

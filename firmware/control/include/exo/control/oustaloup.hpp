@@ -39,6 +39,7 @@ enum class OustaloupCheck : std::uint8_t {
   kBandInvalid,        // need 0 < wb < wh, both finite
   kSampleTimeInvalid,  // need 0 < Ts, finite
   kBandAboveNyquist,   // need wh < pi / Ts
+  kOrderNotIntegral,   // the fixed-point parallel form realises integrals only: r <= 0
 };
 
 constexpr const char* OustaloupCheckMessage(OustaloupCheck check) {
@@ -57,6 +58,8 @@ constexpr const char* OustaloupCheckMessage(OustaloupCheck check) {
       return "sample time must be positive and finite";
     case OustaloupCheck::kBandAboveNyquist:
       return "wh must lie below the Nyquist frequency pi/Ts";
+    case OustaloupCheck::kOrderNotIntegral:
+      return "the fixed-point parallel form needs an integral (order <= 0)";
   }
   return "unknown";
 }
@@ -154,6 +157,7 @@ OustaloupCheck DesignOustaloup(const OustaloupSpec& spec, OustaloupDesign<kMaxSe
 struct SectionCoefficients {
   double beta;
   double delta;
+  double zero_delta;  // the same for the zero: Tustin 2z/(c + z), MPZ 1 - exp(-z Ts)
   double residue;
   double dc_match;
   double b0;
@@ -169,6 +173,7 @@ inline SectionCoefficients DiscretizeSection(double zero_rad_s, double pole_rad_
     const double denominator = bilinear + pole_rad_s;
     c.beta = 1.0 / denominator;
     c.delta = 2.0 * pole_rad_s / denominator;
+    c.zero_delta = 2.0 * zero_rad_s / (bilinear + zero_rad_s);
     c.residue = zero_rad_s - pole_rad_s;
     c.dc_match = 1.0;
     c.b0 = (bilinear + zero_rad_s) / denominator;
@@ -180,6 +185,7 @@ inline SectionCoefficients DiscretizeSection(double zero_rad_s, double pole_rad_
     const double one_minus_zero = -std::expm1(-zero_rad_s * sample_time_s);
     c.beta = 1.0;
     c.delta = one_minus_pole;
+    c.zero_delta = one_minus_zero;
     c.residue = one_minus_zero - one_minus_pole;  // exp(-p Ts) - exp(-z Ts)
     c.dc_match = (zero_rad_s / pole_rad_s) * one_minus_pole / one_minus_zero;
     c.b0 = c.dc_match;

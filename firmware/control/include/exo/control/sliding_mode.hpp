@@ -22,7 +22,7 @@
 #include "exo/control/feedforward.hpp"
 #include "exo/control/gain_fis.hpp"
 #include "exo/control/model_based_controller.hpp"
-#include "exo/control/oustaloup.hpp"
+#include "exo/control/oustaloup_parallel.hpp"
 #include "exo/model/force_weighting.hpp"
 
 namespace exo::control {
@@ -125,10 +125,7 @@ class SlidingModeController
   bool LawConfigurable(const SlidingModeParams<Scalar>& params) const {
     if (next_kind_ != ControllerKind::kSmc) {
       for (const double order : {params.order1, params.order2}) {
-        double input_gain = 1.0;
-        if (DiscretizeOustaloup<kSections>(Spec(params, next_kind_, order), &input_gain,
-                                           [](int, const SectionCoefficients&) { return true; }) !=
-            OustaloupCheck::kOk) {
+        if (Operator::Check(Spec(params, next_kind_, order)) != OustaloupCheck::kOk) {
           return false;
         }
       }
@@ -282,6 +279,9 @@ class SlidingModeController
   }
 
   using Gain = AdaptiveGain<Scalar, kGainFisRules, kReducers>;
+  // The parallel form: the cascade's transfer function at two thirds of its cost on the M4F and
+  // half on the M3 (docs/fractional.md).
+  using Operator = ParallelFractionalOperator<Scalar, kSections>;
 
   static bool IsAdaptive(ControllerKind kind) {
     return kind == ControllerKind::kAfitsmc || kind == ControllerKind::kAfitsmcPaper;
@@ -332,8 +332,8 @@ class SlidingModeController
 
   ControllerKind kind_ = ControllerKind::kFitsmc;
   ControllerKind next_kind_ = ControllerKind::kFitsmc;  // the kind being configured
-  std::array<FractionalOperator<Scalar, kSections>, N> operator1_{};
-  std::array<FractionalOperator<Scalar, kSections>, N> operator2_{};
+  std::array<Operator, N> operator1_{};
+  std::array<Operator, N> operator2_{};
   GainFisFiring<Scalar> firing_;  // the FIS's firing; the gains reduce it with their centres
   std::array<Gain, N> gain1_{};
   std::array<Gain, N> gain2_{};
