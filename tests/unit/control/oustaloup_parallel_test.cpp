@@ -38,7 +38,8 @@ OustaloupSpec WearableSpec(double order) {
   return OustaloupSpec{order, 21, 1.0, 1e3, kTs1k, Discretization::kTustin};
 }
 
-// H(w) of the decomposition at w = exp(-j omega Ts): d0 + sum_k g_k delta_k / (1 - (1 - delta_k) w).
+// H(w) of the decomposition at w = exp(-j omega Ts): d0 + sum_k g_k delta_k / (1 - (1 - delta_k)
+// w).
 std::complex<double> ParallelResponse(const ParallelOustaloup<21>& p, double omega, double ts) {
   const std::complex<double> w = std::exp(std::complex<double>(0.0, -omega * ts));
   std::complex<double> h(p.direct_gain, 0.0);
@@ -92,9 +93,9 @@ TEST_CASE("parallel form: the partial fractions have the cascade's discrete resp
         double worst = 0;
         for (double omega = 1e-4; omega < 3000.0; omega *= 1.2) {
           const auto cascade = exo::test::DiscreteResponse(spec, omega);
-          worst = std::max(worst,
-                           std::abs(ParallelResponse(p, omega, spec.sample_time_s) - cascade) /
-                               std::abs(cascade));
+          worst =
+              std::max(worst, std::abs(ParallelResponse(p, omega, spec.sample_time_s) - cascade) /
+                                  std::abs(cascade));
         }
         INFO("method " << static_cast<int>(method) << " order " << order << " band from "
                        << spec.band_low_rad_s);

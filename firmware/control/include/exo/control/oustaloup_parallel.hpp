@@ -4,8 +4,9 @@
 // sample costs one low-pass update and one product per section and no section waits for another.
 // docs/fractional.md ("The parallel form") has the derivation; in short, with w = z^-1 and the
 // discretised sections G_k (1 - (1 - eps_k) w) / (1 - (1 - delta_k) w):
-//   H(w) = G [c0 + sum_k A_k / (1 - (1 - delta_k) w)],   G = K prod G_k,  c0 = prod (1-eps)/(1-delta)
-//   A_k = (eps_k - delta_k) / (1 - delta_k) prod_{j != k} (eps_j - delta_k) / (delta_j - delta_k)
+//   H(w) = G [c0 + sum_k A_k / (1 - (1 - delta_k) w)],   G = K prod G_k,  c0 = prod
+//   (1-eps)/(1-delta) A_k = (eps_k - delta_k) / (1 - delta_k) prod_{j != k} (eps_j - delta_k) /
+//   (delta_j - delta_k)
 // and each term runs as a unit-DC low-pass of the input:
 //   v_k[n] = v_k[n-1] + delta_k (x[n] - v_k[n-1]),   y[n] = d0 x[n] + sum_k g_k v_k[n]
 // with d0 = G c0 and g_k = G A_k / delta_k. Every quantity is formed from the small deltas
@@ -259,8 +260,8 @@ class ParallelFractionalOperator<Fixed<F>, kMaxSections, kCompensated> {
   static_assert(kMaxSections >= 1, "capacity must be at least one section");
   using Scalar = Fixed<F>;
   using Coefficient = parallel_fixed::Coefficient;
-  static constexpr int kStateShift = 31;    // input raw Q F -> state Q(F + 31)
-  static constexpr int kOutputExtra = 20;   // output sum in Q(F + 20)
+  static constexpr int kStateShift = 31;   // input raw Q F -> state Q(F + 31)
+  static constexpr int kOutputExtra = 20;  // output sum in Q(F + 20)
   static constexpr double kMaxDcGain = 4096.0;
 
  public:
@@ -290,7 +291,8 @@ class ParallelFractionalOperator<Fixed<F>, kMaxSections, kCompensated> {
 
   // One sample, O(capacity). Fixed-point inputs are always finite: nothing is refused.
   Scalar Step(Scalar input) {
-    const std::int64_t x = static_cast<std::int64_t>(input.raw()) * (std::int64_t{1} << kStateShift);
+    const std::int64_t x =
+        static_cast<std::int64_t>(input.raw()) * (std::int64_t{1} << kStateShift);
     // d0 x in Q(F + 20): x raw (Q F) times the direct gain, whose shift includes the 2^-31 of x.
     std::int64_t y = parallel_fixed::MulShift(x, coefficients_.direct);
     parallel_detail::StepAll<Kernel>(x, coefficients_.sections, states_, y,
@@ -335,16 +337,15 @@ class ParallelFractionalOperator<Fixed<F>, kMaxSections, kCompensated> {
     // is 2^-11; a state to a state is 2^0.
     constexpr int kToOutput = kStateShift - kOutputExtra;
     double dc_gain = design->direct_gain;
-    bool representable = parallel_fixed::MakeCoefficient(design->direct_gain, kToOutput,
-                                                         &out->direct);
+    bool representable =
+        parallel_fixed::MakeCoefficient(design->direct_gain, kToOutput, &out->direct);
     for (int k = 0; k < kMaxSections; ++k) {
       const bool used = k < design->sections;
-      representable =
-          representable &&
-          parallel_fixed::MakeCoefficient(used ? design->delta[k] : 0.0, 0,
-                                          &out->sections[k].delta) &&
-          parallel_fixed::MakeCoefficient(used ? design->gain[k] : 0.0, kToOutput,
-                                          &out->sections[k].gain);
+      representable = representable &&
+                      parallel_fixed::MakeCoefficient(used ? design->delta[k] : 0.0, 0,
+                                                      &out->sections[k].delta) &&
+                      parallel_fixed::MakeCoefficient(used ? design->gain[k] : 0.0, kToOutput,
+                                                      &out->sections[k].gain);
       dc_gain += used ? design->gain[k] : 0.0;
     }
     if (!representable || !(dc_gain < kMaxDcGain)) {
