@@ -121,6 +121,9 @@ class AdaptiveGain {
       reduction_ = reducer_ == TypeReducer::kPaper
                        ? rules_.rule_base().Fallback()
                        : rules_.Reduce(reducer_, firing.lower, firing.upper);
+      weights_u_ = reduction_.zeta_u;
+      weights_l_ = reduction_.zeta_l;
+      weight_scale_u_ = weight_scale_l_ = Scalar(1);
       for (int i = 0; i < kRules; ++i) {
         gain += upper_[i] * reduction_.zeta_u[i] + lower_[i] * reduction_.zeta_l[i];
       }
@@ -147,18 +150,43 @@ class AdaptiveGain {
     if (!(dt_s == step_dt_s_)) {  // the period is constant: one division per configuration
       step_dt_s_ = dt_s;
       inverse_dt_per_s_ = Scalar(1) / dt_s;
+      const Scalar leak_per_step = params_.leak_per_s * dt_s;
+      leak_per_step_ = leak_per_step < Scalar(1) ? leak_per_step : Scalar(1);
     }
-    for (int i = 0; i < kRules; ++i) {
-      Scalar up = upper_[i] + Step(drive * reduction_.zeta_u[i], upper_[i] - rest, dt_s,
-                                   &pending_upper_per_s_[i]);
-      Scalar lo = lower_[i] + Step(drive * reduction_.zeta_l[i], lower_[i] - rest, dt_s,
-                                   &pending_lower_per_s_[i]);
-      if (lo > up) {  // projection onto {W_L <= W_U}: both to their mean
-        const Scalar mean = (lo + up) * Scalar(0.5);
-        lo = up = mean;
+    // zeta = weight x scale: the scale goes into the drive once per side.
+    const Scalar drive_upper = drive * weight_scale_u_;
+    const Scalar drive_lower = drive * weight_scale_l_;
+    if constexpr (kIsFloatingPoint<Scalar>) {
+      // W + dt (drive zeta - leak (W - rest)), with the leak per step capped at 1 (it cannot take
+      // more than the whole offset). Then no centre goes below rest >= K_min / 2: drive zeta >= 0,
+      // and W - leak_step (W - rest) >= rest for W >= rest, which rounding to nearest keeps
+      // (it is monotonic and rest is representable). Only the top of the box needs a clamp.
+      const Scalar upper_step = drive_upper * dt_s;
+      const Scalar lower_step = drive_lower * dt_s;
+      const Scalar leak = -leak_per_step_;
+      for (int i = 0; i < kRules; ++i) {
+        Scalar up = upper_[i] + MulAdd(upper_step, weights_u_[i], leak * (upper_[i] - rest));
+        Scalar lo = lower_[i] + MulAdd(lower_step, weights_l_[i], leak * (lower_[i] - rest));
+        if (lo > up) {  // projection onto {W_L <= W_U}: both to their mean
+          const Scalar mean = (lo + up) * Scalar(0.5);
+          lo = up = mean;
+        }
+        upper_[i] = up < high ? up : high;
+        lower_[i] = lo < high ? lo : high;
       }
-      upper_[i] = Clamp(up, low, high);
-      lower_[i] = Clamp(lo, low, high);
+    } else {
+      for (int i = 0; i < kRules; ++i) {
+        Scalar up = upper_[i] + Step(drive_upper * weights_u_[i], upper_[i] - rest, dt_s,
+                                     &pending_upper_per_s_[i]);
+        Scalar lo = lower_[i] + Step(drive_lower * weights_l_[i], lower_[i] - rest, dt_s,
+                                     &pending_lower_per_s_[i]);
+        if (lo > up) {
+          const Scalar mean = (lo + up) * Scalar(0.5);
+          lo = up = mean;
+        }
+        upper_[i] = Clamp(up, low, high);
+        lower_[i] = Clamp(lo, low, high);
+      }
     }
     // Ordered and finite here; the index orders are repaired only for reducers that read them.
     // The paper's reducer reads the centres in place (ReducePaperInPlace), its fallback none.
@@ -170,7 +198,15 @@ class AdaptiveGain {
   Scalar gain() const { return gain_; }
   const std::array<Scalar, kRules>& upper_centres() const { return upper_; }
   const std::array<Scalar, kRules>& lower_centres() const { return lower_; }
-  const Reduction<Scalar, kRules>& last_reduction() const { return reduction_; }
+  // The last Evaluate()'s reduction, with its normalised weights zeta.
+  Reduction<Scalar, kRules> last_reduction() const {
+    Reduction<Scalar, kRules> reduction = reduction_;
+    for (int i = 0; i < kRules; ++i) {
+      reduction.zeta_u[i] = weights_u_[i] * weight_scale_u_;
+      reduction.zeta_l[i] = weights_l_[i] * weight_scale_l_;
+    }
+    return reduction;
+  }
 
  private:
   // The paper's reduction, eqs. (48)-(57), on the centres in place: what ReducePaper computes,
@@ -210,8 +246,8 @@ class AdaptiveGain {
     for (int i = 0; i < kRules; ++i) {
       const Scalar w_u = weight(i, upper_[i], mean_upper);
       const Scalar w_l = weight(i, lower_[i], mean_lower);
-      reduction_.zeta_u[i] = w_u;
-      reduction_.zeta_l[i] = w_l;
+      weights_u_[i] = w_u;
+      weights_l_[i] = w_l;
       den_u += w_u;
       den_l += w_l;
       num_u += w_u * upper_[i];
@@ -220,22 +256,32 @@ class AdaptiveGain {
     if (!(den_u > Scalar(0)) || !(den_l > Scalar(0))) {
       return false;
     }
-    reduction_.y_r = NormaliseWeights(num_u, den_u, kRules, &reduction_.zeta_u);
-    reduction_.y_l = NormaliseWeights(num_l, den_l, kRules, &reduction_.zeta_l);
+    reduction_.y_r = Normalise(num_u, den_u, &weights_u_, &weight_scale_u_);
+    reduction_.y_l = Normalise(num_l, den_l, &weights_l_, &weight_scale_l_);
     reduction_.y = (reduction_.y_l + reduction_.y_r) * Scalar(0.5);
     reduction_.fallback = false;
     return true;
   }
 
-  // One centre's Euler step [gain units] for its drive [1/s] and its offset from rest. The rate is
-  // resolved finely but a step of dt = 1 ms is a few LSB in Q11.20, so what rounding drops from a
-  // step is kept in `pending` [1/s] and added to the next one (error feedback): small drives and
-  // leaks still move the centre on average, as they do in double.
-  // In floating point a product's rounding is relative and nothing is lost that way.
-  Scalar Step(Scalar drive_per_s, Scalar offset, Scalar dt_s, Scalar* pending_per_s) const {
-    if constexpr (kIsFloatingPoint<Scalar>) {
-      return (drive_per_s - params_.leak_per_s * offset) * dt_s;
+  // num / den, and zeta = weights x *scale: NormaliseWeights without its products, which the
+  // drive takes instead (one product per side in Adapt). Weak firing (den < 1e-3) keeps
+  // NormaliseWeights' divisions, and then the scale is 1.
+  static Scalar Normalise(Scalar num, Scalar den, std::array<Scalar, kRules>* weights,
+                          Scalar* scale) {
+    if (den >= Scalar(1e-3)) {
+      *scale = Scalar(1) / den;
+      return num * *scale;
     }
+    *scale = Scalar(1);
+    return NormaliseWeights(num, den, kRules, weights);
+  }
+
+  // One centre's Euler step [gain units] in fixed point, for its drive [1/s] and its offset from
+  // rest. The rate is resolved finely but a step of dt = 1 ms is a few LSB in Q11.20, so what
+  // rounding drops from a step is kept in `pending` [1/s] and added to the next one (error
+  // feedback): small drives and leaks still move the centre on average, as they do in double.
+  // (Floating point needs none: a product's rounding is relative, and nothing is lost that way.)
+  Scalar Step(Scalar drive_per_s, Scalar offset, Scalar dt_s, Scalar* pending_per_s) const {
     const Scalar rate_per_s = drive_per_s - params_.leak_per_s * offset + *pending_per_s;
     const Scalar step = rate_per_s * dt_s;
     *pending_per_s = rate_per_s - step * inverse_dt_per_s_;
@@ -245,7 +291,11 @@ class AdaptiveGain {
   AdaptiveGainParams<Scalar> params_{};
   TypeReducer reducer_ = TypeReducer::kPaper;
   CentreOfSets<Scalar, kRules, kReducers> rules_;
-  Reduction<Scalar, kRules> reduction_{};
+  Reduction<Scalar, kRules> reduction_{};  // its zeta is not kept: weights_ and the scales are
+  std::array<Scalar, kRules> weights_u_{};  // the reduction's weights before normalisation
+  std::array<Scalar, kRules> weights_l_{};
+  Scalar weight_scale_u_{1};  // zeta = weight x scale
+  Scalar weight_scale_l_{1};
   std::array<Scalar, kRules> upper_{};
   std::array<Scalar, kRules> lower_{};
   std::array<Scalar, kRules> pending_upper_per_s_{};
@@ -256,6 +306,7 @@ class AdaptiveGain {
   Scalar centre_rest_{0};  // initial K / 2
   Scalar step_dt_s_{0};
   Scalar inverse_dt_per_s_{0};
+  Scalar leak_per_step_{0};  // leak x dt, at most 1 (floating point)
   Scalar gain_{0};
 };
 
