@@ -291,7 +291,7 @@ class AdaptiveGain {
   AdaptiveGainParams<Scalar> params_{};
   TypeReducer reducer_ = TypeReducer::kPaper;
   CentreOfSets<Scalar, kRules, kReducers> rules_;
-  Reduction<Scalar, kRules> reduction_{};  // its zeta is not kept: weights_ and the scales are
+  Reduction<Scalar, kRules> reduction_{};   // its zeta is not kept: weights_ and the scales are
   std::array<Scalar, kRules> weights_u_{};  // the reduction's weights before normalisation
   std::array<Scalar, kRules> weights_l_{};
   Scalar weight_scale_u_{1};  // zeta = weight x scale
