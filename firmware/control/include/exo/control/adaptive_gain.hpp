@@ -210,7 +210,8 @@ class AdaptiveGain {
 
  private:
   // The paper's reduction, eqs. (48)-(57), on the centres in place: what ReducePaper computes,
-  // term for term, without its copies, normalised as it is (NormaliseWeights). The
+  // term for term, without its copies, its sums of products fused in float (MulAdd), and its
+  // weights left unnormalised (Normalise). The
   // means keep their divisions: with equal centres (the state after a reset) the sign of y_i
   // minus the mean must come out 0 as ReducePaper's does, which a division-free form of the same
   // sign does not give under rounding.
@@ -224,8 +225,8 @@ class AdaptiveGain {
     }
     Scalar hi_wr(0), lo_wl(0);
     for (int i = 0; i < kRules; ++i) {
-      hi_wr += f.upper[i] * upper_[i];
-      lo_wl += f.lower[i] * lower_[i];
+      hi_wr = MulAdd(f.upper[i], upper_[i], hi_wr);
+      lo_wl = MulAdd(f.lower[i], lower_[i], lo_wl);
     }
     const Scalar mean_upper = hi_wr / f.sum_upper;
     Scalar mean_lower(0);
@@ -234,7 +235,7 @@ class AdaptiveGain {
     } else {  // eq. (51) is undefined without lower firing; the mean of both firings stands in
       Scalar mid_wl(0);
       for (int i = 0; i < kRules; ++i) {
-        mid_wl += f.both[i] * lower_[i];
+        mid_wl = MulAdd(f.both[i], lower_[i], mid_wl);
       }
       mean_lower = mid_wl / f.sum_upper;
     }
@@ -250,8 +251,8 @@ class AdaptiveGain {
       weights_l_[i] = w_l;
       den_u += w_u;
       den_l += w_l;
-      num_u += w_u * upper_[i];
-      num_l += w_l * lower_[i];
+      num_u = MulAdd(w_u, upper_[i], num_u);
+      num_l = MulAdd(w_l, lower_[i], num_l);
     }
     if (!(den_u > Scalar(0)) || !(den_l > Scalar(0))) {
       return false;

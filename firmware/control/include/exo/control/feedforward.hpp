@@ -213,9 +213,12 @@ class ModelFeedforward {
   Feedforward<Scalar, N> Evaluate(const Measurements<Scalar, N>& m, Scalar dt_s) {
     Feedforward<Scalar, N> f;
     model::ComputeKinematics(chain_, m.q, &kinematics_);
-    f.force_base = kinematics_.rotation[N] * m.cuff_force;
+    f.force_base = model::Product(kinematics_.rotation[N], m.cuff_force);
     jacobian_ = model::ToolJacobian(kinematics_);
-    f.error = jacobian_.transpose() * f.force_base - m.desired_interaction_nm;
+    for (int i = 0; i < N; ++i) {
+      f.error[i] = model::Dot(model::Vector3<Scalar>(jacobian_.col(i)), f.force_base) -
+                   m.desired_interaction_nm[i];
+    }
     f.acceleration = estimator_.Update(m.qd, dt_s);
     f.friction = JointVector<Scalar, N>::Zero();
     if (params_.friction) {

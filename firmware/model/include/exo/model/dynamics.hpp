@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Kinematics and rigid-body dynamics of a Chain, fixed-size and allocation-free, all in base-frame
-// coordinates:
+// Kinematics and rigid-body dynamics of a Chain, fixed-size and allocation-free, in base-frame
+// coordinates (Newton-Euler applies each link's inertia in the link's own frame):
 //   M(q) q'' + C(q, q') q' + G(q) = tau
 // - forward kinematics of every frame and of the tool (cuff) point,
 // - the 3 x N translational Jacobian of the tool point and J^T f,
@@ -15,6 +15,7 @@
 #include <array>
 
 #include "exo/model/chain.hpp"
+#include "exo/model/fused_products.hpp"
 
 namespace exo::model {
 
@@ -31,7 +32,6 @@ struct Kinematics {
   std::array<Matrix3<Scalar>, N + 1> rotation;  // orientation of frame k in the base
   std::array<Vector3<Scalar>, N + 1> origin;    // origin o_k of frame k in the base [m]
   std::array<Vector3<Scalar>, N> com;           // centre of mass of link i in the base [m]
-  std::array<Matrix3<Scalar>, N> inertia;       // inertia of link i about its CoM, base axes
   Vector3<Scalar> tool;                         // tool (cuff) point in the base [m]
 
   // Axis of joint i: the z axis of frame i.
@@ -39,8 +39,7 @@ struct Kinematics {
 };
 
 // r Rz(angle) [rad]: Rz mixes the first two columns and keeps the third, so the product is 12
-// multiplies where a general 3x3 product takes 27; each column sums its terms in the order the
-// general product does (the dropped terms are exact zeros), so the result is the same.
+// multiplies where a general 3x3 product takes 27 (the dropped terms are exact zeros).
 template <typename Scalar>
 Matrix3<Scalar> TimesRotationZ(const Matrix3<Scalar>& r, Scalar angle_rad) {
   Scalar s, c;
@@ -49,11 +48,19 @@ Matrix3<Scalar> TimesRotationZ(const Matrix3<Scalar>& r, Scalar angle_rad) {
   for (int row = 0; row < 3; ++row) {
     const Scalar x = r(row, 0);
     const Scalar y = r(row, 1);
-    out(row, 0) = x * c + y * s;
-    out(row, 1) = x * (-s) + y * c;
+    out(row, 0) = MulAdd(y, s, x * c);
+    out(row, 1) = MulAdd(y, c, -(x * s));
     out(row, 2) = r(row, 2);
   }
   return out;
+}
+
+// Inertia of a link about its centre of mass in base axes, R I R^T for the link frame's
+// orientation R. For the composite bodies (M, G) and the Slotine-Li terms; Newton-Euler uses the
+// link-frame inertia as it is.
+template <typename Scalar>
+Matrix3<Scalar> WorldInertia(const Link<Scalar>& link, const Matrix3<Scalar>& rotation) {
+  return rotation * link.inertia * rotation.transpose();
 }
 
 // Fills `out` in place (no copy of its 1-2 KiB: this runs every tick).
@@ -66,12 +73,11 @@ void ComputeKinematics(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& 
   for (int i = 0; i < N; ++i) {
     const Link<Scalar>& link = chain.links[i];
     const Matrix3<Scalar> joint = TimesRotationZ(kin.rotation[i], q[i]);
-    kin.rotation[i + 1] = joint * link.rotation;
-    kin.origin[i + 1] = kin.origin[i] + joint * link.translation;
-    kin.com[i] = kin.origin[i + 1] + kin.rotation[i + 1] * link.com;
-    kin.inertia[i] = kin.rotation[i + 1] * link.inertia * kin.rotation[i + 1].transpose();
+    kin.rotation[i + 1] = Product(joint, link.rotation);
+    kin.origin[i + 1] = kin.origin[i] + Product(joint, link.translation);
+    kin.com[i] = kin.origin[i + 1] + Product(kin.rotation[i + 1], link.com);
   }
-  kin.tool = kin.origin[N] + kin.rotation[N] * chain.tool_point;
+  kin.tool = kin.origin[N] + Product(kin.rotation[N], chain.tool_point);
 }
 
 template <typename Scalar, int N>
@@ -87,7 +93,7 @@ template <typename Scalar, int N>
 Jacobian<Scalar, N> ToolJacobian(const Kinematics<Scalar, N>& kin) {
   Jacobian<Scalar, N> jacobian;
   for (int i = 0; i < N; ++i) {
-    jacobian.col(i) = kin.axis(i).cross(kin.tool - kin.origin[i]);
+    jacobian.col(i) = Cross(kin.axis(i), Vector3<Scalar>(kin.tool - kin.origin[i]));
   }
   return jacobian;
 }
@@ -113,12 +119,12 @@ VectorN<Scalar, N> InverseDynamics(const Chain<Scalar, N>& chain, const Kinemati
   for (int i = 0; i < N; ++i) {
     const Vector3<Scalar> z = kin.axis(i);
     const Vector3<Scalar> joint_rate = z * qd[i];
-    dw = dw + z * qdd[i] + w.cross(joint_rate);
+    dw = dw + z * qdd[i] + Cross(w, joint_rate);
     w = w + joint_rate;
     const Vector3<Scalar> to_com = kin.com[i] - kin.origin[i];
     const Vector3<Scalar> to_next = kin.origin[i + 1] - kin.origin[i];
-    com_acceleration[i] = origin_acceleration + dw.cross(to_com) + w.cross(w.cross(to_com));
-    origin_acceleration = origin_acceleration + dw.cross(to_next) + w.cross(w.cross(to_next));
+    com_acceleration[i] = origin_acceleration + Cross(dw, to_com) + Cross(w, Cross(w, to_com));
+    origin_acceleration = origin_acceleration + Cross(dw, to_next) + Cross(w, Cross(w, to_next));
     omega[i] = w;
     domega[i] = dw;
   }
@@ -127,13 +133,19 @@ VectorN<Scalar, N> InverseDynamics(const Chain<Scalar, N>& chain, const Kinemati
   Vector3<Scalar> child_moment = Vector3<Scalar>::Zero();  // about o_{i+1}
   for (int i = N - 1; i >= 0; --i) {
     const Link<Scalar>& link = chain.links[i];
+    const Matrix3<Scalar>& rotation = kin.rotation[i + 1];
     const Vector3<Scalar> f = link.mass * com_acceleration[i];
-    const Vector3<Scalar> n_com =
-        kin.inertia[i] * domega[i] + omega[i].cross(kin.inertia[i] * omega[i]);
+    // Euler's equation in the link's frame, where the inertia is constant: three rotations of a
+    // vector instead of R I R^T per link and tick.
+    const Vector3<Scalar> w_link = TransposedProduct(rotation, omega[i]);
+    const Vector3<Scalar> n_link = Product(link.inertia, TransposedProduct(rotation, domega[i])) +
+                                   Cross(w_link, Product(link.inertia, w_link));
+    const Vector3<Scalar> n_com = Product(rotation, n_link);
     const Vector3<Scalar> force = f + child_force;
-    const Vector3<Scalar> moment = n_com + (kin.com[i] - kin.origin[i]).cross(f) + child_moment +
-                                   (kin.origin[i + 1] - kin.origin[i]).cross(child_force);
-    tau[i] = kin.axis(i).dot(moment);
+    const Vector3<Scalar> moment =
+        n_com + Cross(Vector3<Scalar>(kin.com[i] - kin.origin[i]), f) + child_moment +
+        Cross(Vector3<Scalar>(kin.origin[i + 1] - kin.origin[i]), child_force);
+    tau[i] = Dot(kin.axis(i), moment);
     child_force = force;
     child_moment = moment;
   }
@@ -162,7 +174,8 @@ Composites<Scalar, N> ComputeComposites(const Chain<Scalar, N>& chain,
     const Vector3<Scalar> joined =
         total > Scalar(0) ? Vector3<Scalar>((mass * com + m * kin.com[k]) * (Scalar(1) / total))
                           : kin.com[k];
-    inertia = kin.inertia[k] + m * ParallelAxis<Scalar>(kin.com[k] - joined) + inertia +
+    inertia = WorldInertia(chain.links[k], kin.rotation[k + 1]) +
+              m * ParallelAxis<Scalar>(kin.com[k] - joined) + inertia +
               mass * ParallelAxis<Scalar>(com - joined);
     mass = total;
     com = joined;
@@ -238,7 +251,8 @@ MatrixN<Scalar, N> LinkContributions(const Chain<Scalar, N>& chain,
     origin_acceleration =
         origin_acceleration + dw_ref.cross(to_next) + w_ref.cross(w.cross(to_next));
     const Vector3<Scalar> f = chain.links[k].mass * com_acceleration;
-    const Vector3<Scalar> n = kin.inertia[k] * dw_ref + w.cross(kin.inertia[k] * w_ref);
+    const Matrix3<Scalar> inertia = WorldInertia(chain.links[k], kin.rotation[k + 1]);
+    const Vector3<Scalar> n = inertia * dw_ref + w.cross(inertia * w_ref);
     for (int i = 0; i <= k; ++i) {
       y(i, k) = kin.axis(i).dot(n + (kin.com[k] - kin.origin[i]).cross(f));
     }
