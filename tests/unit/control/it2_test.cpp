@@ -536,3 +536,49 @@ TEST_CASE("the gain FIS's grid firing equals its sets' firing within its bound",
     CHECK((lower[k] == 0.0F && upper[k] == 0.0F));
   }
 }
+
+namespace {
+
+// PrepareOrdered skips Prepare's clipping; on the grid firing, whose intervals are finite and
+// ordered by construction, both must give the same bits.
+template <typename Scalar>
+void CheckOrderedPreparation(const std::vector<double>& inputs) {
+  using Gain = AdaptiveGain<Scalar, 5>;
+  exo::control::GainFisFiring<Scalar> grid;
+  REQUIRE(grid.Configure(Scalar(0.7)) == Status::kOk);
+  for (const double x : inputs) {
+    std::array<Scalar, 5> lower, upper;
+    grid.Fire(static_cast<Scalar>(x), &lower, &upper);
+    const auto clipped = Gain::Prepare(lower, upper);
+    const auto ordered = Gain::PrepareOrdered(lower, upper);
+    INFO("x " << x);
+    REQUIRE(ordered.lower == clipped.lower);
+    REQUIRE(ordered.upper == clipped.upper);
+    REQUIRE(ordered.both == clipped.both);
+    REQUIRE(ordered.raised == clipped.raised);
+    REQUIRE(ordered.lowered == clipped.lowered);
+    REQUIRE(ordered.sum_lower == clipped.sum_lower);
+    REQUIRE(ordered.sum_upper == clipped.sum_upper);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("the grid firing needs no clipping: PrepareOrdered equals Prepare on it",
+          "[unit][it2][adaptive]") {
+  std::vector<double> inputs;
+  for (int i = -20000; i <= 20000; ++i) {
+    inputs.push_back(i * 5e-4);
+  }
+  for (const double far : {1e3, 1e30, 1e300}) {
+    inputs.push_back(far);
+    inputs.push_back(-far);
+  }
+  CheckOrderedPreparation<double>(inputs);
+  CheckOrderedPreparation<float>(inputs);
+  CheckOrderedPreparation<exo::Q20>(inputs);
+  // On a firing that is not ordered the two differ: the check above can fail.
+  using Gain = AdaptiveGain<double, 5>;
+  const Gain::Firing lower{0.5, 0.0, 0.0, 0.0, 0.0}, upper{0.2, 0.0, 0.0, 0.0, 0.0};
+  CHECK(Gain::Prepare(lower, upper).lower[0] != Gain::PrepareOrdered(lower, upper).lower[0]);
+}

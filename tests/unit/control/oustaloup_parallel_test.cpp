@@ -169,15 +169,34 @@ TEST_CASE("parallel form: float with compensation within 1e-5 of double over 100
   CHECK(w.error > 1e-3);
 }
 
-TEST_CASE("parallel form: float on the wearable band, a sine and a step",
+TEST_CASE("parallel form: float on the wearable band, its fast half uncompensated",
           "[unit][oustaloup][parallel][precision]") {
+  // On [1, 1000] rad/s every delta from section 11 on is at least 0.03, and those sections run
+  // without compensation; on the paper's band they do not qualify.
   ParallelFractionalOperator<float, 21> op;
-  const Worst sine = Compare(
-      op, WearableSpec(-0.8), 200000,
-      [](long n) { return 3.0 * std::sin(2.0 * 3.14159265358979 * 0.7 * n * 1e-3); }, 1e-5, 0.0);
-  CHECK(sine.error < 1e-5);
-  const Worst step = Compare(op, WearableSpec(-0.5), 200000, Unit, 1e-5, 0.0);
-  CHECK(step.error < 1e-5);
+  REQUIRE(op.Configure(WearableSpec(-0.5)) == OustaloupCheck::kOk);
+  CHECK(op.compensated_sections() == 11);
+  REQUIRE(op.Configure(PaperSpec(-0.5)) == OustaloupCheck::kOk);
+  CHECK(op.compensated_sections() == 21);
+  ParallelFractionalOperator<float, 21, false> plain;
+  REQUIRE(plain.Configure(WearableSpec(-0.5)) == OustaloupCheck::kOk);
+  CHECK(plain.compensated_sections() == 0);
+
+  for (const double order : {-0.5, -0.8}) {
+    const Worst step = Compare(op, WearableSpec(order), kThousandSeconds, Unit, 1e-5, 0.0);
+    const Worst sine = Compare(
+        op, WearableSpec(order), 200000,
+        [](long n) { return 3.0 * std::sin(2.0 * 3.14159265358979 * 0.7 * n * 1e-3); }, 1e-5, 0.0);
+    std::printf("oustaloup parallel float, wearable band: D^%.1f: 1000 s step %.3g, sine %.3g\n",
+                order, step.error, sine.error);
+    INFO("order " << order << ": step " << step.error << ", sine " << sine.error);
+    CHECK(step.error < 1e-5);
+    CHECK(sine.error < 1e-5);
+  }
+  // Without any compensation the same band misses the bound: the slow half needs it.
+  const Worst naive = Compare(plain, WearableSpec(-0.8), kThousandSeconds, Unit, 1e-5, 0.0);
+  INFO("uncompensated: " << naive.error);
+  CHECK(naive.error > 1e-5);
 }
 
 TEST_CASE("parallel form: fixed point within 2 LSB + 1e-7 |y| of double over 1000 s",

@@ -107,6 +107,23 @@ class AdaptiveGain {
     return f;
   }
 
+  // The same for a firing that is already finite with 0 <= lower <= upper (GainFisFiring's, by
+  // its construction): no clipping.
+  static PreparedFiring PrepareOrdered(const Firing& lower, const Firing& upper) {
+    PreparedFiring f;
+    f.lower = lower;
+    f.upper = upper;
+    for (int i = 0; i < kRules; ++i) {
+      const Scalar spread = upper[i] - lower[i];
+      f.both[i] = upper[i] + lower[i];
+      f.raised[i] = f.both[i] + spread;
+      f.lowered[i] = f.both[i] - spread;
+      f.sum_upper += upper[i];
+      f.sum_lower += lower[i];
+    }
+    return f;
+  }
+
   // K^ for this tick's firing (eq. 60). Keeps the reduction for Adapt().
   Scalar Evaluate(const Firing& lower, const Firing& upper) {
     return Evaluate(Prepare(lower, upper));

@@ -90,8 +90,17 @@ class GainFisFiring {
     first[nearest] = Exp(Scalar(-2) * (a * a));
     second[nearest] = Exp(Scalar(-2) * (b * b));
     const Scalar a_term = Scalar(4) * a;
-    if (nearest + 1 < kGainFisSets) {
-      Scalar ratio = Exp(a_term - Scalar(2));
+    const bool upwards = nearest + 1 < kGainFisSets;
+    const bool downwards = nearest > 0;
+    // Both factors exist only inside the grid, where 4a - 2 lies in [-3.6, 0.4]: there the
+    // downward one is exp(-4) / the upward one, a division instead of an exponential in floating
+    // point (fixed point's division is a 64-bit one and keeps the exponential).
+    const Scalar ratio_up = upwards ? Exp(a_term - Scalar(2)) : Scalar(0);
+    const Scalar ratio_down = !downwards                              ? Scalar(0)
+                              : (kIsFloatingPoint<Scalar> && upwards) ? kRatioStep / ratio_up
+                                                                      : Exp(-a_term - Scalar(2));
+    if (upwards) {
+      Scalar ratio = ratio_up;
       Scalar ratio_second = ratio * kSecondGridUp;
       for (int k = nearest + 1; k < kGainFisSets; ++k) {
         first[k] = first[k - 1] * ratio;
@@ -100,8 +109,8 @@ class GainFisFiring {
         ratio_second = ratio_second * kRatioStep;
       }
     }
-    if (nearest > 0) {
-      Scalar ratio = Exp(-a_term - Scalar(2));
+    if (downwards) {
+      Scalar ratio = ratio_down;
       Scalar ratio_second = ratio * kSecondGridDown;
       for (int k = nearest - 1; k >= 0; --k) {
         first[k] = first[k + 1] * ratio;

@@ -16,6 +16,7 @@
 // past inputs, stays within the input's range. That is the fixed-point range proof (below).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -88,20 +89,27 @@ namespace parallel_detail {
 
 // Every section inline, no loop: unused sections have zero coefficients and stay at zero, so the
 // configured count never enters the step. `Kernel::Section(term, state, x, y)` is one section.
-template <typename Kernel, typename Value, typename Terms, typename States, typename Sum,
-          std::size_t... kSection>
+// Sections kFirst + kSection, in order.
+template <typename Kernel, std::size_t kFirst = 0, typename Value, typename Terms, typename States,
+          typename Sum, std::size_t... kSection>
 void StepAll(Value x, const Terms& terms, States& states, Sum& y,
              std::index_sequence<kSection...>) {
-  (Kernel::Section(terms[kSection], states[kSection], x, y), ...);
+  (Kernel::Section(terms[kFirst + kSection], states[kFirst + kSection], x, y), ...);
 }
 
 }  // namespace parallel_detail
 
 // Floating point. Compensation (Kahan) defaults on for float, where the slow sections need it: a
 // state moves by delta ~ 2e-6 of its distance to the input per sample, below half an ulp of itself.
+// A state with delta >= kPlainDelta forgets its rounding within 1/delta samples, and its error
+// stays within a few ulp of itself: the fast half of the sections (from kFirstPlain on, slow to
+// fast) runs without compensation when all of its deltas reach that, as they do on the wearable
+// band [1, 1000] rad/s; on the paper's [1e-3, 1e3] they do not, and every section is compensated.
 template <typename Scalar, int kMaxSections, bool kCompensated = std::is_same_v<Scalar, float>>
 class ParallelFractionalOperator {
   static_assert(kMaxSections >= 1, "capacity must be at least one section");
+  static constexpr int kFirstPlain = kMaxSections / 2 + 1;
+  static constexpr double kPlainDelta = 0.03;
 
  public:
   static OustaloupCheck Check(const OustaloupSpec& spec) {
@@ -123,6 +131,10 @@ class ParallelFractionalOperator {
     }
     direct_gain_ = static_cast<Scalar>(design.direct_gain);
     sections_ = design.sections;
+    plain_tail_ = true;  // unused sections have delta 0 and stay at 0 either way
+    for (int k = kFirstPlain; k < design.sections; ++k) {
+      plain_tail_ = plain_tail_ && design.delta[k] >= kPlainDelta;
+    }
     Reset();
     return OustaloupCheck::kOk;
   }
@@ -141,8 +153,14 @@ class ParallelFractionalOperator {
       return output_;
     }
     Scalar y = direct_gain_ * input;
-    parallel_detail::StepAll<Kernel>(input, terms_, states_, y,
-                                     std::make_index_sequence<kMaxSections>{});
+    parallel_detail::StepAll<Kernel<kCompensated>>(input, terms_, states_, y,
+                                                   std::make_index_sequence<kFirstPlain>{});
+    constexpr auto kTail = std::make_index_sequence<kMaxSections - kFirstPlain>{};
+    if (plain_tail_) {
+      parallel_detail::StepAll<Kernel<false>, kFirstPlain>(input, terms_, states_, y, kTail);
+    } else {
+      parallel_detail::StepAll<Kernel<kCompensated>, kFirstPlain>(input, terms_, states_, y, kTail);
+    }
     output_ = y;
     return y;
   }
@@ -150,6 +168,10 @@ class ParallelFractionalOperator {
   Scalar output() const { return output_; }
   int sections() const { return sections_; }
   std::uint32_t refused_inputs() const { return refused_inputs_; }
+  // How many sections (the slowest) run with compensation.
+  int compensated_sections() const {
+    return !kCompensated ? 0 : plain_tail_ ? std::min(kFirstPlain, sections_) : sections_;
+  }
 
  private:
   struct Term {
@@ -162,10 +184,11 @@ class ParallelFractionalOperator {
   };
 
   // One section: its state's update and its share of the output y, a pure function of both.
+  template <bool kCompensate>
   struct Kernel {
     static void Section(const Term& c, State& s, Scalar x, Scalar& y) {
       const Scalar increment = c.delta * (x - s.v);
-      if constexpr (kCompensated) {
+      if constexpr (kCompensate) {
         const Scalar corrected = increment - s.carry;
         const Scalar sum = s.v + corrected;
         s.carry = (sum - s.v) - corrected;
@@ -182,6 +205,7 @@ class ParallelFractionalOperator {
   Scalar direct_gain_{0};
   Scalar output_{0};
   int sections_ = 0;
+  bool plain_tail_ = false;  // sections kFirstPlain on without compensation
   std::uint32_t refused_inputs_ = 0;
 };
 

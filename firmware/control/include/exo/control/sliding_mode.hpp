@@ -256,7 +256,7 @@ class SlidingModeController
       if (update_gains) {
         typename GainFisFiring<Scalar>::Firing lower, upper;
         firing_.Fire(e, &lower, &upper);
-        const auto firing = Gain::Prepare(lower, upper);
+        const auto firing = Gain::PrepareOrdered(lower, upper);  // the grid's firing is ordered
         gain1_[i].Evaluate(firing);
         gain2_[i].Evaluate(firing);
       }
