@@ -122,10 +122,28 @@ struct Feedforward {
   JointVector<Scalar, N> model_torque;     // kappa M q''^ + C q' + G + tau_f [N m], one pass
 };
 
+// Whether every element of the vectors is finite. x 0 is 0 for a finite x and NaN for an infinite
+// or NaN one, and a NaN stays in a sum: one multiply-add per element decides, where Eigen's
+// allFinite compares and branches on each. Fixed point is always finite.
+template <typename Scalar, typename... Vectors>
+bool AllElementsFinite(const Vectors&... vectors) {
+  if constexpr (!kIsFloatingPoint<Scalar>) {
+    return true;
+  } else {
+    Scalar probe(0);
+    const auto add = [&probe](const auto& v) {
+      for (int i = 0; i < v.size(); ++i) {
+        probe = MulAdd(v[i], Scalar(0), probe);
+      }
+    };
+    (add(vectors), ...);
+    return probe == Scalar(0);
+  }
+}
+
 template <typename Scalar, int N>
 bool AllFinite(const Measurements<Scalar, N>& m) {
-  return m.q.allFinite() && m.qd.allFinite() && m.cuff_force.allFinite() &&
-         m.desired_interaction_nm.allFinite();
+  return AllElementsFinite<Scalar>(m.q, m.qd, m.cuff_force, m.desired_interaction_nm);
 }
 
 // The first and last lines of every controller's Step():
@@ -242,7 +260,7 @@ class ModelFeedforward {
 
   // The command of a tick: zero and kNotFinite if any joint is not finite, else clamped.
   void Emit(JointVector<Scalar, N> torque, ControlOutput<Scalar, N>* out) const {
-    if (!torque.allFinite()) {
+    if (!AllElementsFinite<Scalar>(torque)) {
       out->torque.setZero();
       out->status = Status::kNotFinite;
       return;
