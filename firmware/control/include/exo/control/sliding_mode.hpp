@@ -330,24 +330,26 @@ class SlidingModeController
   // trips long before: 3 consecutive misses by default).
   static constexpr int kMaxCatchUpPeriods = 8;
 
+  // The per-tick scalars first and the large arrays last: Thumb-2 loads reach 1 KiB from a base
+  // register, and the arrays take about 8 KiB.
   ControllerKind kind_ = ControllerKind::kFitsmc;
   ControllerKind next_kind_ = ControllerKind::kFitsmc;  // the kind being configured
-  std::array<Operator, N> operator1_{};
-  std::array<Operator, N> operator2_{};
-  GainFisFiring<Scalar> firing_;  // the FIS's firing; the gains reduce it with their centres
-  std::array<Gain, N> gain1_{};
-  std::array<Gain, N> gain2_{};
-  JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
-  JointVector<Scalar, N> feedback_ = JointVector<Scalar, N>::Zero();  // last fractional term [N m]
-  JointVector<Scalar, N> exponential_cap_ = JointVector<Scalar, N>::Zero();
+  bool weighted_ = false;                               // the wearable law with the force weighting
+  int tick_ = 0;
   Scalar log_k3_{0};
   Scalar alpha1_{0}, alpha2_{0};      // a1, a2 of the law in use
   Scalar inverse_boundary_layer_{0};  // 1 / phi [1/(N m)]
-  bool weighted_ = false;             // the wearable law with the force weighting
-  model::ForceWeighting<Scalar> weighting_{};
-  Scalar integral_bound_nms_{0};  // SMC's integral clamp [N m s]
+  Scalar integral_bound_nms_{0};      // SMC's integral clamp [N m s]
   std::array<Scalar, kMaxCatchUpPeriods - 1> catch_up_threshold_s_{};  // (k + 1.5) sample times [s]
-  int tick_ = 0;
+  model::ForceWeighting<Scalar> weighting_{};
+  GainFisFiring<Scalar> firing_;  // the FIS's firing; the gains reduce it with their centres
+  JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
+  JointVector<Scalar, N> feedback_ = JointVector<Scalar, N>::Zero();  // last fractional term [N m]
+  JointVector<Scalar, N> exponential_cap_ = JointVector<Scalar, N>::Zero();
+  std::array<Operator, N> operator1_{};
+  std::array<Operator, N> operator2_{};
+  std::array<Gain, N> gain1_{};
+  std::array<Gain, N> gain2_{};
 };
 
 }  // namespace exo::control
