@@ -63,4 +63,10 @@ if(EXO_BUILD_BENCHMARKS)
   target_include_directories(bench_controllers PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME bench-controllers COMMAND bench_controllers)
   set_tests_properties(bench-controllers PROPERTIES LABELS bench TIMEOUT 600)
+
+  exo_add_image(bench_production SOURCES bench_production_main.cpp
+    LIBRARIES exo_control exo_model exo_board_scalar)
+  target_include_directories(bench_production PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME bench-production COMMAND bench_production)
+  set_tests_properties(bench-production PROPERTIES LABELS bench TIMEOUT 600)
 endif()

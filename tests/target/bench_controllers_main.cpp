@@ -6,6 +6,7 @@
 #include "exo/control/controller.hpp"
 #include "exo/model/exo_model.hpp"
 #include "exo/target/bench.hpp"
+#include "step_bench.hpp"
 
 namespace {
 
@@ -21,23 +22,6 @@ exo::control::Controller<Scalar, 5, 10> g_controller_m10;
 exo::control::Controller<float, 5> g_soft_float;
 #endif
 
-template <typename C, typename S = Scalar>
-double MeasureStep(C& controller, double per_tick) {
-  using Scalar = S;
-  exo::control::Measurements<Scalar, 5> m;
-  m.q << Scalar(0.4), Scalar(0.4), Scalar(-0.1), Scalar(-0.1), Scalar(0.1);
-  m.qd << Scalar(-0.4), Scalar(0.6), Scalar(-1.5), Scalar(-1.5), Scalar(1);
-  volatile float sink = 0;  // keeps the step from being optimised away
-  Scalar phase = 0;
-  return exo::target::InstructionsPer(
-      [&] {
-        m.cuff_force << Scalar(0.8) * phase, Scalar(-0.3), Scalar(0.2);
-        phase = phase > Scalar(1) ? Scalar(-1) : phase + Scalar(0.01);
-        sink = static_cast<float>(controller.Step(m, Scalar(1e-3)).torque[1]);
-      },
-      200, per_tick);
-}
-
 int main() {
   const double per_tick = exo::target::StartInstructionCounting();
   const auto chain = exo::model::MakeExoChain<double>().Cast<Scalar>();
@@ -50,14 +34,15 @@ int main() {
     return 1;
   }
   exo::target::PrintBench("afitsmc step (M=10, gains at 250 Hz)",
-                          MeasureStep(g_controller_m10, per_tick), "instructions");
+                          exo::target::MeasureStep<Scalar>(g_controller_m10, per_tick),
+                          "instructions");
   for (const auto kind : exo::control::kAllControllers) {
     if (g_controller.Configure(kind, chain, exo::control::ControllerParams<Scalar, 5>{}) !=
         exo::Status::kOk) {
       exo::target::Print("bench: configuration refused\n");
       return 1;
     }
-    const double cost = MeasureStep(g_controller, per_tick);
+    const double cost = exo::target::MeasureStep<Scalar>(g_controller, per_tick);
     char what[48] = {};
     const char* name = exo::control::ControllerName(kind);
     int n = 0;
@@ -78,8 +63,7 @@ int main() {
     return 1;
   }
   exo::target::PrintBench("afitsmc step (software float)",
-                          MeasureStep<decltype(g_soft_float), float>(g_soft_float, per_tick),
-                          "instructions");
+                          exo::target::MeasureStep<float>(g_soft_float, per_tick), "instructions");
 #endif
   return 0;
 }

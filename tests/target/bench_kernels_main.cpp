@@ -33,10 +33,12 @@ struct Sink {
   }
 };
 
+// D^-0.5 with M sections on [band_low, 1000] rad/s: the paper's band (1e-3) or the wearable
+// law's (1).
 template <int kSections, template <typename, int, bool> class Operator>
-void BenchOustaloup(const char* what, double per_tick) {
+void BenchOustaloup(const char* what, double per_tick, double band_low_rad_s = 1e-3) {
   Operator<Scalar, kSections, std::is_same_v<Scalar, float>> op;
-  if (op.Configure(exo::control::OustaloupSpec{-0.5, kSections, 1e-3, 1e3, 1e-3}) !=
+  if (op.Configure(exo::control::OustaloupSpec{-0.5, kSections, band_low_rad_s, 1e3, 1e-3}) !=
       exo::control::OustaloupCheck::kOk) {
     exo::target::Print("bench: configuration refused\n");
     exo::target::Exit(1);
@@ -254,6 +256,8 @@ int main() {
   BenchOustaloup<10, exo::control::FractionalOperator>("oustaloup cascade M=10", per_tick);
   BenchOustaloup<21, exo::control::ParallelFractionalOperator>("oustaloup M=21", per_tick);
   BenchOustaloup<10, exo::control::ParallelFractionalOperator>("oustaloup M=10", per_tick);
+  BenchOustaloup<21, exo::control::ParallelFractionalOperator>("oustaloup M=21 wearable band",
+                                                               per_tick, 1.0);
   BenchFis(exo::control::TypeReducer::kPaper, "it2 fis 5 rules paper", per_tick);
   BenchFis(exo::control::TypeReducer::kEiasc, "it2 fis 5 rules eiasc", per_tick);
   BenchFis(exo::control::TypeReducer::kEnhancedKarnikMendel, "it2 fis 5 rules ekm", per_tick);

@@ -128,7 +128,7 @@ class AdaptiveGain {
   Scalar Evaluate(const Firing& lower, const Firing& upper) {
     return Evaluate(Prepare(lower, upper));
   }
-  Scalar Evaluate(const PreparedFiring& firing) {
+  [[gnu::noinline]] Scalar Evaluate(const PreparedFiring& firing) {
     Scalar gain(0);
     if (reducer_ == TypeReducer::kPaper && ReducePaperInPlace(firing)) {
       gain = reduction_.y_l + reduction_.y_r;  // W_L . zeta_L + W_U . zeta_U
@@ -151,7 +151,7 @@ class AdaptiveGain {
 
   // One explicit Euler step of eqs. (69)-(72) over dt [s] with the last Evaluate()'s weights,
   // then the projection. A non-finite s or dt leaves the centres untouched.
-  void Adapt(Scalar surface, Scalar dt_s) {
+  [[gnu::noinline]] void Adapt(Scalar surface, Scalar dt_s) {
     if (!IsFinite(surface) || !IsFinite(dt_s) || !(dt_s > Scalar(0))) {
       return;
     }

@@ -71,7 +71,7 @@ class GainFisFiring {
 
   // Firing interval of each rule (rule k fires on set k) for the error x [N m]; a non-finite x
   // fires nothing, as It2Membership::Evaluate.
-  void Fire(Scalar x, Firing* lower, Firing* upper) const {
+  [[gnu::noinline]] void Fire(Scalar x, Firing* lower, Firing* upper) const {
     if (!IsFinite(x)) {
       lower->fill(Scalar(0));
       upper->fill(Scalar(0));
@@ -120,19 +120,24 @@ class GainFisFiring {
       }
     }
     // As It2Membership::Evaluate: the upper grade is 1 between the means, else the nearer mean's
-    // Gaussian; the lower grade the farther mean's, never above the upper.
-    for (int k = 0; k < kGainFisSets; ++k) {
-      const Scalar centre = Scalar(k - 2);
-      Scalar up, lo;
-      if (v <= centre) {
-        up = v < centre - kHalfSpread ? first[k] : Scalar(1);
-        lo = second[k];
-      } else {
-        up = v > centre + kHalfSpread ? second[k] : Scalar(1);
-        lo = first[k];
-      }
+    // Gaussian; the lower grade the farther mean's, never above the upper. A set below the
+    // nearest one has its centre more than half a unit under v (so v is past both its means) and
+    // a set above it more than half a unit over v: only the nearest set needs the comparisons.
+    const auto store = [lower, upper](int k, Scalar up, Scalar lo) {
       (*upper)[k] = up;
       (*lower)[k] = lo < up ? lo : up;
+    };
+    for (int k = 0; k < nearest; ++k) {
+      store(k, second[k], first[k]);
+    }
+    const Scalar centre = Scalar(nearest - 2);
+    if (v <= centre) {
+      store(nearest, v < centre - kHalfSpread ? first[nearest] : Scalar(1), second[nearest]);
+    } else {
+      store(nearest, v > centre + kHalfSpread ? second[nearest] : Scalar(1), first[nearest]);
+    }
+    for (int k = nearest + 1; k < kGainFisSets; ++k) {
+      store(k, first[k], second[k]);
     }
   }
 

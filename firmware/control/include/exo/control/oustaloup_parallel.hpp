@@ -153,13 +153,18 @@ class ParallelFractionalOperator {
       return output_;
     }
     Scalar y = direct_gain_ * input;
-    parallel_detail::StepAll<Kernel<kCompensated>>(input, terms_, states_, y,
-                                                   std::make_index_sequence<kFirstPlain>{});
-    constexpr auto kTail = std::make_index_sequence<kMaxSections - kFirstPlain>{};
-    if (plain_tail_) {
-      parallel_detail::StepAll<Kernel<false>, kFirstPlain>(input, terms_, states_, y, kTail);
+    if constexpr (!kCompensated) {
+      parallel_detail::StepAll<Kernel<false>>(input, terms_, states_, y,
+                                              std::make_index_sequence<kMaxSections>{});
     } else {
-      parallel_detail::StepAll<Kernel<kCompensated>, kFirstPlain>(input, terms_, states_, y, kTail);
+      parallel_detail::StepAll<Kernel<true>>(input, terms_, states_, y,
+                                             std::make_index_sequence<kFirstPlain>{});
+      constexpr auto kTail = std::make_index_sequence<kMaxSections - kFirstPlain>{};
+      if (plain_tail_) {
+        parallel_detail::StepAll<Kernel<false>, kFirstPlain>(input, terms_, states_, y, kTail);
+      } else {
+        parallel_detail::StepAll<Kernel<true>, kFirstPlain>(input, terms_, states_, y, kTail);
+      }
     }
     output_ = y;
     return y;
