@@ -29,7 +29,6 @@ int main() {
     return 1;
   }
   exo::target::PrintBench("afitsmc step (production image)",
-                          exo::target::MeasureStep<Scalar>(g_production, per_tick),
-                          "instructions");
+                          exo::target::MeasureStep<Scalar>(g_production, per_tick), "instructions");
   return 0;
 }

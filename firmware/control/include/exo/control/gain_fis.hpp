@@ -88,14 +88,25 @@ class GainFisFiring {
     const Scalar b = u - kHalfSpread;
     Firing first, second;  // Gaussians about every m1 and every m2: exp(-2 d^2)
     first[nearest] = Exp(Scalar(-2) * (a * a));
-    second[nearest] = Exp(Scalar(-2) * (b * b));
     const Scalar a_term = Scalar(4) * a;
     const bool upwards = nearest + 1 < kGainFisSets;
     const bool downwards = nearest > 0;
+    Scalar ratio_up(0);
+    if (kIsFloatingPoint<Scalar> && Abs(u) <= Scalar(0.5)) {
+      // Within half a unit of a centre, a lies in [-0.4, 0.6] and one exponential g = exp(0.8 a)
+      // gives both the other Gaussian, exp(-2 b^2) = exp(-2 a^2) g exp(-0.08), and the upward
+      // factor exp(4 a - 2) = g^5 exp(-2).
+      const Scalar g = Exp(Scalar(0.8) * a);
+      const Scalar g2 = g * g;
+      second[nearest] = first[nearest] * g * kExpMinusSquaredSpread;
+      ratio_up = upwards ? g2 * g2 * g * kExpMinusTwo : Scalar(0);
+    } else {
+      second[nearest] = Exp(Scalar(-2) * (b * b));
+      ratio_up = upwards ? Exp(a_term - Scalar(2)) : Scalar(0);
+    }
     // Both factors exist only inside the grid, where 4a - 2 lies in [-3.6, 0.4]: there the
     // downward one is exp(-4) / the upward one, a division instead of an exponential in floating
     // point (fixed point's division is a 64-bit one and keeps the exponential).
-    const Scalar ratio_up = upwards ? Exp(a_term - Scalar(2)) : Scalar(0);
     const Scalar ratio_down = !downwards                              ? Scalar(0)
                               : (kIsFloatingPoint<Scalar> && upwards) ? kRatioStep / ratio_up
                                                                       : Exp(-a_term - Scalar(2));
@@ -142,10 +153,12 @@ class GainFisFiring {
   }
 
  private:
-  static constexpr Scalar kHalfSpread = Scalar(0.1);                     // of a mean
-  static constexpr Scalar kRatioStep = Scalar(0.018315638888734179);     // exp(-4)
-  static constexpr Scalar kSecondGridUp = Scalar(0.44932896411722156);   // exp(-0.8)
-  static constexpr Scalar kSecondGridDown = Scalar(2.2255409284924676);  // exp(0.8)
+  static constexpr Scalar kHalfSpread = Scalar(0.1);                             // of a mean
+  static constexpr Scalar kRatioStep = Scalar(0.018315638888734179);             // exp(-4)
+  static constexpr Scalar kSecondGridUp = Scalar(0.44932896411722156);           // exp(-0.8)
+  static constexpr Scalar kSecondGridDown = Scalar(2.2255409284924676);          // exp(0.8)
+  static constexpr Scalar kExpMinusSquaredSpread = Scalar(0.92311634638663578);  // exp(-0.08)
+  static constexpr Scalar kExpMinusTwo = Scalar(0.13533528323661270);            // exp(-2)
 
   Scalar inverse_scale_{1};  // [1/(N m)]
 };
