@@ -89,22 +89,14 @@ class AdaptiveGain {
   };
 
   static PreparedFiring Prepare(const Firing& lower_in, const Firing& upper_in) {
-    PreparedFiring f;
+    Firing lower, upper;
     for (int i = 0; i < kRules; ++i) {
       const Scalar hi = IsFinite(upper_in[i]) && upper_in[i] > Scalar(0) ? upper_in[i] : Scalar(0);
-      const Scalar lo_raw =
-          IsFinite(lower_in[i]) && lower_in[i] > Scalar(0) ? lower_in[i] : Scalar(0);
-      const Scalar lo = lo_raw < hi ? lo_raw : hi;
-      f.upper[i] = hi;
-      f.lower[i] = lo;
-      const Scalar spread = hi - lo;
-      f.both[i] = hi + lo;
-      f.raised[i] = f.both[i] + spread;
-      f.lowered[i] = f.both[i] - spread;
-      f.sum_upper += hi;
-      f.sum_lower += lo;
+      const Scalar lo = IsFinite(lower_in[i]) && lower_in[i] > Scalar(0) ? lower_in[i] : Scalar(0);
+      upper[i] = hi;
+      lower[i] = lo < hi ? lo : hi;
     }
-    return f;
+    return PrepareOrdered(lower, upper);
   }
 
   // The same for a firing that is already finite with 0 <= lower <= upper (GainFisFiring's, by
@@ -228,10 +220,9 @@ class AdaptiveGain {
  private:
   // The paper's reduction, eqs. (48)-(57), on the centres in place: what ReducePaper computes,
   // term for term, without its copies, its sums of products fused in float (MulAdd), and its
-  // weights left unnormalised (Normalise). The
-  // means keep their divisions: with equal centres (the state after a reset) the sign of y_i
-  // minus the mean must come out 0 as ReducePaper's does, which a division-free form of the same
-  // sign does not give under rounding.
+  // weights left unnormalised (Normalise). The means keep their divisions: with equal centres
+  // (the state after a reset) the sign of y_i minus the mean should come out 0, which a
+  // division-free form of the same sign does not give under rounding.
   // Returns false when no rule fires or a side has no weight: CentreOfSets falls back there.
   bool ReducePaperInPlace(const PreparedFiring& f) {
     if constexpr (!Contains(kReducers, TypeReducer::kPaper)) {
