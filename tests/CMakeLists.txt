@@ -76,6 +76,9 @@ exo_add_unit_test(oustaloup_parallel_test SOURCES unit/control/oustaloup_paralle
 find_library(EXO_KDL_LIBRARY orocos-kdl REQUIRED)
 exo_add_unit_test(model_test SOURCES unit/model/model_test.cpp LIBRARIES exo_model ${EXO_KDL_LIBRARY})
 target_include_directories(model_test PRIVATE unit/model)
+exo_add_unit_test(chain_structure_test SOURCES unit/model/chain_structure_test.cpp
+  LIBRARIES exo_model exo_core ${EXO_KDL_LIBRARY})
+target_include_directories(chain_structure_test PRIVATE unit/model)
 exo_add_unit_test(force_weighting_test SOURCES unit/model/force_weighting_test.cpp LIBRARIES exo_model exo_core)
 exo_add_bench(bench_model SOURCES bench/bench_model.cpp LIBRARIES exo_model ${EXO_KDL_LIBRARY})
 exo_add_unit_test(controllers_test SOURCES unit/control/controllers_test.cpp

@@ -22,7 +22,10 @@ target_compile_options(exo_embedded INTERFACE
   # The compensated (Kahan) sums of the fractional operators must survive optimisation, and a
   # board computes what the host computes: no fused multiply-add the source did not write
   # (firmware in the loop compares the image's frames with the host's bit for bit).
-  -fno-fast-math -ffp-contract=off)
+  -fno-fast-math -ffp-contract=off
+  # Nothing reads errno after a math function: without this a square root is VSQRT plus a check
+  # and a call of the library's sqrtf on the Cortex-M4F (the results are the same bits).
+  -fno-math-errno)
 if(EXO_TARGET_IS_MCU)
   # No function may take more than 8 KiB of the 64 KiB main stack (toolchain/boards/mps2/mps2.ld);
   # a double-precision model evaluation with its kinematics takes about 3 KiB.

@@ -135,10 +135,21 @@ void BenchModel(double per_tick) {
   q << Scalar(0.4), Scalar(0.4), Scalar(-0.1), Scalar(-0.1), Scalar(0.1);
   qd << Scalar(-0.4), Scalar(0.6), Scalar(-1.5), Scalar(-1.5), Scalar(1);
   Sink sink;
+  const auto structure = exo::model::FindChainStructure(chain);
   static exo::model::Kinematics<Scalar, 5> kin;
-  const double kinematics = exo::target::InstructionsPer(
+  const double general_kinematics = exo::target::InstructionsPer(
       [&] {
         exo::model::ComputeKinematics(chain, q, &kin);
+        sink = kin.tool[0];
+        q[0] += Scalar(1e-3);
+      },
+      200, per_tick);
+  exo::target::PrintBench("model kinematics (general frames)", general_kinematics,
+                          "instructions/evaluation");
+  // The controller's: with the chain's quarter turns and axis-aligned offsets.
+  const double kinematics = exo::target::InstructionsPer(
+      [&] {
+        exo::model::ComputeKinematics(chain, structure, q, &kin);
         sink = kin.tool[0];
         q[0] += Scalar(1e-3);
       },
@@ -183,7 +194,7 @@ void BenchModel(double per_tick) {
   // What the controllers' feed-forward evaluates per tick (ModelFeedforward::Evaluate).
   const double controller_model = exo::target::InstructionsPer(
       [&] {
-        exo::model::ComputeKinematics(chain, q, &kin);
+        exo::model::ComputeKinematics(chain, structure, q, &kin);
         sink = exo::model::ToolJacobian(kin)(0, 2) +
                exo::model::InverseDynamics(chain, kin, qd, qdd)[3];
         q[0] += Scalar(1e-3);

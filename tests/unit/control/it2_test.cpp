@@ -3,6 +3,7 @@
 // vectors and an exhaustive switch-point oracle, the paper's closed form against hand-computed
 // cases, edge inputs, and the adaptive gains of eqs. (60)-(72).
 #include <algorithm>
+#include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
@@ -446,6 +447,68 @@ TEST_CASE("adaptive gains grow with |s| and stay inside their bounds", "[unit][i
   CHECK(gain.Configure(params, TypeReducer::kPaper) == Status::kInvalidArgument);
   params.gain_max = 12.0;
   CHECK(gain.Configure(params, TypeReducer::kWuMendel) == Status::kInvalidArgument);
+}
+
+namespace {
+
+// The wearable law's adaptation just above its dead zone, then inside it: steps of a fraction of a
+// Q11.20 LSB per millisecond while it drives, then the leak alone. Returns the centres of the
+// middle rule, upper and lower, after the drive (30 s) and after the leak (30 s more).
+template <typename Scalar>
+std::array<double, 4> DriveThenLeak() {
+  AdaptiveGain<Scalar, 5> gain;
+  AdaptiveGainParams<Scalar> params;
+  params.rate = Scalar(5.0);
+  params.surface_power = Scalar(1.5);
+  params.gain_min = Scalar(0.0);
+  params.gain_max = Scalar(10.0);
+  params.initial_gain = Scalar(0.5);
+  params.dead_zone = Scalar(0.05);
+  params.leak_per_s = Scalar(0.2);
+  REQUIRE(gain.Configure(params, TypeReducer::kPaper) == Status::kOk);
+  using Firing5 = typename AdaptiveGain<Scalar, 5>::Firing;
+  const Firing5 lower{Scalar(0.0), Scalar(0.2), Scalar(0.6), Scalar(0.1), Scalar(0.0)};
+  const Firing5 upper{Scalar(0.1), Scalar(0.4), Scalar(0.9), Scalar(0.3), Scalar(0.05)};
+  std::array<double, 4> centres{};
+  for (int k = 0; k < 60000; ++k) {
+    // |s| - dead zone between 0 and 0.006 N m while driving: (eta/2) 0.006^1.5 dt = 1.2e-6, 1.2
+    // LSB of Q11.20 at most, times a weight below one half.
+    const double excess = k < 30000 ? 0.003 * (1.0 + std::sin(1e-3 * k)) : -0.01;
+    gain.Evaluate(lower, upper);
+    gain.Adapt(Scalar(0.05 + excess), Scalar(1e-3));
+    if (k == 29999 || k == 59999) {
+      const int at = k == 29999 ? 0 : 2;
+      centres[at] = static_cast<double>(gain.upper_centres()[2]);
+      centres[at + 1] = static_cast<double>(gain.lower_centres()[2]);
+    }
+  }
+  return centres;
+}
+
+}  // namespace
+
+TEST_CASE("in Q11.20 the adapted centres follow double's through sub-LSB steps",
+          "[unit][it2][adaptive]") {
+  const auto reference = DriveThenLeak<double>();
+  const auto fixed = DriveThenLeak<exo::Q20>();
+  const double rest = 0.25;
+  const double growth = reference[0] - rest;
+  REQUIRE(growth > 2e-4);  // the drive moved the centre by hundreds of LSB in all
+  for (int n = 0; n < 4; ++n) {
+    INFO("centre " << n << ": double " << reference[n] << ", Q11.20 " << fixed[n]);
+    CHECK(std::abs(fixed[n] - reference[n]) <= 0.01 * growth + 4.0 / (1 << 20));
+  }
+  // The leak took the offset down by e^-6 (to 0.25 %): both saw it.
+  CHECK(reference[2] - rest < 0.01 * growth);
+  CHECK(fixed[2] - rest < 0.01 * growth + 4.0 / (1 << 20));
+  // What the bound catches: Euler steps rounded to Q11.20 lose the whole drive.
+  double naive = rest;
+  for (int k = 0; k < 30000; ++k) {
+    const double excess = 0.003 * (1.0 + std::sin(1e-3 * k));
+    const double step = 1e-3 * (2.5 * std::pow(excess, 1.5) * 0.3 - 0.2 * (naive - rest));
+    naive += std::nearbyint(step * (1 << 20)) / (1 << 20);
+  }
+  CHECK(std::abs(naive - reference[0]) > 0.3 * growth);
 }
 
 TEST_CASE("FIS evaluation and adaptation allocate nothing", "[unit][it2]") {

@@ -178,6 +178,21 @@ TEST_CASE("fixed: math functions within their stated bounds", "[unit][core][fixe
             -2047, 2047, 400000, cos_fixed, [](double x) { return std::cos(x); }, 0) <= 2 * kLsb);
   CHECK(WorstExcess(
             -10, 10, 200000, tanh_fixed, [](double x) { return std::tanh(x); }, 0) <= 3 * kLsb);
+  // SinCos shares one reduction between the two.
+  const auto sincos_sin = [](Q x) {
+    Q s, c;
+    exo::SinCos(x, &s, &c);
+    return s;
+  };
+  const auto sincos_cos = [](Q x) {
+    Q s, c;
+    exo::SinCos(x, &s, &c);
+    return c;
+  };
+  CHECK(WorstExcess(
+            -2047, 2047, 400000, sincos_sin, [](double x) { return std::sin(x); }, 0) <= 2 * kLsb);
+  CHECK(WorstExcess(
+            -2047, 2047, 400000, sincos_cos, [](double x) { return std::cos(x); }, 0) <= 2 * kLsb);
   // The exponents PowAbs takes the general path for.
   for (const double p : {0.3, 0.8, 1.2, 1.7}) {
     const double worst = WorstExcess(

@@ -220,6 +220,7 @@ class ModelFeedforward {
       return Status::kInvalidArgument;
     }
     chain_ = nominal;
+    structure_ = model::FindChainStructure(nominal);
     params_ = p;
     estimator_.Configure(p.acceleration_cutoff_hz);
     Reset();
@@ -230,7 +231,7 @@ class ModelFeedforward {
   // Call with finite measurements only (AllFinite).
   Feedforward<Scalar, N> Evaluate(const Measurements<Scalar, N>& m, Scalar dt_s) {
     Feedforward<Scalar, N> f;
-    model::ComputeKinematics(chain_, m.q, &kinematics_);
+    model::ComputeKinematics(chain_, structure_, m.q, &kinematics_);
     f.force_base = model::Product(kinematics_.rotation[N], m.cuff_force);
     jacobian_ = model::ToolJacobian(kinematics_);
     for (int i = 0; i < N; ++i) {
@@ -290,6 +291,7 @@ class ModelFeedforward {
 
  private:
   model::Chain<Scalar, N> chain_{};
+  model::ChainStructure<N> structure_{};  // the chain's quarter turns and axis-aligned offsets
   model::Kinematics<Scalar, N> kinematics_{};
   model::Jacobian<Scalar, N> jacobian_ = model::Jacobian<Scalar, N>::Zero();
   FeedforwardParams<Scalar, N> params_{};

@@ -147,7 +147,7 @@ class ParallelFractionalOperator {
 
   // One sample, O(capacity), no allocation. A non-finite input is refused: the state is left as
   // it was and the previous output is returned.
-  Scalar Step(Scalar input) {
+  [[gnu::noinline]] Scalar Step(Scalar input) {
     if (!IsFinite(input)) {
       ++refused_inputs_;
       return output_;
@@ -191,15 +191,15 @@ class ParallelFractionalOperator {
   // One section: its state's update and its share of the output y, a pure function of both.
   template <bool kCompensate>
   struct Kernel {
-    static void Section(const Term& c, State& s, Scalar x, Scalar& y) {
-      const Scalar increment = c.delta * (x - s.v);
+    [[gnu::always_inline]] static void Section(const Term& c, State& s, Scalar x, Scalar& y) {
       if constexpr (kCompensate) {
+        const Scalar increment = c.delta * (x - s.v);
         const Scalar corrected = increment - s.carry;
         const Scalar sum = s.v + corrected;
         s.carry = (sum - s.v) - corrected;
         s.v = sum;
       } else {
-        s.v = s.v + increment;
+        s.v = MulAdd(c.delta, x - s.v, s.v);  // one rounding fewer, fused in float
       }
       y = MulAdd(c.gain, s.v, y);
     }
@@ -319,7 +319,7 @@ class ParallelFractionalOperator<Fixed<F>, kMaxSections, kCompensated> {
   }
 
   // One sample, O(capacity). Fixed-point inputs are always finite: nothing is refused.
-  Scalar Step(Scalar input) {
+  [[gnu::noinline]] Scalar Step(Scalar input) {
     const std::int64_t x =
         static_cast<std::int64_t>(input.raw()) * (std::int64_t{1} << kStateShift);
     // d0 x in Q(F + 20): x raw (Q F) times the direct gain, whose shift includes the 2^-31 of x.

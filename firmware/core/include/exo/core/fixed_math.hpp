@@ -26,26 +26,28 @@ constexpr std::int32_t Q30(double v) {
   return static_cast<std::int32_t>(v * 1073741824.0 + (v >= 0 ? 0.5 : -0.5));
 }
 
+// IntegerSqrt's 1/sqrt(x / 2^30) in Q31 at the geometric middle of each interval of the top six
+// bits k = 16..63 of x: at most 1.5 % off. At namespace scope: a table local to the function was
+// copied to the stack on every call (192 bytes, 129 of its 212 instructions on a Cortex-M3).
+inline constexpr std::uint32_t kInverseRootQ31[48] = {
+    2115181459U, 2053806388U, 1997484097U, 1945556994U, 1897481430U, 1852803502U, 1811140857U,
+    1772168805U, 1735609603U, 1701224066U, 1668804948U, 1638171658U, 1609166007U, 1581648755U,
+    1555496792U, 1530600810U, 1506863375U, 1484197319U, 1462524387U, 1441774103U, 1421882800U,
+    1402792795U, 1384451691U, 1366811762U, 1349829437U, 1333464844U, 1317681415U, 1302445543U,
+    1287726281U, 1273495077U, 1259725540U, 1246393235U, 1233475500U, 1220951284U, 1208801003U,
+    1197006413U, 1185550488U, 1174417326U, 1163592048U, 1153060720U, 1142810274U, 1132828443U,
+    1123103694U, 1113625178U, 1104382676U, 1095366553U, 1086567716U, 1077977574U,
+};
+
 // floor(sqrt(n)) for n < 2^62, exact. n is normalised by an even shift into [2^62, 2^64), its top
 // word x (x / 2^30 in [1, 4)) gets 1/sqrt from a 48-entry table (under 1.5 % off) and three
 // Newton steps y <- y (3 - x y^2) / 2 in 32-bit unsigned multiplies (relative error 1.5e-2 ->
 // 3.4e-4 -> 1.7e-7, then the 32-bit products' own 1e-9); x y is then sqrt(n) within a few units,
-// which the last loops, bounded, correct to the exact floor with 64-bit squares. Sqrt costs 212
+// which the last loops, bounded, correct to the exact floor with 64-bit squares. Sqrt costs 83
 // instructions on a Cortex-M3 this way, 542 with the 32 bit-by-bit iterations of 64-bit shifts
 // and compares it replaces (`bench: math sqrt cm3`); tested against that oracle in fixed_test.
 constexpr std::uint32_t IntegerSqrt(std::uint64_t n) {
   if (n == 0) return 0;
-  // 1/sqrt(x / 2^30) in Q31 at the geometric middle of each interval of the top six bits
-  // k = 16..63 of x: at most 1.5 % off.
-  constexpr std::uint32_t kInverseRootQ31[48] = {
-      2115181459U, 2053806388U, 1997484097U, 1945556994U, 1897481430U, 1852803502U, 1811140857U,
-      1772168805U, 1735609603U, 1701224066U, 1668804948U, 1638171658U, 1609166007U, 1581648755U,
-      1555496792U, 1530600810U, 1506863375U, 1484197319U, 1462524387U, 1441774103U, 1421882800U,
-      1402792795U, 1384451691U, 1366811762U, 1349829437U, 1333464844U, 1317681415U, 1302445543U,
-      1287726281U, 1273495077U, 1259725540U, 1246393235U, 1233475500U, 1220951284U, 1208801003U,
-      1197006413U, 1185550488U, 1174417326U, 1163592048U, 1153060720U, 1142810274U, 1132828443U,
-      1123103694U, 1113625178U, 1104382676U, 1095366553U, 1086567716U, 1077977574U,
-  };
   const int even_shift = __builtin_clzll(n) & ~1;
   const std::uint64_t m = n << even_shift;
   const auto x = static_cast<std::uint32_t>(m >> 32);  // Q30, [1, 4)

@@ -76,21 +76,22 @@ inline Scalar Sign(Scalar x) {
 }
 
 // |x|^p with exact fast paths for the exponents the sliding-mode laws use (0.5, 1, 1.5, 2): one
-// square root instead of exp(p log x), and exactly 0 at x = 0.
+// square root instead of exp(p log x), and exactly 0 at x = 0. Tested in the order of use per
+// joint and tick: 1.5 (the surface's gamma, K2's law), 1 (K1's law).
 template <typename Scalar>
 inline Scalar PowAbs(Scalar x, Scalar p) {
   const Scalar a = Abs(x);
   if (a == Scalar(0)) {
     return Scalar(0);
   }
+  if (p == Scalar(1.5)) {
+    return a * Sqrt(a);
+  }
   if (p == Scalar(1)) {
     return a;
   }
   if (p == Scalar(0.5)) {
     return Sqrt(a);
-  }
-  if (p == Scalar(1.5)) {
-    return a * Sqrt(a);
   }
   if (p == Scalar(2)) {
     return a * a;
@@ -99,10 +100,12 @@ inline Scalar PowAbs(Scalar x, Scalar p) {
 }
 
 // |x|^p sign(x), the odd power of the terminal sliding surface and reaching laws; 0 at x = 0 for
-// every p > 0 (std::pow(0, p) is 0 there, and the sign factor makes it exactly 0).
+// every p > 0 (std::pow(0, p) is 0 there). The sign is a negation, not a product with Sign(x):
+// the same value, NaN in giving NaN out.
 template <typename Scalar>
 inline Scalar SignedPow(Scalar x, Scalar p) {
-  return Sign(x) * PowAbs(x, p);
+  const Scalar magnitude = PowAbs(x, p);
+  return x < Scalar(0) ? -magnitude : magnitude;
 }
 
 // a b + c. float: fused, with one rounding, as the Cortex-M4F's VFMA computes it (-ffp-contract=off
@@ -117,6 +120,21 @@ inline float MulAdd(float a, float b, float c) {
   return std::fma(a, b, c);
 }
 
+// a0 b0 + a1 b1 (+ a2 b2), and a b - c d: the model's sums of products (fused_products.hpp), as
+// MulAdd chains (fused in float).
+template <typename Scalar>
+inline Scalar SumOfProducts(Scalar a0, Scalar b0, Scalar a1, Scalar b1, Scalar a2, Scalar b2) {
+  return MulAdd(a2, b2, MulAdd(a1, b1, a0 * b0));
+}
+template <typename Scalar>
+inline Scalar SumOfProducts(Scalar a0, Scalar b0, Scalar a1, Scalar b1) {
+  return MulAdd(a1, b1, a0 * b0);
+}
+template <typename Scalar>
+inline Scalar DifferenceOfProducts(Scalar a, Scalar b, Scalar c, Scalar d) {
+  return MulAdd(a, b, -(c * d));
+}
+
 // exp(x). double: the C library. float: Cody-Waite reduction x = n ln2 + r, |r| <= ln2/2, and a
 // degree-6 Taylor polynomial (truncation below 1.3e-7 relative), then 2^n through the exponent
 // bits; about 25 instructions on a Cortex-M4F instead of a library call. Saturates to 0 below
@@ -124,7 +142,7 @@ inline float MulAdd(float a, float b, float c) {
 inline double Exp(double x) {
   return std::exp(x);
 }
-inline float Exp(float x) {
+[[gnu::always_inline]] inline float Exp(float x) {
   if (!(x > -87.0F)) {
     return x != x ? x : 0.0F;
   }

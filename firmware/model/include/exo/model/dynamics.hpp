@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 
 #include "exo/model/chain.hpp"
 #include "exo/model/fused_products.hpp"
@@ -48,8 +49,8 @@ Matrix3<Scalar> TimesRotationZ(const Matrix3<Scalar>& r, Scalar angle_rad) {
   for (int row = 0; row < 3; ++row) {
     const Scalar x = r(row, 0);
     const Scalar y = r(row, 1);
-    out(row, 0) = MulAdd(y, s, x * c);
-    out(row, 1) = MulAdd(y, c, -(x * s));
+    out(row, 0) = SumOfProducts(x, c, y, s);
+    out(row, 1) = DifferenceOfProducts(y, c, x, s);
     out(row, 2) = r(row, 2);
   }
   return out;
@@ -61,6 +62,95 @@ Matrix3<Scalar> TimesRotationZ(const Matrix3<Scalar>& r, Scalar angle_rad) {
 template <typename Scalar>
 Matrix3<Scalar> WorldInertia(const Link<Scalar>& link, const Matrix3<Scalar>& rotation) {
   return rotation * link.inertia * rotation.transpose();
+}
+
+// What the kinematics can skip in a chain's constant frames, found once per configuration
+// (FindChainStructure). The paper's chain (eqs. 3-7) has quarter-turn link rotations and axis-
+// aligned link offsets: each R_i is a signed permutation, so A R_i moves and negates A's columns
+// (no multiply, where the general product takes 27), and each p_i has one non-zero coordinate, so
+// A p_i is one column times a scalar (3 multiplies instead of 9). The default structure skips
+// nothing.
+template <int N>
+struct ChainStructure {
+  struct Frame {
+    bool permuted = false;                 // R_i.col(j) = (negated[j] ? -1 : 1) e_{source[j]}
+    std::array<std::uint8_t, 3> source{};  // row of column j's one entry
+    std::array<bool, 3> negated{};
+    std::uint8_t translation_terms = 0x7;  // bit k set: p_i[k] may be non-zero
+  };
+  std::array<Frame, N> links{};
+  std::uint8_t tool_terms = 0x7;  // the same for the tool point
+};
+
+namespace structure_detail {
+
+// Bit k set where v[k] is not exactly zero.
+template <typename Scalar>
+std::uint8_t NonZeroTerms(const Vector3<Scalar>& v) {
+  std::uint8_t terms = 0;
+  for (int k = 0; k < 3; ++k) {
+    terms = static_cast<std::uint8_t>(terms | (v[k] == Scalar(0) ? 0U : 1U << k));
+  }
+  return terms;
+}
+
+// Whether r is a signed permutation, each entry within `tolerance` of 0 or +-1: the printed
+// quarter turns come out of cos(pi/2) as 6e-17 in double, -4e-8 if evaluated in float.
+template <typename Scalar, typename Frame>
+bool FindPermutation(const Matrix3<Scalar>& r, Scalar tolerance, Frame* frame) {
+  std::array<bool, 3> row_used{};
+  for (int col = 0; col < 3; ++col) {
+    int found = -1;
+    for (int row = 0; row < 3; ++row) {
+      const Scalar magnitude = Abs(r(row, col));
+      if (Abs(magnitude - Scalar(1)) <= tolerance) {
+        if (found >= 0 || row_used[row]) {
+          return false;
+        }
+        found = row;
+      } else if (!(magnitude <= tolerance)) {
+        return false;
+      }
+    }
+    if (found < 0) {
+      return false;
+    }
+    row_used[found] = true;
+    frame->source[col] = static_cast<std::uint8_t>(found);
+    frame->negated[col] = r(found, col) < Scalar(0);
+  }
+  return true;
+}
+
+// m v where only the coordinates in `terms` (bit k: v[k]) may be non-zero: one column times a
+// scalar for a single term, nothing for none, else the general product. In fixed point the same
+// bits as Product (a single product is rounded as the sum of it and exact zeros).
+template <typename Scalar>
+Vector3<Scalar> SparseProduct(const Matrix3<Scalar>& m, const Vector3<Scalar>& v,
+                              std::uint8_t terms) {
+  if (terms == 0) {
+    return Vector3<Scalar>::Zero();
+  }
+  if ((terms & (terms - 1)) == 0) {
+    const int k = terms == 1 ? 0 : (terms == 2 ? 1 : 2);
+    return Vector3<Scalar>(m.col(k) * v[k]);
+  }
+  return Product(m, v);
+}
+
+}  // namespace structure_detail
+
+template <typename Scalar, int N>
+ChainStructure<N> FindChainStructure(const Chain<Scalar, N>& chain) {
+  const Scalar tolerance = Scalar(4) * Eigen::NumTraits<Scalar>::epsilon();
+  ChainStructure<N> structure;
+  for (int i = 0; i < N; ++i) {
+    auto& frame = structure.links[i];
+    frame.permuted = structure_detail::FindPermutation(chain.links[i].rotation, tolerance, &frame);
+    frame.translation_terms = structure_detail::NonZeroTerms(chain.links[i].translation);
+  }
+  structure.tool_terms = structure_detail::NonZeroTerms(chain.tool_point);
+  return structure;
 }
 
 // Fills `out` in place (no copy of its 1-2 KiB: this runs every tick).
@@ -78,6 +168,41 @@ void ComputeKinematics(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& 
     kin.com[i] = kin.origin[i + 1] + Product(kin.rotation[i + 1], link.com);
   }
   kin.tool = kin.origin[N] + Product(kin.rotation[N], chain.tool_point);
+}
+
+// The same with the shortcuts of `structure` (FindChainStructure of this chain) in fixed point,
+// where they replace rounded 64-bit products by moves: 1 300 of 6 000 instructions on a Cortex-M3.
+// With a floating-point unit a multiply-add costs what a move costs, and the shortcuts' branches
+// and indexed loads made the kinematics dearer (docs/performance.md): there the general products.
+template <typename Scalar, int N>
+void ComputeKinematics(const Chain<Scalar, N>& chain, const ChainStructure<N>& structure,
+                       const VectorN<Scalar, N>& q, Kinematics<Scalar, N>* out) {
+  if constexpr (kIsFloatingPoint<Scalar>) {
+    (void)structure;
+    ComputeKinematics(chain, q, out);
+  } else {
+    Kinematics<Scalar, N>& kin = *out;
+    kin.rotation[0].setIdentity();
+    kin.origin[0].setZero();
+    for (int i = 0; i < N; ++i) {
+      const Link<Scalar>& link = chain.links[i];
+      const auto& frame = structure.links[i];
+      const Matrix3<Scalar> joint = TimesRotationZ(kin.rotation[i], q[i]);
+      if (frame.permuted) {
+        for (int col = 0; col < 3; ++col) {
+          const Vector3<Scalar> source = joint.col(frame.source[col]);
+          kin.rotation[i + 1].col(col) = frame.negated[col] ? Vector3<Scalar>(-source) : source;
+        }
+      } else {
+        kin.rotation[i + 1] = Product(joint, link.rotation);
+      }
+      kin.origin[i + 1] = kin.origin[i] + structure_detail::SparseProduct(joint, link.translation,
+                                                                          frame.translation_terms);
+      kin.com[i] = kin.origin[i + 1] + Product(kin.rotation[i + 1], link.com);
+    }
+    kin.tool = kin.origin[N] + structure_detail::SparseProduct(kin.rotation[N], chain.tool_point,
+                                                               structure.tool_terms);
+  }
 }
 
 template <typename Scalar, int N>

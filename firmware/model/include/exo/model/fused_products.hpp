@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
-// The model's 3-vector and 3 x 3 products with their sums of products written as MulAdd chains:
-// in float each term after the first is one fused multiply-add (one instruction and one rounding
-// on the Cortex-M4F, the same bits from any host's fmaf); in double and fixed point MulAdd is the
-// plain product and sum. The build forbids the compiler to fuse on its own (-ffp-contract=off),
-// so Eigen's expressions pay a multiply and an add per term: these are the hot ones, written out.
+// The model's 3-vector and 3 x 3 products with their sums of products written out
+// (SumOfProducts, DifferenceOfProducts): in float each term after the first is one fused
+// multiply-add (one instruction and one rounding on the Cortex-M4F, the same bits from any host's
+// fmaf); in double and fixed point the plain products and sums. The build forbids the compiler to
+// fuse on its own (-ffp-contract=off), so Eigen's expressions pay a multiply and an add per term:
+// these are the hot ones.
 #pragma once
 
 #include "exo/core/scalar.hpp"
@@ -13,13 +14,14 @@ namespace exo::model {
 
 template <typename Scalar>
 Scalar Dot(const Vector3<Scalar>& a, const Vector3<Scalar>& b) {
-  return MulAdd(a[2], b[2], MulAdd(a[1], b[1], a[0] * b[0]));
+  return SumOfProducts(a[0], b[0], a[1], b[1], a[2], b[2]);
 }
 
 template <typename Scalar>
 Vector3<Scalar> Cross(const Vector3<Scalar>& a, const Vector3<Scalar>& b) {
-  return Vector3<Scalar>(MulAdd(a[1], b[2], -(a[2] * b[1])), MulAdd(a[2], b[0], -(a[0] * b[2])),
-                         MulAdd(a[0], b[1], -(a[1] * b[0])));
+  return Vector3<Scalar>(DifferenceOfProducts(a[1], b[2], a[2], b[1]),
+                         DifferenceOfProducts(a[2], b[0], a[0], b[2]),
+                         DifferenceOfProducts(a[0], b[1], a[1], b[0]));
 }
 
 // m v
@@ -27,7 +29,7 @@ template <typename Scalar>
 Vector3<Scalar> Product(const Matrix3<Scalar>& m, const Vector3<Scalar>& v) {
   Vector3<Scalar> out;
   for (int row = 0; row < 3; ++row) {
-    out[row] = MulAdd(m(row, 2), v[2], MulAdd(m(row, 1), v[1], m(row, 0) * v[0]));
+    out[row] = SumOfProducts(m(row, 0), v[0], m(row, 1), v[1], m(row, 2), v[2]);
   }
   return out;
 }
@@ -37,7 +39,7 @@ template <typename Scalar>
 Vector3<Scalar> TransposedProduct(const Matrix3<Scalar>& m, const Vector3<Scalar>& v) {
   Vector3<Scalar> out;
   for (int col = 0; col < 3; ++col) {
-    out[col] = MulAdd(m(2, col), v[2], MulAdd(m(1, col), v[1], m(0, col) * v[0]));
+    out[col] = SumOfProducts(m(0, col), v[0], m(1, col), v[1], m(2, col), v[2]);
   }
   return out;
 }
