@@ -126,7 +126,8 @@ TEST_CASE("the structured kinematics agree with KDL at 1000 poses", "[unit][mode
     for (int r = 0; r < 3; ++r) {
       worst = std::max(worst, std::abs(static_cast<double>(kin.tool[r]) - frame.p[r]));
       for (int c = 0; c < 3; ++c) {
-        worst = std::max(worst, std::abs(static_cast<double>(kin.rotation[5](r, c)) - frame.M(r, c)));
+        worst =
+            std::max(worst, std::abs(static_cast<double>(kin.rotation[5](r, c)) - frame.M(r, c)));
       }
     }
   }

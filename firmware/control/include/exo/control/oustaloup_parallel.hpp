@@ -146,7 +146,8 @@ class ParallelFractionalOperator {
   }
 
   // One sample, O(capacity), no allocation. A non-finite input is refused: the state is left as
-  // it was and the previous output is returned.
+  // it was and the previous output is returned. Out of line: inlined into the law it spilled
+  // registers (docs/performance.md, fourth round); its sections are always inlined into it.
   [[gnu::noinline]] Scalar Step(Scalar input) {
     if (!IsFinite(input)) {
       ++refused_inputs_;

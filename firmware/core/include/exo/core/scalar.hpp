@@ -138,7 +138,8 @@ inline Scalar DifferenceOfProducts(Scalar a, Scalar b, Scalar c, Scalar d) {
 // exp(x). double: the C library. float: Cody-Waite reduction x = n ln2 + r, |r| <= ln2/2, and a
 // degree-6 Taylor polynomial (truncation below 1.3e-7 relative), then 2^n through the exponent
 // bits; about 25 instructions on a Cortex-M4F instead of a library call. Saturates to 0 below
-// -87 and to FLT_MAX above 88; NaN in, NaN out.
+// -87 and to FLT_MAX above 88; NaN in, NaN out. Always inlined: in an image with every
+// controller GCC's inlining budget ran out and left it a call (docs/performance.md, fourth round).
 inline double Exp(double x) {
   return std::exp(x);
 }

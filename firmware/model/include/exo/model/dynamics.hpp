@@ -171,7 +171,7 @@ void ComputeKinematics(const Chain<Scalar, N>& chain, const VectorN<Scalar, N>& 
 }
 
 // The same with the shortcuts of `structure` (FindChainStructure of this chain) in fixed point,
-// where they replace rounded 64-bit products by moves: 1 300 of 6 000 instructions on a Cortex-M3.
+// where they replace rounded 64-bit products by moves: 2 100 of 5 900 instructions on a Cortex-M3.
 // With a floating-point unit a multiply-add costs what a move costs, and the shortcuts' branches
 // and indexed loads made the kinematics dearer (docs/performance.md): there the general products.
 template <typename Scalar, int N>
