@@ -1,8 +1,13 @@
 // SPDX-License-Identifier: MIT
 // The fixed-point control kernel on the target (the cm3 board's scalar, built on every board):
-// the Q11.20 Oustaloup operator against the reference step samples, and AFITSMC in Q11.20 against
-// the double controller on the same measurement sequence (open loop, 500 ticks), torque by torque.
-// On the Cortex-M3 the double reference runs in software floating point.
+// the Q11.20 product bit for bit against its definition (on Thumb-2 it is inline assembly, which
+// the host tests never run), the Q11.20 Oustaloup operator against the reference step samples,
+// and AFITSMC in Q11.20 against the double controller on the same measurement sequence (open
+// loop, 500 ticks), torque by torque. On the Cortex-M3 the double reference runs in software
+// floating point.
+#include <cstdint>
+#include <limits>
+
 #include "exo/control/controller.hpp"
 #include "exo/core/fixed.hpp"
 #include "exo/model/exo_model.hpp"
@@ -30,6 +35,60 @@ void CheckOperator(double order, const exo::test::StepSample* samples) {
     }
   }
   EXO_CHECK(next == 7);
+}
+
+// round(a b 2^-20), halves up, saturated to 32 bits: Fixed's product as its comment defines it,
+// in plain 64-bit arithmetic.
+std::int32_t DefinedProductRaw(std::int32_t a, std::int32_t b) {
+  const std::int64_t scaled = (static_cast<std::int64_t>(a) * b + (std::int64_t{1} << 19)) >> 20;
+  if (scaled > std::numeric_limits<std::int32_t>::max())
+    return std::numeric_limits<std::int32_t>::max();
+  if (scaled < std::numeric_limits<std::int32_t>::min())
+    return std::numeric_limits<std::int32_t>::min();
+  return static_cast<std::int32_t>(scaled);
+}
+
+// Edge operands (zero, one LSB, one, the rounding half, the ends of the range) pairwise, then
+// pseudo-random pairs of random magnitude, most of them inside the range, many at its edge.
+void CheckProductBits() {
+  constexpr std::int32_t kEdges[] = {0,
+                                     1,
+                                     -1,
+                                     2,
+                                     -2,
+                                     1 << 19,
+                                     -(1 << 19),
+                                     (1 << 19) + 1,
+                                     1 << 20,
+                                     -(1 << 20),
+                                     (1 << 20) + 1,
+                                     3 << 19,
+                                     0x7FFFFFFF,
+                                     -0x7FFFFFFF,
+                                     std::numeric_limits<std::int32_t>::min(),
+                                     46341 << 10,
+                                     -(46341 << 10),
+                                     0x16A09E66};
+  int mismatches = 0;
+  for (const std::int32_t a : kEdges) {
+    for (const std::int32_t b : kEdges) {
+      mismatches += (Q20::FromRaw(a) * Q20::FromRaw(b)).raw() != DefinedProductRaw(a, b);
+    }
+  }
+  std::uint32_t state = 0x2545F491U;
+  const auto next = [&state] {  // xorshift32
+    state ^= state << 13;
+    state ^= state >> 17;
+    state ^= state << 5;
+    return state;
+  };
+  for (int i = 0; i < 20000; ++i) {
+    const std::uint32_t shifts = next();
+    const auto a = static_cast<std::int32_t>(next()) >> (shifts & 31U);
+    const auto b = static_cast<std::int32_t>(next()) >> ((shifts >> 5) & 31U);
+    mismatches += (Q20::FromRaw(a) * Q20::FromRaw(b)).raw() != DefinedProductRaw(a, b);
+  }
+  EXO_CHECK(mismatches == 0);
 }
 
 // Largest |tau_fixed - tau_double| [N m] over the sequence, both on the same quantised inputs,
@@ -68,6 +127,7 @@ double CompareAfitsmc() {
 }  // namespace
 
 int main() {
+  CheckProductBits();
   CheckOperator(-0.5, exo::test::kOustaloupStepSamples);
   CheckOperator(-0.8, exo::test::kOustaloupStepSamples + 7);
   const double worst = CompareAfitsmc();

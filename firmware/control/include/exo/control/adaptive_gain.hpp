@@ -17,8 +17,10 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
 
 #include "exo/control/it2_type_reduction.hpp"
+#include "exo/core/fixed.hpp"
 #include "exo/core/scalar.hpp"
 #include "exo/status.hpp"
 
@@ -35,6 +37,42 @@ struct AdaptiveGainParams {
   // every centre relaxes towards initial_gain / 2 at leak_per_s (sigma-modification).
   Scalar dead_zone{0};   // [units of s]
   Scalar leak_per_s{0};  // [1/s]
+};
+
+// The side of the weighted mean num / den (den > 0) a centre lies on, eq. (52)'s sgn(y_i - mean):
+// +1, -1 or 0, with the mean exactly as the scalar's division gives it. Floating point divides.
+template <typename Scalar>
+class MeanSide {
+ public:
+  MeanSide(Scalar num, Scalar den) : mean_(num / den) {}
+  int Of(Scalar centre) const { return centre > mean_ ? 1 : (centre < mean_ ? -1 : 0); }
+
+ private:
+  Scalar mean_;
+};
+// Fixed point compares with the quotient q = trunc(n / d), n = num raw 2^F, d = den raw, without
+// computing it (a 64-bit division is a library call of about 70 instructions on a Cortex-M3). For
+// an integer c and n >= 0, q = floor(n / d): c > q iff c d >= n + 1, c < q iff c d <= n - d; for
+// n < 0, q = ceil(n / d): c > q iff c d >= n + d, c < q iff c d <= n - 1. The division saturates
+// only for |mean| >= 2^(31 - F), and the means here are within half an LSB of the centres' range
+// (the box, below 2^(30 - F)): the same answers, bit for bit. |c d| < 2^62, |n| < 2^(31 + F).
+template <int F>
+class MeanSide<Fixed<F>> {
+ public:
+  MeanSide(Fixed<F> num, Fixed<F> den) : den_(den.raw()) {
+    const std::int64_t n = static_cast<std::int64_t>(num.raw()) * Fixed<F>::kRawOne;
+    above_from_ = n >= 0 ? n + 1 : n + den_;
+    below_to_ = n >= 0 ? n - den_ : n - 1;
+  }
+  int Of(Fixed<F> centre) const {
+    const std::int64_t scaled = WideProduct(centre.raw(), den_);
+    return scaled >= above_from_ ? 1 : (scaled <= below_to_ ? -1 : 0);
+  }
+
+ private:
+  std::int32_t den_;
+  std::int64_t above_from_;  // c d from here up: c above q
+  std::int64_t below_to_;    // c d up to here: c below q
 };
 
 template <typename Scalar, int kRules, ReducerSet kReducers = kAllReducers>
@@ -220,9 +258,10 @@ class AdaptiveGain {
  private:
   // The paper's reduction, eqs. (48)-(57), on the centres in place: what ReducePaper computes,
   // term for term, without its copies, its sums of products fused in float (MulAdd), and its
-  // weights left unnormalised (Normalise). The means keep their divisions: with equal centres
-  // (the state after a reset) the sign of y_i minus the mean should come out 0, which a
-  // division-free form of the same sign does not give under rounding.
+  // weights left unnormalised (Normalise). The means keep their divisions in floating point (with
+  // equal centres, the state after a reset, the sign of y_i minus the mean should come out 0,
+  // which a division-free form of the same sign does not give under rounding); fixed point
+  // compares with the same quotients exactly, without dividing (MeanSide).
   // Returns false when no rule fires or a side has no weight: CentreOfSets falls back there.
   bool ReducePaperInPlace(const PreparedFiring& f) {
     if constexpr (!Contains(kReducers, TypeReducer::kPaper)) {
@@ -236,21 +275,23 @@ class AdaptiveGain {
       hi_wr = MulAdd(f.upper[i], upper_[i], hi_wr);
       lo_wl = MulAdd(f.lower[i], lower_[i], lo_wl);
     }
-    const Scalar mean_upper = hi_wr / f.sum_upper;
-    Scalar mean_lower(0);
-    if (f.sum_lower > Scalar(0)) {
-      mean_lower = lo_wl / f.sum_lower;
-    } else {  // eq. (51) is undefined without lower firing; the mean of both firings stands in
+    const MeanSide<Scalar> mean_upper(hi_wr, f.sum_upper);
+    const MeanSide<Scalar> mean_lower = [&] {
+      if (f.sum_lower > Scalar(0)) {
+        return MeanSide<Scalar>(lo_wl, f.sum_lower);
+      }
+      // eq. (51) is undefined without lower firing; the mean of both firings stands in
       Scalar mid_wl(0);
       for (int i = 0; i < kRules; ++i) {
         mid_wl = MulAdd(f.both[i], lower_[i], mid_wl);
       }
-      mean_lower = mid_wl / f.sum_upper;
-    }
+      return MeanSide<Scalar>(mid_wl, f.sum_upper);
+    }();
     Scalar den_u(0), den_l(0), num_u(0), num_l(0);
     // both + spread sgn(y_i - mean), eq. (52), as a choice of three (the same bits).
-    const auto weight = [&f](int i, Scalar centre, Scalar mean) {
-      return centre > mean ? f.raised[i] : (centre < mean ? f.lowered[i] : f.both[i]);
+    const auto weight = [&f](int i, Scalar centre, const MeanSide<Scalar>& mean) {
+      const int side = mean.Of(centre);
+      return side > 0 ? f.raised[i] : (side < 0 ? f.lowered[i] : f.both[i]);
     };
     for (int i = 0; i < kRules; ++i) {
       const Scalar w_u = weight(i, upper_[i], mean_upper);

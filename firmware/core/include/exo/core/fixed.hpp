@@ -30,6 +30,33 @@
 
 namespace exo {
 
+// 32 x 32 -> 64-bit products, one SMULL or SMLAL on Thumb-2. Written in C, GCC proves that an
+// operand (the previous product) fits in 32 bits, drops its sign extension, and multiplies 64 x 64
+// bits instead: three multiplies and a sign extension (docs/performance.md, fifth round).
+#if defined(__arm__) && defined(__ARM_ARCH_ISA_THUMB) && __ARM_ARCH_ISA_THUMB >= 2
+inline std::int64_t WideProduct(std::int32_t a, std::int32_t b) {
+  std::uint32_t low = 0;
+  std::int32_t high = 0;
+  asm("smull %0, %1, %2, %3" : "=r"(low), "=r"(high) : "r"(a), "r"(b));
+  return static_cast<std::int64_t>(
+      (static_cast<std::uint64_t>(static_cast<std::uint32_t>(high)) << 32) | low);
+}
+inline std::int64_t WideProductAdd(std::int32_t a, std::int32_t b, std::int64_t addend) {
+  auto low = static_cast<std::uint32_t>(addend);
+  auto high = static_cast<std::int32_t>(addend >> 32);
+  asm("smlal %0, %1, %2, %3" : "+r"(low), "+r"(high) : "r"(a), "r"(b));
+  return static_cast<std::int64_t>(
+      (static_cast<std::uint64_t>(static_cast<std::uint32_t>(high)) << 32) | low);
+}
+#else
+inline std::int64_t WideProduct(std::int32_t a, std::int32_t b) {
+  return static_cast<std::int64_t>(a) * b;
+}
+inline std::int64_t WideProductAdd(std::int32_t a, std::int32_t b, std::int64_t addend) {
+  return static_cast<std::int64_t>(a) * b + addend;
+}
+#endif
+
 template <int kFrac>
 class Fixed {
   static_assert(kFrac >= 8 && kFrac <= 28, "fraction bits out of the supported range");
@@ -82,24 +109,26 @@ class Fixed {
   // 64-bit sum and two 64-bit compares took nine instructions).
   constexpr Fixed& operator+=(Fixed b) {
     std::int32_t sum = 0;
-    raw_ = __builtin_add_overflow(raw_, b.raw_, &sum) ? SaturatedToward(b.raw_) : sum;
+    raw_ = __builtin_expect(__builtin_add_overflow(raw_, b.raw_, &sum), 0) ? SaturatedToward(b.raw_)
+                                                                           : sum;
     return *this;
   }
   constexpr Fixed& operator-=(Fixed b) {
     std::int32_t difference = 0;
-    raw_ = __builtin_sub_overflow(raw_, b.raw_, &difference) ? SaturatedToward(b.raw_ < 0 ? 1 : -1)
-                                                             : difference;
+    raw_ = __builtin_expect(__builtin_sub_overflow(raw_, b.raw_, &difference), 0)
+               ? SaturatedToward(b.raw_ < 0 ? 1 : -1)
+               : difference;
     return *this;
   }
   // One 32x32->64 multiply-accumulate with the rounding constant, one shift; the result fits in
   // 32 bits exactly when the product's high word is in [-2^(F-1), 2^(F-1)), one unsigned compare.
-  constexpr Fixed& operator*=(Fixed b) {
-    const std::int64_t product =
-        static_cast<std::int64_t>(raw_) * b.raw_ + (std::int64_t{1} << (kFrac - 1));
+  Fixed& operator*=(Fixed b) {
+    const std::int64_t product = WideProductAdd(raw_, b.raw_, std::int64_t{1} << (kFrac - 1));
     const auto high = static_cast<std::uint32_t>(static_cast<std::uint64_t>(product) >> 32);
-    raw_ = high + (std::uint32_t{1} << (kFrac - 1)) >= (std::uint32_t{1} << kFrac)
-               ? SaturatedToward(product < 0 ? -1 : 1)
-               : static_cast<std::int32_t>(static_cast<std::uint64_t>(product) >> kFrac);
+    raw_ =
+        __builtin_expect(high + (std::uint32_t{1} << (kFrac - 1)) >= (std::uint32_t{1} << kFrac), 0)
+            ? SaturatedToward(product < 0 ? -1 : 1)
+            : static_cast<std::int32_t>(static_cast<std::uint64_t>(product) >> kFrac);
     return *this;
   }
   constexpr Fixed& operator/=(Fixed b) {
@@ -115,7 +144,7 @@ class Fixed {
 
   friend constexpr Fixed operator+(Fixed a, Fixed b) { return a += b; }
   friend constexpr Fixed operator-(Fixed a, Fixed b) { return a -= b; }
-  friend constexpr Fixed operator*(Fixed a, Fixed b) { return a *= b; }
+  friend Fixed operator*(Fixed a, Fixed b) { return a *= b; }
   friend constexpr Fixed operator/(Fixed a, Fixed b) { return a /= b; }
   friend constexpr bool operator==(Fixed a, Fixed b) { return a.raw_ == b.raw_; }
   friend constexpr bool operator!=(Fixed a, Fixed b) { return a.raw_ != b.raw_; }

@@ -83,6 +83,13 @@ constexpr Fixed<F> Abs(Fixed<F> x) {
   return x.raw() < 0 ? -x : x;
 }
 
+// a b - c d by a subtraction, not the negation the generic MulAdd chain needs for a fused float:
+// the same bits unless c d saturates at the bottom of the range, where this one is exact.
+template <int F>
+inline Fixed<F> DifferenceOfProducts(Fixed<F> a, Fixed<F> b, Fixed<F> c, Fixed<F> d) {
+  return a * b - c * d;
+}
+
 template <int F>
 constexpr Fixed<F> Floor(Fixed<F> x) {
   return Fixed<F>::FromRaw(static_cast<std::int32_t>(x.raw() & ~(Fixed<F>::kRawOne - 1)));
