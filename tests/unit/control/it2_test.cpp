@@ -645,3 +645,43 @@ TEST_CASE("the grid firing needs no clipping: PrepareOrdered equals Prepare on i
   const Gain::Firing lower{0.5, 0.0, 0.0, 0.0, 0.0}, upper{0.2, 0.0, 0.0, 0.0, 0.0};
   CHECK(Gain::Prepare(lower, upper).lower[0] != Gain::PrepareOrdered(lower, upper).lower[0]);
 }
+
+TEST_CASE("in fixed point the side of the mean is the division's, bit for bit", "[unit][it2]") {
+  // MeanSide<Q20> decides eq. (52)'s sgn(y_i - num / den) by exact comparisons; the oracle is the
+  // sign against Q20's own (truncating) division. Centres and sums of the reducer's ranges (the
+  // box below 1024, firing sums in (0, 5]), and centres placed on, one LSB off and at random
+  // around each quotient, where a comparison that is one off shows.
+  using Q = exo::Q20;
+  std::mt19937 rng(20261219);
+  std::uniform_int_distribution<std::int32_t> num_raw(-(1 << 30), 1 << 30);
+  std::uniform_int_distribution<std::int32_t> den_raw(1, 5 << 20);
+  std::uniform_int_distribution<std::int32_t> offset(-3, 3);
+  int checked = 0, mismatches = 0, zero_sides = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    // Small denominators too: with den of a few LSB the quotient's truncation matters most.
+    const std::int32_t den = trial % 4 == 0 ? 1 + trial % 7 : den_raw(rng);
+    const std::int32_t num = trial % 3 == 0 ? num_raw(rng) / 4096 : num_raw(rng);
+    const Q quotient = Q::FromRaw(num) / Q::FromRaw(den);
+    if (std::abs(static_cast<double>(quotient)) >= 1024.0) continue;  // outside the box
+    const exo::control::MeanSide<Q> side(Q::FromRaw(num), Q::FromRaw(den));
+    for (int k = 0; k < 4; ++k) {
+      const Q centre = Q::FromRaw(quotient.raw() + offset(rng));
+      const int expected = centre > quotient ? 1 : (centre < quotient ? -1 : 0);
+      mismatches += side.Of(centre) != expected;
+      zero_sides += expected == 0;
+      ++checked;
+    }
+  }
+  INFO(checked << " comparisons, " << zero_sides << " on the quotient");
+  CHECK(checked > 40000);
+  CHECK(zero_sides > 4000);
+  CHECK(mismatches == 0);
+  // The comparison must be against the truncated quotient, not the exact mean: a centre one LSB
+  // above a negative mean that truncation rounds up is on the mean, not above it.
+  const Q num = Q::FromRaw(-7), den = Q::FromRaw(2 << 20);  // mean -3.5 LSB, quotient -3 LSB
+  const exo::control::MeanSide<Q> negative(num, den);
+  CHECK((num / den).raw() == -3);
+  CHECK(negative.Of(Q::FromRaw(-3)) == 0);
+  CHECK(negative.Of(Q::FromRaw(-2)) == 1);
+  CHECK(negative.Of(Q::FromRaw(-4)) == -1);
+}
