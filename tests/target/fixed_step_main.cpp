@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
 // The fixed-point control kernel on the target (the cm3 board's scalar, built on every board):
 // the Q11.20 product bit for bit against its definition (on Thumb-2 it is inline assembly, which
-// the host tests never run), the Q11.20 Oustaloup operator against the reference step samples,
-// and AFITSMC in Q11.20 against the double controller on the same measurement sequence (open
-// loop, 500 ticks), torque by torque. On the Cortex-M3 the double reference runs in software
-// floating point.
+// the host tests never run) and the reciprocal against the division, the Q11.20 Oustaloup operator
+// against the reference step samples, and AFITSMC in Q11.20 against the double controller on the
+// same measurement sequence (open loop, 500 ticks), torque by torque. On the Cortex-M3 the double
+// reference runs in software floating point.
 #include <cstdint>
 #include <limits>
 
@@ -50,7 +50,7 @@ std::int32_t DefinedProductRaw(std::int32_t a, std::int32_t b) {
 
 // Edge operands (zero, one LSB, one, the rounding half, the ends of the range) pairwise, then
 // pseudo-random pairs of random magnitude, most of them inside the range, many at its edge.
-void CheckProductBits() {
+void CheckExactArithmetic() {
   constexpr std::int32_t kEdges[] = {0,
                                      1,
                                      -1,
@@ -89,6 +89,17 @@ void CheckProductBits() {
     mismatches += (Q20::FromRaw(a) * Q20::FromRaw(b)).raw() != DefinedProductRaw(a, b);
   }
   EXO_CHECK(mismatches == 0);
+  // Reciprocal's 32-bit long division (UDIV here) against the 64-bit one, over its fast path's
+  // magnitudes and past both of its ends.
+  int reciprocal_mismatches = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const auto raw = static_cast<std::int32_t>(next() >> (7 + i % 16));
+    for (const std::int32_t x : {raw, -raw}) {
+      reciprocal_mismatches +=
+          exo::Reciprocal(Q20::FromRaw(x)).raw() != (Q20(1) / Q20::FromRaw(x)).raw();
+    }
+  }
+  EXO_CHECK(reciprocal_mismatches == 0);
 }
 
 // Largest |tau_fixed - tau_double| [N m] over the sequence, both on the same quantised inputs,
@@ -127,7 +138,7 @@ double CompareAfitsmc() {
 }  // namespace
 
 int main() {
-  CheckProductBits();
+  CheckExactArithmetic();
   CheckOperator(-0.5, exo::test::kOustaloupStepSamples);
   CheckOperator(-0.8, exo::test::kOustaloupStepSamples + 7);
   const double worst = CompareAfitsmc();

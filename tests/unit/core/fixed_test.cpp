@@ -157,6 +157,25 @@ TEST_CASE("fixed: fast products, quotients, sums and roots equal their 64-bit or
   CHECK(root_mismatches == 0);
 }
 
+TEST_CASE("fixed: Reciprocal is 1 / x bit for bit, exhaustively over its fast path",
+          "[unit][core][fixed]") {
+  // Every raw magnitude up to 2^24 + 2^12 (the fast path ends at 2^24 - 1, the division's
+  // saturation at 2^9), both signs for every 16th, and the ends of the range.
+  long mismatches = 0, checked = 0;
+  for (std::int32_t raw = 1; raw <= (1 << 24) + (1 << 12); ++raw) {
+    mismatches += exo::Reciprocal(Q::FromRaw(raw)).raw() != OracleQuotient(Q(1).raw(), raw);
+    if (raw % 16 == 0) {
+      mismatches += exo::Reciprocal(Q::FromRaw(-raw)).raw() != OracleQuotient(Q(1).raw(), -raw);
+    }
+    ++checked;
+  }
+  for (const std::int32_t raw : {0, Q::Highest().raw(), Q::Lowest().raw(), Q::Lowest().raw() + 1}) {
+    mismatches += exo::Reciprocal(Q::FromRaw(raw)).raw() != OracleQuotient(Q(1).raw(), raw);
+  }
+  CHECK(checked > (1 << 24));
+  CHECK(mismatches == 0);
+}
+
 TEST_CASE("fixed: math functions within their stated bounds", "[unit][core][fixed]") {
   const auto sqrt_fixed = [](Q x) { return exo::Sqrt(x); };
   const auto exp_fixed = [](Q x) { return exo::Exp(x); };

@@ -319,7 +319,7 @@ class AdaptiveGain {
   static Scalar Normalise(Scalar num, Scalar den, std::array<Scalar, kRules>* weights,
                           Scalar* scale) {
     if (den >= Scalar(1e-3)) {
-      *scale = Scalar(1) / den;
+      *scale = Reciprocal(den);
       return num * *scale;
     }
     *scale = Scalar(1);

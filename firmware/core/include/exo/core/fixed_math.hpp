@@ -83,6 +83,35 @@ constexpr Fixed<F> Abs(Fixed<F> x) {
   return x.raw() < 0 ? -x : x;
 }
 
+// 1 / x, the same bits as Fixed's division 2^(2F) / raw (truncated, saturated), by 32-bit
+// divisions where the quotient is below 2^31 and raw below 2^24: 2^31 / raw, then the remainder
+// and the dividend's remaining 2F - 31 zero bits, at most eight at a time, so that remainder x 2^k
+// stays below 2^32 (a Cortex-M3's UDIV is 2 to 12 cycles; the library's 64-bit division about 70
+// instructions). Other inputs take the division.
+template <int F>
+inline Fixed<F> Reciprocal(Fixed<F> x) {
+  static_assert(2 * F >= 31, "the first quotient digit is 2^31 / raw");
+  const std::int32_t raw = x.raw();
+  const std::uint32_t magnitude =
+      raw < 0 ? 0U - static_cast<std::uint32_t>(raw) : static_cast<std::uint32_t>(raw);
+  constexpr std::uint32_t kSmallest = (std::uint32_t{1} << (2 * F - 31)) + 1;  // quotient < 2^31
+  constexpr std::uint32_t kLargest = (std::uint32_t{1} << 24) - 1;
+  if (magnitude < kSmallest || magnitude > kLargest) {
+    return Fixed<F>(1) / x;
+  }
+  std::uint32_t quotient = 0x80000000U / magnitude;
+  std::uint32_t remainder = 0x80000000U - quotient * magnitude;
+  for (int bits = 2 * F - 31; bits > 0; bits -= 8) {
+    const int k = bits < 8 ? bits : 8;
+    const std::uint32_t dividend = remainder << k;
+    const std::uint32_t digit = dividend / magnitude;
+    remainder = dividend - digit * magnitude;
+    quotient = (quotient << k) + digit;
+  }
+  const auto magnitude_quotient = static_cast<std::int32_t>(quotient);
+  return Fixed<F>::FromRaw(raw < 0 ? -magnitude_quotient : magnitude_quotient);
+}
+
 // a b - c d by a subtraction, not the negation the generic MulAdd chain needs for a fused float:
 // the same bits unless c d saturates at the bottom of the range, where this one is exact.
 template <int F>

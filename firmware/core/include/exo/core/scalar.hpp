@@ -135,6 +135,12 @@ inline Scalar DifferenceOfProducts(Scalar a, Scalar b, Scalar c, Scalar d) {
   return MulAdd(a, b, -(c * d));
 }
 
+// 1 / x (fixed point has a faster exact one in fixed_math.hpp).
+template <typename Scalar>
+inline Scalar Reciprocal(Scalar x) {
+  return Scalar(1) / x;
+}
+
 // exp(x). double: the C library. float: Cody-Waite reduction x = n ln2 + r, |r| <= ln2/2, and a
 // degree-6 Taylor polynomial (truncation below 1.3e-7 relative), then 2^n through the exponent
 // bits; about 25 instructions on a Cortex-M4F instead of a library call. Saturates to 0 below
