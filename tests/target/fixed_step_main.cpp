@@ -75,6 +75,24 @@ void CheckExactArithmetic() {
       mismatches += (Q20::FromRaw(a) * Q20::FromRaw(b)).raw() != DefinedProductRaw(a, b);
     }
   }
+  // Around the ends of the range: products a b within an LSB of 2^(31 + 20), where the rounding
+  // carries the result out of 32 bits or just keeps it in, for many b and both signs.
+  constexpr std::int64_t kTop = std::int64_t{1} << 51;
+  for (const std::int32_t base : {1 << 20, 3 << 19, (1 << 21) + 12345, (1 << 25) + 1, 46341}) {
+    for (std::int32_t step = -300; step <= 300; ++step) {
+      const std::int32_t b = base + step;
+      const std::int64_t nearest =
+          (kTop - (1 << 19) + b - 1) / b;  // first a with a b >= 2^51 - 2^19
+      for (std::int64_t a = nearest - 2; a <= nearest + 2; ++a) {
+        if (a > std::numeric_limits<std::int32_t>::max()) continue;
+        for (const std::int32_t signed_a :
+             {static_cast<std::int32_t>(a), static_cast<std::int32_t>(-a)}) {
+          mismatches +=
+              (Q20::FromRaw(signed_a) * Q20::FromRaw(b)).raw() != DefinedProductRaw(signed_a, b);
+        }
+      }
+    }
+  }
   std::uint32_t state = 0x2545F491U;
   const auto next = [&state] {  // xorshift32
     state ^= state << 13;

@@ -116,12 +116,14 @@ class AdaptiveGain {
   // A firing as the paper's reducer reads it: clipped to 0 <= lower <= upper (as CentreOfSets
   // clips it), with the sums and the per-rule terms both gains of a joint share. One per joint and
   // tick: K1 and K2 read the same firing.
+  // Made by PrepareOrdered only, which writes every rule of every array (not zeroed first: the
+  // firing is prepared twice per joint and tick).
   struct PreparedFiring {
-    Firing lower{};
-    Firing upper{};
-    Firing both{};     // upper + lower
-    Firing raised{};   // both + (upper - lower): a rule's weight above the mean
-    Firing lowered{};  // both - (upper - lower): below it
+    Firing lower;
+    Firing upper;
+    Firing both;     // upper + lower
+    Firing raised;   // both + (upper - lower): a rule's weight above the mean
+    Firing lowered;  // both - (upper - lower): below it
     Scalar sum_lower{0};
     Scalar sum_upper{0};
   };

@@ -65,18 +65,16 @@ class Fixed {
   static constexpr int kFractionBits = kFrac;
   static constexpr std::int32_t kRawOne = std::int32_t{1} << kFrac;
 
-  constexpr Fixed() = default;
+  // Uninitialised, as a double is: an Eigen matrix of Fixed is then filled, not zeroed first
+  // (memset calls of 36 bytes in every kinematics product). Fixed x{} is zero.
+  Fixed() = default;
   template <typename Integer, std::enable_if_t<std::is_integral_v<Integer>, int> = 0>
   constexpr Fixed(Integer value)  // NOLINT: implicit, exact within the range
       : raw_(Saturate(static_cast<std::int64_t>(value) * kRawOne)) {}
   constexpr Fixed(double value) : raw_(FromDouble(value)) {}  // NOLINT
   constexpr Fixed(float value) : raw_(FromFloat(value)) {}    // NOLINT
 
-  static constexpr Fixed FromRaw(std::int32_t raw) {
-    Fixed f;
-    f.raw_ = raw;
-    return f;
-  }
+  static constexpr Fixed FromRaw(std::int32_t raw) { return Fixed(RawTag{}, raw); }
   static constexpr Fixed Highest() { return FromRaw(std::numeric_limits<std::int32_t>::max()); }
   static constexpr Fixed Lowest() { return FromRaw(std::numeric_limits<std::int32_t>::min()); }
   static constexpr Fixed Epsilon() { return FromRaw(1); }
@@ -120,15 +118,31 @@ class Fixed {
                : difference;
     return *this;
   }
-  // One 32x32->64 multiply-accumulate with the rounding constant, one shift; the result fits in
-  // 32 bits exactly when the product's high word is in [-2^(F-1), 2^(F-1)), one unsigned compare.
+  // round(a b 2^-F), halves up, saturated. On Thumb-2: SMULL, then the shift into 32 bits adds
+  // the last bit shifted out (the rounding) through the carry, LSRS and ADC; the high word decides
+  // whether that is the result: for it in [-2^(F-1), 2^(F-1) - 1), a b 2^-F + 1/2 lies inside
+  // [-2^31, 2^31 - 2^(32-F) + 1], which 32 bits hold. Any other high word (a product within
+  // 2^(31-F) of the range's ends or outside it) takes the exact 64-bit rounding and saturation.
+  // Five instructions and a branch where the C form took eight.
   Fixed& operator*=(Fixed b) {
-    const std::int64_t product = WideProductAdd(raw_, b.raw_, std::int64_t{1} << (kFrac - 1));
-    const auto high = static_cast<std::uint32_t>(static_cast<std::uint64_t>(product) >> 32);
-    raw_ =
-        __builtin_expect(high + (std::uint32_t{1} << (kFrac - 1)) >= (std::uint32_t{1} << kFrac), 0)
-            ? SaturatedToward(product < 0 ? -1 : 1)
-            : static_cast<std::int32_t>(static_cast<std::uint64_t>(product) >> kFrac);
+#if defined(__arm__) && defined(__ARM_ARCH_ISA_THUMB) && __ARM_ARCH_ISA_THUMB >= 2
+    std::uint32_t low = 0;
+    std::int32_t high = 0;
+    std::int32_t rounded = 0;
+    asm("smull %[low], %[high], %[a], %[b]\n\t"
+        "lsrs %[low], %[low], %[frac]\n\t"
+        "adc %[rounded], %[low], %[high], lsl %[left]"
+        : [low] "=&r"(low), [high] "=&r"(high), [rounded] "=r"(rounded)
+        : [a] "r"(raw_), [b] "r"(b.raw_), [frac] "I"(kFrac), [left] "I"(32 - kFrac)
+        : "cc");
+    if (__builtin_expect(static_cast<std::uint32_t>(high) + (std::uint32_t{1} << (kFrac - 1)) <
+                             (std::uint32_t{1} << kFrac) - 1,
+                         1)) {
+      raw_ = rounded;
+      return *this;
+    }
+#endif
+    raw_ = ExactProduct(raw_, b.raw_);
     return *this;
   }
   constexpr Fixed& operator/=(Fixed b) {
@@ -142,16 +156,36 @@ class Fixed {
     return *this;
   }
 
-  friend constexpr Fixed operator+(Fixed a, Fixed b) { return a += b; }
-  friend constexpr Fixed operator-(Fixed a, Fixed b) { return a -= b; }
-  friend Fixed operator*(Fixed a, Fixed b) { return a *= b; }
-  friend constexpr Fixed operator/(Fixed a, Fixed b) { return a /= b; }
-  friend constexpr bool operator==(Fixed a, Fixed b) { return a.raw_ == b.raw_; }
-  friend constexpr bool operator!=(Fixed a, Fixed b) { return a.raw_ != b.raw_; }
-  friend constexpr bool operator<(Fixed a, Fixed b) { return a.raw_ < b.raw_; }
-  friend constexpr bool operator<=(Fixed a, Fixed b) { return a.raw_ <= b.raw_; }
-  friend constexpr bool operator>(Fixed a, Fixed b) { return a.raw_ > b.raw_; }
-  friend constexpr bool operator>=(Fixed a, Fixed b) { return a.raw_ >= b.raw_; }
+  friend constexpr Fixed operator+(Fixed a, Fixed b) {
+    return a += b;
+  }
+  friend constexpr Fixed operator-(Fixed a, Fixed b) {
+    return a -= b;
+  }
+  friend Fixed operator*(Fixed a, Fixed b) {
+    return a *= b;
+  }
+  friend constexpr Fixed operator/(Fixed a, Fixed b) {
+    return a /= b;
+  }
+  friend constexpr bool operator==(Fixed a, Fixed b) {
+    return a.raw_ == b.raw_;
+  }
+  friend constexpr bool operator!=(Fixed a, Fixed b) {
+    return a.raw_ != b.raw_;
+  }
+  friend constexpr bool operator<(Fixed a, Fixed b) {
+    return a.raw_ < b.raw_;
+  }
+  friend constexpr bool operator<=(Fixed a, Fixed b) {
+    return a.raw_ <= b.raw_;
+  }
+  friend constexpr bool operator>(Fixed a, Fixed b) {
+    return a.raw_ > b.raw_;
+  }
+  friend constexpr bool operator>=(Fixed a, Fixed b) {
+    return a.raw_ >= b.raw_;
+  }
 
  private:
   static constexpr std::int32_t FromDouble(double v) {
@@ -169,13 +203,27 @@ class Fixed {
     return static_cast<std::int32_t>(scaled >= 0 ? scaled + 0.5F : scaled - 0.5F);
   }
 
+  // round(a b 2^-F), halves up, saturated: the definition, in 64 bits. The result fits in 32 bits
+  // exactly when the rounded product's high word is in [-2^(F-1), 2^(F-1)), one unsigned compare.
+  static std::int32_t ExactProduct(std::int32_t a, std::int32_t b) {
+    const std::int64_t product = WideProductAdd(a, b, std::int64_t{1} << (kFrac - 1));
+    const auto high = static_cast<std::uint32_t>(static_cast<std::uint64_t>(product) >> 32);
+    return __builtin_expect(high + (std::uint32_t{1} << (kFrac - 1)) >= (std::uint32_t{1} << kFrac),
+                            0)
+               ? SaturatedToward(product < 0 ? -1 : 1)
+               : static_cast<std::int32_t>(static_cast<std::uint64_t>(product) >> kFrac);
+  }
+
   // The end of the range on the side of `direction`'s sign.
   static constexpr std::int32_t SaturatedToward(std::int32_t direction) {
     return direction < 0 ? std::numeric_limits<std::int32_t>::min()
                          : std::numeric_limits<std::int32_t>::max();
   }
 
-  std::int32_t raw_ = 0;
+  struct RawTag {};
+  constexpr Fixed(RawTag, std::int32_t raw) : raw_(raw) {}
+
+  std::int32_t raw_;
 };
 
 // The firmware's fixed-point scalar: Q11.20, range +-2048, resolution 9.5e-7.
