@@ -221,7 +221,8 @@ namespace parallel_fixed {
 // unless the shift would exceed 31; 0 is {0, 0}.
 struct Coefficient {
   std::uint32_t mantissa = 0;
-  std::int32_t shift = 0;  // [0, 31]
+  std::int32_t shift = 0;      // [0, 31]
+  std::uint32_t top_mask = 0;  // all ones when the mantissa's top bit is set (MulShift)
 };
 
 // Makes a coefficient for MulShift whose product comes out in units of 2^extra. Refuses (false) a
@@ -251,20 +252,27 @@ inline bool MakeCoefficient(double value, int extra, Coefficient* c) {
     mantissa = 2147483648.0;
     --shift;
   }
-  *c = {static_cast<std::uint32_t>(mantissa), shift};
+  const auto bits = static_cast<std::uint32_t>(mantissa);
+  *c = {bits, shift, (bits >> 31) != 0U ? ~std::uint32_t{0} : 0U};
   return true;
 }
 
 // floor(v mantissa 2^-(32 + shift)), exact for any 64-bit v: the two 32 x 32 -> 64 products of
 // v's halves (signed high, unsigned low), one carry, and a shift of at most 31, which Thumb-2
-// does in five instructions (the compiler's general 64-bit shift takes nine). No overflow:
-// |high mantissa| is below 2^63 - 2^32 and the low product's high word below 2^32.
+// does in five instructions (the compiler's general 64-bit shift takes nine). The signed x
+// unsigned product is a signed one, high (mantissa - 2^32 t) for the top bit t, with high t 2^32
+// and the low product's high word as its accumulator: UMULL, AND, SMLAL (the C form took six).
+// No overflow: |high mantissa| is below 2^63 - 2^32 and the low product's high word below 2^32.
 inline std::int64_t MulShift(std::int64_t v, Coefficient c) {
   const auto high = static_cast<std::int32_t>(v >> 32);
   const auto low = static_cast<std::uint32_t>(v);
-  const std::int64_t high_product = static_cast<std::int64_t>(high) * c.mantissa;
   const std::uint64_t low_product = static_cast<std::uint64_t>(low) * c.mantissa;
-  const std::int64_t product = high_product + static_cast<std::int64_t>(low_product >> 32);
+  const std::int64_t carried_in = static_cast<std::int64_t>(static_cast<std::int32_t>(
+                                      static_cast<std::uint32_t>(high) & c.top_mask)) *
+                                      (std::int64_t{1} << 32) +
+                                  static_cast<std::int64_t>(low_product >> 32);
+  const std::int64_t product =
+      WideProductAdd(high, static_cast<std::int32_t>(c.mantissa), carried_in);
   const auto product_high = static_cast<std::int32_t>(product >> 32);
   const auto product_low = static_cast<std::uint32_t>(product);
   // (high << 1) << (31 - shift): the bits that cross into the low word, defined for shift 0 too.
@@ -343,7 +351,8 @@ class ParallelFractionalOperator<Fixed<F>, kMaxSections, kCompensated> {
   };
   // One section on the Q(F + 31) input x: its state, and its share of the output sum y.
   struct Kernel {
-    static void Section(const Section& c, std::int64_t& v, std::int64_t x, std::int64_t& y) {
+    [[gnu::always_inline]] static void Section(const Section& c, std::int64_t& v, std::int64_t x,
+                                               std::int64_t& y) {
       v += parallel_fixed::MulShift(x - v, c.delta);
       y += parallel_fixed::MulShift(v, c.gain);
     }

@@ -131,8 +131,10 @@ constexpr Fixed<F> Sqrt(Fixed<F> x) {
       fixed_detail::IntegerSqrt(static_cast<std::uint64_t>(x.raw()) << F)));
 }
 
+// Always inlined, as Exp(float): in the image with every controller GCC's inlining budget ran out
+// and the gain FIS's four exponentials per firing became calls.
 template <int F>
-constexpr Fixed<F> Exp(Fixed<F> x) {
+[[gnu::always_inline]] constexpr Fixed<F> Exp(Fixed<F> x) {
   using namespace fixed_detail;
   constexpr double kLn2 = 0.69314718055994530942;
   // Below this e^x is under half an LSB; above ln(highest) it saturates.

@@ -244,7 +244,10 @@ VectorN<Scalar, N> InverseDynamics(const Chain<Scalar, N>& chain, const Kinemati
   for (int i = 0; i < N; ++i) {
     const Vector3<Scalar> z = kin.axis(i);
     const Vector3<Scalar> joint_rate = z * qd[i];
-    dw = dw + z * qdd[i] + Cross(w, joint_rate);
+    dw = dw + z * qdd[i];
+    if (i > 0) {  // the base does not turn: w x z q' is an exact zero at the first joint
+      dw = dw + Cross(w, joint_rate);
+    }
     w = w + joint_rate;
     const Vector3<Scalar> to_com = kin.com[i] - kin.origin[i];
     const Vector3<Scalar> to_next = kin.origin[i + 1] - kin.origin[i];
@@ -267,9 +270,11 @@ VectorN<Scalar, N> InverseDynamics(const Chain<Scalar, N>& chain, const Kinemati
                                    Cross(w_link, Product(link.inertia, w_link));
     const Vector3<Scalar> n_com = Product(rotation, n_link);
     const Vector3<Scalar> force = f + child_force;
-    const Vector3<Scalar> moment =
-        n_com + Cross(Vector3<Scalar>(kin.com[i] - kin.origin[i]), f) + child_moment +
-        Cross(Vector3<Scalar>(kin.origin[i + 1] - kin.origin[i]), child_force);
+    Vector3<Scalar> moment =
+        n_com + Cross(Vector3<Scalar>(kin.com[i] - kin.origin[i]), f) + child_moment;
+    if (i < N - 1) {  // the last link has no child: its force's moment is an exact zero
+      moment = moment + Cross(Vector3<Scalar>(kin.origin[i + 1] - kin.origin[i]), child_force);
+    }
     tau[i] = Dot(kin.axis(i), moment);
     child_force = force;
     child_moment = moment;

@@ -18,7 +18,8 @@ Scalar Dot(const Vector3<Scalar>& a, const Vector3<Scalar>& b) {
 }
 
 template <typename Scalar>
-Vector3<Scalar> Cross(const Vector3<Scalar>& a, const Vector3<Scalar>& b) {
+[[gnu::always_inline]] inline Vector3<Scalar> Cross(const Vector3<Scalar>& a,
+                                                    const Vector3<Scalar>& b) {
   return Vector3<Scalar>(DifferenceOfProducts(a[1], b[2], a[2], b[1]),
                          DifferenceOfProducts(a[2], b[0], a[0], b[2]),
                          DifferenceOfProducts(a[0], b[1], a[1], b[0]));
