@@ -10,6 +10,7 @@
 #include <functional>
 #include <limits>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "exo/core/scalar.hpp"
@@ -35,6 +36,11 @@ double WorstExcess(double lo, double hi, int n, const std::function<Q(Q)>& fixed
 }
 
 }  // namespace
+
+// Trivial, as a double's: Eigen fills a matrix of Fixed without zeroing it first. Value
+// initialisation still gives zero.
+static_assert(std::is_trivially_default_constructible_v<Q>);
+static_assert(Q{}.raw() == 0);
 
 TEST_CASE("fixed: conversions round to nearest and saturate", "[unit][core][fixed]") {
   CHECK(Q(1.5).raw() == 3 << 19);

@@ -122,8 +122,8 @@ class Fixed {
   // the last bit shifted out (the rounding) through the carry, LSRS and ADC; the high word decides
   // whether that is the result: for it in [-2^(F-1), 2^(F-1) - 1), a b 2^-F + 1/2 lies inside
   // [-2^31, 2^31 - 2^(32-F) + 1], which 32 bits hold. Any other high word (a product within
-  // 2^(31-F) of the range's ends or outside it) takes the exact 64-bit rounding and saturation.
-  // Five instructions and a branch where the C form took eight.
+  // 2^(32-2F) of the top of the range, or outside it) takes the exact 64-bit rounding and
+  // saturation. Five instructions and a branch where the C form took eight.
   Fixed& operator*=(Fixed b) {
 #if defined(__arm__) && defined(__ARM_ARCH_ISA_THUMB) && __ARM_ARCH_ISA_THUMB >= 2
     std::uint32_t low = 0;
