@@ -54,7 +54,7 @@ class MeanSide {
 // computing it (a 64-bit division is a library call of about 70 instructions on a Cortex-M3). For
 // an integer c and n >= 0, q = floor(n / d): c > q iff c d >= n + 1, c < q iff c d <= n - d; for
 // n < 0, q = ceil(n / d): c > q iff c d >= n + d, c < q iff c d <= n - 1. The division saturates
-// only for |mean| >= 2^(31 - F), and the means here are within half an LSB of the centres' range
+// only for |mean| >= 2^(31 - F), and the means here are within 1/2 of the centres' range
 // (the box, below 2^(30 - F)): the same answers, bit for bit. |c d| < 2^62, |n| < 2^(31 + F).
 template <int F>
 class MeanSide<Fixed<F>> {
