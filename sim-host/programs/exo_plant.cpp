@@ -52,6 +52,10 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--idle-ms", idle_ms, "Stop after this long without frames")
       ->check(CLI::Range(10, 600000));
+  std::string ready_path;
+  app.add_option("--ready-file", ready_path,
+                 "Create this file once the buses are open and the plant is listening (scripts "
+                 "wait for it instead of guessing how long a slow host takes to start a process)");
   app.add_option("--substeps", substeps, "RK4 steps per control period")
       ->check(CLI::Range(1, 1000));
   std::vector<std::string> fault_settings;
@@ -190,6 +194,14 @@ int main(int argc, char** argv) {
   std::printf("exo-plant: %s on %s, %s\n", scenario.name.c_str(), (serial ? slcan0 : bus0).c_str(),
               (serial ? slcan1 : bus1).c_str());
   std::fflush(stdout);
+  if (!ready_path.empty()) {
+    std::FILE* ready = std::fopen(ready_path.c_str(), "w");
+    if (ready == nullptr) {
+      std::fprintf(stderr, "exo-plant: cannot write %s\n", ready_path.c_str());
+      return 1;
+    }
+    std::fclose(ready);
+  }
   // Frames are handled in the order they were sent across both buses. Reading bus 0, bus 1, then
   // bus 0 again and finding it empty leaves nothing unread that was sent before what was read
   // (vcan queues a frame to every reader before the sender's write returns; QEMU writes a UART's

@@ -3,7 +3,9 @@
 // buses and the host's monotonic clock; this file is the composition root.
 //   exo-fw [--controller afitsmc] [--bus0 vcan0] [--bus1 vcan1] [--rate 1000]
 //          [--mode lockstep|realtime] [--duration 10]
-// lockstep: the next tick starts as soon as the last one is done (plant time = SYNC count x dt).
+// lockstep: the next tick starts as soon as the last one is done (plant time = SYNC count x dt);
+//           every reply is waited for (--reply-timeout-us, default 1 s) and one missing is a fault,
+//           so a lockstep run gives the same bytes on any host, however slow or loaded.
 // realtime: SYNC paced by an absolute-deadline timer; period jitter and deadline misses reported.
 // SIGINT/SIGTERM end the run with zero torque and the exit frame sent to every actuator first.
 // In fault the safe stop repeats every tick; after --fault-linger-ticks of it the run ends.
@@ -127,6 +129,13 @@ int main(int argc, char** argv) {
   // A lockstep tick waits for a slow peer by design: its duration is not an overrun.
   config.device.limits.overrun_ticks =
       max_overruns >= 0 ? max_overruns : (mode == "lockstep" ? 0 : 3);
+  if (mode == "lockstep") {
+    // Every reply is waited for, up to the reply timeout: one that still has not come is a dead
+    // peer, not a tick to ride through. A tick that rode through would make the run's output
+    // depend on how fast the host is (docs/protocol.md, "Lockstep").
+    config.device.limits.reply_misses = 1;
+    config.device.limits.sensor_misses = 1;
+  }
   static auto loop = std::make_unique<exo::app::ControlLoop<double>>(
       std::array<exo::hal::CanBus*, 2>{&buses[0], &buses[1]}, &clock);
   if (loop->Configure(config, kind, exo::model::MakeExoChain<double>(), {}) != exo::Status::kOk) {
