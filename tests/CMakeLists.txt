@@ -101,7 +101,14 @@ exo_add_unit_test(device_limits_test SOURCES unit/study/device_limits_test.cpp L
 target_compile_definitions(device_limits_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 target_compile_definitions(scenario_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 
-# Host-in-the-loop: exo-fw and exo-plant over vcan (natively, or inside user-mode Linux).
+# Host-in-the-loop: exo-fw and exo-plant over vcan, on the runner scripts/vcan-run chooses
+# (native vcan, a KVM or TCG virtual machine, user-mode Linux; docs/protocol.md).
+add_test(NAME vcan-run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan/vcan_run_test)
+set_tests_properties(vcan-run PROPERTIES LABELS hil TIMEOUT 600 RUN_SERIAL ON
+  PASS_REGULAR_EXPRESSION "vcan-run-test: 10 passed, 0 failed")
+add_test(NAME lockstep-tcg COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan/lockstep_tcg_test ${CMAKE_BINARY_DIR})
+set_tests_properties(lockstep-tcg PROPERTIES LABELS hil TIMEOUT 900 RUN_SERIAL ON
+  PASS_REGULAR_EXPRESSION "lockstep-tcg: 4 passed, 0 failed")
 add_test(NAME fault-vcan COMMAND ${PROJECT_SOURCE_DIR}/scripts/fault-vcan ${CMAKE_BINARY_DIR})
 set_tests_properties(fault-vcan PROPERTIES LABELS "fault;hil" TIMEOUT 600 RUN_SERIAL ON
   PASS_REGULAR_EXPRESSION "fault-vcan: 7 passed, 0 failed")
