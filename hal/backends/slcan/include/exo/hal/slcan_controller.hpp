@@ -85,9 +85,13 @@ class SlcanController final : public CanController {
   };
 
   // Writes bytes while the UART takes them; true if a line finished. The transmit interrupt is on
-  // while lines wait.
+  // while lines wait, and it is switched on before the first write: the CMSDK UART raises it only
+  // on the buffer's full-to-empty edge while it is enabled, so a byte that left between the write
+  // and a later enable would raise none, and the lines would wait for an interrupt that never
+  // comes (the bus silent, the safe stop included).
   bool Shift() {
     bool freed = false;
+    if (busy_ > 0) uart_->SetTxInterrupt(true);
     // Bounded: at most every byte of every line.
     for (int guard = 0; guard < kLines * kSlcanMaxLine && busy_ > 0; ++guard) {
       Line& line = lines_[static_cast<std::size_t>(head_)];
@@ -101,7 +105,7 @@ class SlcanController final : public CanController {
         freed = true;
       }
     }
-    uart_->SetTxInterrupt(busy_ > 0);
+    if (busy_ == 0) uart_->SetTxInterrupt(false);
     return freed;
   }
 
