@@ -209,9 +209,93 @@ TEST_CASE("MCU backend: bus-off drops the queued frames and counts them", "[unit
     REQUIRE(h.sender().Send(MakeFrame(0x600, 1, static_cast<std::uint8_t>(k))) == Status::kOk);
   }
   REQUIRE(h.node_a().tx_queued() == 5);
-  h.node_a().OnBusOffIsr();
-  CHECK(h.node_a().tx_queued() == 0);
+  h.node_a().OnBusOffIsr();  // the handler only flags it: the backend's next call drops
   CHECK(h.sender().Send(MakeFrame(0x600, 1)) == Status::kBusOff);
-  CHECK(h.sender().counters().tx_dropped == 5);
+  CHECK(h.node_a().tx_queued() == 0);
+  CHECK(h.sender().counters().tx_dropped == 5);  // the mailboxes' three had left (FIFO order)
   CHECK(h.sender().Flush(h.NowMicros() + 1000) == Status::kBusOff);
+}
+
+TEST_CASE(
+    "MCU backend: frames to each motor arrive in the order sent, on a controller that "
+    "sends its mailboxes by ID priority unless asked for FIFO order",
+    "[unit][can][hal]") {
+  const bool fifo_capable = GENERATE(true, false);
+  INFO((fifo_capable ? "FIFO mode on request (bxCAN TXFP = 1)" : "ID priority only"));
+  exo::hal::testing::McuHarness h;
+  h.controller_a().SetFifoCapable(fifo_capable);
+  // Five rounds to motors 3, 2, 1 (the highest ID first: the worst case for ID priority), each
+  // frame numbered by its round: 15 frames, what one mailbox and the queue hold.
+  constexpr int kRounds = 5;
+  for (int round = 0; round < kRounds; ++round) {
+    for (std::uint32_t id = 3; id >= 1; --id) {
+      REQUIRE(h.sender().Send(MakeFrame(id, 1, static_cast<std::uint8_t>(round))) == Status::kOk);
+    }
+  }
+  std::array<int, 4> last_round{-1, -1, -1, -1};
+  int overtaken = 0;
+  int received = 0;
+  CanFrame got;
+  while (received < 3 * kRounds &&
+         h.receiver().Receive(&got, h.NowMicros() + 10000) == Status::kOk) {
+    REQUIRE(got.id >= 1);
+    REQUIRE(got.id <= 3);
+    overtaken += got.data[0] <= last_round[got.id] ? 1 : 0;
+    last_round[got.id] = got.data[0];
+    ++received;
+  }
+  CHECK(received == 3 * kRounds);
+  CHECK(overtaken == 0);
+  CHECK(h.sender().Flush(h.NowMicros() + 10000) == Status::kOk);
+  CHECK(h.node_a().tx_queued() == 0);
+}
+
+TEST_CASE(
+    "MCU backend: a bus-off at the worst instant loses no frame silently and leaves the "
+    "queue consistent",
+    "[unit][can][hal]") {
+  using At = exo::hal::testing::FakeCanController::BusOffAt;
+  const At at = GENERATE(At::kBeforeMask, At::kInTransmit, At::kInTransmitPreempting);
+  const int nth = GENERATE(1, 2, 3);
+  const bool fifo_capable = GENERATE(true, false);
+  INFO("bus-off " << (at == At::kBeforeMask   ? "just before the loop's mask"
+                      : at == At::kInTransmit ? "in a masked Transmit, pending"
+                                              : "in a Transmit, preempting")
+                  << ", Transmit call " << nth << (fifo_capable ? ", FIFO" : ", ID priority"));
+  exo::hal::testing::McuHarness h;
+  h.controller_a().SetFifoCapable(fifo_capable);
+  int accepted = 0;
+  for (int k = 0; k < 5; ++k) {  // the mailboxes busy, frames in the queue
+    REQUIRE(h.sender().Send(MakeFrame(0x10 + static_cast<std::uint32_t>(k % 3), 1,
+                                      static_cast<std::uint8_t>(k))) == Status::kOk);
+    ++accepted;
+  }
+  h.controller_a().ArmBusOff(at, nth);
+  for (int k = 5; k < 12; ++k) {
+    const Status status = h.sender().Send(
+        MakeFrame(0x10 + static_cast<std::uint32_t>(k % 3), 1, static_cast<std::uint8_t>(k)));
+    REQUIRE((status == Status::kOk || status == Status::kBusOff));
+    accepted += status == Status::kOk ? 1 : 0;
+  }
+  // The loop waits for the stop frames: the wire's completions run, and the bus-off comes.
+  const Status flushed = h.sender().Flush(h.NowMicros() + 2000);
+  CHECK(flushed == Status::kBusOff);
+  CHECK(h.node_a().bus_off());
+  // Consistent: nothing queued, no mailbox that would leave after the recovery.
+  CHECK(h.node_a().tx_queued() == 0);
+  CHECK(h.controller_a().TransmitIdle());
+  // Counted: every frame Send took either reached the peer or is in tx_dropped.
+  CanFrame got;
+  int received = 0;
+  while (received < 64 && h.receiver().Receive(&got, 0) == Status::kOk) ++received;
+  CHECK(accepted == received + static_cast<int>(h.sender().counters().tx_dropped));
+  // After the recovery, no stale frame: the first one to leave is the first one sent.
+  h.controller_a().SetDown(false);
+  h.node_a().OnBusRecoveredIsr();
+  REQUIRE(h.sender().Send(MakeFrame(0x7, 1, 0xEE)) == Status::kOk);
+  CHECK(h.sender().Flush(h.NowMicros() + 2000) == Status::kOk);
+  REQUIRE(h.receiver().Receive(&got, h.NowMicros() + 2000) == Status::kOk);
+  CHECK(got.id == 0x7);
+  CHECK(h.receiver().Receive(&got, h.NowMicros() + 200) == Status::kTimeout);
+  CHECK(h.node_a().tx_queued() == 0);
 }

@@ -65,6 +65,10 @@ class SlcanController final : public CanController {
     return Status::kOk;
   }
   bool TransmitIdle() const override { return busy_ == 0 && uart_->TxDone(); }
+  // The lines leave in the order they were filled: a ring on one UART.
+  bool RequestFifoTransmitOrder() override { return true; }
+  // Never called: a serial line has no bus-off.
+  int AbortPendingTransmissions() override { return 0; }
   Status ConfigureFilters(const CanFilter* filters, int count) override {
     for (int i = 0; i < count; ++i) filters_[static_cast<std::size_t>(i)] = filters[i];
     filter_count_ = count;

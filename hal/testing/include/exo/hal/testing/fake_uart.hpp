@@ -78,9 +78,9 @@ class FakeUart {
  public:
   // When a byte written to the transmit buffer leaves it.
   enum class Drain {
-    kInWait,                  // after a byte time, in the core's sleep
-    kOnWrite,                 // at once, inside the data register write
-    kBeforeInterruptEnable,   // at the next transmit-interrupt enable, just before it takes effect
+    kInWait,                 // after a byte time, in the core's sleep
+    kOnWrite,                // at once, inside the data register write
+    kBeforeInterruptEnable,  // at the next transmit-interrupt enable, just before it takes effect
   };
   static constexpr int kTxIrq = 1;
   static constexpr int kRxIrq = 0;
@@ -133,8 +133,8 @@ class FakeUart {
   // The full-to-empty edge: the interrupt only if it is enabled now.
   void TransmitByte() {
     if (!tx_full_) return;
-    if (wire_length_ < kWireCapacity) wire_[static_cast<std::size_t>(wire_length_++)] =
-        static_cast<char>(tx_register_);
+    if (wire_length_ < kWireCapacity)
+      wire_[static_cast<std::size_t>(wire_length_++)] = static_cast<char>(tx_register_);
     tx_full_ = false;
     if (tx_interrupt_ && nvic_ != nullptr) nvic_->Raise(kTxIrq);
   }
