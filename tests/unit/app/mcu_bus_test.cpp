@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The firmware's traffic on the MCU backend behind a peripheral with three transmit mailboxes:
 // the safe stop's frames all reach every actuator, also behind a full transmit queue, and a bus
-// that stays off gets its recovery from the loop after the hold-off, and only then.
+// that stays off gets its recovery from the loop after the hold-off, and only then; a bus-off in
+// the middle of the safe stop's sends strands no frame in the queue or a mailbox, uncounted.
 #include <catch2/catch.hpp>
 
 #include "exo/app/bus_schedule.hpp"
@@ -111,4 +112,28 @@ TEST_CASE("the loop starts bus-off recovery after its hold-off, and again while 
   CHECK(loop.Configure(config, exo::control::ControllerKind::kGravity,
                        exo::model::MakeExoChain<double>().Cast<float>(),
                        {}) == Status::kInvalidArgument);
+}
+
+TEST_CASE("a bus-off inside the safe stop's masked sends leaves the transmit queue consistent",
+          "[unit][app][can]") {
+  using At = exo::hal::testing::FakeCanController::BusOffAt;
+  const At at = GENERATE(At::kBeforeMask, At::kInTransmit, At::kInTransmitPreempting);
+  const int nth = GENERATE(1, 2, 3, 4);
+  INFO("bus-off " << (at == At::kBeforeMask   ? "just before a mask"
+                      : at == At::kInTransmit ? "in a masked Transmit, pending"
+                                              : "in a Transmit, preempting")
+                  << ", Transmit call " << nth);
+  TwoBuses buses;
+  exo::app::BusSchedule<float> schedule(buses.firmware_side(), &buses.clock);
+  REQUIRE(schedule.Configure(exo::drivers::BusLayout{}, 300) == Status::kOk);
+  buses.bus0.controller_a().ArmBusOff(at, nth);
+  schedule.SafeStop(true);
+  exo::hal::McuCanBus<16>& bus0 = buses.bus0.node_a();
+  CHECK(bus0.bus_off());
+  CHECK(bus0.tx_queued() == 0);
+  CHECK(buses.bus0.controller_a().TransmitIdle());  // nothing left to leave after a recovery
+  // Every stop frame bus 0 took either reached the actuators or is counted as dropped.
+  const auto arrived = Arrived(buses.bus0);
+  CHECK(bus0.counters().tx_frames == arrived.size() + bus0.counters().tx_dropped);
+  CHECK(Arrived(buses.bus1) == StopFrames({4, 5}));  // the other bus is untouched
 }
