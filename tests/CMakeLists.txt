@@ -98,6 +98,8 @@ target_compile_definitions(closed_loop_fixed_test PRIVATE EXO_SCENARIO_DIR="${PR
 exo_add_unit_test(wearable_afitsmc_test SOURCES unit/study/wearable_afitsmc_test.cpp LIBRARIES exo_study)
 target_compile_definitions(wearable_afitsmc_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 exo_add_unit_test(device_limits_test SOURCES unit/study/device_limits_test.cpp LIBRARIES exo_study)
+exo_add_unit_test(transparency_test SOURCES unit/study/transparency_test.cpp LIBRARIES exo_study)
+target_compile_definitions(transparency_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 target_compile_definitions(device_limits_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 target_compile_definitions(scenario_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 

@@ -16,6 +16,11 @@
 //       case I of a sweep in full, as `run` writes it
 //   exo-study merge --out DIR SHARD...
 //       checks the shards, writes DIR/cases.jsonl, DIR/summary.md and plots
+//   exo-study transparency --controller NAME --scenario FILE --out DIR [--no-references]
+//       [--amplitude N] [--no-linearity] [--no-breakaway]
+//       (or --sweep FILE --case I for a sweep case's pose)
+//       apparent mass, damping, stiffness, breakaway force per axis at the scenario's pose;
+//       DIR/transparency.json, DIR/transparency.md, DIR/bode.png (against unpowered and gravity)
 //   exo-study tune (--scenario FILE | --sweep FILE [--objective STAT:METRIC]) --controller NAME
 //       the fairness tuner alone; prints the tuned gains
 // Exit status 0 on success, 2 on bad usage or a bad scenario file, 1 if a run fails.
@@ -34,6 +39,7 @@
 #include "paper.hpp"
 #include "report.hpp"
 #include "sweep.hpp"
+#include "transparency.hpp"
 #include "tuner.hpp"
 
 namespace {
@@ -165,6 +171,50 @@ int Compare(const std::string& a, const std::string& b, double tolerance, long f
   return ok ? 0 : 1;
 }
 
+// The transparency benchmark: the controller, and unless told otherwise the unpowered device and
+// gravity compensation as the references of the Bode plots and the table.
+int Transparency(const exo::study::Scenario& scenario, const std::string& controller,
+                 const std::string& out, const exo::study::TransparencyOptions& options,
+                 bool references) {
+  exo::study::TransparencySubject subject;
+  try {
+    subject = exo::study::ParseSubject(controller);
+  } catch (const std::invalid_argument& error) {
+    throw UsageError(std::string("--controller: ") + error.what());
+  }
+  std::filesystem::create_directories(out);
+  std::vector<exo::study::TransparencyResult> results;
+  results.push_back(exo::study::MeasureTransparency(scenario, subject, options));
+  exo::study::WriteTransparencyJson(out + "/transparency.json", results[0], options);
+  if (references) {
+    exo::study::TransparencyOptions quick = options;
+    quick.check_linearity = false;
+    for (const char* name : {"unpowered", "gravity"}) {
+      if (controller != name) {
+        results.push_back(
+            exo::study::MeasureTransparency(scenario, exo::study::ParseSubject(name), quick));
+      }
+    }
+  }
+  exo::study::WriteTransparencyTable(out + "/transparency.md", results);
+  const bool plotted = exo::study::WriteBodePlots(out, results);
+  const exo::study::TransparencyResult& r = results[0];
+  for (int a = 0; a < 3; ++a) {
+    const auto& x = r.axes[a];
+    std::printf(
+        "transparency: %s %s axis %c: mass %.4g kg (model %.4g, 2x amplitude %.4g), damping %.4g "
+        "N s/m, stiffness %.4g N/m, breakaway %.3g N, coherence min %.4f\n",
+        scenario.name.c_str(), controller.c_str(), "xyz"[a], x.apparent_mass_kg, r.model_mass(a, a),
+        x.mass_2x_kg, x.damping_nsm, x.stiffness_nm, x.breakaway_n, x.coherence_min);
+  }
+  std::printf("transparency: %s (line amplitude %.3g N, peak %.3g N), %.2f s%s%s\n",
+              r.linear ? "linear" : "NOT LINEAR within the tolerance", r.amplitude_n, r.peak_n,
+              r.seconds, r.faulted ? ", tripped: " : "", r.faulted ? r.fault.c_str() : "");
+  std::printf("transparency: wrote %s/transparency.json, %s/transparency.md%s\n", out.c_str(),
+              out.c_str(), plotted ? ", bode.png" : " (no plots: gnuplot not found)");
+  return r.faulted ? 1 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -287,8 +337,54 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 256));
   tune->add_option("--controller", controller, "Controller name")->required();
   tune->add_option("--budget", budget, "Evaluations")->check(CLI::Range(1, 10000));
+  exo::study::TransparencyOptions transparency_options;
+  std::string transparency_sweep;
+  long transparency_case = -1;
+  bool no_references = false, no_linearity = false, no_breakaway = false;
+  CLI::App* transparency = app.add_subcommand(
+      "transparency", "Apparent mass, damping, stiffness and breakaway force at the cuff");
+  CLI::Option* transparency_scenario =
+      transparency->add_option("--scenario", scenario, "Scenario file (TOML): its pose");
+  CLI::Option* transparency_sweep_option =
+      transparency->add_option("--sweep", transparency_sweep, "Sweep file (TOML), with --case");
+  transparency_scenario->excludes(transparency_sweep_option);
+  transparency->add_option("--case", transparency_case, "The sweep's case")
+      ->needs(transparency_sweep_option)
+      ->check(CLI::Range(0L, 9999999L));
+  transparency
+      ->add_option("--controller", controller,
+                   "A firmware controller, unpowered, or host-gravity (the truth G(q) on the "
+                   "plant)")
+      ->required();
+  transparency->add_option("--out", out, "Output directory")->required();
+  transparency
+      ->add_option("--amplitude", transparency_options.amplitude_n,
+                   "Amplitude of each multisine line [N]")
+      ->check(CLI::Range(1e-4, 10.0));
+  transparency->add_flag("--no-references", no_references,
+                         "Skip the unpowered and gravity references");
+  transparency->add_flag("--no-linearity", no_linearity, "Skip the second-amplitude check");
+  transparency->add_flag("--no-breakaway", no_breakaway, "Skip the breakaway ramps");
   try {
     app.parse(argc, argv);
+    if (transparency->parsed()) {
+      transparency_options.check_linearity = !no_linearity;
+      transparency_options.breakaway = !no_breakaway;
+      if (!transparency_sweep.empty()) {
+        if (transparency_case < 0) throw UsageError("--sweep needs --case");
+        const exo::study::Sweep file = exo::study::LoadSweep(transparency_sweep);
+        if (static_cast<std::size_t>(transparency_case) >= file.count) {
+          throw UsageError("--case " + std::to_string(transparency_case) + ": the sweep has " +
+                           std::to_string(file.count) + " cases");
+        }
+        return Transparency(
+            exo::study::MakeCase(file, static_cast<std::size_t>(transparency_case)).scenario,
+            controller, out, transparency_options, !no_references);
+      }
+      if (scenario.empty()) throw UsageError("transparency needs --scenario or --sweep");
+      return Transparency(exo::study::LoadScenario(scenario), controller, out, transparency_options,
+                          !no_references);
+    }
     if (run->parsed()) {
       exo::study::Scenario file = exo::study::LoadScenario(scenario);
       if (run_duration_s > 0) file.duration_s = run_duration_s;
