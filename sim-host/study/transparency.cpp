@@ -131,7 +131,8 @@ Eigen::Matrix<Complex, 3, 3> ImpedanceMatrix(const std::vector<std::vector<Spect
 Eigen::Matrix3d CartesianMass(const plant::PlantParams<5>& plant,
                               const Eigen::Matrix<double, 5, 1>& q) {
   const auto kin = model::ComputeKinematics(plant.chain, q);
-  Eigen::Matrix<double, 5, 5> mass = model::MassMatrix(kin, model::ComputeComposites(plant.chain, kin));
+  Eigen::Matrix<double, 5, 5> mass =
+      model::MassMatrix(kin, model::ComputeComposites(plant.chain, kin));
   mass.diagonal() += plant.armature_kgm2;
   const Eigen::Matrix<double, 3, 5> j = model::ToolJacobian(kin);
   return (j * mass.inverse() * j.transpose()).inverse();
@@ -235,7 +236,8 @@ Record RunTerms(const Scenario& scenario, const TransparencySubject& subject,
   Scenario s = scenario;
   s.force = terms;
   s.force_period_s = 0;
-  return RunHost(scenario, subject, [&s](double t) { return s.VoluntaryForce(t); }, duration_s);
+  return RunHost(
+      scenario, subject, [&s](double t) { return s.VoluntaryForce(t); }, duration_s);
 }
 
 std::vector<ForceTerm> MultisineTerms(const Multisine& m, int axis) {
@@ -478,10 +480,10 @@ void WriteTransparencyTable(const std::string& path, const std::vector<Transpare
       } else {
         std::snprintf(breakaway, sizeof breakaway, "not reached");
       }
-      std::snprintf(line, sizeof line, "| %s%s | %s | %.3g | %.3g | %.3g | %.3g | %s | %.3f | %.3g |\n",
-                    r.subject.c_str(), r.faulted ? " (tripped)" : "", kAxisNames[a],
-                    x.apparent_mass_kg, r.model_mass(a, a), x.damping_nsm, x.stiffness_nm,
-                    breakaway, x.coherence_min, at1);
+      std::snprintf(
+          line, sizeof line, "| %s%s | %s | %.3g | %.3g | %.3g | %.3g | %s | %.3f | %.3g |\n",
+          r.subject.c_str(), r.faulted ? " (tripped)" : "", kAxisNames[a], x.apparent_mass_kg,
+          r.model_mass(a, a), x.damping_nsm, x.stiffness_nm, breakaway, x.coherence_min, at1);
       out << line;
     }
   }

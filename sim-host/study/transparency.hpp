@@ -29,9 +29,9 @@ using Complex = std::complex<double>;
 // period's DFT needs no window and a record of whole periods has no leakage.
 struct Multisine {
   double period_s = 5;
-  double amplitude_n = 0.1;  // of each line [N]
-  std::vector<int> harmonics;          // f_i = harmonics[i] / period_s
-  std::vector<double> phase_rad;       // random, from the seed
+  double amplitude_n = 0.1;       // of each line [N]
+  std::vector<int> harmonics;     // f_i = harmonics[i] / period_s
+  std::vector<double> phase_rad;  // random, from the seed
   double FrequencyHz(std::size_t i) const { return harmonics[i] / period_s; }
   double Value(double t_s) const;
   double Peak() const;  // max |Value| over one period, sampled [N]
@@ -74,7 +74,8 @@ Eigen::Matrix<Complex, 3, 3> ImpedanceMatrix(const std::vector<std::vector<Spect
 
 // The Cartesian mass at the cuff, (J (M + A)^-1 J^T)^-1, of the plant's chain at q with the
 // actuators' armature A [kg].
-Eigen::Matrix3d CartesianMass(const plant::PlantParams<5>& plant, const Eigen::Matrix<double, 5, 1>& q);
+Eigen::Matrix3d CartesianMass(const plant::PlantParams<5>& plant,
+                              const Eigen::Matrix<double, 5, 1>& q);
 
 // What pushes the device. A firmware controller over the closed loop (RunInProcess), or a law on
 // the truth plant directly: `unpowered` (zero torque, the plant's gravity off: the unpowered
@@ -96,8 +97,8 @@ struct TransparencyOptions {
   double period_s = 5;
   int periods = 3;  // averaged
   double settle_s = 2;
-  double amplitude_n = 0.1;        // of each line [N]; the linearity check runs at twice this
-  bool check_linearity = true;     // also at 2 x amplitude_n
+  double amplitude_n = 0.1;     // of each line [N]; the linearity check runs at twice this
+  bool check_linearity = true;  // also at 2 x amplitude_n
   double fit_low_hz = 0.5, fit_high_hz = 5;
   double linearity_tolerance = 0.1;  // relative agreement of the fitted mass and damping
   bool breakaway = true;
@@ -125,10 +126,10 @@ struct TransparencyResult {
   std::string subject, scenario;
   std::array<AxisTransparency, 3> axes;
   Eigen::Matrix3d model_mass = Eigen::Matrix3d::Zero();  // CartesianMass at the pose
-  bool linear = true;       // every axis's 2x fit within linearity_tolerance
-  bool faulted = false;     // a firmware run tripped
-  std::string fault;        // its cause
-  double seconds = 0;       // wall time
+  bool linear = true;    // every axis's 2x fit within linearity_tolerance
+  bool faulted = false;  // a firmware run tripped
+  std::string fault;     // its cause
+  double seconds = 0;    // wall time
   double amplitude_n = 0, peak_n = 0;
 };
 

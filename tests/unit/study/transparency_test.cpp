@@ -86,9 +86,9 @@ TEST_CASE("transparency estimator: a known mass-spring-damper within 2 % and 2 d
   const Msd p;
   const auto f = exo::study::MakeMultisine(0.2, 20, 30, 5, 0.2, 32);
   std::vector<double> force, velocity;
-  // Noise on the force a tenth of the line amplitude: a single period is off by more than the
+  // Noise on the force half the line amplitude: a single period is off by more than the
   // tolerance at the lines where |Z| is small; the averaged H1 over 8 periods is not.
-  Simulate(p, f, 2 + 8 * 5, 0.02, &force, &velocity);
+  Simulate(p, f, 2 + 8 * 5, 0.1, &force, &velocity);
   std::vector<double> coherence;
   const std::vector<Complex> z = Estimate(f, force, velocity, 2, 8, &coherence);
   std::vector<double> f_hz;
@@ -161,8 +161,8 @@ TEST_CASE("transparency: the unpowered exoskeleton's apparent mass is the model'
   REQUIRE_FALSE(r.faulted);
   const Eigen::Matrix3d model = exo::study::CartesianMass(exo::study::MakePlantParams(s1), s1.q0);
   for (int a = 0; a < 3; ++a) {
-    INFO("axis " << a << ": measured " << r.axes[a].apparent_mass_kg << " kg, model "
-                 << model(a, a) << " kg, the axis's own ratio " << r.axes[a].siso_mass_kg);
+    INFO("axis " << a << ": measured " << r.axes[a].apparent_mass_kg << " kg, model " << model(a, a)
+                 << " kg, the axis's own ratio " << r.axes[a].siso_mass_kg);
     REQUIRE_THAT(r.axes[a].apparent_mass_kg, Catch::Matchers::WithinRel(model(a, a), 0.10));
   }
 }
@@ -182,4 +182,3 @@ TEST_CASE("transparency: a law that adds 1 kg of Cartesian mass is measured as a
     REQUIRE_THAT(added, Catch::Matchers::WithinAbs(1.0, 0.1));
   }
 }
-
