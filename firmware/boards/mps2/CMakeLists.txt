@@ -26,11 +26,20 @@ target_link_libraries(exo_board_scalar INTERFACE exo_core)
 # high-water mark measured in the loop (scripts/fil: 5.9 KiB on cm4f, 6.3 KiB on cm3, 7.4 KiB on
 # cm7, the law's kernels out of line with frames of their own) plus at least half again
 # (docs/performance.md); fil-case checks that a third stays unused.
-exo_add_image(exo-fw-mps2 SOURCES firmware_main.cpp
+exo_add_image(exo-fw-mps2 SOURCES firmware_main.cpp backstops.cpp fault_injection.cpp
   LIBRARIES exo_app exo_hal_mcu exo_hal_slcan exo_board_scalar STACK_BYTES 12288)
 add_test(NAME board-firmware-safe-state COMMAND exo-fw-mps2)
 set_tests_properties(board-firmware-safe-state PROPERTIES LABELS target TIMEOUT 300
   PASS_REGULAR_EXPRESSION "firmware: safe state reached")
+# The backstops (docs/safety.md): an injected hang, stack overflow and undefined instruction, each
+# caught with the stop frames on both buses' UARTs.
+foreach(injection hang stack fault)
+  add_test(NAME board-backstop-${injection}
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/target/backstop-case ${injection} ${EXO_BOARD}
+            $<TARGET_FILE:exo-fw-mps2> ${CMAKE_CURRENT_BINARY_DIR}/backstop/${injection})
+  set_tests_properties(board-backstop-${injection} PROPERTIES LABELS target TIMEOUT 120
+    PASS_REGULAR_EXPRESSION "backstop-case: passed")
+endforeach()
 
 # Firmware in the loop (label fil): the image in QEMU against exo-plant over SLCAN, compared with
 # the in-process loop of the board's scalar. Needs a host build's exo-plant and exo-study.

@@ -11,8 +11,13 @@
 //                  change of state, then the tick's cost in emulated instructions (work only:
 //                  the sleep waiting for the bus is left out) and the stack's high-water mark.
 //   run            real time at the 1 kHz period, forever (a board without a host).
+//   inject WHAT    a few real-time ticks, then an injected fault (fault_injection.hpp): the
+//                  backstops' tests (tests/target/backstop-case).
+// Every run starts with the stack guard on and reports its reset cause; after a backstop's reset
+// (watchdog, fault) the image does not run its command but stays in the safe state.
 #include <cstdint>
 
+#include "exo/boards/fault_injection.hpp"
 #include "exo/boards/mps2_firmware.hpp"
 #include "exo/target/cycle_counter.hpp"
 #include "exo/target/semihost.hpp"
@@ -103,7 +108,7 @@ int FirmwareInTheLoop(std::uint32_t ticks) {
     const std::uint64_t t0 = exo::target::CycleCounter::Ticks();
     const std::uint64_t slept0 = exo::boards::CortexMCore::slept_ticks();
     const std::uint32_t interrupts0 = g_firmware.uart_interrupts();
-    report = loop.Tick();
+    report = g_firmware.Tick();
     const std::uint64_t work = (exo::target::CycleCounter::Ticks() - t0) -
                                (exo::boards::CortexMCore::slept_ticks() - slept0);
     // The control ticks: start-up waits on each actuator in turn and is not a period's work.
@@ -159,6 +164,23 @@ int FirmwareInTheLoop(std::uint32_t ticks) {
   }
 }
 
+// After a backstop's reset: the stop frames again, and no control until power is cycled. A board
+// without a host (`run`) keeps sending them every 100 ms, the watchdog kicked; under QEMU the run
+// ends with status 6.
+int SafeStateAfterReset(bool forever) {
+  (void)exo::boards::SendStopFrames();
+  exo::target::Print("firmware: safe state after reset: stop frames sent, control stays off\n");
+  if (!forever) return 6;
+  exo::boards::CmsdkWatchdog watchdog;
+  watchdog.Start(1000000);
+  exo::boards::SysTickClock clock;
+  for (std::uint64_t next_us = clock.NowMicros();; next_us += 100000U) {
+    clock.SleepUntil(next_us);
+    watchdog.Kick();
+    (void)exo::boards::SendStopFrames();
+  }
+}
+
 // The decimal number at `text`, or 0.
 std::uint32_t ParseCount(const char* text) {
   std::uint32_t value = 0;
@@ -206,8 +228,19 @@ extern "C" void Irq8_Handler() {  // timer 0: a bus wait's deadline
 
 int main() {
   exo::target::CycleCounter::Start();
+  const exo::boards::ResetCause cause = exo::boards::TakeResetCause();
+  exo::target::Print("firmware: boot, reset cause ");
+  exo::target::Print(exo::boards::ResetCauseName(cause));
+  exo::target::Print("\n");
+  if (!exo::boards::EnableStackGuard()) {
+    exo::target::Print("firmware: no MPU for the stack guard\n");
+    return 1;
+  }
   static char line[256];
   const char* command = exo::target::CommandLine(line, sizeof line) > 0 ? Arguments(line) : "";
+  if (cause != exo::boards::ResetCause::kPowerOn) {
+    return SafeStateAfterReset(StartsWith(command, "run"));
+  }
   if (command[0] == '\0') {
     return SelfTest();
   }
@@ -223,6 +256,10 @@ int main() {
   if (StartsWith(command, "run")) {
     RealTime();
   }
-  exo::target::Print("firmware: unknown command line (expected none, 'fil TICKS' or 'run')\n");
+  if (StartsWith(command, "inject ")) {
+    return exo::boards::RunInjection(g_firmware, command + 7);
+  }
+  exo::target::Print(
+      "firmware: unknown command line (expected none, 'fil TICKS', 'run' or 'inject WHAT')\n");
   return 2;
 }

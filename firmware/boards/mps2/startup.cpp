@@ -20,6 +20,12 @@ void Reset_Handler();
 void SysTick_Handler();
 [[noreturn]] void ExoStartup();
 
+// The NMI (the watchdog's interrupt on MPS2) and HardFault: the firmware image's backstops
+// (backstops.cpp) replace these; a test image ends its run.
+void NMI_Handler() __attribute__((weak, alias("ExoDefaultFault")));
+void HardFault_Handler() __attribute__((weak, alias("ExoDefaultFault")));
+void ExoDefaultFault();  // never returns: it ends the run
+
 // External interrupts 0-31 (the MPS2 FPGA images' peripherals): an image defines the handlers of
 // the interrupts it enables; any other one that fires is a bug.
 void ExoUnexpectedIrq();  // never returns: it ends the run
@@ -90,6 +96,10 @@ extern "C" void ExoUnexpectedIrq() {
   UnexpectedInterrupt();
 }
 
+extern "C" void ExoDefaultFault() {
+  FaultHandler();
+}
+
 namespace exo::target {
 
 // Every word of the stack below the reset handler's frame holds the pattern until something
@@ -148,8 +158,8 @@ using Vector = void (*)();
 extern "C" __attribute__((section(".isr_vector"), used)) const Vector g_vector_table[16 + 32] = {
     reinterpret_cast<Vector>(&__stack_top),
     Reset_Handler,
-    FaultHandler,  // NMI
-    FaultHandler,  // HardFault
+    NMI_Handler,
+    HardFault_Handler,
     FaultHandler,  // MemManage
     FaultHandler,  // BusFault
     FaultHandler,  // UsageFault

@@ -4,16 +4,19 @@
 // bus 0, UART1 bus 1); and the control loop in the board's scalar (float on the Cortex-M4F,
 // double on the M7, Q11.20 on the M3) with the production controller and the device's bus layout
 // and limits. Everything is a member: the image's RAM is this object, in .bss. The image's
-// interrupt handlers call OnUartReceive/OnUartTransmit.
+// interrupt handlers call OnUartReceive/OnUartTransmit. Configure arms the backstops' stop frames
+// and starts the watchdog (backstops.hpp); every tick kicks it.
 #pragma once
 
 #include <array>
 #include <cstdint>
 
 #include "exo/app/control_loop.hpp"
+#include "exo/boards/backstops.hpp"
 #include "exo/boards/board_scalar.hpp"
 #include "exo/boards/cmsdk_timer.hpp"
 #include "exo/boards/cmsdk_uart.hpp"
+#include "exo/boards/cmsdk_watchdog.hpp"
 #include "exo/boards/interrupt_mask.hpp"
 #include "exo/boards/systick_clock.hpp"
 #include "exo/hal/mcu_can.hpp"
@@ -77,11 +80,13 @@ class Mps2Firmware {
         buses_{Bus(&transports_[0], &clock_), Bus(&transports_[1], &clock_)},
         loop_({&buses_[0], &buses_[1]}, &clock_) {}
 
-  // Configures the loop, then the transports, their filters and their interrupts.
+  // Configures the loop, then the transports, their filters and their interrupts; last the
+  // backstops: from here a tick must end within the watchdog's timeout.
   Status Configure(const app::LoopConfig& config) {
     const Status status = loop_.Configure(config, kProductionController,
                                           model::MakeExoChain<double>().Cast<BoardScalar>(), {});
     if (status != Status::kOk) return status;
+    ArmStopFrames(config.device.layout);
     for (int b = 0; b < app::kMaxBuses; ++b) {
       transports_[b].Attach(&buses_[b]);
       hal::CanFilter filters[drivers::BusLayout::kMaxReceiveFilters];
@@ -92,6 +97,7 @@ class Mps2Firmware {
       EnableIrq(CmsdkUart::TransmitIrq(b));
     }
     EnableIrq(CmsdkTimer::kTimer0Irq);
+    watchdog_.Start(WatchdogTimeoutUs(config));
     return Status::kOk;
   }
 
@@ -114,15 +120,21 @@ class Mps2Firmware {
   const Bus& bus(int b) const { return buses_[b]; }
   const Transport& transport(int b) const { return transports_[b]; }
 
+  // One control tick, the watchdog kicked first.
+  app::TickReport Tick() {
+    watchdog_.Kick();
+    return loop_.Tick();
+  }
   // One real-time period: the tick, then the wait for the next period's start [us].
   app::TickReport TickAndWait(std::uint64_t period_start_us) {
-    const app::TickReport report = loop_.Tick();
+    const app::TickReport report = Tick();
     clock_.SleepUntil(period_start_us + loop_.config().period_us);
     return report;
   }
 
  private:
   SysTickClock clock_;
+  CmsdkWatchdog watchdog_;
   std::array<CmsdkUart, app::kMaxBuses> uarts_;
   std::array<Transport, app::kMaxBuses> transports_;
   std::array<Bus, app::kMaxBuses> buses_;
