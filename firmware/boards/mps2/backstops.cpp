@@ -8,6 +8,7 @@
 
 #include "exo/boards/cmsdk_uart.hpp"
 #include "exo/hal/slcan_codec.hpp"
+#include "exo/target/cycle_counter.hpp"
 #include "exo/target/semihost.hpp"
 
 extern "C" {
@@ -27,12 +28,15 @@ struct StopText {
 };
 std::array<StopText, drivers::kMaxBuses> g_stop{};
 bool g_stop_armed = false;
+std::uint64_t g_last_kick_counts = 0;  // [SysTick counts]
+std::uint32_t g_watchdog_timeout_us = 0;
 
 void Append(StopText* out, const hal::CanFrame& frame) {
-  out->length += hal::EncodeSlcan(frame, out->text.data() + out->length,
-                                  kStopTextCapacity - out->length);
+  out->length +=
+      hal::EncodeSlcan(frame, out->text.data() + out->length, kStopTextCapacity - out->length);
 }
 
+// 0: written; 1: the transmit buffer stayed full for kUartSpinLimit polls.
 int WriteByte(CmsdkUart* uart, char byte) {
   for (int spin = 0; spin < kUartSpinLimit; ++spin) {
     if (uart->TryWrite(static_cast<std::uint8_t>(byte))) return 0;
@@ -104,9 +108,13 @@ int SendStopFrames() {
     CmsdkUart uart(CmsdkUart::BaseOf(b));
     uart.Enable();
     uart.SetTxInterrupt(false);
-    unsent += WriteByte(&uart, '\r');
     const int length = g_stop[b].length < kStopTextCapacity ? g_stop[b].length : kStopTextCapacity;
-    for (int i = 0; i < length; ++i) unsent += WriteByte(&uart, g_stop[b].text[i]);
+    // A UART that does not drain one byte is given up (the rest counted unsent): a dead one costs
+    // one spin limit, not one per byte.
+    int i = WriteByte(&uart, '\r') == 0 ? 0 : length;
+    for (; i < length && WriteByte(&uart, g_stop[b].text[i]) == 0; ++i) {
+    }
+    unsent += length - i;
   }
   return unsent;
 }
@@ -145,6 +153,17 @@ std::uint32_t WatchdogTimeoutUs(const app::LoopConfig& config) {
   return static_cast<std::uint32_t>(timeout_us < kMaxUs ? timeout_us : kMaxUs);
 }
 
+void StartWatchdog(std::uint32_t timeout_us) {
+  g_watchdog_timeout_us = timeout_us;
+  g_last_kick_counts = target::CycleCounter::Ticks();
+  CmsdkWatchdog().Start(timeout_us);
+}
+
+void KickWatchdog() {
+  CmsdkWatchdog().Kick();
+  g_last_kick_counts = target::CycleCounter::Ticks();
+}
+
 }  // namespace exo::boards
 
 // The handlers' C++ halves, entered on the fault stack.
@@ -169,7 +188,15 @@ extern "C" [[noreturn]] void ExoFaultStop(std::uint32_t sp_at_fault) {
 
 extern "C" [[noreturn]] void ExoWatchdogStop() {
   using exo::target::Print;
-  Print("firmware: watchdog expired: a tick did not end in time\n");
+  // SysTick wraps every 0.67 s and its handler cannot run while the hang masks interrupts;
+  // Ticks() counts one pending wrap, enough for a timeout below that.
+  const std::uint64_t since_kick =
+      exo::target::CycleCounter::Ticks() - exo::boards::g_last_kick_counts;
+  Print("firmware: watchdog expired: a tick did not end in time, ");
+  exo::target::PrintInt(static_cast<std::int64_t>(since_kick / 25U));
+  Print(" us after the last kick (timeout ");
+  exo::target::PrintInt(exo::boards::g_watchdog_timeout_us);
+  Print(" us)\n");
   const int unsent = exo::boards::SendStopFrames();
   Print(unsent == 0 ? "firmware: stop frames sent; reset\n"
                     : "firmware: stop frames NOT all sent; reset\n");

@@ -27,9 +27,21 @@ __attribute__((noinline)) std::uint32_t Descend(int depth) {
   return below + frame[0];
 }
 
+bool Is(const char* text, const char* word) {
+  int i = 0;
+  for (; i < 16 && word[i] != '\0'; ++i) {
+    if (text[i] != word[i]) return false;
+  }
+  return text[i] == '\0' || text[i] == ' ';
+}
+
 }  // namespace
 
 int RunInjection(Mps2Firmware& firmware, const char* what) {
+  if (!Is(what, "hang") && !Is(what, "stack") && !Is(what, "fault")) {
+    target::Print("inject: expected 'inject hang|stack|fault'\n");
+    return 2;
+  }
   if (firmware.Configure(RealTimeConfig()) != Status::kOk) {
     target::Print("inject: configuration refused\n");
     return 1;
@@ -43,13 +55,13 @@ int RunInjection(Mps2Firmware& firmware, const char* what) {
   target::Print("inject: ");
   target::Print(what);
   target::Print(" after 5 ticks\n");
-  if (what[0] == 'h') {
+  if (Is(what, "hang")) {
     // A loop that never ends with the interrupts masked: only the watchdog's NMI gets through.
     (void)MaskInterrupts();
     for (volatile std::uint32_t spin = 0;; spin = spin + 1U) {
     }
   }
-  if (what[0] == 's') {
+  if (Is(what, "stack")) {
     const int depth = static_cast<int>(2U * target::StackSizeBytes() / kFrameBytes) + 8;
     const std::uint32_t sum = Descend(depth);
     target::Print("inject: stack overflow not caught (");
@@ -57,13 +69,9 @@ int RunInjection(Mps2Firmware& firmware, const char* what) {
     target::Print(")\n");
     return 1;
   }
-  if (what[0] == 'f') {
-    asm volatile("udf #0" ::: "memory");  // an undefined instruction: UsageFault, escalated
-    target::Print("inject: undefined instruction not caught\n");
-    return 1;
-  }
-  target::Print("inject: expected 'inject hang|stack|fault'\n");
-  return 2;
+  asm volatile("udf #0" ::: "memory");  // an undefined instruction: UsageFault, escalated
+  target::Print("inject: undefined instruction not caught\n");
+  return 1;
 }
 
 }  // namespace exo::boards

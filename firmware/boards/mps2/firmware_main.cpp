@@ -171,12 +171,11 @@ int SafeStateAfterReset(bool forever) {
   (void)exo::boards::SendStopFrames();
   exo::target::Print("firmware: safe state after reset: stop frames sent, control stays off\n");
   if (!forever) return 6;
-  exo::boards::CmsdkWatchdog watchdog;
-  watchdog.Start(1000000);
+  exo::boards::StartWatchdog(1000000);
   exo::boards::SysTickClock clock;
   for (std::uint64_t next_us = clock.NowMicros();; next_us += 100000U) {
     clock.SleepUntil(next_us);
-    watchdog.Kick();
+    exo::boards::KickWatchdog();
     (void)exo::boards::SendStopFrames();
   }
 }

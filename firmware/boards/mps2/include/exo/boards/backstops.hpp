@@ -16,6 +16,7 @@
 #include <cstdint>
 
 #include "exo/app/control_loop.hpp"
+#include "exo/boards/cmsdk_watchdog.hpp"
 #include "exo/drivers/bus_layout.hpp"
 
 namespace exo::boards {
@@ -34,8 +35,9 @@ void RecordResetCause(ResetCause cause);
 // order) as SLCAN lines, one text per bus's UART.
 void ArmStopFrames(const drivers::BusLayout& layout);
 // Writes the armed lines (the default layout's if none were armed) to the UARTs by polling, each
-// UART's text after a '\r' that ends any line the driver left half sent. Bounded: each byte waits
-// at most kUartSpinLimit polls. Returns the number of bytes that could not be written (0: all).
+// UART's text after a '\r' that ends any line the driver left half sent. Bounded: a byte waits at
+// most kUartSpinLimit polls, and a UART that times out once is given up. Returns the number of
+// bytes that could not be written (0: all).
 int SendStopFrames();
 inline constexpr int kUartSpinLimit = 100000;
 
@@ -51,5 +53,9 @@ std::uint32_t StackGuardBytes();
 // with 300 us reply rounds; 32 s in lockstep (1 s rounds: the fil tick that waits on the host,
 // counted in emulated time under -icount, which the image's own reply deadlines bound).
 std::uint32_t WatchdogTimeoutUs(const app::LoopConfig& config);
+// The watchdog, started and kicked with the time of each kick kept, so that its NMI can report
+// how long the last tick had run [us].
+void StartWatchdog(std::uint32_t timeout_us);
+void KickWatchdog();
 
 }  // namespace exo::boards

@@ -16,7 +16,6 @@
 #include "exo/boards/board_scalar.hpp"
 #include "exo/boards/cmsdk_timer.hpp"
 #include "exo/boards/cmsdk_uart.hpp"
-#include "exo/boards/cmsdk_watchdog.hpp"
 #include "exo/boards/interrupt_mask.hpp"
 #include "exo/boards/systick_clock.hpp"
 #include "exo/hal/mcu_can.hpp"
@@ -97,7 +96,7 @@ class Mps2Firmware {
       EnableIrq(CmsdkUart::TransmitIrq(b));
     }
     EnableIrq(CmsdkTimer::kTimer0Irq);
-    watchdog_.Start(WatchdogTimeoutUs(config));
+    StartWatchdog(WatchdogTimeoutUs(config));
     return Status::kOk;
   }
 
@@ -122,7 +121,7 @@ class Mps2Firmware {
 
   // One control tick, the watchdog kicked first.
   app::TickReport Tick() {
-    watchdog_.Kick();
+    KickWatchdog();
     return loop_.Tick();
   }
   // One real-time period: the tick, then the wait for the next period's start [us].
@@ -134,7 +133,6 @@ class Mps2Firmware {
 
  private:
   SysTickClock clock_;
-  CmsdkWatchdog watchdog_;
   std::array<CmsdkUart, app::kMaxBuses> uarts_;
   std::array<Transport, app::kMaxBuses> transports_;
   std::array<Bus, app::kMaxBuses> buses_;
