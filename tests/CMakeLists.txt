@@ -128,6 +128,7 @@ exo_add_unit_test(slcan_controller_test SOURCES unit/hal/slcan_controller_test.c
 exo_add_unit_test(mcu_bus_test SOURCES unit/app/mcu_bus_test.cpp
   LIBRARIES exo_app exo_hal_testing exo_model)
 exo_add_unit_test(supervisor_test SOURCES unit/app/supervisor_test.cpp LIBRARIES exo_app)
+exo_add_unit_test(bus_schedule_test SOURCES unit/app/bus_schedule_test.cpp LIBRARIES exo_study)
 exo_add_unit_test(device_file_test SOURCES unit/app/device_file_test.cpp LIBRARIES exo_device_file)
 target_compile_definitions(device_file_test PRIVATE
   EXO_DEVICE_FILE="${PROJECT_SOURCE_DIR}/firmware/boards/host/device.toml")

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "exo/boards/device_file.hpp"
 
+#include <cstdint>
+#include <optional>
+
 #include "exo/boards/toml_reader.hpp"
 
 namespace exo::boards {
@@ -31,12 +34,30 @@ drivers::MitRanges Motor(const Reader& r, const toml::node& node, const std::str
   r.Fail(node.source(), "'" + key + "' must be \"ak80-9\" or \"ak60-6\"");
 }
 
+// An integer in [low, high].
+int IntegerIn(const Reader& r, const toml::node& node, const std::string& key, int low, int high,
+              const std::string& range) {
+  const std::optional<std::int64_t> v = Reader::Integer(node);
+  if (!v || *v < low || *v > high) {
+    r.Fail(node.source(), "'" + key + "' must be " + range);
+  }
+  return static_cast<int>(*v);
+}
+
 void ParseJoint(const Reader& r, const toml::table& t, int j, app::DeviceDescription* d) {
   const std::string at = "joint[" + std::to_string(j) + "].";
   r.OnlyKeys(t,
              {"motion", "motor", "hard_range_rad", "soft_range_rad", "velocity_limit_rad_s",
-              "stop_kd_nms_rad"},
+              "stop_kd_nms_rad", "bus", "can_id"},
              at);
+  drivers::MitActuator& actuator = d->layout.actuators[j];
+  if (const toml::node* v = t.get("bus")) {
+    actuator.bus = static_cast<std::uint8_t>(IntegerIn(r, *v, at + "bus", 0, 1, "0 or 1"));
+  }
+  if (const toml::node* v = t.get("can_id")) {
+    actuator.can_id =
+        static_cast<std::uint8_t>(IntegerIn(r, *v, at + "can_id", 1, 0x7F, "an integer in 1-127"));
+  }
   if (const toml::node* v = t.get("motion")) (void)r.String(*v, at + "motion");
   d->layout.actuators[j].ranges = Motor(r, r.Required(t, "motor", at), at + "motor");
   ReadRange(r, r.Required(t, "hard_range_rad", at), at + "hard_range_rad",
@@ -64,10 +85,14 @@ app::DeviceDescription ParseDevice(const std::string& text, const std::string& s
   } catch (const toml::parse_error& e) {
     r.Fail(e.source(), std::string(e.description()));
   }
-  r.OnlyKeys(root, {"name", "description", "joint", "walls", "limits", "safe_stop"}, "");
+  r.OnlyKeys(root, {"name", "description", "sensor_bus", "joint", "walls", "limits", "safe_stop"},
+             "");
   app::DeviceDescription d;
   if (const toml::node* v = root.get("name")) (void)r.String(*v, "name");
   if (const toml::node* v = root.get("description")) (void)r.String(*v, "description");
+  if (const toml::node* v = root.get("sensor_bus")) {
+    d.layout.sensor_bus = static_cast<std::uint8_t>(IntegerIn(r, *v, "sensor_bus", 0, 1, "0 or 1"));
+  }
   const toml::node& joints_node = r.Required(root, "joint", "");
   const toml::array& joints = r.Array(joints_node, "joint");
   if (joints.size() != static_cast<std::size_t>(app::kSupervisedJoints)) {
@@ -76,6 +101,16 @@ app::DeviceDescription ParseDevice(const std::string& text, const std::string& s
   }
   for (int j = 0; j < app::kSupervisedJoints; ++j) {
     ParseJoint(r, r.Table(*joints.get(static_cast<std::size_t>(j)), "joint"), j, &d);
+  }
+  const drivers::LayoutCheck layout = d.layout.Check();
+  if (layout.status != Status::kOk) {
+    const std::string joint =
+        layout.joint >= 0 ? "'joint[" + std::to_string(layout.joint) + "]' " : "the layout ";
+    const std::string other =
+        layout.other >= 0 ? " joint[" + std::to_string(layout.other) + "]" : "";
+    const toml::node& at =
+        layout.joint >= 0 ? *joints.get(static_cast<std::size_t>(layout.joint)) : joints_node;
+    r.Fail(at.source(), joint + layout.reason + other);
   }
   if (const toml::node* n = root.get("walls")) {
     const toml::table& t = r.Table(*n, "walls");

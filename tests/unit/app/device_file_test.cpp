@@ -22,9 +22,15 @@ std::string ErrorOf(const std::string& text) {
 
 // One [[joint]] table with the given hard and soft ranges and motor.
 std::string Joint(const std::string& hard = "[-1.0, 1.0]", const std::string& soft = "[-0.8, 0.8]",
-                  const std::string& motor = "ak80-9") {
+                  const std::string& motor = "ak80-9", const std::string& extra = "") {
   return "[[joint]]\nmotor = \"" + motor + "\"\nhard_range_rad = " + hard +
-         "\nsoft_range_rad = " + soft + "\nvelocity_limit_rad_s = 6.0\n";
+         "\nsoft_range_rad = " + soft + "\nvelocity_limit_rad_s = 6.0\n" + extra;
+}
+
+// A joint with the default ranges at `bus` and `can_id` (six lines).
+std::string JointAt(int bus, int can_id) {
+  return Joint("[-1.0, 1.0]", "[-0.8, 0.8]", "ak80-9",
+               "bus = " + std::to_string(bus) + "\ncan_id = " + std::to_string(can_id) + "\n");
 }
 
 std::string Joints(int n) {
@@ -70,6 +76,17 @@ TEST_CASE("a device file's motors set the torque limits; what it leaves out keep
   CHECK(d.torque_rate_limit_nm_s == DeviceDescription{}.torque_rate_limit_nm_s);
 }
 
+TEST_CASE("a device file may place the actuators and the sensor on the buses", "[unit][app]") {
+  const DeviceDescription d =
+      exo::boards::ParseDevice("sensor_bus = 0\n" + JointAt(1, 1) + JointAt(1, 2) + JointAt(1, 3) +
+                                   JointAt(0, 4) + JointAt(0, 5),
+                               "d.toml");
+  CHECK(d.layout.sensor_bus == 0);
+  CHECK(d.layout.actuators[0].bus == 1);
+  CHECK(d.layout.actuators[4].can_id == 5);
+  CHECK(d.layout.Valid());
+}
+
 TEST_CASE("bad device files are rejected with file, line and key", "[unit][app]") {
   struct Case {
     std::string text;
@@ -91,6 +108,17 @@ TEST_CASE("bad device files are rejected with file, line and key", "[unit][app]"
       {Joints(5) + "[safe_stop]\nhold_ticks = 5\n",
        "bad.toml:27: unknown key 'safe_stop.hold_ticks'"},
       {"[[joint]\n", "bad.toml:1:"},
+      // The bus layout: a (bus, ID) pair twice, an ID the sensor's frames use on its bus.
+      {JointAt(0, 1) + JointAt(0, 1) + JointAt(0, 3) + JointAt(1, 4) + JointAt(1, 5),
+       "bad.toml:8: 'joint[1]' has the same bus and CAN ID as joint[0]"},
+      {JointAt(0, 1) + JointAt(0, 2) + JointAt(0, 3) + JointAt(1, 1) + JointAt(1, 5),
+       "bad.toml:22: 'joint[3]' has a CAN ID that the force sensor's frames use on its bus"},
+      {JointAt(0, 1) + JointAt(0, 2) + JointAt(0, 3) + JointAt(1, 4) + JointAt(1, 0x64),
+       "bad.toml:29: 'joint[4]' has a CAN ID that the force sensor's frames use on its bus"},
+      {"sensor_bus = 0\n" + Joints(5),
+       "bad.toml:2: 'joint[0]' has a CAN ID that the force sensor's frames use on its bus"},
+      {Joint() + JointAt(2, 9) + Joints(3), "bad.toml:11: 'joint[1].bus' must be 0 or 1"},
+      {Joint() + JointAt(0, 128) + Joints(3), "bad.toml:12: 'joint[1].can_id' must be"},
   };
   for (const Case& c : cases) {
     const std::string error = ErrorOf(c.text);

@@ -1,14 +1,22 @@
 // SPDX-License-Identifier: MIT
 // The fault matrix, in process (docs/safety.md): scenario s1 with one fault injected by the plant
-// from t = 0.5 s. For each fault: the expected reaction (ride through, or safe torque off with its
-// cause) reached within 3 control ticks of the fault's first tick, every command on the bus
-// finite and inside its motor's range, the actuators out of motor mode once in fault, and the
-// ground-truth log complete. Each case prints its measured reaction for the matrix.
+// from t = 0.5 s. Every actuator-level fault (late, silent, out of range, error code, over
+// temperature) is injected on every joint, each sensor fault once. For each fault: the expected
+// reaction (ride through, or safe torque off with its cause) reached within its bound of the
+// fault's first tick, every command on the bus finite and inside its motor's range, the damped
+// hold on every joint but one whose actuator reported an error or the end of its range (released
+// at once), the actuators out of motor mode after the hold, and the ground-truth log complete.
+// The logs go to the temporary folder and are removed. Each case prints its measured reaction.
+#include <unistd.h>
+
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -28,33 +36,61 @@ constexpr int kMaxReactionTicks = 3;
 // The damped stop's hold (app/device.hpp) and the speed the arm may reach in it.
 constexpr int kHoldTicks = exo::app::SafeStopParams{}.hold_ticks;
 constexpr double kMaxHoldSpeed_rad_s = 0.5;
+// With one joint released (its actuator faulted), the others are held but its fall drags them:
+// the bound of the held joints then (measured 0.544 rad/s with joint 3 released).
+constexpr double kMaxHeldSpeedOneReleased_rad_s = 0.6;
 // The torque-rate limit over one tick, with the float rounding of the command [N m].
 const double kMaxCommandStep_nm =
     static_cast<double>(exo::app::DeviceDescription{}.torque_rate_limit_nm_s) * 1e-3 + 1e-4;
+
+// A ground-truth log under the temporary folder, removed when the last copy of it goes.
+struct TempFile {
+  explicit TempFile(const std::string& name) {
+    static int serial = 0;
+    std::string safe = name;
+    for (char& c : safe) {
+      if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9'))) c = '_';
+    }
+    const std::string unique = "exo_fault_matrix_" + std::to_string(::getpid()) + "_" +
+                               std::to_string(serial++) + "_" + safe + "_truth.csv";
+    path = (std::filesystem::temp_directory_path() / unique).string();
+  }
+  ~TempFile() {
+    std::error_code ignored;
+    std::filesystem::remove(path, ignored);
+  }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  std::string path;
+};
 
 struct Observed {
   long onset_tick = -1;           // first tick with the fault active
   long first_fault_tick = -1;     // first tick that ended in fault
   bool commands_in_range = true;  // every tick's command finite and inside the motor's range
-  bool held_in_fault = true;      // in the hold: every answering actuator still in motor mode
+  bool held_in_fault = true;      // in the hold: every actuator still in motor mode but `released`
+  bool released_at_once = true;   // the released joint out of motor mode from the trip's tick on
   bool released_in_fault = true;  // after the hold: every actuator out of motor mode after the tick
   long hold_ticks = 0;            // ticks of the damped hold
   long fault_ticks = 0;
   double max_speed_after_trip_rad_s = 0;  // the plant's fastest joint in the hold's time
-  double max_hold_speed_rad_s = 0;        // the plant's fastest joint during the hold
+  double max_hold_speed_rad_s = 0;        // the plant's fastest held joint during the hold
+  double max_released_speed_rad_s = 0;    // the released joint's, in the hold's time
   double max_command_step_nm = 0;         // largest tick-to-tick change of any joint's command
   std::uint32_t malformed = 0;
   std::uint32_t unexpected = 0;
   int fault_bus_bits = 0;         // worst bus load of a tick in fault [bits]
   int steady_fault_bus_bits = 0;  // the last tick's, once the fault has lasted
   exo::study::RunResult result;
+  std::shared_ptr<TempFile> truth;
   std::string truth_path;
 };
 
-// `push`: forces added to s1's from the fault's start on (the human as the fault).
+// `push`: forces added to s1's from the fault's start on (the human as the fault). `released`: the
+// joint expected to leave motor mode at the trip (its actuator faulted), -1 for none.
 Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan,
                       const exo::app::DeviceDescription& device = {},
-                      const std::vector<exo::study::ForceTerm>& push = {}) {
+                      const std::vector<exo::study::ForceTerm>& push = {}, int released = -1) {
   exo::study::Scenario scenario =
       exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
   scenario.force.insert(scenario.force.end(), push.begin(), push.end());
@@ -62,7 +98,8 @@ Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan
   scenario.faults = plan;
   scenario.faults.start_s = kFaultStart_s;
   Observed o;
-  o.truth_path = "fault_matrix_" + name + "_truth.csv";
+  o.truth = std::make_shared<TempFile>(name);
+  o.truth_path = o.truth->path;
   exo::study::RunOptions options;
   options.controller = exo::control::ControllerKind::kAfitsmc;
   options.keep_samples = false;
@@ -81,8 +118,15 @@ Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan
     }
     if (report.damped_hold) {
       ++o.hold_ticks;
-      o.max_hold_speed_rad_s =
-          std::max(o.max_hold_speed_rad_s, peer.plant().state().qd.cwiseAbs().maxCoeff());
+      for (int j = 0; j < 5; ++j) {
+        if (j == released) {  // out of motor mode: it falls, the others brake
+          o.max_released_speed_rad_s =
+              std::max(o.max_released_speed_rad_s, std::fabs(peer.plant().state().qd[j]));
+          continue;
+        }
+        o.max_hold_speed_rad_s =
+            std::max(o.max_hold_speed_rad_s, std::fabs(peer.plant().state().qd[j]));
+      }
     }
     if (o.onset_tick < 0 && peer.faults_active()) o.onset_tick = tick;
     if (o.first_fault_tick < 0 && report.state == SupervisorState::kFault)
@@ -92,11 +136,12 @@ Observed RunWithFault(const std::string& name, const exo::plant::FaultPlan& plan
       o.commands_in_range =
           o.commands_in_range && std::isfinite(t) &&
           std::fabs(t) <= static_cast<double>(layout.device.layout.actuators[j].ranges.torque_nm);
-      if (report.state == SupervisorState::kFault && report.damped_hold) {
-        const bool silent =
-            o.result.fault_joint == j || o.result.fault_cause == FaultCause::kReplyMissing;
-        o.held_in_fault = o.held_in_fault && (peer.motor_mode(j) || silent);
-      } else if (report.state == SupervisorState::kFault) {
+      if (report.state == SupervisorState::kFault && j == released) {
+        o.released_at_once = o.released_at_once && !peer.motor_mode(j);
+      } else if (report.state == SupervisorState::kFault && report.damped_hold) {
+        o.held_in_fault = o.held_in_fault && peer.motor_mode(j);
+      }
+      if (report.state == SupervisorState::kFault && !report.damped_hold) {
         o.released_in_fault = o.released_in_fault && !peer.motor_mode(j) && report.safe_stop_sent;
         o.fault_bus_bits =
             std::max({o.fault_bus_bits, peer.bits_last_tick(0), peer.bits_last_tick(1)});
@@ -131,8 +176,8 @@ bool TruthLogComplete(const std::string& path, std::uint32_t ticks) {
 
 void ExpectSafeTorqueOff(const std::string& name, const exo::plant::FaultPlan& plan,
                          FaultCause cause, int joint = -1,
-                         long max_reaction_ticks = kMaxReactionTicks) {
-  const Observed o = RunWithFault(name, plan);
+                         long max_reaction_ticks = kMaxReactionTicks, int released = -1) {
+  const Observed o = RunWithFault(name, plan, {}, {}, released);
   const long reaction = o.first_fault_tick - o.onset_tick + 1;
   std::printf(
       "fault-matrix: %-22s -> damped stop (%s%s), %ld tick(s) after onset; arm at most %.3f rad/s "
@@ -141,6 +186,10 @@ void ExpectSafeTorqueOff(const std::string& name, const exo::plant::FaultPlan& p
       o.result.fault_joint >= 0 ? (", joint " + std::to_string(o.result.fault_joint + 1)).c_str()
                                 : "",
       reaction, o.max_hold_speed_rad_s, o.hold_ticks, o.fault_bus_bits, o.steady_fault_bus_bits);
+  if (released >= 0) {
+    std::printf("fault-matrix: %-22s    joint %d released at the trip, at most %.3f rad/s\n",
+                name.c_str(), released + 1, o.max_released_speed_rad_s);
+  }
   INFO(name);
   REQUIRE(o.onset_tick >= 0);
   REQUIRE(o.first_fault_tick >= o.onset_tick);
@@ -153,10 +202,11 @@ void ExpectSafeTorqueOff(const std::string& name, const exo::plant::FaultPlan& p
   CHECK(o.max_command_step_nm <= kMaxCommandStep_nm);
   CHECK(o.hold_ticks == kHoldTicks);
   CHECK(o.held_in_fault);
-  CHECK(o.max_hold_speed_rad_s < kMaxHoldSpeed_rad_s);
+  CHECK(o.released_at_once);
+  CHECK(o.max_hold_speed_rad_s <
+        (released >= 0 ? kMaxHeldSpeedOneReleased_rad_s : kMaxHoldSpeed_rad_s));
   CHECK(o.released_in_fault);
   CHECK(TruthLogComplete(o.truth_path, o.result.ticks));
-  std::remove(o.truth_path.c_str());
 }
 
 // The damped stop's common checks for the cases whose arm speed is not the stop's: commands in
@@ -167,7 +217,6 @@ void ExpectHeldThenReleased(const Observed& o, double max_step_nm) {
   CHECK(o.hold_ticks == kHoldTicks);
   CHECK(o.held_in_fault);
   CHECK(o.released_in_fault);
-  std::remove(o.truth_path.c_str());
 }
 
 Observed ExpectRideThrough(const std::string& name, const exo::plant::FaultPlan& plan) {
@@ -185,7 +234,6 @@ Observed ExpectRideThrough(const std::string& name, const exo::plant::FaultPlan&
   CHECK(o.max_command_step_nm <= kMaxCommandStep_nm);
   CHECK(o.result.finite);
   CHECK(TruthLogComplete(o.truth_path, o.result.ticks));
-  std::remove(o.truth_path.c_str());
   return o;
 }
 
@@ -247,22 +295,67 @@ TEST_CASE("fault matrix: a lost bus is a safe torque off", "[fault]") {
   ExpectSafeTorqueOff("loss 100 % bus 1", plan, FaultCause::kReplyMissing, 3);
 }
 
-TEST_CASE("fault matrix: late replies are dropped, then a safe torque off", "[fault]") {
+TEST_CASE("fault matrix: a lost bus 0 is a safe torque off", "[fault]") {
   exo::plant::FaultPlan plan;
-  plan.late_motor = 1;
-  ExpectSafeTorqueOff("late replies motor 2", plan, FaultCause::kReplyMissing, 1);
+  plan.loss_probability = {1.0, 0.0};
+  ExpectSafeTorqueOff("loss 100 % bus 0", plan, FaultCause::kReplyMissing, 0);
 }
 
-TEST_CASE("fault matrix: a silent actuator is a safe torque off", "[fault]") {
+TEST_CASE("fault matrix: both buses lost is a safe torque off", "[fault]") {
   exo::plant::FaultPlan plan;
-  plan.silent_motor = 3;
-  ExpectSafeTorqueOff("silent motor 4", plan, FaultCause::kReplyMissing, 3);
+  plan.loss_probability = {1.0, 1.0};
+  ExpectSafeTorqueOff("loss 100 % both buses", plan, FaultCause::kReplyMissing, 0);
 }
 
-TEST_CASE("fault matrix: an out-of-range reply is a safe torque off", "[fault]") {
-  exo::plant::FaultPlan plan;
-  plan.out_of_range_motor = 2;
-  ExpectSafeTorqueOff("out-of-range motor 3", plan, FaultCause::kPositionLimit, 2);
+// Every actuator-level fault on every joint: an actuator's position on its bus (first polled, or
+// after another) must not change the reaction. Late replies are the mean case: a reply that
+// arrives a tick late waits in the receive queue and used to be taken as the first polled
+// actuator's answer of the next tick (joints 1 and 4), which ran the loop on stale state.
+struct ActuatorFault {
+  const char* name;
+  int exo::plant::FaultPlan::*joint;
+  FaultCause cause;
+  long bound_ticks;
+  bool released;  // the joint leaves motor mode at the trip instead of holding
+};
+
+void ExpectOnEveryJoint(const ActuatorFault& fault) {
+  for (int j = 0; j < 5; ++j) {
+    exo::plant::FaultPlan plan;
+    plan.*fault.joint = j;
+    ExpectSafeTorqueOff(std::string(fault.name) + " motor " + std::to_string(j + 1), plan,
+                        fault.cause, j, fault.bound_ticks, fault.released ? j : -1);
+  }
+}
+
+TEST_CASE("fault matrix: late replies on every joint are dropped, then a safe torque off",
+          "[fault]") {
+  ExpectOnEveryJoint({"late replies", &exo::plant::FaultPlan::late_motor, FaultCause::kReplyMissing,
+                      kMaxReactionTicks, false});
+}
+
+TEST_CASE("fault matrix: a silent actuator on every joint is a safe torque off", "[fault]") {
+  ExpectOnEveryJoint({"silent", &exo::plant::FaultPlan::silent_motor, FaultCause::kReplyMissing,
+                      kMaxReactionTicks, false});
+}
+
+// The end of the encoder's range is a likely encoder fault: that joint's damping would act on a
+// wrong speed, so it leaves motor mode at once while the others hold.
+TEST_CASE("fault matrix: an out-of-range reply on every joint releases that joint, the rest hold",
+          "[fault]") {
+  ExpectOnEveryJoint({"out-of-range", &exo::plant::FaultPlan::out_of_range_motor,
+                      FaultCause::kPositionLimit, 1, true});
+}
+
+TEST_CASE("fault matrix: an error code on every joint releases that joint, the rest hold",
+          "[fault]") {
+  ExpectOnEveryJoint(
+      {"error code", &exo::plant::FaultPlan::error_motor, FaultCause::kActuatorError, 1, true});
+}
+
+TEST_CASE("fault matrix: a hot motor on every joint is a safe torque off", "[fault]") {
+  ExpectOnEveryJoint(
+      {"85 degC", &exo::plant::FaultPlan::hot_motor, FaultCause::kOverTemperature, 1, false});
 }
 
 TEST_CASE("fault matrix: a silent sensor is a safe torque off", "[fault]") {
@@ -295,29 +388,24 @@ TEST_CASE("fault matrix: garbage frames are counted and dropped", "[fault]") {
   CHECK(o.result.incomplete_ticks == 0);
 }
 
-TEST_CASE("fault matrix: an actuator's error code is a safe torque off", "[fault]") {
-  exo::plant::FaultPlan plan;
-  plan.error_motor = 1;
-  ExpectSafeTorqueOff("error code motor 2", plan, FaultCause::kActuatorError, 1, 1);
-}
-
-TEST_CASE("fault matrix: a hot motor is a safe torque off", "[fault]") {
-  exo::plant::FaultPlan plan;
-  plan.hot_motor = 4;
-  ExpectSafeTorqueOff("hot motor 5", plan, FaultCause::kOverTemperature, 4, 1);
-}
-
 // Recovery by command, on the real loop: the medium taken down trips bus-off, the fault holds when
 // the bus is back, the command is refused while unhealthy and accepted after a healthy tick, the
 // actuators are put in motor mode again and control resumes.
 TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "[fault]") {
   exo::study::Scenario scenario =
       exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
-  const exo::app::LoopConfig layout;
+  // The plant's stops are at +/-3 rad, not at the device's hard range (docs/safety.md, "Not built
+  // yet"): released after the hold, the arm falls past the hard range, where no recovery may
+  // pass. Here the hard range is the encoders' (StudyDevice()), so the arm comes to rest inside
+  // it and the recovery's own conditions are what is tested.
+  exo::app::LoopConfig layout;
+  layout.device = exo::study::StudyDevice();
   exo::plant::Plant<5> plant(exo::study::MakePlantParams(scenario));
   plant.Reset(scenario.q0, scenario.qd0);
+  // The scenario's sensor noise: a noiseless sensor on an arm at rest reads as frozen, and
+  // recovery is rightly refused on a frozen sensor.
   exo::plant::PlantPeer peer(
-      &plant, layout.device.layout, layout.period_us, {},
+      &plant, layout.device.layout, layout.period_us, exo::study::MakeSensorParams(scenario),
       [&](double t) { return scenario.VoluntaryForce(t); }, 10);
   std::array<exo::hal::LoopbackMedium, 2> media;
   exo::hal::LoopbackNode fw0(&media[0]), fw1(&media[1]);
@@ -344,6 +432,34 @@ TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "
     clock.Advance(layout.period_us);
     return r;
   };
+  const exo::app::SupervisorLimits limits;
+  // Recovery is refused through the hold; after it, accepted only once the measurements were
+  // healthy for recovery_healthy_ticks in a row with every joint below recovery_speed_rad_s (the
+  // arm, released after the hold, comes to rest first). Returns the ticks waited after the hold.
+  const auto recover = [&](long held_before) {
+    long hold = 0;
+    bool accepted = false;
+    exo::app::TickReport r = tick();
+    while (r.damped_hold && hold < 3 * kHoldTicks) {
+      ++hold;
+      accepted = loop.RequestRecovery();
+      if (accepted) break;
+      r = tick();
+    }
+    CHECK(hold + held_before >= kHoldTicks);  // nothing accepted before the hold's last tick
+    long waited = 0;
+    while (!accepted && waited < 20000) {
+      r = tick();
+      ++waited;
+      accepted = loop.RequestRecovery();
+    }
+    CHECK(accepted);
+    CHECK(peer.plant().state().qd.cwiseAbs().maxCoeff() <
+          static_cast<double>(limits.recovery_speed_rad_s) + 0.05);
+    std::printf("fault-matrix: recovery accepted %ld ticks after the %ld-tick hold\n", waited,
+                hold + held_before);
+    return waited;
+  };
   for (int k = 0; k < 100; ++k) REQUIRE(tick().state == SupervisorState::kRun);
   media[1].SetDown(true);
   CHECK(tick().cause == FaultCause::kBusOff);
@@ -353,7 +469,8 @@ TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "
   CHECK(healthy.state == SupervisorState::kFault);  // latched: the bus coming back is not enough
   CHECK(healthy.damped_hold);                       // in the damped stop's hold
   for (int j = 0; j < 5; ++j) CHECK(peer.motor_mode(j));
-  REQUIRE(loop.RequestRecovery());
+  CHECK_FALSE(loop.RequestRecovery());  // healthy, but in the hold and after one tick
+  REQUIRE(recover(2) < 20000);
   CHECK(tick().state == SupervisorState::kRun);  // the enter frames were answered at once
   for (int j = 0; j < 5; ++j) CHECK(peer.motor_mode(j));
   double peak = 0;
@@ -376,8 +493,7 @@ TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "
     CHECK_FALSE(loop.RequestRecovery());
   }
   peer.SetFaults({});  // it comes back
-  (void)tick();
-  CHECK(loop.RequestRecovery());
+  REQUIRE(recover(reaction + 21) < 20000);
   CHECK(tick().state == SupervisorState::kRun);
 }
 
@@ -438,6 +554,30 @@ TEST_CASE("fault matrix: without the damped hold the arm falls", "[fault]") {
   CHECK(dropped.hold_ticks == 0);
   CHECK(held.max_speed_after_trip_rad_s < kMaxHoldSpeed_rad_s);
   CHECK(dropped.max_speed_after_trip_rad_s > kMaxHoldSpeed_rad_s);
-  std::remove(held.truth_path.c_str());
-  std::remove(dropped.truth_path.c_str());
+}
+
+// Tests write only under the build folder or a temporary one: a case's ground-truth log lives in
+// the temporary folder while the case runs and is gone after it.
+TEST_CASE("fault matrix: the ground-truth logs go to the temporary folder and are removed",
+          "[fault]") {
+  namespace fs = std::filesystem;
+  const auto listing = [] {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(fs::current_path())) {
+      names.insert(e.path().filename().string());
+    }
+    return names;
+  };
+  const std::set<std::string> before = listing();
+  std::string path;
+  {
+    exo::plant::FaultPlan plan;
+    plan.sensor_overload = true;
+    const Observed o = RunWithFault("temporary log", plan);
+    path = o.truth_path;
+    CHECK(fs::exists(path));
+    CHECK(fs::path(path).parent_path() == fs::temp_directory_path());
+  }
+  CHECK_FALSE(fs::exists(path));
+  CHECK(listing() == before);
 }

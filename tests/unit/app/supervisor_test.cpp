@@ -33,6 +33,11 @@ Supervisor Running(const SupervisorLimits& limits = {}) {
   return s;
 }
 
+// The healthy ticks a recovery asks for, every joint at rest.
+void HealthyTicks(Supervisor* s) {
+  for (int k = 0; k < SupervisorLimits{}.recovery_healthy_ticks; ++k) s->CheckInputs(Healthy());
+}
+
 }  // namespace
 
 TEST_CASE("supervisor: boot, wait for the devices, run", "[unit][app]") {
@@ -180,7 +185,7 @@ TEST_CASE("supervisor: a fault is latched; recovery only by command, only when h
   CHECK_FALSE(s.CheckInputs(h));     // the last tick was not healthy ...
   CHECK_FALSE(s.RequestRecovery());  // ... so recovery is refused
   CHECK(s.state() == SupervisorState::kFault);
-  CHECK_FALSE(s.CheckInputs(Healthy()));
+  HealthyTicks(&s);
   CHECK(s.RequestRecovery());
   CHECK(s.state() == SupervisorState::kWaitDevices);
   s.DevicesChecked(true);
@@ -200,9 +205,10 @@ TEST_CASE("supervisor: replies lost two in every three trip within the window", 
   CHECK(s.cause() == FaultCause::kReplyMissing);
   CHECK(s.fault_joint() == 2);
   CHECK(tick <= 16);  // the tenth miss
-  // Consecutive counting alone (the window off) never trips on that pattern.
+  // Consecutive counting alone (the windows off) never trips on that pattern.
   SupervisorLimits consecutive_only;
   consecutive_only.reply_window_misses = 0;
+  consecutive_only.incomplete_window_misses = 0;
   Supervisor c = Running(consecutive_only);
   for (int k = 0; k < 1000; ++k) {
     TickHealth h = Healthy();
@@ -282,9 +288,64 @@ TEST_CASE("supervisor: recovery is refused while the sensor is silent or frozen,
   hot.temperature_c[0] = 90.0F;
   s.CheckInputs(hot);
   CHECK_FALSE(s.RequestRecovery());
-  s.CheckInputs(Healthy());  // the sensor is back and sane
+  HealthyTicks(&s);  // the sensor is back and sane
   CHECK(s.RequestRecovery());
   CHECK(s.state() == SupervisorState::kWaitDevices);
+}
+
+// One healthy tick is not a recovered device: the measurements must stay healthy for a stated
+// number of ticks, with every joint below a speed bound (an arm still falling or swinging is not
+// handed back to the controller).
+TEST_CASE("supervisor: recovery needs consecutive healthy ticks with every joint slow",
+          "[unit][app]") {
+  for (int j = 0; j < exo::app::kSupervisedJoints; ++j) {
+    INFO("moving joint " << j + 1);
+    Supervisor s = Running();
+    TickHealth bad = Healthy();
+    bad.replied[j] = false;
+    for (int k = 0; k < 3; ++k) s.CheckInputs(bad);
+    REQUIRE(s.state() == SupervisorState::kFault);
+    s.CheckInputs(Healthy());
+    CHECK_FALSE(s.RequestRecovery());  // a single healthy tick
+    TickHealth moving = Healthy();
+    moving.velocity_rad_s[j] = 1.0F;  // inside the speed limit, yet not at rest
+    for (int k = 0; k < 500; ++k) s.CheckInputs(moving);
+    CHECK_FALSE(s.RequestRecovery());
+    // Healthy and slow, but one tick short; then one unhealthy tick starts the count again.
+    for (int k = 0; k + 1 < SupervisorLimits{}.recovery_healthy_ticks; ++k)
+      s.CheckInputs(Healthy());
+    CHECK_FALSE(s.RequestRecovery());
+    s.CheckInputs(bad);
+    s.CheckInputs(Healthy());
+    CHECK_FALSE(s.RequestRecovery());
+    HealthyTicks(&s);
+    CHECK(s.RequestRecovery());
+  }
+}
+
+// Each joint's misses stay under its own budget (one in six ticks), yet five ticks in six are
+// incomplete and the controller steps once in six periods: the budget of incomplete ticks per
+// window, across joints, trips it.
+TEST_CASE("supervisor: misses rotating over the joints trip the incomplete-tick budget",
+          "[unit][app]") {
+  Supervisor s = Running();
+  int tick = 0;
+  for (; tick < 1000 && s.state() == SupervisorState::kRun; ++tick) {
+    TickHealth h = Healthy();
+    if (tick % 6 < exo::app::kSupervisedJoints) h.replied[tick % 6] = false;
+    s.CheckInputs(h);
+  }
+  CHECK(s.state() == SupervisorState::kFault);
+  CHECK(s.cause() == FaultCause::kReplyMissing);
+  CHECK(tick <= 50);
+  // A random 5 % of incomplete ticks (1 % frame loss on five replies) rides through.
+  Supervisor lossy = Running();
+  for (int k = 0; k < 20000; ++k) {
+    TickHealth h = Healthy();
+    h.replied[k % 5] = (k * 7919) % 100 >= 5;  // 5 in every 100 ticks, spread
+    lossy.CheckInputs(h);
+  }
+  CHECK(lossy.state() == SupervisorState::kRun);
 }
 
 TEST_CASE("virtual walls: zero inside the soft range, a spring past it, damping only inwards",

@@ -4,8 +4,11 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
+#include "exo/drivers/bus_layout.hpp"
 #include "exo/drivers/mit_motor.hpp"
+#include "exo/drivers/rft_force_sensor.hpp"
 #include "exo/drivers/rft_sensor.hpp"
 #include "exo/drivers/sync_frame.hpp"
 
@@ -175,4 +178,67 @@ TEST_CASE("RFT commands and SYNC", "[unit][can][rft]") {
   bad.dlc = 2;
   CHECK(d::DecodeSync(bad, &got) == Status::kMalformed);
   CHECK(d::EncodeSync(0).id == 0x080);
+}
+
+// A frozen sensor repeats its counts forever; its repeat count must stay at or above the
+// supervisor's threshold however long that lasts. The production counter is an int (its limit
+// after about 25 days at 1 kHz); the same code over an 8-bit counter meets its limit in 127
+// samples.
+TEST_CASE("RFT force sensor: the repeat count saturates at its limit instead of wrapping",
+          "[unit][can][rft]") {
+  d::BasicRftForceSensor<std::int8_t> sensor;
+  const auto frames = d::EncodeRftSample(d::RftCounts{});
+  int previous = 0;
+  for (int k = 0; k < 400; ++k) {
+    REQUIRE(sensor.Feed(frames[0]) == Status::kUnavailable);
+    REQUIRE(sensor.Feed(frames[1]) == Status::kOk);
+    INFO("sample " << k);
+    REQUIRE(sensor.repeats() >= previous);  // never wraps to a small or negative count
+    previous = sensor.repeats();
+  }
+  CHECK(sensor.repeats() == std::numeric_limits<std::int8_t>::max());
+  CHECK(sensor.repeats() >= 10);  // still frozen for the supervisor
+  // A sample that moves restarts the count.
+  d::RftCounts moved;
+  moved.force[0] = 1;
+  const auto other = d::EncodeRftSample(moved);
+  (void)sensor.Feed(other[0]);
+  (void)sensor.Feed(other[1]);
+  CHECK(sensor.repeats() == 0);
+  CHECK(std::is_same<decltype(d::RftForceSensor{}.repeats()), int>::value);
+}
+
+// The actuators of one bus share the reply ID and are told apart by byte 0; a command's ID is the
+// actuator's CAN ID, so on the sensor's bus an ID of 0x01 or 0x02 is the sensor's data frames and
+// 0x64 its command frame.
+TEST_CASE("bus layout: duplicate (bus, ID) pairs and IDs colliding with the sensor are refused",
+          "[unit][can]") {
+  const d::BusLayout shipped;
+  CHECK(shipped.Valid());
+  d::BusLayout same_id_other_bus;
+  same_id_other_bus.actuators[3].can_id = 3;  // joint 3 is 0x03 on bus 0; bus 1 is another bus
+  CHECK(same_id_other_bus.Valid());
+  for (int j = 0; j < d::kJoints; ++j) {
+    for (int k = 0; k < d::kJoints; ++k) {
+      if (j == k) continue;
+      d::BusLayout duplicate;
+      duplicate.actuators[k].bus = duplicate.actuators[j].bus;
+      duplicate.actuators[k].can_id = duplicate.actuators[j].can_id;
+      INFO("joint " << k + 1 << " given joint " << j + 1 << "'s bus and ID");
+      CHECK_FALSE(duplicate.Valid());
+    }
+    for (const std::uint8_t id : {std::uint8_t{0x01}, std::uint8_t{0x02}, std::uint8_t{0x64}}) {
+      d::BusLayout collides;
+      collides.actuators[j].bus = collides.sensor_bus;
+      collides.actuators[j].can_id = id;
+      // Keep the IDs unique so that only the collision with the sensor is wrong.
+      for (int k = 0; k < d::kJoints; ++k) {
+        if (k != j) collides.actuators[k].can_id = static_cast<std::uint8_t>(0x10 + k);
+      }
+      INFO("joint " << j + 1 << " on the sensor's bus with ID " << int{id});
+      CHECK_FALSE(collides.Valid());
+      collides.sensor_bus = collides.actuators[j].bus == 0 ? 1 : 0;  // the sensor elsewhere
+      CHECK(collides.Valid());
+    }
+  }
 }

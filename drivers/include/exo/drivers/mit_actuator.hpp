@@ -45,6 +45,12 @@ struct MitActuator {
     return EncodeMitSpecial(can_id, MitSpecial::kExitMotorMode);
   }
 
+  // A position at the end of what the replies encode [rad]: an encoder that lost its count or
+  // reads past the linkage's stops, not a joint position (the hard range lies well inside).
+  bool AtRangeEnd(float position_rad) const {
+    const float end = 0.999F * ranges.position_rad;
+    return !(position_rad > -end && position_rad < end);
+  }
   // Whether a reply frame received on `on_bus` names this actuator (the reply ID is shared: byte
   // 0 tells the motors apart).
   bool Owns(int on_bus, const hal::CanFrame& f) const {

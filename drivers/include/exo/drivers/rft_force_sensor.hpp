@@ -2,10 +2,14 @@
 // The cuff force sensor as the firmware sees it: its two frames per sample assembled, counts
 // turned into newtons, the overload flag, and how many consecutive samples came bit-identical (a
 // live sensor's noise moves its counts; a frozen one repeats them). The codec is rft_sensor.hpp.
+// The repeat count saturates at its type's limit: a sensor frozen for longer than the count can
+// hold stays frozen instead of wrapping to a small or negative count that passes the supervisor.
+// `Counter` is the firmware's int; a test instantiates a narrow one to reach the limit quickly.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "exo/drivers/rft_sensor.hpp"
 #include "exo/hal/can.hpp"
@@ -13,7 +17,8 @@
 
 namespace exo::drivers {
 
-class RftForceSensor {
+template <typename Counter>
+class BasicRftForceSensor {
  public:
   static bool IsDataFrame(const hal::CanFrame& f) {
     return f.id == kRftFirstId || f.id == kRftSecondId;
@@ -30,7 +35,11 @@ class RftForceSensor {
       return status;
     }
     const bool same = counts.force == counts_.force && counts.torque == counts_.torque;
-    repeats_ = same ? repeats_ + 1 : 0;
+    if (!same) {
+      repeats_ = 0;
+    } else if (repeats_ < std::numeric_limits<Counter>::max()) {
+      ++repeats_;
+    }
     counts_ = counts;
     fresh_ = true;
     return Status::kOk;
@@ -50,8 +59,10 @@ class RftForceSensor {
  private:
   RftAssembler assembler_;
   RftCounts counts_{};
-  int repeats_ = 0;
+  Counter repeats_ = 0;
   bool fresh_ = false;
 };
+
+using RftForceSensor = BasicRftForceSensor<int>;
 
 }  // namespace exo::drivers

@@ -4,38 +4,29 @@
 //   2. the force sensor's two frames for this tick (the latest complete sample is used);
 //   3. one frame per actuator (a torque command, or the enter frame while waiting for the
 //      devices), each answered at once with its state: the frames on different buses go out
-//      together and their replies are collected together, since the buses are independent;
+//      together and their replies are collected together, since the buses are independent.
+//      Before a round is sent, what its buses already hold is read and dispatched: a reply that
+//      missed its tick waits there, and would otherwise pass for the answer to this round;
 //   4. on a fault, the safe stop: zero torque and the exit frame to every actuator, waited for
 //      until they have left (a frame the transmit queue refuses is sent again after the wait).
-// It decodes what arrives into the latest joint state and force, in the firmware's scalar. A
-// reply counts only for an actuator polled in this tick and not yet answered: late, duplicate or
-// unsolicited replies are counted and dropped, and so is anything the firmware does not expect.
-// It knows nothing of the supervisor or the controller: the tick policy (control_loop.hpp) says
-// what to send.
+// What arrives is decoded by device_state.hpp, which also decides which reply counts. It knows
+// nothing of the supervisor or the controller: the tick policy (control_loop.hpp) says what to
+// send.
 #pragma once
 
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
 
+#include "exo/app/device_state.hpp"
 #include "exo/drivers/bus_layout.hpp"
-#include "exo/drivers/rft_force_sensor.hpp"
 #include "exo/drivers/sync_frame.hpp"
 #include "exo/hal/can.hpp"
 #include "exo/hal/clock.hpp"
 
 namespace exo::app {
 
-using drivers::kJoints;
 using drivers::kMaxBuses;
-using JointFlags = std::array<bool, kJoints>;
-
-// Frames dropped in one tick's poll.
-struct TrafficCounts {
-  std::uint32_t malformed = 0;           // frames that failed to decode or were not expected
-  std::uint32_t unexpected_replies = 0;  // late, duplicate or unsolicited replies
-  std::uint32_t tx_refused = 0;          // frames a full transmit queue refused (not sent)
-};
 
 // How long the safe stop waits for its frames to leave a bus [us]: a tick's worth of frames on
 // one bus (8 at about 130 us each at 1 Mbit/s) with room for arbitration losses.
@@ -76,6 +67,7 @@ class BusSchedule {
     bus_off_ = false;
     bus_off_on_ = {};
     traffic_ = {};
+    sent_ns_ = {};
     for (int b = 0; b < layout_.buses; ++b) {
       SendOn(b, drivers::EncodeSync(static_cast<std::uint8_t>(tick & 0xFF)));
     }
@@ -97,8 +89,10 @@ class BusSchedule {
   // Steps 2 and 3. Each round sends the next frame on every bus (a command with `torque_nm`, or
   // the enter frame to an actuator not yet in `answered`), then collects that round's replies; the
   // sensor's frames come right after SYNC, so the first round expects them too. Round r's
-  // deadline is start_us + (r + 1) reply timeouts.
-  void Poll(std::uint64_t start_us, PollFrame kind, const Joint& torque_nm, JointFlags* answered) {
+  // deadline is start_us + (r + 1) reply timeouts. With kDamping, a joint in `released` is sent
+  // the exit frame instead: its actuator faulted, and it holds no torque.
+  void Poll(std::uint64_t start_us, PollFrame kind, const Joint& torque_nm, JointFlags* answered,
+            const JointFlags& released = {}) {
     JointFlags polled{};
     std::array<int, kMaxBuses> next{};  // index into the bus's actuator list
     for (int round = 0; round < kJoints; ++round) {
@@ -112,9 +106,14 @@ class BusSchedule {
         if (j >= 0) {
           const drivers::MitActuator& a = layout_.actuators[j];
           const float torque = static_cast<float>(torque_nm[j]);
-          SendOn(b, kind == PollFrame::kEnter     ? a.EnterMotorMode()
-                    : kind == PollFrame::kDamping ? a.DampedTorqueCommand(torque, damping_kd_[j])
-                                                  : a.TorqueCommand(torque));
+          // What the bus holds now answers nothing of this round: read it before the command.
+          DispatchQueued(b, polled, answered);
+          sent_ns_[j] = clock_->NowMicros() * 1000U;
+          SendOn(b, kind == PollFrame::kEnter ? a.EnterMotorMode()
+                    : kind == PollFrame::kDamping
+                        ? (released[j] ? a.ExitMotorMode()
+                                       : a.DampedTorqueCommand(torque, damping_kd_[j]))
+                        : a.TorqueCommand(torque));
           polled[j] = true;
           ++next[b];
           expected[b] = j;
@@ -134,29 +133,37 @@ class BusSchedule {
 
   // Step 4: zero torque to every actuator (unless the tick's poll just sent it), then the exit
   // frame (out of motor mode it holds no torque whatever arrives later); then the answers are
-  // read so that the next tick starts from silence. The sensor keeps running for the log.
-  void SafeStop(bool zero_torque_first) {
+  // read so that the next tick starts from silence. The sensor keeps running for the log. True
+  // only if every frame was accepted and every bus reported it gone: a stalled controller (its
+  // queue full, or never emptying) makes it false.
+  bool SafeStop(bool zero_torque_first) {
+    bool delivered = true;
     for (const drivers::MitActuator& a : layout_.actuators) {
       if (zero_torque_first) {
-        SendStopFrame(a.bus, a.TorqueCommand(0.0F));
+        delivered = SendStopFrame(a.bus, a.TorqueCommand(0.0F)) && delivered;
       }
-      SendStopFrame(a.bus, a.ExitMotorMode());
+      delivered = SendStopFrame(a.bus, a.ExitMotorMode()) && delivered;
     }
-    FlushAll();
+    delivered = FlushAll() && delivered;
     JointFlags all{};
     all.fill(true);
     JointFlags ignored{};
     DrainReplies(all, &ignored, (zero_torque_first ? 2 : 1) * kJoints);
+    return delivered;
   }
 
   // The damped stop's first frames, in the tick of the trip (its poll carried the last torques):
-  // `torque_nm` with the damping gains to every actuator; the answers are read as in SafeStop.
-  void SendDamping(const Joint& torque_nm) {
+  // `torque_nm` with the damping gains to every actuator, the exit frame to those `released`; the
+  // answers are read as in SafeStop.
+  void SendDamping(const Joint& torque_nm, const JointFlags& released) {
     for (int j = 0; j < kJoints; ++j) {
       const drivers::MitActuator& a = layout_.actuators[j];
-      SendStopFrame(a.bus, a.DampedTorqueCommand(static_cast<float>(torque_nm[j]), damping_kd_[j]));
+      (void)SendStopFrame(
+          a.bus, released[j]
+                     ? a.ExitMotorMode()
+                     : a.DampedTorqueCommand(static_cast<float>(torque_nm[j]), damping_kd_[j]));
     }
-    FlushAll();
+    (void)FlushAll();
     JointFlags all{};
     all.fill(true);
     JointFlags ignored{};
@@ -164,16 +171,18 @@ class BusSchedule {
   }
 
   // Ends the tick's sample: fresh() reads false until the next complete sample.
-  void ConsumeSensorSample() { sensor_.ClearFresh(); }
+  void ConsumeSensorSample() { state_.ConsumeSensorSample(); }
 
-  const Joint& position() const { return position_; }  // [rad], latest reply per joint
-  const Joint& velocity() const { return velocity_; }  // [rad/s]
+  const Joint& position() const { return state_.position(); }  // [rad], latest reply per joint
+  const Joint& velocity() const { return state_.velocity(); }  // [rad/s]
   // The latest reply's error code (0: none) and temperature, per joint.
-  const std::array<std::uint8_t, kJoints>& actuator_error() const { return actuator_error_; }
-  const JointFlags& temperature_known() const { return temperature_known_; }
-  const std::array<float, kJoints>& temperature_c() const { return temperature_c_; }  // [deg C]
-  const Force& force() const { return force_; }  // [N], sensor frame, latest sample
-  const drivers::RftForceSensor& sensor() const { return sensor_; }
+  const std::array<std::uint8_t, kJoints>& actuator_error() const {
+    return state_.actuator_error();
+  }
+  const JointFlags& temperature_known() const { return state_.temperature_known(); }
+  const std::array<float, kJoints>& temperature_c() const { return state_.temperature_c(); }
+  const Force& force() const { return state_.force(); }  // [N], sensor frame, latest sample
+  const drivers::RftForceSensor& sensor() const { return state_.sensor(); }
   const drivers::BusLayout& layout() const { return layout_; }
   const TrafficCounts& traffic() const { return traffic_; }
   bool bus_off() const { return bus_off_; }  // some bus reported bus-off in this tick
@@ -215,21 +224,43 @@ class BusSchedule {
   }
 
   // A frame of the safe stop is not given up on a full transmit queue: the queue is waited out
-  // (bounded) and the frame sent once more.
-  void SendStopFrame(int bus, const hal::CanFrame& frame) {
-    if (SendCounted(bus, frame) == Status::kUnavailable) {
+  // (bounded) and the frame sent once more. True if the frame was accepted.
+  bool SendStopFrame(int bus, const hal::CanFrame& frame) {
+    Status status = SendCounted(bus, frame);
+    if (status == Status::kUnavailable) {
       (void)buses_[bus]->Flush(clock_->NowMicros() + kStopFlushTimeoutUs);
-      SendOn(bus, frame);
+      status = SendCounted(bus, frame);
     }
+    return status == Status::kOk;
   }
 
-  // Waits until the stop's frames have left every bus (bounded per bus).
-  void FlushAll() {
+  // Waits until the stop's frames have left every bus (bounded per bus); true if every bus
+  // reported them gone.
+  bool FlushAll() {
+    bool flushed = true;
     for (int b = 0; b < layout_.buses; ++b) {
-      if (buses_[b]->Flush(clock_->NowMicros() + kStopFlushTimeoutUs) == Status::kBusOff) {
+      const Status status = buses_[b]->Flush(clock_->NowMicros() + kStopFlushTimeoutUs);
+      if (status == Status::kBusOff) {
         bus_off_ = true;
         bus_off_on_[b] = true;
       }
+      flushed = flushed && status == Status::kOk;
+    }
+    return flushed;
+  }
+
+  // Reads what `bus` already holds, without waiting: a reply to a command of an earlier tick
+  // (or of no command) is counted and dropped, the sensor's frames are taken. Bounded by the
+  // receive queue's depth.
+  void DispatchQueued(int bus, const JointFlags& polled, JointFlags* answered) {
+    hal::CanFrame frame;
+    for (int guard = 0; guard < 64; ++guard) {
+      const Status status = buses_[bus]->Receive(&frame, 0);
+      if (status != Status::kOk) {
+        bus_off_ = bus_off_ || status == Status::kBusOff;
+        return;
+      }
+      Dispatch(bus, frame, polled, answered, &traffic_);
     }
   }
 
@@ -243,7 +274,7 @@ class BusSchedule {
       // Bounded: a bus cannot deliver more frames than its queue holds before the deadline.
       for (int guard = 0; guard < 64; ++guard) {
         const bool reply_done = expected[b] < 0 || (*answered)[expected[b]];
-        const bool sensor_done = !want_sensor || b != layout_.sensor_bus || sensor_.fresh();
+        const bool sensor_done = !want_sensor || b != layout_.sensor_bus || state_.sensor().fresh();
         if (reply_done && sensor_done) {
           break;
         }
@@ -299,42 +330,7 @@ class BusSchedule {
 
   void Dispatch(int bus, const hal::CanFrame& frame, const JointFlags& polled, JointFlags* answered,
                 TrafficCounts* counts) {
-    if (frame.id == drivers::kMitReplyId) {
-      for (int j = 0; j < kJoints; ++j) {
-        const drivers::MitActuator& a = layout_.actuators[j];
-        if (!a.Owns(bus, frame)) {
-          continue;
-        }
-        if (!polled[j] || (*answered)[j]) {
-          ++counts->unexpected_replies;
-          return;
-        }
-        drivers::MitReply reply;
-        if (a.DecodeReply(frame, &reply) == Status::kOk) {
-          position_[j] = static_cast<Scalar>(reply.position_rad);
-          velocity_[j] = static_cast<Scalar>(reply.velocity_rad_s);
-          actuator_error_[j] = reply.error;
-          temperature_known_[j] = reply.extended;
-          temperature_c_[j] = reply.extended ? static_cast<float>(reply.byte6) : 0.0F;
-          (*answered)[j] = true;
-          return;
-        }
-      }
-      ++counts->malformed;
-      return;
-    }
-    if (bus == layout_.sensor_bus && drivers::RftForceSensor::IsDataFrame(frame)) {
-      const Status status = sensor_.Feed(frame);
-      if (status == Status::kOk) {
-        for (int i = 0; i < 3; ++i) {
-          force_[i] = sensor_.template ForceN<Scalar>(i);
-        }
-      } else if (status == Status::kMalformed) {
-        ++counts->malformed;
-      }
-      return;
-    }
-    ++counts->malformed;  // nothing the firmware expects
+    state_.Dispatch(layout_, bus, frame, polled, sent_ns_, answered, counts);
   }
 
   std::array<hal::CanBus*, kMaxBuses> buses_;
@@ -342,13 +338,9 @@ class BusSchedule {
   drivers::BusLayout layout_{};
   std::uint32_t reply_timeout_us_ = 300;
   std::array<float, kJoints> damping_kd_{};  // [N m s/rad]
-  drivers::RftForceSensor sensor_;
-  Joint position_ = Joint::Zero();
-  Joint velocity_ = Joint::Zero();
-  std::array<std::uint8_t, kJoints> actuator_error_{};
-  JointFlags temperature_known_{};
-  std::array<float, kJoints> temperature_c_{};
-  Force force_ = Force::Zero();
+  DeviceState<Scalar> state_;
+  // When each joint's command of this tick left [ns, on the clock's timeline]; 0: not sent.
+  std::array<std::uint64_t, kJoints> sent_ns_{};
   TrafficCounts traffic_{};
   bool bus_off_ = false;
   std::array<bool, kMaxBuses> bus_off_on_{};

@@ -6,6 +6,8 @@
 // back, with the virtual walls' tau_d (soft_limits.hpp) and its command slewed to the torque-rate
 // limit; in fault, the damped stop: the torque ramped to zero with the damping gain kd for the hold
 // time, then zero torque and the exit frame to every actuator, every tick while the fault lasts.
+// An actuator that reported an error code or the end of its encoder's range (a likely encoder
+// fault: its speed, and so its damping, cannot be trusted) leaves motor mode at once instead.
 // The frames themselves are bus_schedule.hpp's; the devices' ranges and units are the drivers'.
 // Heap-free; the buses and the clock come from the board's composition root. Commands leaving here
 // are always finite and inside the motor's torque range, and the controllers' torque limits are the
@@ -47,11 +49,13 @@ struct TickReport {
   SupervisorState state = SupervisorState::kBoot;  // after this tick
   FaultCause cause = FaultCause::kNone;
   int fault_joint = -1;
-  bool safe_stop_sent = false;  // zero torque and the exit frame went to every actuator
-  bool damped_hold = false;     // in fault, the hold: torque ramped to zero with kd, in motor mode
-  bool rate_limited = false;    // the command was slewed to the torque-rate limit
-  int sensor_repeats = 0;       // consecutive bit-identical sensor samples
-  int step_periods = 0;  // control periods the controller's step covered (0: it did not step)
+  // Zero torque and the exit frame went to every actuator: every frame accepted and every bus
+  // reported them gone (false on a stalled controller, whatever was attempted).
+  bool safe_stop_sent = false;
+  bool damped_hold = false;   // in fault, the hold: torque ramped to zero with kd, in motor mode
+  bool rate_limited = false;  // the command was slewed to the torque-rate limit
+  int sensor_repeats = 0;     // consecutive bit-identical sensor samples
+  int step_periods = 0;       // control periods the controller's step covered (0: it did not step)
   bool temperature_warning = false;                   // a motor at or above its warning temperature
   control::ControlOutput<double, kJoints> control{};  // as double for logs, whatever the Scalar
 };
@@ -118,13 +122,16 @@ class ControlLoop {
     supervisor_.DevicesChecked(AllConfirmed());
   }
 
-  // The explicit recovery command (docs/safety.md): accepted in fault once a tick was healthy;
-  // the next ticks put the actuators in motor mode again.
+  // The explicit recovery command (docs/safety.md): accepted in fault once the damped hold is over
+  // and the supervisor's recovery conditions hold (healthy ticks in a row, every joint slow); the
+  // next ticks put the actuators in motor mode again.
   bool RequestRecovery() {
-    if (!supervisor_.RequestRecovery()) {
+    if ((supervisor_.state() == SupervisorState::kFault && InDampedHold()) ||
+        !supervisor_.RequestRecovery()) {
       return false;
     }
     confirmed_ = {};
+    released_ = {};
     command_.setZero();
     controller_.Reset();
     periods_since_step_ = 1;
@@ -144,7 +151,7 @@ class ControlLoop {
       JointFlags answered{};
       const bool holding = state == SupervisorState::kFault && InDampedHold();
       bus_.Poll(start_us, holding ? Schedule::PollFrame::kDamping : Schedule::PollFrame::kCommand,
-                command_, &answered);
+                command_, &answered, released_);
       report.replies_complete = true;
       for (const bool a : answered) {
         report.replies_complete = report.replies_complete && a;
@@ -153,6 +160,9 @@ class ControlLoop {
         RunController(answered, &report);
       } else {
         (void)supervisor_.CheckInputs(Health(answered));  // for the recovery's precondition
+      }
+      if (supervisor_.state() == SupervisorState::kFault) {
+        MarkFaultedActuators(answered);
       }
     }
     report.malformed = bus_.traffic().malformed;
@@ -172,15 +182,14 @@ class ControlLoop {
         // ticks' polls carry them.
         SlewTowards(Joint::Zero(), 1, &command_);
         if (tripped_now) {
-          bus_.SendDamping(command_);
+          bus_.SendDamping(command_, released_);
         }
         report.damped_hold = true;
       } else {
         command_.setZero();
         // After the hold (or without one), the exit frames. The poll has sent zero torque with kd,
         // or, tripped in this tick with no hold, the last torques: zero torque goes out first.
-        bus_.SafeStop(tripped_now);
-        report.safe_stop_sent = true;
+        report.safe_stop_sent = bus_.SafeStop(tripped_now);
       }
       if (fault_ticks_ < config_.device.safe_stop.hold_ticks) {
         ++fault_ticks_;  // counts to the hold's end only: a fault may last for days
@@ -200,10 +209,11 @@ class ControlLoop {
     return report;
   }
 
-  // Zero torque to every actuator, then the exit frame: the stop at shutdown (no hold).
-  void Stop() {
+  // Zero torque to every actuator, then the exit frame: the stop at shutdown (no hold). True if
+  // every frame left (as TickReport::safe_stop_sent).
+  bool Stop() {
     command_.setZero();
-    bus_.SafeStop(true);
+    return bus_.SafeStop(true);
   }
 
   const Supervisor& supervisor() const { return supervisor_; }
@@ -216,6 +226,17 @@ class ControlLoop {
 
  private:
   bool InDampedHold() const { return fault_ticks_ < config_.device.safe_stop.hold_ticks; }
+
+  // In fault, an actuator that answered with an error code or with the end of its encoder's range
+  // is released (latched until a recovery): damping it would brake on a speed that is not known.
+  void MarkFaultedActuators(const JointFlags& answered) {
+    for (int j = 0; j < kJoints; ++j) {
+      const drivers::MitActuator& a = config_.device.layout.actuators[j];
+      released_[j] =
+          released_[j] || (answered[j] && (bus_.actuator_error()[j] != 0 ||
+                                           a.AtRangeEnd(static_cast<float>(bus_.position()[j]))));
+    }
+  }
 
   bool AllConfirmed() const {
     bool all = true;
@@ -306,6 +327,7 @@ class ControlLoop {
   Joint command_ = Joint::Zero();
   bool last_tick_overran_ = false;
   JointFlags confirmed_{};  // answered the enter frame
+  JointFlags released_{};   // out of motor mode for the fault: the actuator itself faulted
   Supervisor supervisor_;
   Scalar period_s_ = Scalar(0);        // control period [s]
   Scalar torque_step_nm_ = Scalar(0);  // the torque-rate limit over one period [N m]

@@ -4,11 +4,14 @@
 //   kBoot --Boot()--> kWaitDevices --every actuator answered the enter frame--> kRun
 //   kWaitDevices --no answer within wait_devices_ticks--> kFault
 //   kRun --any fault condition--> kFault (latched: safe torque off every tick)
-//   kFault --RequestRecovery(), once the last tick was healthy--> kWaitDevices
+//   kFault --RequestRecovery(), after recovery_healthy_ticks healthy ticks with every joint
+//            slower than recovery_speed_rad_s--> kWaitDevices
 //
 // Fault conditions, checked every tick in kRun:
 //   an actuator's reply missing for reply_misses consecutive ticks (one or two missing ticks ride
 //   through with zero torque), or reply_window_misses times in its last reply_window_ticks ticks;
+//   incomplete_window_misses ticks with some reply missing in the last incomplete_window_ticks
+//   (misses spread over the joints, each under its own budget, still starve the controller);
 //   an actuator reporting an error code, or a temperature at its limit (a warning below it); the
 //   cuff force above its limit; the sensor's sample missing for sensor_misses consecutive ticks
 //   (the last sample is used meanwhile) or its overload flag set; a joint position outside its
@@ -24,133 +27,9 @@
 #include <cmath>
 #include <cstdint>
 
+#include "exo/app/supervisor_limits.hpp"
+
 namespace exo::app {
-
-inline constexpr int kSupervisedJoints = 5;
-
-enum class SupervisorState : std::uint8_t { kBoot, kWaitDevices, kRun, kFault };
-
-enum class FaultCause : std::uint8_t {
-  kNone,
-  kReplyMissing,
-  kSensorMissing,
-  kSensorOverload,
-  kSensorStuck,
-  kPositionLimit,
-  kVelocityLimit,
-  kTorqueSaturated,
-  kNonFinite,
-  kOverrun,
-  kBusOff,
-  kDevicesTimeout,
-  kActuatorError,
-  kOverTemperature,
-  kCuffForce,
-  kTorqueRate,
-};
-
-inline const char* FaultCauseName(FaultCause cause) {
-  switch (cause) {
-    case FaultCause::kNone:
-      return "none";
-    case FaultCause::kReplyMissing:
-      return "reply-missing";
-    case FaultCause::kSensorMissing:
-      return "sensor-missing";
-    case FaultCause::kSensorOverload:
-      return "sensor-overload";
-    case FaultCause::kSensorStuck:
-      return "sensor-stuck";
-    case FaultCause::kPositionLimit:
-      return "position-limit";
-    case FaultCause::kVelocityLimit:
-      return "velocity-limit";
-    case FaultCause::kTorqueSaturated:
-      return "torque-saturated";
-    case FaultCause::kNonFinite:
-      return "non-finite";
-    case FaultCause::kOverrun:
-      return "overrun";
-    case FaultCause::kBusOff:
-      return "bus-off";
-    case FaultCause::kDevicesTimeout:
-      return "devices-timeout";
-    case FaultCause::kActuatorError:
-      return "actuator-error";
-    case FaultCause::kOverTemperature:
-      return "over-temperature";
-    case FaultCause::kCuffForce:
-      return "cuff-force";
-    case FaultCause::kTorqueRate:
-      return "torque-rate";
-  }
-  return "unknown";
-}
-
-inline const char* SupervisorStateName(SupervisorState state) {
-  switch (state) {
-    case SupervisorState::kBoot:
-      return "boot";
-    case SupervisorState::kWaitDevices:
-      return "wait-devices";
-    case SupervisorState::kRun:
-      return "run";
-    case SupervisorState::kFault:
-      return "fault";
-  }
-  return "unknown";
-}
-
-struct SupervisorLimits {
-  int reply_misses = 3;  // consecutive ticks [ticks]
-  // Intermittent loss: a joint whose replies go missing this often is not trusted even if no
-  // three misses are consecutive (two in every three trips after about 15 ticks). At a random 2 %
-  // loss per reply (1 % per frame, both ways) ten of fifty has a probability of about 1e-7 per
-  // window [misses, ticks; ticks <= 63].
-  int reply_window_misses = 10;
-  int reply_window_ticks = 50;
-  int sensor_misses = 3;    // consecutive ticks [ticks]
-  int sensor_repeats = 10;  // consecutive bit-identical samples [samples]; 0 = not checked
-  // A saturated command means the device cannot render what the controller asks. The shipped
-  // controllers saturate only in transients of a few ticks on every scenario with the device's
-  // limits (docs/safety.md); 50 ms of it is a controller that has lost authority, well before a
-  // person's voluntary reaction (about 150 ms) [ticks].
-  int saturation_ticks = 50;
-  // The torque-rate limit slews the command; slewed this long, the controller is chattering or
-  // running away rather than following the arm [ticks].
-  int rate_limited_ticks = 25;
-  int overrun_ticks = 3;         // consecutive ticks [ticks]; 0 = not checked
-  int wait_devices_ticks = 100;  // [ticks]
-  // The hard range of every joint (the linkage's stops, from the human range of motion; the
-  // defaults are app/device.hpp's) [rad], and the joint speed limits [rad/s].
-  std::array<float, kSupervisedJoints> position_low_rad = {-1.05F, -0.79F, -1.22F, -2.62F, -1.48F};
-  std::array<float, kSupervisedJoints> position_high_rad = {3.14F, 3.14F, 1.57F, 0.26F, 1.48F};
-  std::array<float, kSupervisedJoints> velocity_limit_rad_s = {6.0F, 6.0F, 6.0F, 8.0F, 15.0F};
-  // The interaction force: a zero-force device is pushed with a few newtons; 50 N is ten times the
-  // study's peaks and a third of ISO/TS 15066's quasi-static limit for the forearm (160 N) [N].
-  float cuff_force_limit_n = 50.0F;
-  // Motor temperature, where the actuator reports it (CubeMars, DLC 8; byte 6 read as degrees
-  // Celsius): a warning, then a fault below the driver's own over-temperature cut-out [deg C].
-  float temperature_warning_c = 65.0F;
-  float temperature_limit_c = 80.0F;
-};
-
-// What one tick observed, in SI units (positions [rad], velocities [rad/s]).
-struct TickHealth {
-  std::array<bool, kSupervisedJoints> replied{};
-  std::array<float, kSupervisedJoints> position_rad{};
-  std::array<float, kSupervisedJoints> velocity_rad_s{};
-  bool sensor_fresh = false;
-  bool sensor_overload = false;
-  int sensor_repeats = 0;  // consecutive bit-identical samples
-  bool force_finite = true;
-  bool bus_off = false;
-  bool overrun = false;
-  std::array<std::uint8_t, kSupervisedJoints> actuator_error{};  // 0: none (MIT reply byte 7)
-  std::array<bool, kSupervisedJoints> temperature_known{};       // the reply carries one
-  std::array<float, kSupervisedJoints> temperature_c{};
-  float cuff_force_n = 0;  // |f_c| of the latest sample [N]
-};
 
 class Supervisor {
  public:
@@ -175,7 +54,7 @@ class Supervisor {
     }
     if (all_ready) {
       Enter(SupervisorState::kRun);
-    } else if (++wait_ticks_ >= limits_.wait_devices_ticks) {
+    } else if ((wait_ticks_ = SaturatingIncrement(wait_ticks_)) >= limits_.wait_devices_ticks) {
       Trip(FaultCause::kDevicesTimeout, -1);
     }
   }
@@ -183,15 +62,23 @@ class Supervisor {
   // kRun: the measurements of this tick, before the controller runs. True while running.
   bool CheckInputs(const TickHealth& h) {
     last_tick_healthy_ = Healthy(h);
+    healthy_ticks_ = last_tick_healthy_ && AllSlow(h) ? SaturatingIncrement(healthy_ticks_) : 0;
     if (state_ != SupervisorState::kRun) {
       return false;
     }
     if (h.bus_off) {
       return Trip(FaultCause::kBusOff, -1);
     }
+    int first_missing = -1;
+    for (int j = kSupervisedJoints - 1; j >= 0; --j) {
+      first_missing = h.replied[j] ? first_missing : j;
+    }
+    if (CountIncomplete(first_missing >= 0)) {
+      return Trip(FaultCause::kReplyMissing, first_missing);
+    }
     temperature_warning_ = false;
     for (int j = 0; j < kSupervisedJoints; ++j) {
-      reply_misses_[j] = h.replied[j] ? 0 : reply_misses_[j] + 1;
+      reply_misses_[j] = h.replied[j] ? 0 : SaturatingIncrement(reply_misses_[j]);
       if (reply_misses_[j] >= limits_.reply_misses || CountWindowMiss(j, !h.replied[j])) {
         return Trip(FaultCause::kReplyMissing, j);
       }
@@ -218,7 +105,7 @@ class Supervisor {
         return Trip(FaultCause::kVelocityLimit, j);
       }
     }
-    sensor_misses_ = h.sensor_fresh ? 0 : sensor_misses_ + 1;
+    sensor_misses_ = h.sensor_fresh ? 0 : SaturatingIncrement(sensor_misses_);
     if (sensor_misses_ >= limits_.sensor_misses) {
       return Trip(FaultCause::kSensorMissing, -1);
     }
@@ -234,7 +121,7 @@ class Supervisor {
     if (!(h.cuff_force_n <= limits_.cuff_force_limit_n)) {
       return Trip(FaultCause::kCuffForce, -1);
     }
-    overruns_ = h.overrun ? overruns_ + 1 : 0;
+    overruns_ = h.overrun ? SaturatingIncrement(overruns_) : 0;  // counts on with the check off
     if (limits_.overrun_ticks > 0 && overruns_ >= limits_.overrun_ticks) {
       return Trip(FaultCause::kOverrun, -1);
     }
@@ -250,11 +137,11 @@ class Supervisor {
     if (!torque_finite) {
       return Trip(FaultCause::kNonFinite, -1);
     }
-    saturated_ticks_ = saturated ? saturated_ticks_ + 1 : 0;
+    saturated_ticks_ = saturated ? SaturatingIncrement(saturated_ticks_) : 0;
     if (saturated_ticks_ >= limits_.saturation_ticks) {
       return Trip(FaultCause::kTorqueSaturated, -1);
     }
-    rate_limited_ticks_ = rate_limited ? rate_limited_ticks_ + 1 : 0;
+    rate_limited_ticks_ = rate_limited ? SaturatingIncrement(rate_limited_ticks_) : 0;
     if (rate_limited_ticks_ >= limits_.rate_limited_ticks) {
       return Trip(FaultCause::kTorqueRate, -1);
     }
@@ -262,9 +149,11 @@ class Supervisor {
   }
 
   // The explicit recovery command: from kFault back to kWaitDevices (the actuators are put in
-  // motor mode again), only if the last tick's measurements were healthy. False if refused.
+  // motor mode again), only once the last recovery_healthy_ticks ticks were healthy with every
+  // joint slower than recovery_speed_rad_s. False if refused.
   bool RequestRecovery() {
-    if (state_ != SupervisorState::kFault || !last_tick_healthy_) {
+    if (state_ != SupervisorState::kFault || !last_tick_healthy_ ||
+        healthy_ticks_ < limits_.recovery_healthy_ticks) {
       return false;
     }
     Enter(SupervisorState::kWaitDevices);
@@ -303,8 +192,32 @@ class Supervisor {
     return window_misses_[j] >= limits_.reply_window_misses;
   }
 
+  // Shifts this tick into the window of incomplete ticks; true when it holds too many.
+  bool CountIncomplete(bool incomplete) {
+    const int n = limits_.incomplete_window_ticks;
+    if (n <= 0 || n > 63 || limits_.incomplete_window_misses <= 0) {
+      return false;  // not checked
+    }
+    const std::uint64_t leaving = (incomplete_history_ >> (n - 1)) & 1U;
+    incomplete_history_ = ((incomplete_history_ << 1) | (incomplete ? 1U : 0U)) & ((1ULL << n) - 1);
+    incomplete_ticks_ += (incomplete ? 1 : 0) - static_cast<int>(leaving);
+    return incomplete_ticks_ >= limits_.incomplete_window_misses;
+  }
+
+  bool AllSlow(const TickHealth& h) const {
+    for (int j = 0; j < kSupervisedJoints; ++j) {
+      if (!(std::fabs(h.velocity_rad_s[j]) < limits_.recovery_speed_rad_s)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
   void ClearCounters() {
     reply_misses_ = {};
+    incomplete_history_ = 0;
+    incomplete_ticks_ = 0;
+    healthy_ticks_ = 0;
     miss_history_ = {};
     window_misses_ = {};
     sensor_misses_ = 0;
@@ -345,6 +258,9 @@ class Supervisor {
   std::array<int, kSupervisedJoints> reply_misses_{};
   std::array<std::uint64_t, kSupervisedJoints> miss_history_{};  // bit k: missed k ticks ago
   std::array<int, kSupervisedJoints> window_misses_{};
+  std::uint64_t incomplete_history_ = 0;  // bit k: some reply missed k ticks ago
+  int incomplete_ticks_ = 0;
+  int healthy_ticks_ = 0;  // consecutive healthy ticks with every joint slow
   bool temperature_warning_ = false;
   int sensor_misses_ = 0;
   int saturated_ticks_ = 0;
