@@ -42,9 +42,9 @@ class ScriptedBus final : public exo::hal::CanBus {
     return f;
   }
 
-  bool answer = true;            // actuators answer their frames
-  int stale_joint = -1;          // this joint's answer is stamped before its command left
-  int silent_joint = -1;         // this joint never answers
+  bool answer = true;     // actuators answer their frames
+  int stale_joint = -1;   // this joint's answer is stamped before its command left
+  int silent_joint = -1;  // this joint never answers
   Status send_status = Status::kOk;
   Status flush_status = Status::kOk;
 

@@ -369,3 +369,12 @@ TEST_CASE("virtual walls: zero inside the soft range, a spring past it, damping 
   // Continuous at the edge: no step for a joint that crosses it at speed.
   CHECK(std::fabs(tau(1.0 + 1e-9, 2.0)) < 1e-6);
 }
+
+// Every counter of the supervisor counts through SaturatingIncrement: at its limit it stays there
+// (a condition lasting 2^31 ticks stays counted, never wraps to a negative count under its limit).
+TEST_CASE("supervisor: counters saturate at their limit", "[unit][app]") {
+  constexpr int kMax = std::numeric_limits<int>::max();
+  CHECK(exo::app::SaturatingIncrement(0) == 1);
+  CHECK(exo::app::SaturatingIncrement(kMax - 1) == kMax);
+  CHECK(exo::app::SaturatingIncrement(kMax) == kMax);
+}

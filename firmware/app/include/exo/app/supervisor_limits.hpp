@@ -131,7 +131,9 @@ struct SupervisorLimits {
 
 // Counters that count while a condition lasts stop at their limit instead of wrapping: a
 // condition that lasted 2^31 ticks (25 days at 1 kHz) must not read as one that just began.
-inline int SaturatingIncrement(int n) { return n < std::numeric_limits<int>::max() ? n + 1 : n; }
+inline int SaturatingIncrement(int n) {
+  return n < std::numeric_limits<int>::max() ? n + 1 : n;
+}
 
 // What one tick observed, in SI units (positions [rad], velocities [rad/s]).
 struct TickHealth {
