@@ -200,7 +200,9 @@ int main(int argc, char** argv) {
                         : last_complete;
     misses += (realtime && clock.NowMicros() - tick_start > config.period_us) ? 1 : 0;
   }
-  loop->Stop();
+  if (!loop->Stop()) {
+    std::fprintf(stderr, "exo-fw: the stop's frames did not all leave (a bus is off or full)\n");
+  }
   const double elapsed_s = static_cast<double>(clock.NowMicros() - start) * 1e-6;
   std::printf("exo-fw: %s %s %ld ticks in %.3f s (%.2fx real time), %ld incomplete\n",
               controller_name.c_str(), mode.c_str(), k, elapsed_s,

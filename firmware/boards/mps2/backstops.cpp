@@ -75,12 +75,13 @@ const char* ResetCauseName(ResetCause cause) {
   return "power-on";
 }
 
-ResetCause TakeResetCause() {
+// Not cleared on reading: a latched cause survives every later reset (the reset button
+// included) and only a power cycle, which loses the RAM, clears it.
+ResetCause LatchedResetCause() {
   const std::uint32_t cause = __exo_reset_cause[0];
   const bool valid = __exo_reset_cause[1] == ~cause &&
                      (cause == static_cast<std::uint32_t>(ResetCause::kWatchdog) ||
                       cause == static_cast<std::uint32_t>(ResetCause::kFault));
-  RecordResetCause(ResetCause::kPowerOn);
   return valid ? static_cast<ResetCause>(cause) : ResetCause::kPowerOn;
 }
 
@@ -177,12 +178,14 @@ extern "C" [[noreturn]] void ExoFaultStop(std::uint32_t sp_at_fault) {
   const std::uintptr_t mmfar = exo::boards::Reg(exo::boards::kMmfar);
   const bool in_guard = (cfsr & kMmarValid) != 0U && mmfar >= guard && mmfar < bottom;
   const bool overflow = in_guard || (cfsr & kMemStackingError) != 0U || sp_at_fault < bottom;
+  // The cause and the stop first, the report last: on a board without a debugger the report's
+  // semihosting call may never return.
+  exo::boards::RecordResetCause(exo::boards::ResetCause::kFault);
+  const int unsent = exo::boards::SendStopFrames();
   Print("fatal: hard fault, cfsr ");
   exo::target::PrintInt(cfsr);
   Print(overflow ? " (stack guard: the main stack overflowed)\n" : "\n");
-  const int unsent = exo::boards::SendStopFrames();
   Print(unsent == 0 ? "fatal: stop frames sent; halted\n" : "fatal: stop frames NOT all sent\n");
-  exo::boards::RecordResetCause(exo::boards::ResetCause::kFault);
   exo::target::Exit(3);
 }
 
@@ -192,15 +195,16 @@ extern "C" [[noreturn]] void ExoWatchdogStop() {
   // Ticks() counts one pending wrap, enough for a timeout below that.
   const std::uint64_t since_kick =
       exo::target::CycleCounter::Ticks() - exo::boards::g_last_kick_counts;
+  // The cause and the stop first, the report last (see ExoFaultStop).
+  exo::boards::RecordResetCause(exo::boards::ResetCause::kWatchdog);
+  const int unsent = exo::boards::SendStopFrames();
   Print("firmware: watchdog expired: a tick did not end in time, ");
   exo::target::PrintInt(static_cast<std::int64_t>(since_kick / 25U));
   Print(" us after the last kick (timeout ");
   exo::target::PrintInt(exo::boards::g_watchdog_timeout_us);
   Print(" us)\n");
-  const int unsent = exo::boards::SendStopFrames();
   Print(unsent == 0 ? "firmware: stop frames sent; reset\n"
                     : "firmware: stop frames NOT all sent; reset\n");
-  exo::boards::RecordResetCause(exo::boards::ResetCause::kWatchdog);
   constexpr std::uint32_t kSysResetRequest = 0x05FA0004U;  // VECTKEY and SYSRESETREQ
   asm volatile("dsb" ::: "memory");
   exo::boards::Reg(exo::boards::kAircr) = kSysResetRequest;

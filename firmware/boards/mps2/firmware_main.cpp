@@ -227,7 +227,7 @@ extern "C" void Irq8_Handler() {  // timer 0: a bus wait's deadline
 
 int main() {
   exo::target::CycleCounter::Start();
-  const exo::boards::ResetCause cause = exo::boards::TakeResetCause();
+  const exo::boards::ResetCause cause = exo::boards::LatchedResetCause();
   exo::target::Print("firmware: boot, reset cause ");
   exo::target::Print(exo::boards::ResetCauseName(cause));
   exo::target::Print("\n");

@@ -257,7 +257,7 @@ class BusSchedule {
     for (int guard = 0; guard < 64; ++guard) {
       const Status status = buses_[bus]->Receive(&frame, 0);
       if (status != Status::kOk) {
-        bus_off_ = bus_off_ || status == Status::kBusOff;
+        if (status == Status::kBusOff) bus_off_ = bus_off_on_[bus] = true;  // RecoverBusOff's
         return;
       }
       Dispatch(bus, frame, polled, answered, &traffic_);
@@ -280,7 +280,7 @@ class BusSchedule {
         }
         const Status status = buses_[b]->Receive(&frame, deadline_us);
         if (status != Status::kOk) {
-          bus_off_ = bus_off_ || status == Status::kBusOff;
+          if (status == Status::kBusOff) bus_off_ = bus_off_on_[b] = true;
           break;
         }
         Dispatch(b, frame, polled, answered, &traffic_);

@@ -24,11 +24,12 @@ namespace exo::boards {
 enum class ResetCause : std::uint32_t { kPowerOn = 0, kWatchdog = 1, kFault = 2 };
 const char* ResetCauseName(ResetCause cause);
 
-// The cause the previous run recorded before its reset (kPowerOn if none), forgotten as it is
-// read. It is kept in two words at the end of RAM that no ELF segment covers (mps2.ld), so
-// neither QEMU's reload of the image at reset nor startup clears it; the second word is the
-// first's complement, so that RAM's power-on contents are not taken for a cause.
-ResetCause TakeResetCause();
+// The cause an earlier run recorded before its reset (kPowerOn if none), latched until the power
+// is cycled: reading does not clear it, so no later reset brings control back. It is kept in two
+// words at the end of RAM that no ELF segment covers (mps2.ld), so neither QEMU's reload of the
+// image at reset nor startup clears it; the second word is the first's complement, so that RAM's
+// power-on contents are not taken for a cause.
+ResetCause LatchedResetCause();
 void RecordResetCause(ResetCause cause);
 
 // Encodes the stop of every actuator of `layout` (zero torque, then the MIT exit frame, in joint
