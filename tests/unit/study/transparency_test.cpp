@@ -152,7 +152,8 @@ exo::study::TransparencyOptions Quick() {
 }
 }  // namespace
 
-TEST_CASE("transparency: the unpowered exoskeleton's apparent mass is the model's Cartesian mass") {
+TEST_CASE("transparency: the unpowered exoskeleton's apparent mass is the model's Cartesian mass",
+          "[long]") {
   const exo::study::Scenario s1 = S1Linear();
   exo::study::TransparencyOptions o = Quick();
   o.fit_low_hz = 0.5;
@@ -167,7 +168,8 @@ TEST_CASE("transparency: the unpowered exoskeleton's apparent mass is the model'
   }
 }
 
-TEST_CASE("transparency: a law that adds 1 kg of Cartesian mass is measured as adding it") {
+TEST_CASE("transparency: a law that adds 1 kg of Cartesian mass is measured as adding it",
+          "[long]") {
   const exo::study::Scenario s1 = S1Linear();
   const exo::study::TransparencyOptions o = Quick();
   exo::study::TransparencySubject plain = exo::study::ParseSubject("host-gravity");
