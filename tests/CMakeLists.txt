@@ -81,6 +81,7 @@ exo_add_unit_test(chain_structure_test SOURCES unit/model/chain_structure_test.c
 target_include_directories(chain_structure_test PRIVATE unit/model)
 exo_add_unit_test(force_weighting_test SOURCES unit/model/force_weighting_test.cpp LIBRARIES exo_model exo_core)
 exo_add_bench(bench_model SOURCES bench/bench_model.cpp LIBRARIES exo_model ${EXO_KDL_LIBRARY})
+exo_add_unit_test(port_tank_test SOURCES unit/control/port_tank_test.cpp LIBRARIES exo_control)
 exo_add_unit_test(controllers_test SOURCES unit/control/controllers_test.cpp
   LIBRARIES exo_control exo_control_instances exo_plant)
 exo_add_bench(bench_controllers SOURCES bench/bench_controllers.cpp LIBRARIES exo_control)
@@ -97,6 +98,8 @@ exo_add_unit_test(closed_loop_fixed_test SOURCES unit/study/closed_loop_fixed_te
 target_compile_definitions(closed_loop_fixed_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 exo_add_unit_test(wearable_afitsmc_test SOURCES unit/study/wearable_afitsmc_test.cpp LIBRARIES exo_study)
 target_compile_definitions(wearable_afitsmc_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
+exo_add_unit_test(port_layer_test SOURCES unit/study/port_layer_test.cpp LIBRARIES exo_study)
+target_compile_definitions(port_layer_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 exo_add_unit_test(device_limits_test SOURCES unit/study/device_limits_test.cpp LIBRARIES exo_study)
 exo_add_unit_test(transparency_test SOURCES unit/study/transparency_test.cpp LIBRARIES exo_study)
 target_compile_definitions(transparency_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")

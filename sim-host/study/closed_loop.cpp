@@ -135,6 +135,21 @@ app::DeviceDescription StudyDevice(const app::DeviceDescription& device) {
 
 namespace {
 
+// What the passivity layer did in a running tick.
+void TrackPortLayer(const control::ControlOutput<double, 5>& control, double t_s,
+                    RunResult* result) {
+  if (!result->port_layer) {
+    return;
+  }
+  result->port_energy_min_j = std::min(result->port_energy_min_j, control.port_energy_j);
+  if (control.active_scale < 1.0) {
+    ++result->port_acted_ticks;
+    if (result->port_first_acted_s < 0) {
+      result->port_first_acted_s = t_s;
+    }
+  }
+}
+
 template <typename Loop>
 void RunTicks(const Scenario& scenario, const RunOptions& options, const app::LoopConfig& layout,
               plant::Plant<5>& plant, plant::PlantPeer& peer, hal::VirtualClock& clock, Loop* loop,
@@ -192,6 +207,9 @@ void RunTicks(const Scenario& scenario, const RunOptions& options, const app::Lo
     s.surface = report.control.surface;
     s.gain1 = report.control.gain1;
     s.gain2 = report.control.gain2;
+    if (running && report.step_periods > 0) {
+      TrackPortLayer(report.control, s.t_s, &result);
+    }
     result.finite = result.finite && s.q.allFinite() && s.error.allFinite();
     metrics.Add(s);
     if (blocks) {
@@ -287,6 +305,11 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
 
   RunResult result;
   result.study_limits = options.study_limits;
+  const auto& port = options.controller == control::ControllerKind::kAfitsmc
+                         ? options.params.sliding.port
+                         : options.params.feedforward.port;
+  result.port_layer = port.enabled;
+  result.port_energy_min_j = port.capacity_j;
   switch (options.controller) {
     case control::ControllerKind::kAfitsmc:
     case control::ControllerKind::kAfitsmcPaper:

@@ -129,6 +129,13 @@ struct RunResult {
   double max_command_step_nm = 0;  // largest tick-to-tick change of a decoded command, in run
   double max_command_nm = 0;       // largest |torque| the actuators decoded from the bus
   bool interrupted = false;        // stop_flag ended the run
+  // The passivity layer on the interaction port (firmware/control/port_tank.hpp), when the
+  // controller runs behind it: the port tank's lowest level [J], the ticks in which it scaled some
+  // joint's active terms below 1 and the first such time [s] (-1: never).
+  bool port_layer = false;
+  double port_energy_min_j = 0;
+  std::uint32_t port_acted_ticks = 0;
+  double port_first_acted_s = -1;
 };
 
 RunResult RunInProcess(const Scenario& scenario, const RunOptions& options);

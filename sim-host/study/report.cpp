@@ -103,6 +103,16 @@ void WriteMetricsJson(const std::string& path, const std::string& scenario,
                   r.k2_limit);
     out << buffer;
   }
+  if (r.port_layer) {
+    // The passivity layer: the port tank's lowest level and where the layer scaled the law.
+    std::snprintf(
+        buffer, sizeof buffer,
+        "  \"port_energy_j\": {\"min\": %.9g, \"acted_ticks\": %u, \"first_acted_s\": "
+        "%s},\n",
+        r.port_energy_min_j, r.port_acted_ticks,
+        r.port_first_acted_s >= 0 ? std::to_string(r.port_first_acted_s).c_str() : "null");
+    out << buffer;
+  }
   if (r.metrics.release_feedback_nm >= 0) {
     std::snprintf(buffer, sizeof buffer, "  \"release_feedback_nm\": %.9g,\n",
                   r.metrics.release_feedback_nm);

@@ -417,6 +417,38 @@ TEST_CASE("the embedded AFITSMC configuration behaves like the paper's", "[unit]
   CHECK(fast.peak_force_late < 2.0 * paper.peak_force_late);
 }
 
+// With the gains updated every 4 ticks, a step that covers two periods (a skipped tick) must
+// count in the adaptation: the gains integrate the time since they last moved, not 4 periods.
+TEST_CASE("the adaptation integrates the time since its last update, skipped ticks included",
+          "[unit][controllers]") {
+  Params p;
+  p.sliding.gain_update_divider = 4;
+  const auto nominal = exo::test::OneDofChain();
+  // 1 N m of interaction error held: the gains grow at a known rate.
+  exo::control::Measurements<double, 1> m;
+  m.desired_interaction_nm[0] = -1.0;
+  const auto final_gain = [&](bool skip_ticks) {
+    static exo::control::Controller<double, 1> controller;
+    REQUIRE(controller.Configure(ControllerKind::kAfitsmc, nominal, p) == Status::kOk);
+    double elapsed_s = 0, gain = 0, first = 0;
+    for (int k = 0; elapsed_s < 0.4 - 1e-9; ++k) {
+      // Every fourth group's third step covers two periods: 5 ms in 4 steps.
+      const double dt_s = skip_ticks && k % 4 == 2 ? 2e-3 : 1e-3;
+      const auto out = controller.Step(m, dt_s);
+      REQUIRE(out.status == Status::kOk);
+      elapsed_s += dt_s;
+      gain = out.gain1[0];
+      first = k == 0 ? gain : first;
+    }
+    return gain - first;
+  };
+  const double steady = final_gain(false);
+  const double skipping = final_gain(true);
+  INFO("K1 growth over 0.4 s: every tick " << steady << ", with skipped ticks " << skipping);
+  REQUIRE(steady > 0.01);
+  CHECK(std::abs(skipping - steady) < 0.05 * steady);
+}
+
 TEST_CASE("a controller set compiles in only its controllers and refuses the others",
           "[unit][controllers]") {
   using exo::control::ControllerBit;

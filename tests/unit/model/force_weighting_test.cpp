@@ -180,3 +180,62 @@ TEST_CASE("the boost clips the force to its range per axis", "[unit][model]") {
          em::WeakDirectionBoost(j, Eigen::Vector3d(6.0, 0, 0), weighting) * 0.5)
             .norm() < 1e-12);
 }
+
+// The controller limits the boost per joint by scaling it as a whole: clamping each joint's share
+// on its own would turn the boost away from the direction the weighting chose.
+TEST_CASE("the boost's limit scales it as a whole and keeps its direction", "[unit][model]") {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int rotated_by_clamping = 0;
+  for (int n = 0; n < 1000; ++n) {
+    Vec5 boost;
+    for (int i = 0; i < 5; ++i) {
+      boost[i] = 0.2 * unit(rng);
+    }
+    const double bound = 0.05;
+    const Vec5 limited = em::ScaledWithin(boost, bound);
+    REQUIRE(limited.cwiseAbs().maxCoeff() <= bound + 1e-15);
+    REQUIRE(limited.normalized().dot(boost.normalized()) > 1.0 - 1e-12);
+    if (boost.cwiseAbs().maxCoeff() <= bound) {
+      REQUIRE((limited - boost).norm() == 0.0);
+    }
+    // The per-joint clamp this replaced: a test of the direction catches it.
+    const Vec5 clamped = boost.cwiseMax(-bound).cwiseMin(bound);
+    rotated_by_clamping += clamped.normalized().dot(boost.normalized()) < 0.999 ? 1 : 0;
+  }
+  CHECK(rotated_by_clamping > 500);
+}
+
+// The null-space damping acts on the joint motion the cuff does not move with: the cuff's
+// velocity of what it returns is zero (up to the damping lambda), and a motion the cuff makes
+// fully (q' = J^T x away from a singularity) is left almost untouched.
+TEST_CASE("the null-space velocity moves the cuff by at most lambda's share", "[unit][model]") {
+  const auto chain = em::MakeExoChain<double>();
+  const auto weighting = em::ForceWeighting<double>::Make(kMu, kLambda);
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int n = 0; n < 200; ++n) {
+    const Vec5 q(unit(rng), unit(rng), unit(rng), unit(rng) - 1.0, unit(rng));
+    const auto j = em::ToolJacobian(em::ComputeKinematics(chain, q));
+    Vec5 qd;
+    for (int i = 0; i < 5; ++i) {
+      qd[i] = unit(rng);
+    }
+    const Vec5 null = em::NullSpaceVelocity(j, qd, weighting);
+    // J null = lambda^2 (J J^T + lambda^2 I)^-1 J q': at most |J q'| in size, and far less along
+    // the directions whose singular value is well above lambda.
+    const Eigen::Matrix3d gram =
+        j * j.transpose() + kLambda * kLambda * Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d expected = kLambda * kLambda * gram.ldlt().solve(j * qd);
+    REQUIRE((j * null - expected).norm() < 1e-9);
+    const Eigen::Vector3d x(unit(rng), unit(rng), unit(rng));
+    const Vec5 cuff_motion = j.transpose() * x;
+    const Vec5 residue = em::NullSpaceVelocity(j, cuff_motion, weighting);
+    Eigen::JacobiSVD<Eigen::Matrix<double, 3, 5>> svd(j);
+    const double weakest = svd.singularValues()[2];
+    const double sigma2 = weakest * weakest;
+    // Along a singular direction the residue is lambda^2 / (sigma^2 + lambda^2) of the motion.
+    REQUIRE(residue.norm() <=
+            kLambda * kLambda / (sigma2 + kLambda * kLambda) * cuff_motion.norm() + 1e-9);
+  }
+}

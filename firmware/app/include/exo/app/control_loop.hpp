@@ -316,6 +316,8 @@ class ControlLoop {
     report->control.surface = out.surface.template cast<double>();
     report->control.gain1 = out.gain1.template cast<double>();
     report->control.gain2 = out.gain2.template cast<double>();
+    report->control.port_energy_j = static_cast<double>(out.port_energy_j);
+    report->control.active_scale = static_cast<double>(out.active_scale);
     report->control.status = out.status;
     report->control.saturated = out.saturated;
   }

@@ -85,6 +85,9 @@ inline bool ParseControllerName(const char* name, ControllerKind* kind) {
 }
 
 template <typename Scalar, int N>
+using JointVector = Eigen::Matrix<Scalar, N, 1>;
+
+template <typename Scalar, int N>
 struct Measurements {
   Eigen::Matrix<Scalar, N, 1> q = Eigen::Matrix<Scalar, N, 1>::Zero();   // [rad]
   Eigen::Matrix<Scalar, N, 1> qd = Eigen::Matrix<Scalar, N, 1>::Zero();  // [rad/s]
@@ -107,6 +110,10 @@ struct ControlOutput {
   // then zero and no internal state moved.
   Status status = Status::kOk;
   bool saturated = false;  // some joint's command hit its torque limit
+  // The passivity layer (port_tank.hpp), when on: the port tank's level [J] and the scale of the
+  // active terms (1 without the layer).
+  Scalar port_energy_j{0};
+  Scalar active_scale{1};
 };
 
 }  // namespace exo::control

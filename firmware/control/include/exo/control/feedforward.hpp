@@ -7,14 +7,12 @@
 #include <cmath>
 
 #include "exo/control/controller_types.hpp"
+#include "exo/control/port_tank.hpp"
 #include "exo/core/scalar.hpp"
 #include "exo/drivers/bus_layout.hpp"
 #include "exo/model/dynamics.hpp"
 
 namespace exo::control {
-
-template <typename Scalar, int N>
-using JointVector = Eigen::Matrix<Scalar, N, 1>;
 
 // q''^ = first-order low-pass of the velocity difference (q'[k] - q'[k-1]) / dt. The first call
 // after a reset returns 0 (no difference yet).
@@ -108,6 +106,9 @@ struct FeedforwardParams {
   // Command limit per joint [N m]: the default layout's motors (AK80-9 on joints 1-4, 18 N m;
   // AK60-6 on joint 5, 15 N m). ControlLoop sets it from its own layout.
   JointVector<Scalar, N> torque_limit_nm = ActuatorTorqueLimits<Scalar, N>();
+  // The passivity layer on the interaction port (port_tank.hpp): it scales the law's active
+  // terms, everything but the nominal gravity torque. Off unless the law turns it on.
+  PortTankParams<Scalar> port{};
 };
 
 // Everything derived from the measurements in one tick. The model enters only as the torque a law
@@ -120,6 +121,9 @@ struct Feedforward {
   JointVector<Scalar, N> acceleration;     // q''^ [rad/s^2]
   JointVector<Scalar, N> friction;         // nominal friction torque [N m] (0 when off)
   JointVector<Scalar, N> model_torque;     // kappa M q''^ + C q' + G + tau_f [N m], one pass
+  // The passivity layer's scale a of the active terms (1 without the layer): the model torque
+  // above is then G + kappa M q''^ + C q' + tau_f with q', q''^ and tau_f scaled by a.
+  Scalar active_scale;
 };
 
 // Whether every element of the vectors is finite. x 0 is 0 for a finite x and NaN for an infinite
@@ -211,7 +215,8 @@ class ModelFeedforward {
  public:
   static bool Valid(const FeedforwardParams<Scalar, N>& p) {
     return p.inertia_factor >= Scalar(0) && p.acceleration_cutoff_hz > Scalar(0) &&
-           p.coulomb_width_rad_s > Scalar(0) && (p.torque_limit_nm.array() > Scalar(0)).all();
+           p.coulomb_width_rad_s > Scalar(0) && (p.torque_limit_nm.array() > Scalar(0)).all() &&
+           PortTank<Scalar, N>::Valid(p.port);
   }
 
   // Refused parameters leave the previous configuration.
@@ -223,10 +228,14 @@ class ModelFeedforward {
     structure_ = model::FindChainStructure(nominal);
     params_ = p;
     estimator_.Configure(p.acceleration_cutoff_hz);
+    port_.Configure(p.port);
     Reset();
     return Status::kOk;
   }
-  void Reset() { estimator_.Reset(); }
+  void Reset() {
+    estimator_.Reset();
+    port_.Reset();
+  }
 
   // Call with finite measurements only (AllFinite).
   Feedforward<Scalar, N> Evaluate(const Measurements<Scalar, N>& m, Scalar dt_s) {
@@ -238,7 +247,9 @@ class ModelFeedforward {
       f.error[i] = model::Dot(model::Vector3<Scalar>(jacobian_.col(i)), f.force_base) -
                    m.desired_interaction_nm[i];
     }
-    f.acceleration = estimator_.Update(m.qd, dt_s);
+    // The estimator runs only for a law that feeds the inertia forward.
+    f.acceleration = params_.inertia_factor > Scalar(0) ? estimator_.Update(m.qd, dt_s)
+                                                        : JointVector<Scalar, N>::Zero();
     f.friction = JointVector<Scalar, N>::Zero();
     if (params_.friction) {
       for (int i = 0; i < N; ++i) {
@@ -246,9 +257,19 @@ class ModelFeedforward {
                         params_.coulomb_nm[i] * Tanh(m.qd[i] / params_.coulomb_width_rad_s);
       }
     }
-    f.model_torque =
-        InverseDynamics(m.qd, JointVector<Scalar, N>(params_.inertia_factor * f.acceleration)) +
-        f.friction;
+    if (!port_.enabled()) {
+      f.active_scale = Scalar(1);
+      f.model_torque =
+          InverseDynamics(m.qd, JointVector<Scalar, N>(params_.inertia_factor * f.acceleration)) +
+          f.friction;
+      return f;
+    }
+    // J^T f_c: the error without the wall's desired torque.
+    f.active_scale = port_.Update(f.error + m.desired_interaction_nm, m.qd, dt_s);
+    const JointVector<Scalar, N> qd = f.active_scale * m.qd;
+    const JointVector<Scalar, N> qdd = (params_.inertia_factor * f.active_scale) * f.acceleration;
+    f.friction = f.active_scale * f.friction;
+    f.model_torque = InverseDynamics(qd, qdd) + f.friction;
     return f;
   }
 
@@ -288,6 +309,8 @@ class ModelFeedforward {
   // The tool Jacobian at the last Evaluate()'s q [m/rad].
   const model::Jacobian<Scalar, N>& jacobian() const { return jacobian_; }
   const FeedforwardParams<Scalar, N>& params() const { return params_; }
+  const PortTank<Scalar, N>& port() const { return port_; }
+  PortTank<Scalar, N>& port() { return port_; }
 
  private:
   model::Chain<Scalar, N> chain_{};
@@ -296,6 +319,7 @@ class ModelFeedforward {
   model::Jacobian<Scalar, N> jacobian_ = model::Jacobian<Scalar, N>::Zero();
   FeedforwardParams<Scalar, N> params_{};
   AccelerationEstimator<Scalar, N> estimator_;
+  PortTank<Scalar, N> port_;
 };
 
 }  // namespace exo::control

@@ -5,13 +5,15 @@
 //              touching any state; only if all are valid are they committed and everything reset,
 //              so a refused reconfiguration leaves the previous one running, state and all;
 //   Step:      non-finite measurements or dt give zero torque and kNotFinite; the model terms of
-//              the tick are evaluated once; the law computes the torque and its diagnostics; the
-//              command is emitted (a non-finite one is refused, the rest clamped to the limits).
+//              the tick are evaluated once; the law computes the torque and its diagnostics; with
+//              the passivity layer on, what the law adds to the model torque passes through the
+//              layer (port_tank.hpp); the command is emitted (a non-finite one is refused, the
+//              rest clamped to the limits).
 // A law provides: static bool Valid(const Params&); optionally
-// static FeedforwardParams AdjustFeedforward(FeedforwardParams), bool LawConfigurable(const
-// Params&) const (the checks of its parts, no side effect), void ConfigureLaw() (the commit),
-// void ResetLaw(); and JointVector Law(const Measurements&, const Feedforward&, Scalar dt_s,
-// ControlOutput*) [N m].
+// FeedforwardParams AdjustFeedforward(FeedforwardParams, const Params&) const (called after
+// Valid), bool LawConfigurable(const Params&) const (the checks of its parts, no side effect),
+// void ConfigureLaw() (the commit), void ResetLaw(); and JointVector Law(const Measurements&,
+// const Feedforward&, Scalar dt_s, ControlOutput*) [N m].
 #pragma once
 
 #include "exo/control/controller_types.hpp"
@@ -27,9 +29,11 @@ class ModelBasedController {
  public:
   Status Configure(const model::Chain<Scalar, N>& nominal,
                    const FeedforwardParams<Scalar, N>& feedforward, const Params& params) {
-    const FeedforwardParams<Scalar, N> adjusted = Derived::AdjustFeedforward(feedforward);
-    if (!Derived::Valid(params) || !ModelFeedforward<Scalar, N>::Valid(adjusted) ||
-        !self().LawConfigurable(params)) {
+    if (!Derived::Valid(params)) {
+      return Status::kInvalidArgument;
+    }
+    const FeedforwardParams<Scalar, N> adjusted = self().AdjustFeedforward(feedforward, params);
+    if (!ModelFeedforward<Scalar, N>::Valid(adjusted) || !self().LawConfigurable(params)) {
       return Status::kInvalidArgument;
     }
     (void)feedforward_.Configure(nominal, adjusted);
@@ -51,7 +55,12 @@ class ModelBasedController {
     }
     const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
     out.error = f.error;
-    const JointVector<Scalar, N> torque_nm = self().Law(m, f, dt_s, &out);
+    JointVector<Scalar, N> torque_nm = self().Law(m, f, dt_s, &out);
+    if (feedforward_.port().enabled()) {
+      torque_nm = f.model_torque + feedforward_.port().Limit(torque_nm - f.model_torque, dt_s);
+      out.port_energy_j = feedforward_.port().level_j();
+      out.active_scale = f.active_scale;
+    }
     feedforward_.Emit(torque_nm, &out);
     if (out.status != Status::kOk) {
       out.surface.setZero();  // a refused command reports nothing but its status
@@ -65,7 +74,8 @@ class ModelBasedController {
 
  protected:
   // Defaults for laws that need no hook.
-  static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) {
+  FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p,
+                                                 const Params&) const {
     return p;
   }
   bool LawConfigurable(const Params&) const { return true; }

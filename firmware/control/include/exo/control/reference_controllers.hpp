@@ -44,7 +44,8 @@ class GravityCompensation
   using Base::feedforward_;
 
   static bool Valid(const NoParams&) { return true; }
-  static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) {
+  FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p,
+                                                 const NoParams&) const {
     return WithFriction(p);
   }
   JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f,
@@ -69,7 +70,8 @@ class AdmittanceController : public ModelBasedController<AdmittanceController<Sc
            p.damping >= Scalar(0) && (p.joint_gain_scale.array() >= Scalar(0)).all() &&
            p.reference_lead_rad > Scalar(0);
   }
-  static FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p) {
+  FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p,
+                                                 const AdmittanceParams<Scalar, N>&) const {
     return WithFriction(p);
   }
   void ResetLaw() { reference_.Reset(); }

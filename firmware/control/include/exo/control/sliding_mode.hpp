@@ -8,8 +8,10 @@
 //   AFITSMC-PAPER  FITSMC with K1, K2 adapted per joint by the IT2 FIS on e (eqs. 60-72)
 //   AFITSMC  the wearable variant: the same surface, reaching law and FIS, with the feedback term
 //            limited (conditional integration), operators with a finite memory, sat(s / phi)
-//            for sgn(s), gains that relax when |s| is inside a dead zone, and operators fed e
-//            plus the clamped weak-direction boost of the cuff force (docs/control.md)
+//            for sgn(s) with a bounded gain inside the layer, a capped exponential term, joint
+//            damping, gains that relax when |s| is inside a dead zone, operators fed e plus the
+//            limited weak-direction boost of the cuff force, no inertia feed-forward, and the
+//            passivity layer on the interaction port (docs/control.md)
 // SMC and FITSMC get the feedback limit too.
 // docs/control.md maps every term to the paper and lists the errata (the exponential term is read
 // as (K3^|s| - 1) sgn(s); the printed (K3|s| - 1) is not odd and does not vanish at s = 0).
@@ -23,65 +25,12 @@
 #include "exo/control/gain_fis.hpp"
 #include "exo/control/model_based_controller.hpp"
 #include "exo/control/oustaloup_parallel.hpp"
+#include "exo/control/sliding_mode_params.hpp"
 #include "exo/model/force_weighting.hpp"
 
 namespace exo::control {
 
 enum class SlidingSurface : std::uint8_t { kInteger, kFractional };
-
-template <typename Scalar>
-struct SlidingModeParams {
-  // Surface (paper section 4: a1 = 0.75, a2 = 1.45, q1 = -0.5, q2 = -0.8, gamma = 1.5).
-  Scalar alpha1{0.75};
-  Scalar alpha2{1.45};
-  double order1 = -0.5;
-  double order2 = -0.8;
-  Scalar gamma{1.5};
-  int sections = 21;  // FOMCON N = 10
-  double band_low_rad_s = 1e-3;
-  double band_high_rad_s = 1e3;
-  double sample_time_s = 1e-3;  // control period the operators are designed for
-  // Reaching law (K1 = 10, K2 = 5, K3 = 2). SMC uses K1 only.
-  Scalar k1{10};
-  Scalar k2{5};
-  Scalar k3{2};
-  // Integer integral of SMC: clamped to +/- this [N m s].
-  Scalar integral_limit_nms{50};
-  // Anti-windup of SMC, FITSMC and the wearable AFITSMC (not of afitsmc-paper): the integral or
-  // fractional feedback term a1 I[e] (SMC), a1 D^q1[e] + a2 D^q2[...] (FITSMC family) never exceeds
-  // this [N m]; while it is at the limit, the operators integrate only what brings it back
-  // (conditional integration). Below every joint's torque limit; 1e3 gives the paper's law.
-  Scalar feedback_limit_nm{6};
-  // The wearable AFITSMC only (docs/control.md):
-  //   boundary layer phi [N m]: the switching uses sat(s / phi) instead of sgn(s);
-  //   memory band edge [rad/s]: the fractional operators are designed on [this, band_high], so
-  //     they forget a push within about 1 / this seconds instead of 1000 s;
-  //   feedback scale: a1 and a2 are multiplied by it, because a boundary layer lowers the
-  //     switching term's gain near s = 0 and the fractional term takes over that work;
-  //   dead zone [N m] and leak [1/s] of the gain adaptation: the gains grow only with the part of
-  //     |s| above the dead zone and relax towards their initial value at the leak rate.
-  Scalar boundary_layer_nm{0.115};
-  double memory_band_low_rad_s = 1.0;
-  Scalar feedback_scale{1.33};
-  Scalar adapt_dead_zone_nm{0.05};
-  Scalar adapt_leak_per_s{0.2};
-  //   force weighting mu and lambda [m] and its limit [N m] (model/force_weighting.hpp): the
-  //     operators integrate e + clamp((mu^2 - lambda^2) J^T (J J^T + lambda^2 I)^-1 f_c, +-limit),
-  //     which raises the part of a light cuff force that a near-singular pose hides from J^T f_c;
-  //     mu = 0 switches it off.
-  double force_weighting_m = 0.2;
-  double force_weighting_damping_m = 0.02;
-  Scalar force_weighting_limit_nm{0.05};
-  // AFITSMC: adaptation of K1 (p = 1) and K2 (p = 1.5), and the FIS on e.
-  AdaptiveGainParams<Scalar> adapt_k1{Scalar(5), Scalar(1), Scalar(0), Scalar(20), Scalar(0.5)};
-  AdaptiveGainParams<Scalar> adapt_k2{Scalar(5), Scalar(1.5), Scalar(0), Scalar(10), Scalar(0.5)};
-  Scalar fis_error_scale_nm{1};
-  TypeReducer reducer = TypeReducer::kPaper;
-  // AFITSMC: the FIS and the adaptation run every `gain_update_divider` ticks (integrating over
-  // that many periods) and the gains are held in between; 1 = every tick (the paper). A divider of
-  // 4 cuts the Cortex-M4F cost of a step by about 40 % (docs/performance.md).
-  int gain_update_divider = 1;
-};
 
 template <typename Scalar, int N, int kSections = 21, ReducerSet kReducers = kAllReducers>
 class SlidingModeController
@@ -115,10 +64,24 @@ class SlidingModeController
            params.memory_band_low_rad_s > 0 && params.feedback_scale > Scalar(0) &&
            params.memory_band_low_rad_s < params.band_high_rad_s &&
            params.adapt_dead_zone_nm >= Scalar(0) && params.adapt_leak_per_s >= Scalar(0) &&
+           params.wearable_inertia_factor >= Scalar(0) && params.joint_damping_nms >= Scalar(0) &&
+           params.null_space_damping_nms >= Scalar(0) && params.force_gain_limit > Scalar(0) &&
+           params.exponential_limit_nm > Scalar(0) &&
            (params.force_weighting_m == 0.0 ||
             (model::ForceWeighting<Scalar>::Valid(params.force_weighting_m,
                                                   params.force_weighting_damping_m) &&
              params.force_weighting_limit_nm > Scalar(0)));
+  }
+
+  // The wearable law feeds forward its own inertia factor and runs behind the passivity layer.
+  FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p,
+                                                 const SlidingModeParams<Scalar>& params) const {
+    FeedforwardParams<Scalar, N> adjusted = p;
+    if (next_kind_ == ControllerKind::kAfitsmc) {
+      adjusted.inertia_factor = params.wearable_inertia_factor;
+      adjusted.port = params.port;
+    }
+    return adjusted;
   }
 
   // The parts' checks for next_kind_, before anything is changed.
@@ -170,12 +133,14 @@ class SlidingModeController
                               ? wearable_bound
                               : params_.integral_limit_nms;
     // Constants of the exponential term: K3^|s| = exp(|s| ln K3), |s| capped where the term alone
-    // reaches the joint's torque limit.
+    // reaches the joint's torque limit (the wearable law's: its exponential limit).
     log_k3_ = params_.k3 > Scalar(1) ? Log(params_.k3) : Scalar(0);
     for (int i = 0; i < N; ++i) {
-      exponential_cap_[i] =
-          log_k3_ > Scalar(0) ? Log(Scalar(1) + feedforward_.params().torque_limit_nm[i]) / log_k3_
-                              : Scalar(0);
+      Scalar ceiling = feedforward_.params().torque_limit_nm[i];
+      if (Wearable() && params_.exponential_limit_nm < ceiling) {
+        ceiling = params_.exponential_limit_nm;
+      }
+      exponential_cap_[i] = log_k3_ > Scalar(0) ? Log(Scalar(1) + ceiling) / log_k3_ : Scalar(0);
     }
     if (kind_ != ControllerKind::kSmc) {
       for (int i = 0; i < N; ++i) {
@@ -195,7 +160,9 @@ class SlidingModeController
   void ResetLaw() {
     integral_.setZero();
     feedback_.setZero();
+    saturation_sign_.setZero();
     tick_ = 0;
+    adaptation_elapsed_s_ = Scalar(0);
     for (int i = 0; i < N; ++i) {
       operator1_[i].Reset();
       operator2_[i].Reset();
@@ -204,7 +171,7 @@ class SlidingModeController
     }
   }
 
-  JointVector<Scalar, N> Law(const Measurements<Scalar, N>&, const Feedforward<Scalar, N>& f,
+  JointVector<Scalar, N> Law(const Measurements<Scalar, N>& m, const Feedforward<Scalar, N>& f,
                              Scalar dt_s, ControlOutput<Scalar, N>* out) {
     JointVector<Scalar, N> u = f.model_torque;
     int periods = 1;  // operator samples this step covers: dt / sample time, rounded
@@ -217,12 +184,23 @@ class SlidingModeController
     // the weak directions of a light cuff force raised. The surface and the FIS see e itself.
     JointVector<Scalar, N> integrated = f.error;
     if (weighted_) {
-      const JointVector<Scalar, N> boost =
-          model::WeakDirectionBoost(feedforward_.jacobian(), f.force_base, weighting_);
-      const Scalar bound = params_.force_weighting_limit_nm;
-      for (int i = 0; i < N; ++i) {
-        integrated[i] += Clamp(boost[i], -bound, bound);
+      integrated += model::ScaledWithin(
+          model::WeakDirectionBoost(feedforward_.jacobian(), f.force_base, weighting_),
+          params_.force_weighting_limit_nm);
+    }
+    JointVector<Scalar, N> damping_nm = JointVector<Scalar, N>::Zero();
+    if (Wearable()) {
+      damping_nm = params_.joint_damping_nms * m.qd;
+      if (weighted_) {
+        damping_nm += params_.null_space_damping_nms *
+                      model::NullSpaceVelocity(feedforward_.jacobian(), m.qd, weighting_);
       }
+    }
+    const bool update_gains = Adaptive() && tick_ == 0;
+    adaptation_elapsed_s_ += dt_s;
+    const Scalar adaptation_period_s = adaptation_elapsed_s_;  // since the gains last moved
+    if (update_gains) {
+      adaptation_elapsed_s_ = Scalar(0);
     }
     for (int i = 0; i < N; ++i) {
       const Scalar e = f.error[i];
@@ -231,9 +209,12 @@ class SlidingModeController
         integral_[i] = Clamp(integral_[i] + e * dt_s, -integral_bound_nms_, integral_bound_nms_);
         feedback = alpha1_ * integral_[i];
       } else {
-        // Conditional integration: at the limit, an input that would push further is not fed.
+        // Conditional integration: at the limit, an input that would push further is not fed; for
+        // the wearable law also while the last command was saturated in the input's direction,
+        // so the switching term's share of a saturated command winds nothing up either.
         const bool hold =
-            limited && Abs(feedback_[i]) >= limit && integrated[i] * feedback_[i] > Scalar(0);
+            limited && ((Abs(feedback_[i]) >= limit && integrated[i] * feedback_[i] > Scalar(0)) ||
+                        integrated[i] * saturation_sign_[i] > Scalar(0));
         const Scalar input = hold ? Scalar(0) : integrated[i];
         // After skipped ticks the operators advance every period since their last sample, with
         // this sample held (zero-order hold): their time is the loop's, not the step count.
@@ -252,7 +233,6 @@ class SlidingModeController
       const Scalar s = e + feedback;
       Scalar k1 = params_.k1;
       Scalar k2 = params_.k2;
-      const bool update_gains = Adaptive() && tick_ == 0;
       if (update_gains) {
         typename GainFisFiring<Scalar>::Firing lower, upper;
         firing_.Fire(e, &lower, &upper);
@@ -265,10 +245,15 @@ class SlidingModeController
         k2 = gain2_[i].gain();
       }
       u[i] += feedback + Switching(s, k1, k2, exponential_cap_[i]);
+      if (Wearable()) {
+        u[i] -= damping_nm[i];
+        const Scalar torque_limit = feedforward_.params().torque_limit_nm[i];
+        saturation_sign_[i] =
+            u[i] >= torque_limit ? Scalar(1) : (u[i] <= -torque_limit ? Scalar(-1) : Scalar(0));
+      }
       if (update_gains) {
-        const Scalar period = dt_s * static_cast<Scalar>(params_.gain_update_divider);
-        gain1_[i].Adapt(s, period);
-        gain2_[i].Adapt(s, period);
+        gain1_[i].Adapt(s, adaptation_period_s);
+        gain2_[i].Adapt(s, adaptation_period_s);
       }
       out->surface[i] = s;
       out->gain1[i] = k1;
@@ -314,10 +299,16 @@ class SlidingModeController
   // The reaching law. SMC: K1 sgn s. FITSMC: K1 sgn s + K2 |s|^0.5 sgn s + (K3^|s| - 1) sgn s, with
   // |s| capped where the exponential term alone reaches the torque limit, so it never overflows.
   // The wearable AFITSMC replaces sgn s by sat(s / phi): the same law outside the boundary layer,
-  // continuous inside it.
+  // continuous inside it, with phi widened to K1 / (force gain limit) once K1 has grown past
+  // phi times that limit.
   Scalar Switching(Scalar s, Scalar k1, Scalar k2, Scalar cap) const {
-    const Scalar sign =
-        Wearable() ? Clamp(s * inverse_boundary_layer_, Scalar(-1), Scalar(1)) : Sign(s);
+    Scalar sign = Sign(s);
+    if (Wearable()) {
+      const Scalar inverse_layer = k1 * inverse_boundary_layer_ > params_.force_gain_limit
+                                       ? params_.force_gain_limit / k1
+                                       : inverse_boundary_layer_;
+      sign = Clamp(s * inverse_layer, Scalar(-1), Scalar(1));
+    }
     if (kind_ == ControllerKind::kSmc) {
       return k1 * sign;
     }
@@ -336,6 +327,7 @@ class SlidingModeController
   ControllerKind next_kind_ = ControllerKind::kFitsmc;  // the kind being configured
   bool weighted_ = false;                               // the wearable law with the force weighting
   int tick_ = 0;
+  Scalar adaptation_elapsed_s_{0};  // since the gains last adapted [s]
   Scalar log_k3_{0};
   Scalar alpha1_{0}, alpha2_{0};      // a1, a2 of the law in use
   Scalar inverse_boundary_layer_{0};  // 1 / phi [1/(N m)]
@@ -346,6 +338,8 @@ class SlidingModeController
   JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
   JointVector<Scalar, N> feedback_ = JointVector<Scalar, N>::Zero();  // last fractional term [N m]
   JointVector<Scalar, N> exponential_cap_ = JointVector<Scalar, N>::Zero();
+  // The wearable law's last command per joint: +1 or -1 at its torque limit, else 0.
+  JointVector<Scalar, N> saturation_sign_ = JointVector<Scalar, N>::Zero();
   std::array<Operator, N> operator1_{};
   std::array<Operator, N> operator2_{};
   std::array<Gain, N> gain1_{};

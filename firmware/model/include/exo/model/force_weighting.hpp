@@ -58,9 +58,24 @@ struct ForceWeighting {
   }
 };
 
-// boost [N m] of the force f [N] (base frame, clipped) through the tool Jacobian j [m/rad]. The
-// Jacobian is scaled before its rows are multiplied, not their products after: in Q11.20 the
-// products' rounding then enters the solve unamplified.
+// (J J^T + lambda^2 I) / (mu^2 - lambda^2), lower half. The Jacobian is scaled before its rows are
+// multiplied, not their products after: in Q11.20 the products' rounding then enters the solve
+// unamplified.
+template <typename Scalar, int N>
+Eigen::Matrix<Scalar, 3, 3> ScaledGram(const Jacobian<Scalar, N>& j,
+                                       const ForceWeighting<Scalar>& w) {
+  const Jacobian<Scalar, N> scaled_j = j * w.root_inverse_span_per_m;
+  Eigen::Matrix<Scalar, 3, 3> scaled;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c <= r; ++c) {
+      scaled(r, c) = scaled_j.row(r).dot(scaled_j.row(c));
+    }
+    scaled(r, r) += w.damping_ratio;
+  }
+  return scaled;
+}
+
+// boost [N m] of the force f [N] (base frame, clipped) through the tool Jacobian j [m/rad].
 template <typename Scalar, int N>
 Eigen::Matrix<Scalar, N, 1> WeakDirectionBoost(const Jacobian<Scalar, N>& j,
                                                const Vector3<Scalar>& force_n,
@@ -70,15 +85,34 @@ Eigen::Matrix<Scalar, N, 1> WeakDirectionBoost(const Jacobian<Scalar, N>& j,
   for (int r = 0; r < 3; ++r) {
     clipped[r] = Clamp(force_n[r], -range, range);
   }
+  return j.transpose() * SolveSymmetricPositive3(ScaledGram(j, w), clipped);
+}
+
+// q' less its part the cuff moves with: q' - J^T (J J^T + lambda^2 I)^-1 J q' [rad/s], the joint
+// motion the wearer cannot feel (and near a singularity, the motion a push can hardly move),
+// scaled like WeakDirectionBoost so that Q11.20 holds it.
+template <typename Scalar, int N>
+Eigen::Matrix<Scalar, N, 1> NullSpaceVelocity(const Jacobian<Scalar, N>& j,
+                                              const Eigen::Matrix<Scalar, N, 1>& qd,
+                                              const ForceWeighting<Scalar>& w) {
   const Jacobian<Scalar, N> scaled_j = j * w.root_inverse_span_per_m;
-  Eigen::Matrix<Scalar, 3, 3> scaled;  // (J J^T + lambda^2 I) / (mu^2 - lambda^2), lower half
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c <= r; ++c) {
-      scaled(r, c) = scaled_j.row(r).dot(scaled_j.row(c));
-    }
-    scaled(r, r) += w.damping_ratio;
+  const Vector3<Scalar> cuff = scaled_j * qd;  // J q' / sqrt(mu^2 - lambda^2)
+  return qd - scaled_j.transpose() * SolveSymmetricPositive3(ScaledGram(j, w), cuff);
+}
+
+// v scaled down as a whole so that no element exceeds bound (> 0) in magnitude: unlike clamping
+// each element, this keeps its direction.
+template <typename Scalar, int N>
+Eigen::Matrix<Scalar, N, 1> ScaledWithin(Eigen::Matrix<Scalar, N, 1> v, Scalar bound) {
+  Scalar largest(0);
+  for (int i = 0; i < N; ++i) {
+    const Scalar magnitude = Abs(v[i]);
+    largest = magnitude > largest ? magnitude : largest;
   }
-  return j.transpose() * SolveSymmetricPositive3(scaled, clipped);
+  if (largest > bound) {
+    v *= bound / largest;
+  }
+  return v;
 }
 
 }  // namespace exo::model

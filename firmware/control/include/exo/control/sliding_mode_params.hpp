@@ -1,0 +1,87 @@
+// SPDX-License-Identifier: MIT
+// The parameters of the sliding-mode family (sliding_mode.hpp), the paper's values by default;
+// the wearable AFITSMC's own choices are explained in docs/control.md, "The wearable law".
+#pragma once
+
+#include "exo/control/adaptive_gain.hpp"
+#include "exo/control/it2_rule_base.hpp"
+#include "exo/control/port_tank.hpp"
+
+namespace exo::control {
+
+template <typename Scalar>
+struct SlidingModeParams {
+  // Surface (paper section 4: a1 = 0.75, a2 = 1.45, q1 = -0.5, q2 = -0.8, gamma = 1.5).
+  Scalar alpha1{0.75};
+  Scalar alpha2{1.45};
+  double order1 = -0.5;
+  double order2 = -0.8;
+  Scalar gamma{1.5};
+  int sections = 21;  // FOMCON N = 10
+  double band_low_rad_s = 1e-3;
+  double band_high_rad_s = 1e3;
+  double sample_time_s = 1e-3;  // control period the operators are designed for
+  // Reaching law (K1 = 10, K2 = 5, K3 = 2). SMC uses K1 only.
+  Scalar k1{10};
+  Scalar k2{5};
+  Scalar k3{2};
+  // Integer integral of SMC: clamped to +/- this [N m s].
+  Scalar integral_limit_nms{50};
+  // Anti-windup of SMC, FITSMC and the wearable AFITSMC (not of afitsmc-paper): the integral or
+  // fractional feedback term a1 I[e] (SMC), a1 D^q1[e] + a2 D^q2[...] (FITSMC family) never exceeds
+  // this [N m]; while it is at the limit, the operators integrate only what brings it back
+  // (conditional integration). Below every joint's torque limit; 1e3 gives the paper's law.
+  Scalar feedback_limit_nm{6};
+  // The wearable AFITSMC only (docs/control.md):
+  //   boundary layer phi [N m]: the switching uses sat(s / phi) instead of sgn(s);
+  //   memory band edge [rad/s]: the fractional operators are designed on [this, band_high], so
+  //     they forget a push within about 1 / this seconds instead of 1000 s;
+  //   feedback scale: a1 and a2 are multiplied by it, because a boundary layer lowers the
+  //     switching term's gain near s = 0 and the fractional term takes over that work;
+  //   dead zone [N m] and leak [1/s] of the gain adaptation: the gains grow only with the part of
+  //     |s| above the dead zone and relax towards their initial value at the leak rate.
+  Scalar boundary_layer_nm{0.115};
+  double memory_band_low_rad_s = 1.0;
+  Scalar feedback_scale{1.33};
+  Scalar adapt_dead_zone_nm{0.05};
+  Scalar adapt_leak_per_s{0.2};
+  //   force weighting mu and lambda [m] and its limit [N m] (model/force_weighting.hpp): the
+  //     operators integrate e + (mu^2 - lambda^2) J^T (J J^T + lambda^2 I)^-1 f_c, scaled down as a
+  //     whole until no joint's share exceeds the limit, which raises the part of a light cuff force that a near-singular pose hides from J^T f_c;
+  //     mu = 0 switches it off.
+  double force_weighting_m = 0.2;
+  double force_weighting_damping_m = 0.02;
+  Scalar force_weighting_limit_nm{0.05};
+  // AFITSMC: adaptation of K1 (p = 1) and K2 (p = 1.5), and the FIS on e.
+  AdaptiveGainParams<Scalar> adapt_k1{Scalar(5), Scalar(1), Scalar(0), Scalar(20), Scalar(0.5)};
+  AdaptiveGainParams<Scalar> adapt_k2{Scalar(5), Scalar(1.5), Scalar(0), Scalar(10), Scalar(0.5)};
+  Scalar fis_error_scale_nm{1};
+  TypeReducer reducer = TypeReducer::kPaper;
+  // The wearable AFITSMC's interaction-stability choices (docs/control.md, "The wearable law,
+  // re-derived"):
+  //   inertia factor: kappa of the model feed-forward for this law; the acceleration fed back
+  //     through the inertia is what made the cuff's mode unstable with a lightly damped cuff, so 0;
+  //   joint damping [N m s/rad]: -b q' added to the law, a passive term that damps the
+  //     exoskeleton-cuff mode the boundary layer's gain excites;
+  //   null-space damping [N m s/rad]: -b_n (q' - J^T (J J^T + lambda^2 I)^-1 J q'), on the joint
+  //     motion the cuff does not move with: the wearer cannot feel it and nothing else holds it
+  //     (five joints, three force directions), so without it the arm drifts through the elbow's
+  //     singularity at the joints' speed limit;
+  //   force gain limit [1]: inside the boundary layer the switching is a proportional gain
+  //     K1 / phi on s; the layer widens as K1 adapts so that this gain never exceeds the limit;
+  //   exponential limit [N m]: the term (K3^|s| - 1) never exceeds it (alone it would saturate a
+  //     motor at |s| = 4.25 N m);
+  //   port: the passivity layer on the interaction port (port_tank.hpp).
+  Scalar wearable_inertia_factor{0};
+  Scalar joint_damping_nms{0.02};
+  Scalar null_space_damping_nms{0.5};
+  Scalar force_gain_limit{60};
+  Scalar exponential_limit_nm{1};
+  PortTankParams<Scalar> port{true, Scalar(0.1), Scalar(0.05), Scalar(0.5)};
+  // AFITSMC: the FIS and the adaptation run every `gain_update_divider` ticks (integrating the
+  // time since their last run) and the gains are held in between; 1 = every tick (the paper). A divider of
+  // 4 cuts the Cortex-M4F cost of a step by about 40 % (docs/performance.md).
+  int gain_update_divider = 1;
+};
+
+}  // namespace exo::control
