@@ -134,7 +134,12 @@ exo_add_unit_test(slcan_socket_bus_test SOURCES unit/hal/slcan_socket_bus_test.c
 exo_add_unit_test(compare_test SOURCES unit/study/compare_test.cpp LIBRARIES exo_study)
 exo_add_unit_test(slcan_controller_test SOURCES unit/hal/slcan_controller_test.cpp
   LIBRARIES exo_hal_slcan exo_hal_mcu exo_hal_testing)
+exo_add_unit_test(bxcan_model_test SOURCES unit/hal/bxcan_model_test.cpp LIBRARIES exo_hal_testing)
+exo_add_unit_test(bxcan_controller_test SOURCES unit/hal/bxcan_controller_test.cpp
+  LIBRARIES exo_hal_testing)
 exo_add_unit_test(mcu_bus_test SOURCES unit/app/mcu_bus_test.cpp
+  LIBRARIES exo_app exo_hal_testing exo_model)
+exo_add_unit_test(bxcan_bus_test SOURCES unit/app/bxcan_bus_test.cpp
   LIBRARIES exo_app exo_hal_testing exo_model)
 exo_add_unit_test(supervisor_test SOURCES unit/app/supervisor_test.cpp LIBRARIES exo_app)
 exo_add_unit_test(bus_schedule_test SOURCES unit/app/bus_schedule_test.cpp LIBRARIES exo_study)

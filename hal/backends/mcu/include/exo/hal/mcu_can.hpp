@@ -97,6 +97,8 @@ class McuCanBus final : public CanBus {
   }
   // Transmit-complete interrupt: mailboxes are free; the queued frames take them, in order.
   void OnTransmitCompleteIsr() { Drain(); }
+  // Receive interrupt: the peripheral's own FIFO overran (bxCAN FOVR), at least one frame lost.
+  void OnReceiveOverrunIsr() { isr_overruns_.fetch_add(1, std::memory_order_relaxed); }
   // Error interrupt: an error frame was seen (error counters rose).
   void OnErrorIsr() { isr_error_frames_.fetch_add(1, std::memory_order_relaxed); }
   // Status-change interrupt: the controller left or rejoined the bus. The frames still queued or

@@ -154,8 +154,10 @@ void HonoursTheDeadline(Harness& h, Check&& check) {
   if (Harness::kWaitsForDeadline) {
     EXO_CAN_EXPECT(h.NowMicros() >= deadline_us);
   }
-  // A deadline already past still delivers a frame that is waiting.
+  // A deadline already past still delivers a frame that is waiting (once it has left the sender:
+  // on a wire that takes time, as bxCAN's, 55 us at 1 Mbit/s).
   EXO_CAN_EXPECT(h.sender().Send(MakeFrame(0x42, 1)) == Status::kOk);
+  EXO_CAN_EXPECT(h.sender().Flush(h.NowMicros() + 200000) == Status::kOk);
   EXO_CAN_EXPECT(h.receiver().Receive(&got, 0) == Status::kOk && got.id == 0x42);
 }
 
