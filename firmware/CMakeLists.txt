@@ -42,7 +42,11 @@ target_link_libraries(exo_app_instances PRIVATE exo_app exo_fw_flags)
 if(EXO_TARGET_IS_MCU)
   set_target_properties(exo_control_instances exo_model_instances exo_app_instances
     PROPERTIES EXCLUDE_FROM_ALL TRUE)
-  add_subdirectory(boards/mps2)
+  if(EXO_BOARD STREQUAL "stm32f405")
+    add_subdirectory(boards/stm32f405)
+  else()
+    add_subdirectory(boards/mps2)
+  endif()
 else()
   # The host board: the firmware application over SocketCAN (boards/host/main.cpp), and the host's
   # configuration files: the strict TOML reader (scenarios use it too) and the device description.

@@ -9,6 +9,30 @@ else()
   set(EXO_SMOKE_SCALAR ${EXO_SCALAR})
 endif()
 
+# The STM32F405 board runs the cheap images only (CI's time; its Cortex-M4F code is the cm4f
+# preset's, which runs them all): the smoke test, the CAN contract, and the production step's
+# benchmark (bench: afitsmc step ... stm32f405).
+if(EXO_BOARD STREQUAL "stm32f405")
+  exo_add_image(smoke SOURCES smoke_main.cpp)
+  target_include_directories(smoke PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(smoke PRIVATE EXO_SMOKE_SCALAR=float EXO_SYSTICK_MHZ=168)
+  add_test(NAME target-smoke COMMAND smoke)
+  set_tests_properties(target-smoke PROPERTIES LABELS target TIMEOUT 300)
+  exo_add_image(can_conformance SOURCES can_conformance_main.cpp LIBRARIES exo_hal_testing)
+  target_include_directories(can_conformance PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME target-can-conformance COMMAND can_conformance)
+  set_tests_properties(target-can-conformance PROPERTIES LABELS target TIMEOUT 300)
+  option(EXO_BUILD_BENCHMARKS "Build the benchmarks" ON)
+  if(EXO_BUILD_BENCHMARKS)
+    exo_add_image(bench_production SOURCES bench_production_main.cpp
+      LIBRARIES exo_control exo_model exo_board_scalar)
+    target_include_directories(bench_production PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    add_test(NAME bench-production COMMAND bench_production)
+    set_tests_properties(bench-production PROPERTIES LABELS bench TIMEOUT 600)
+  endif()
+  return()
+endif()
+
 exo_add_image(smoke SOURCES smoke_main.cpp)
 target_include_directories(smoke PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(smoke PRIVATE EXO_SMOKE_SCALAR=${EXO_SMOKE_SCALAR})

@@ -32,8 +32,12 @@ int main() {
   exo::target::Print("smoke: emulated instructions per SysTick tick = ");
   exo::target::PrintDouble(per_tick, 6);
   exo::target::Print("\n");
-  // 25 MHz SysTick and one instruction per nanosecond (-icount shift=0).
-  EXO_CHECK_NEAR(per_tick, 40.0, 0.5);
+  // One instruction per nanosecond (-icount shift=0) and SysTick on the core clock: 25 MHz on the
+  // MPS2 boards (40 a tick), 168 MHz on netduinoplus2 (5.95).
+#ifndef EXO_SYSTICK_MHZ
+#define EXO_SYSTICK_MHZ 25
+#endif
+  EXO_CHECK_NEAR(per_tick, 1000.0 / EXO_SYSTICK_MHZ, 12.5 / EXO_SYSTICK_MHZ);
 
   return exo::test::Finish("smoke");
 }
