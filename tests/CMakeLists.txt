@@ -141,6 +141,9 @@ exo_add_unit_test(mcu_bus_test SOURCES unit/app/mcu_bus_test.cpp
   LIBRARIES exo_app exo_hal_testing exo_model)
 exo_add_unit_test(bxcan_bus_test SOURCES unit/app/bxcan_bus_test.cpp
   LIBRARIES exo_app exo_hal_testing exo_model)
+exo_add_unit_test(stm32_clock_test SOURCES unit/boards/stm32_clock_test.cpp)
+target_include_directories(stm32_clock_test PRIVATE
+  ${PROJECT_SOURCE_DIR}/firmware/boards/stm32f405/include)
 exo_add_unit_test(supervisor_test SOURCES unit/app/supervisor_test.cpp LIBRARIES exo_app)
 exo_add_unit_test(bus_schedule_test SOURCES unit/app/bus_schedule_test.cpp LIBRARIES exo_study)
 exo_add_unit_test(device_file_test SOURCES unit/app/device_file_test.cpp LIBRARIES exo_device_file)
