@@ -4,12 +4,12 @@
 // wait states set before SYSCLK switches to the PLL, and every wait bounded: a crystal that
 // never starts, a PLL that never locks, and an RCC that answers nothing (QEMU's) each end in
 // their own result, the part left on HSI.
+#include "exo/boards/stm32_clock.hpp"
+
 #include <catch2/catch.hpp>
 #include <cstdint>
 #include <map>
 #include <vector>
-
-#include "exo/boards/stm32_clock.hpp"
 
 namespace rcc = exo::boards::rcc;
 using exo::boards::ClockResult;
@@ -40,8 +40,8 @@ struct FakeRcc {
   void Write(std::uintptr_t address, std::uint32_t value) {
     if (!present) return;
     writes.push_back(address);
-    reg[address] = address == rcc::kCr ? (value & 0x010D0001U) | (reg[address] & 0x02020002U)
-                                       : value;
+    reg[address] =
+        address == rcc::kCr ? (value & 0x010D0001U) | (reg[address] & 0x02020002U) : value;
   }
 };
 
