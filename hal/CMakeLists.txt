@@ -25,8 +25,9 @@ add_library(exo_hal_slcan INTERFACE)
 target_include_directories(exo_hal_slcan INTERFACE backends/slcan/include)
 target_link_libraries(exo_hal_slcan INTERFACE exo_hal)
 
-# Test doubles: the conformance suite (any backend), FakeCanController (a CanController) and
-# FakeUart (a CMSDK UART and its interrupt controller, for SlcanController).
+# Test doubles: the conformance suite (any backend), FakeCanController (a CanController),
+# FakeUart (a CMSDK UART and its interrupt controller, for SlcanController), and the bxCAN
+# register model with its wire and harness (the bxCAN driver on a model of the cell).
 add_library(exo_hal_testing INTERFACE)
 target_include_directories(exo_hal_testing INTERFACE testing/include)
 target_link_libraries(exo_hal_testing INTERFACE exo_hal exo_hal_mcu)
