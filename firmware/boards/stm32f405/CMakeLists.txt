@@ -26,7 +26,7 @@ target_link_libraries(exo_board_scalar INTERFACE exo_core)
 
 # The image, in its budget: 256 KiB of flash, 64 KiB of RAM (stm32f405.ld asserts them). Its
 # stack as on the MPS2 Cortex-M4F image (5.9 KiB high water there, fil-case keeps a third free).
-exo_add_image(exo-fw-stm32f405 SOURCES firmware_main.cpp backstops.cpp transport.cpp
+exo_add_image(exo-fw-stm32f405 SOURCES firmware_main.cpp backstops.cpp transport.cpp fault_injection.cpp
   LIBRARIES exo_app exo_hal_mcu exo_hal_slcan exo_board_scalar STACK_BYTES 12288)
 target_compile_definitions(exo-fw-stm32f405 PRIVATE
   EXO_STM32F405_BXCAN=$<STREQUAL:${EXO_STM32F405_CAN},bxcan>)
@@ -42,6 +42,18 @@ else()
 endif()
 set_tests_properties(board-stm32f405-safe-state PROPERTIES LABELS target TIMEOUT 300
   PASS_REGULAR_EXPRESSION "${safe_state_line}")
+
+# The backstops (docs/safety.md) in the SLCAN build: a stack overflow into the MPU guard and an
+# undefined instruction, each caught with the stop frames on both USARTs.
+if(EXO_STM32F405_CAN STREQUAL "slcan")
+  foreach(injection stack fault)
+    add_test(NAME board-stm32f405-backstop-${injection}
+      COMMAND ${PROJECT_SOURCE_DIR}/tests/target/backstop-case ${injection} netduinoplus2
+              $<TARGET_FILE:exo-fw-stm32f405> ${CMAKE_CURRENT_BINARY_DIR}/backstop/${injection})
+    set_tests_properties(board-stm32f405-backstop-${injection} PROPERTIES LABELS target
+      TIMEOUT 120 PASS_REGULAR_EXPRESSION "backstop-case: passed")
+  endforeach()
+endif()
 
 # Firmware in the loop: s1 for 2 s against exo-plant, compared with the in-process float loop.
 set(EXO_HOST_BUILD "${PROJECT_SOURCE_DIR}/build/host-debug" CACHE PATH

@@ -7,6 +7,8 @@
 //                supervisor's wait the image must reach the safe state (devices-timeout).
 //   fil TICKS    firmware in the loop (scripts/fil --board stm32f405): lockstep against exo-plant
 //                over SLCAN on USART1/USART2, then the tick's cost and the stack's high water.
+//   inject stack|fault  a few ticks, then a stack overflow or an undefined instruction
+//                (fault_injection.cpp; tests/target/backstop-case).
 //   run          real time at the 1 kHz period, forever (a board without a debugger attached
 //                must be built with the semihosting calls left out: see docs/boards/stm32f405.md).
 #include <cstdint>
@@ -16,6 +18,10 @@
 #include "exo/target/cycle_counter.hpp"
 #include "exo/target/semihost.hpp"
 #include "exo/target/stack_watermark.hpp"
+
+namespace exo::boards {
+int RunInjection(Stm32f405Firmware& firmware, bool stack);
+}  // namespace exo::boards
 
 namespace {
 
@@ -252,6 +258,11 @@ int main() {
     return FirmwareInTheLoop(ticks);
   }
   if (StartsWith(command, "run")) RealTime();
-  exo::target::Print("firmware: unknown command line (expected none, 'fil TICKS' or 'run')\n");
+  if (StartsWith(command, "inject stack") || StartsWith(command, "inject fault")) {
+    return exo::boards::RunInjection(g_firmware, StartsWith(command, "inject stack"));
+  }
+  exo::target::Print(
+      "firmware: unknown command line (expected none, 'fil TICKS', 'run' or 'inject "
+      "stack|fault')\n");
   return 2;
 }
