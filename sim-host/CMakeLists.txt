@@ -20,7 +20,7 @@ target_link_libraries(exo_scenario PUBLIC exo_host_flags exo_plant PRIVATE exo_t
 
 add_library(exo_study STATIC study/closed_loop.cpp study/report.cpp study/tuner.cpp study/paper.cpp
                              study/endurance.cpp study/sweep.cpp study/sweep_merge.cpp study/compare.cpp
-                             study/transparency.cpp)
+                             study/transparency.cpp study/stability.cpp study/stability_sweep.cpp)
 target_include_directories(exo_study PUBLIC study)
 target_link_libraries(exo_study PUBLIC exo_host_flags exo_app exo_app_instances exo_control_instances
   exo_scenario exo_plant exo_hal_loopback Threads::Threads PRIVATE exo_toml_reader

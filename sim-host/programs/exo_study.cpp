@@ -21,6 +21,14 @@
 //       (or --sweep FILE --case I for a sweep case's pose)
 //       apparent mass, damping, stiffness, breakaway force per axis at the scenario's pose;
 //       DIR/transparency.json, DIR/transparency.md, DIR/bode.png (against unpowered and gravity)
+//   exo-study stability (--scenario FILE | --sweep FILE [--case I]) [--controller NAME]...
+//       [--inertia-factor K] --out DIR
+//       the closed loop linearised at the start pose: DIR/stability.json (every eigenvalue)
+//   exo-study stability --sweep FILE --out DIR [--shard K/N] [--controller NAME]...
+//       the same for cases K, K+N, ...: DIR/stability-shard-K-of-N.jsonl
+//   exo-study stability --merge --out DIR [--trips CASES.jsonl] SHARD...
+//       DIR/stability.jsonl, DIR/summary.md and its plot; with a sweep's cases.jsonl, the
+//       confusion matrix of "unstable" against its trips
 //   exo-study tune (--scenario FILE | --sweep FILE [--objective STAT:METRIC]) --controller NAME
 //       the fairness tuner alone; prints the tuned gains
 // Exit status 0 on success, 2 on bad usage or a bad scenario file, 1 if a run fails.
@@ -38,6 +46,7 @@
 #include "exo/scenario/scenario.hpp"
 #include "paper.hpp"
 #include "report.hpp"
+#include "stability.hpp"
 #include "sweep.hpp"
 #include "transparency.hpp"
 #include "tuner.hpp"
@@ -215,6 +224,36 @@ int Transparency(const exo::study::Scenario& scenario, const std::string& contro
   return r.faulted ? 1 : 0;
 }
 
+// One case: every controller's analysis, DIR/stability.json and a line each on stdout.
+int Stability(const exo::study::Scenario& scenario,
+              const std::vector<exo::control::ControllerKind>& controllers,
+              const exo::control::ControllerParams<double, 5>& params, const std::string& out) {
+  std::filesystem::create_directories(out);
+  std::ofstream json(out + "/stability.json", std::ios::trunc);
+  json << "{\"scenario\": \"" << scenario.name
+       << "\", \"inertia_factor\": " << params.feedforward.inertia_factor << ", \"runs\": [";
+  for (std::size_t k = 0; k < controllers.size(); ++k) {
+    const exo::study::StabilityResult r =
+        exo::study::AnalyseStability(scenario, controllers[k], params);
+    json << (k > 0 ? ", " : "") << "{\"controller\": \"" << r.controller
+         << "\", \"stability\": " << exo::study::StabilityJson(r, true) << "}";
+    if (r.linearised == "none") {
+      std::printf("stability: %s %s: %s\n", scenario.name.c_str(), r.controller.c_str(),
+                  r.note.c_str());
+    } else {
+      std::printf(
+          "stability: %s %s: %s, least damping ratio %.4g at %.4g Hz, spectral radius %.8f, "
+          "%zu modes (%s)\n",
+          scenario.name.c_str(), r.controller.c_str(), r.stable ? "stable" : "UNSTABLE",
+          r.min_damping_ratio, r.frequency_hz, r.spectral_radius, r.modes.size(),
+          r.linearised.c_str());
+    }
+  }
+  json << "]}\n";
+  std::printf("stability: wrote %s/stability.json\n", out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -365,8 +404,79 @@ int main(int argc, char** argv) {
                          "Skip the unpowered and gravity references");
   transparency->add_flag("--no-linearity", no_linearity, "Skip the second-amplitude check");
   transparency->add_flag("--no-breakaway", no_breakaway, "Skip the breakaway ramps");
+  std::string stability_sweep, trips_path;
+  std::vector<std::string> stability_controllers, stability_shards;
+  long stability_case = -1;
+  bool stability_merge = false;
+  double inertia_factor = -1;
+  std::string stability_shard = "0/1";
+  CLI::App* stability = app.add_subcommand(
+      "stability", "The coupled system linearised at the start pose: eigenvalues and damping");
+  CLI::Option* stability_scenario =
+      stability->add_option("--scenario", scenario, "Scenario file (TOML)");
+  CLI::Option* stability_sweep_option =
+      stability->add_option("--sweep", stability_sweep, "Sweep file (TOML): a shard of its cases");
+  stability_scenario->excludes(stability_sweep_option);
+  stability->add_option("--case", stability_case, "Only this case of the sweep, in full")
+      ->needs(stability_sweep_option)
+      ->check(CLI::Range(0L, 9999999L));
+  stability->add_option("--shard", stability_shard, "K/N: cases K, K+N, ... (default 0/1)");
+  stability->add_option("--controller", stability_controllers,
+                        "Controllers (repeatable; default: the sweep's, or all)");
+  stability
+      ->add_option("--inertia-factor", inertia_factor,
+                   "The feed-forward's inertia_factor (default: the parameters' own)")
+      ->check(CLI::Range(0.0, 10.0));
+  stability->add_option("--out", out, "Output directory")->required();
+  stability->add_flag("--merge", stability_merge, "Merge stability shards");
+  stability->add_option("--trips", trips_path, "With --merge: a sweep's cases.jsonl");
+  stability->add_option("shards", stability_shards, "With --merge: the shard files");
   try {
     app.parse(argc, argv);
+    if (stability->parsed()) {
+      if (stability_merge) {
+        exo::study::StabilityMergeOptions stability_merge_options;
+        stability_merge_options.out_dir = out;
+        stability_merge_options.shard_paths = stability_shards;
+        stability_merge_options.trips_path = trips_path;
+        stability_merge_options.plots = true;
+        exo::study::MergeStability(stability_merge_options);
+        std::printf("stability: merged %zu shard files into %s/stability.jsonl and summary.md\n",
+                    stability_shards.size(), out.c_str());
+        return 0;
+      }
+      std::vector<exo::control::ControllerKind> kinds;
+      for (const std::string& name : stability_controllers) kinds.push_back(ParseController(name));
+      exo::control::ControllerParams<double, 5> params;
+      if (inertia_factor >= 0) params.feedforward.inertia_factor = inertia_factor;
+      if (!stability_sweep.empty() && stability_case < 0) {
+        exo::study::StabilityShardOptions stability_options;
+        stability_options.sweep_path = stability_sweep;
+        stability_options.out_dir = out;
+        stability_options.controllers = kinds;
+        stability_options.params = params;
+        ParseShard(stability_shard, &stability_options.shard, &stability_options.shards);
+        std::printf("stability: wrote %s\n",
+                    exo::study::RunStabilityShard(stability_options).c_str());
+        return 0;
+      }
+      if (kinds.empty()) {
+        kinds.assign(std::begin(exo::control::kAllControllers),
+                     std::end(exo::control::kAllControllers));
+      }
+      if (!stability_sweep.empty()) {
+        const exo::study::Sweep file = exo::study::LoadSweep(stability_sweep);
+        if (static_cast<std::size_t>(stability_case) >= file.count) {
+          throw UsageError("--case " + std::to_string(stability_case) + ": the sweep has " +
+                           std::to_string(file.count) + " cases");
+        }
+        return Stability(
+            exo::study::MakeCase(file, static_cast<std::size_t>(stability_case)).scenario, kinds,
+            params, out);
+      }
+      if (scenario.empty()) throw UsageError("stability needs --scenario or --sweep");
+      return Stability(exo::study::LoadScenario(scenario), kinds, params, out);
+    }
     if (transparency->parsed()) {
       transparency_options.check_linearity = !no_linearity;
       transparency_options.breakaway = !no_breakaway;
