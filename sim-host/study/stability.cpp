@@ -164,7 +164,8 @@ LinearController SlidingMode(ControllerKind kind, const control::ControllerParam
                                   control::Discretization::kTustin};
   };
   Sections first, second;
-  if (!smc && (!DesignSections(spec(sm.order1), &first) || !DesignSections(spec(sm.order2), &second))) {
+  if (!smc &&
+      (!DesignSections(spec(sm.order1), &first) || !DesignSections(spec(sm.order2), &second))) {
     *linearised = "none";
     *note = "the fractional operators' band is refused (the controller would not configure)";
     return {};
@@ -188,8 +189,8 @@ LinearController SlidingMode(ControllerKind kind, const control::ControllerParam
   const Lin e = MatrixXd(model.jacobian.transpose()) * f;
   // The acceleration estimator (feedforward.hpp): a+ = a + alpha ((q' - q'_prev) / T - a).
   const double alpha = 1 - std::exp(-2 * kPi * ff.acceleration_cutoff_hz * period_s);
-  const Lin acceleration = (1 - alpha) * b.State(est, kJoints) +
-                           (alpha / period_s) * (qd - b.State(prev, kJoints));
+  const Lin acceleration =
+      (1 - alpha) * b.State(est, kJoints) + (alpha / period_s) * (qd - b.State(prev, kJoints));
   b.SetNext(prev, qd);
   b.SetNext(est, acceleration);
   Lin u = MatrixXd(model.gravity_gradient) * q +
@@ -269,8 +270,8 @@ LinearController Passivity(const control::ControllerParams<double, 5>& p,
   b.Finish();
   const Lin q = b.Measurement(0, kJoints), qd = b.Measurement(kJoints, kJoints);
   const Lin e = MatrixXd(model.jacobian.transpose()) * b.Measurement(2 * kJoints, 3);
-  const Reference r = AdmittanceReference(&b, pos, vel, e, pp.virtual_inertia, pp.virtual_damping,
-                                          period_s);
+  const Reference r =
+      AdmittanceReference(&b, pos, vel, e, pp.virtual_inertia, pp.virtual_damping, period_s);
   const Lin qd_r = r.velocity - pp.lambda * (q - r.position);
   const Lin qdd_r = r.acceleration - pp.lambda * (qd - r.velocity);
   const Lin s = qd - qd_r;
@@ -293,12 +294,12 @@ LinearController Admittance(const control::ControllerParams<double, 5>& p,
   b.Finish();
   const Lin q = b.Measurement(0, kJoints), qd = b.Measurement(kJoints, kJoints);
   const Lin e = MatrixXd(model.jacobian.transpose()) * b.Measurement(2 * kJoints, 3);
-  const Reference r = AdmittanceReference(&b, pos, vel, e, ap.virtual_inertia, ap.virtual_damping,
-                                          period_s);
-  const Lin u =
-      MatrixXd(model.mass) * r.acceleration + MatrixXd(model.gravity_gradient) * q +
-      Diagonal(p.feedforward.viscous_nms) * qd +
-      Diagonal(ap.joint_gain_scale) * (ap.stiffness * (r.position - q) + ap.damping * (r.velocity - qd));
+  const Reference r =
+      AdmittanceReference(&b, pos, vel, e, ap.virtual_inertia, ap.virtual_damping, period_s);
+  const Lin u = MatrixXd(model.mass) * r.acceleration + MatrixXd(model.gravity_gradient) * q +
+                Diagonal(p.feedforward.viscous_nms) * qd +
+                Diagonal(ap.joint_gain_scale) *
+                    (ap.stiffness * (r.position - q) + ap.damping * (r.velocity - qd));
   return b.Controller(u);
 }
 
@@ -307,7 +308,8 @@ LinearController Gravity(const control::ControllerParams<double, 5>& p,
   Builder b;
   b.Finish();
   const Lin q = b.Measurement(0, kJoints), qd = b.Measurement(kJoints, kJoints);
-  return b.Controller(MatrixXd(model.gravity_gradient) * q + Diagonal(p.feedforward.viscous_nms) * qd);
+  return b.Controller(MatrixXd(model.gravity_gradient) * q +
+                      Diagonal(p.feedforward.viscous_nms) * qd);
 }
 
 std::string Number(double v) {
@@ -379,9 +381,10 @@ Mode ModeOf(std::complex<double> z, double period_s) {
 
 StabilityResult Analyse(const MatrixXd& closed_loop, double period_s) {
   StabilityResult r;
-  const Eigen::EigenSolver<MatrixXd> solver(closed_loop, false);
+  const Eigen::EigenSolver<MatrixXd> solver(closed_loop, true);
   r.stable = solver.info() == Eigen::Success;
   bool any = false;
+  Eigen::Index least = -1;
   for (Eigen::Index i = 0; i < solver.eigenvalues().size(); ++i) {
     const Mode m = ModeOf(solver.eigenvalues()[i], period_s);
     r.modes.push_back(m);
@@ -392,11 +395,27 @@ StabilityResult Analyse(const MatrixXd& closed_loop, double period_s) {
       continue;
     }
     r.stable = r.stable && radius < 1;
+    const bool complex = std::abs(m.z.imag()) > 1e-12;
+    if (radius >= 1) {
+      const bool drift = !complex && m.z.real() > 0;
+      r.drift = r.drift || drift;
+      r.oscillation = r.oscillation || !drift;
+    }
+    if (complex && m.damping_ratio < r.oscillation_damping_ratio) {
+      r.oscillation_damping_ratio = m.damping_ratio;
+      r.oscillation_frequency_hz = m.frequency_hz;
+    }
     if (!any || m.damping_ratio < r.min_damping_ratio) {
       r.min_damping_ratio = m.damping_ratio;
       r.frequency_hz = m.frequency_hz;
+      least = i;
       any = true;
     }
+  }
+  if (least >= 0 && closed_loop.rows() >= 5) {
+    const Eigen::VectorXd shape = solver.eigenvectors().col(least).head(5).cwiseAbs();
+    const double largest = shape.maxCoeff();
+    for (int j = 0; j < 5; ++j) r.mode_q.push_back(largest > 0 ? shape[j] / largest : 0.0);
   }
   return r;
 }
@@ -408,8 +427,9 @@ DiscretePlant LinearisePlant(const Scenario& scenario, double period_s, int subs
   plant.Reset(scenario.q0, Vec5::Zero());
   const plant::PlantState<5> rest = plant.state();
   // Held at the pose by the true gravity torque: the linearisation is about an equilibrium.
-  const Vec5 hold = model::InverseDynamics(params.chain, model::ComputeKinematics(params.chain, rest.q),
-                                           Vec5(Vec5::Zero()), Vec5(Vec5::Zero()));
+  const Vec5 hold =
+      model::InverseDynamics(params.chain, model::ComputeKinematics(params.chain, rest.q),
+                             Vec5(Vec5::Zero()), Vec5(Vec5::Zero()));
   constexpr int kStates = 16;
   const auto pack = [](const plant::PlantState<5>& s) {
     Eigen::Matrix<double, kStates, 1> x;
@@ -516,9 +536,16 @@ std::string StabilityJson(const StabilityResult& r, bool modes) {
                     ", \"frequency_hz\": " + Number(r.frequency_hz) +
                     ", \"spectral_radius\": " + Number(r.spectral_radius) +
                     ", \"neutral_modes\": " + std::to_string(r.neutral_modes) +
+                    ", \"drift\": " + (r.drift ? "true" : "false") +
+                    ", \"oscillation\": " + (r.oscillation ? "true" : "false") +
+                    ", \"oscillation_damping_ratio\": " + Number(r.oscillation_damping_ratio) +
+                    ", \"oscillation_frequency_hz\": " + Number(r.oscillation_frequency_hz) +
                     ", \"linearised\": " + Quoted(r.linearised);
   if (modes) {
-    out += ", \"note\": " + Quoted(r.note) + ", \"eigenvalues\": [";
+    out += ", \"mode_q\": [";
+    for (std::size_t j = 0; j < r.mode_q.size(); ++j)
+      out += (j > 0 ? ", " : "") + Number(r.mode_q[j]);
+    out += "], \"note\": " + Quoted(r.note) + ", \"eigenvalues\": [";
     for (std::size_t i = 0; i < r.modes.size(); ++i) {
       out += (i > 0 ? ", [" : "[") + Number(r.modes[i].z.real()) + ", " +
              Number(r.modes[i].z.imag()) + "]";

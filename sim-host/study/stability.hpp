@@ -65,6 +65,15 @@ struct StabilityResult {
   double min_damping_ratio = 1;  // least over the modes
   double frequency_hz = 0;       // of that mode
   int neutral_modes = 0;         // |z - 1| < kNeutral: a free position (no spring, no gravity)
+  // Of the unstable modes: a real z > 1 is a drift (a divergence without oscillation), a complex
+  // pair or a real z <= -1 an oscillation.
+  bool drift = false, oscillation = false;
+  // The least damped oscillatory mode (complex pair): its damping ratio and frequency (1, 0 if
+  // none).
+  double oscillation_damping_ratio = 1, oscillation_frequency_hz = 0;
+  // The least damped mode's shape: |dq_j| of its eigenvector, scaled to the largest 1 (the first
+  // five states of the closed loop are the joint positions).
+  std::vector<double> mode_q;
 };
 
 inline constexpr double kNeutral = 1e-9;
@@ -110,5 +119,13 @@ struct StabilityMergeOptions {
   bool plots = true;
 };
 void MergeStability(const StabilityMergeOptions& options);
+
+// Appends the analysis's section to a summary.md: per controller the unstable cases, and if the
+// case lines' runs carry a "trip" (a sweep's), the confusion matrix against the trips; the plot
+// OUT_DIR/stability_damping.png of the least damping ratio against the cuff's damping. Lines
+// whose runs have no "stability" object add nothing.
+void AppendStabilitySection(const std::string& summary_path, const std::string& out_dir,
+                            const std::string& sweep, const std::vector<std::string>& case_lines,
+                            bool plots);
 
 }  // namespace exo::study

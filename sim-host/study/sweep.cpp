@@ -17,6 +17,7 @@
 
 #include "exo/boards/toml_reader.hpp"
 #include "parallel.hpp"
+#include "stability.hpp"
 
 namespace exo::study {
 namespace {
@@ -377,6 +378,7 @@ CaseRun RunCase(const Scenario& scenario, ControllerKind controller,
     result = RunInProcess(scenario, options);
     run.study_fault_tick = result.fault_tick;
   }
+  run.stability_json = StabilityJson(AnalyseStability(scenario, controller, params), false);
   run.metrics = result.metrics;
   run.finite = result.finite;
   run.max_command_nm = result.max_command_nm;
@@ -422,6 +424,7 @@ std::string CaseJson(const Sweep& sweep, const SweepCase& c, const std::vector<C
     } else {
       line += ", \"trip\": null, \"limits\": \"device\"";
     }
+    if (!r.stability_json.empty()) line += ", \"stability\": " + r.stability_json;
     line += "}";
   }
   line += "]}";

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "stability.hpp"
 #include "sweep.hpp"
 
 namespace exo::study {
@@ -484,6 +485,10 @@ void MergeShards(const MergeOptions& options) {
   }
   const bool plotted = options.plots && WritePlots(options.out_dir, first, summaries);
   WriteSummary(options.out_dir + "/summary.md", first, cases, summaries, plotted);
+  std::vector<std::string> lines;
+  for (const CaseRecord& c : cases) lines.push_back(c.line);
+  AppendStabilitySection(options.out_dir + "/summary.md", options.out_dir, first.sweep, lines,
+                         options.plots);
 }
 
 SweepObjective ParseSweepObjective(const std::string& text) {

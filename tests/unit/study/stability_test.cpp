@@ -8,6 +8,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <complex>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "exo/scenario/scenario.hpp"
 
@@ -136,4 +139,63 @@ TEST_CASE("the coupled 5-DOF system: afitsmc's inertia feed-forward bounds its s
   CHECK(afsmc.linearised == "none");
   CHECK(afsmc.modes.empty());
   CHECK_FALSE(afsmc.note.empty());
+}
+
+TEST_CASE("a sweep's analysis: shards merge into every case once, counted against the trips",
+          "[stability]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "exo-stability-test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string sweep_path = (dir / "sweep.toml").string();
+  std::ofstream(sweep_path) << "[sweep]\nname = \"t\"\nscenarios = [\"" EXO_SCENARIO_DIR
+                               "/s1.toml\", \"" EXO_SCENARIO_DIR
+                               "/s3.toml\"]\ncontrollers = [\"afitsmc\", \"afsmc\"]\ncount = "
+                               "4\nseed = 5\n[parameters]\ncuff_damping_nsm = { grid = [5.0, "
+                               "60.0] }\n";
+  std::vector<std::string> shards;
+  for (std::size_t k = 0; k < 2; ++k) {
+    exo::study::StabilityShardOptions options;
+    options.sweep_path = sweep_path;
+    options.out_dir = (dir / "shards").string();
+    options.shard = k;
+    options.shards = 2;
+    shards.push_back(exo::study::RunStabilityShard(options));
+  }
+  // Trips made up for the test: cases 0 and 3 tripped.
+  const std::string trips = (dir / "cases.jsonl").string();
+  {
+    std::ofstream out(trips);
+    for (int c = 0; c < 4; ++c) {
+      out << "{\"case\": " << c << ", \"runs\": [{\"controller\": \"afitsmc\", \"trip\": "
+          << (c == 0 || c == 3 ? "{\"cause\": \"velocity\"}" : "null") << "}]}\n";
+    }
+  }
+  exo::study::StabilityMergeOptions merge;
+  merge.out_dir = (dir / "merged").string();
+  merge.shard_paths = shards;
+  merge.trips_path = trips;
+  merge.plots = false;
+  exo::study::MergeStability(merge);
+  std::ifstream in(dir / "merged" / "stability.jsonl");
+  std::size_t counts[2][2] = {{0, 0}, {0, 0}};
+  std::string line;
+  int n = 0;
+  for (; std::getline(in, line); ++n) {
+    CHECK(line.rfind("{\"case\":" + std::to_string(n) + ",", 0) == 0);
+    const std::size_t afitsmc = line.find("\"stable\":");
+    REQUIRE(afitsmc != std::string::npos);
+    CHECK(line.find("\"linearised\":\"none\"") != std::string::npos);  // afsmc
+    const bool stable = line.compare(afitsmc + 9, 4, "true") == 0;
+    ++counts[stable ? 0 : 1][n == 0 || n == 3 ? 1 : 0];
+  }
+  CHECK(n == 4);
+  std::stringstream summary;
+  summary << std::ifstream(dir / "merged" / "summary.md").rdbuf();
+  const std::string expected = "| afitsmc | unstable | " + std::to_string(counts[1][1]) + " | " +
+                               std::to_string(counts[1][0]) + " | " + std::to_string(counts[0][1]) +
+                               " | " + std::to_string(counts[0][0]) + " |";
+  CHECK(summary.str().find(expected) != std::string::npos);
+  CHECK(summary.str().find("| afsmc | none | not linearised") != std::string::npos);
+  fs::remove_all(dir);
 }
