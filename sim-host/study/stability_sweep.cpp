@@ -20,6 +20,12 @@ namespace {
 
 using nlohmann::json;
 
+// An oscillatory mode this far inside the unstable side grows into a trip; nearer the boundary
+// the nonlinearities the linearisation leaves out (Coulomb friction above all) hold most cases
+// to a limit cycle. Chosen on half of the population's cases and checked on the other half
+// (docs/results.md, "Stability of the coupled system").
+constexpr double kTripMargin = -0.1;
+
 std::string Format(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%.3g", v);
@@ -199,13 +205,14 @@ void AppendStabilitySection(const std::string& summary_path, const std::string& 
      << "| controller | linearised | unstable | of them oscillating | least damping ratio | "
         "its frequency, median [Hz] |\n|---|---|---|---|---|---|\n";
   std::string data;  // plot data: per controller, two blocks (no trip, tripped)
-  std::string agreement;
+  std::string agreement, notes;
   for (std::size_t k = 0; k < controllers.size(); ++k) {
     std::vector<double> zeta, frequency;
     std::size_t unstable = 0, oscillating = 0, analysed = 0;
     std::string how = "none";
     // [analysis says unstable][tripped], for "unstable" and for "oscillating".
     std::size_t any[2][2] = {{0, 0}, {0, 0}}, osc[2][2] = {{0, 0}, {0, 0}};
+    std::size_t margin[2][2] = {{0, 0}, {0, 0}};
     std::size_t joined = 0;
     std::map<std::string, std::size_t> causes[2];  // by the oscillation verdict
     std::string blocks[2];
@@ -228,6 +235,7 @@ void AppendStabilitySection(const std::string& summary_path, const std::string& 
         ++joined;
         ++any[is_unstable ? 1 : 0][tripped ? 1 : 0];
         ++osc[is_oscillating ? 1 : 0][tripped ? 1 : 0];
+        ++margin[s.value("oscillation_damping_ratio", 1.0) < kTripMargin ? 1 : 0][tripped ? 1 : 0];
         if (tripped) ++causes[is_oscillating ? 1 : 0][run["trip"]["cause"].get<std::string>()];
       }
       if (has_cuff) {
@@ -259,14 +267,15 @@ void AppendStabilitySection(const std::string& summary_path, const std::string& 
              std::to_string(m[1][0]) + " | " + std::to_string(m[0][1]) + " | " +
              std::to_string(m[0][0]) + " | " + Format(agree) + " % |\n";
     };
-    agreement += line("unstable", any) + line("oscillating", osc);
+    agreement += line("unstable", any) + line("oscillating", osc) +
+                 line("oscillating, damping ratio < -0.1", margin);
     for (int v = 1; v >= 0; --v) {
-      agreement += std::string("\n") +
-                   (v == 1 ? "  Trips of oscillating cases (" : "  Trips of the other cases (") +
-                   controllers[k] + "):";
-      if (causes[v].empty()) agreement += " none";
-      for (const auto& [cause, n] : causes[v]) agreement += " " + cause + " " + std::to_string(n);
-      agreement += "\n";
+      notes +=
+          std::string(v == 1 ? "- Trips of oscillating cases (" : "- Trips of the other cases (") +
+          controllers[k] + "):";
+      if (causes[v].empty()) notes += " none";
+      for (const auto& [cause, n] : causes[v]) notes += " " + cause + " " + std::to_string(n);
+      notes += "\n";
     }
   }
   if (any_trips) {
@@ -274,7 +283,8 @@ void AppendStabilitySection(const std::string& summary_path, const std::string& 
        << "| controller | verdict | unstable & trip | unstable & no trip | stable & trip | stable "
           "& "
           "no trip | agreement |\n|---|---|---|---|---|---|---|\n"
-       << agreement;
+       << agreement << "\n"
+       << notes;
   }
   if (!has_cuff || !plots || std::system("command -v gnuplot > /dev/null 2>&1") != 0) return;
   const std::string dir = out_dir + "/plot-data";
