@@ -12,6 +12,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "exo/control/controller.hpp"
+#include "exo/model/exo_model.hpp"
 #include "exo/scenario/scenario.hpp"
 
 namespace {
@@ -198,4 +200,68 @@ TEST_CASE("a sweep's analysis: shards merge into every case once, counted agains
   CHECK(summary.str().find(expected) != std::string::npos);
   CHECK(summary.str().find("| afsmc | none | not linearised") != std::string::npos);
   fs::remove_all(dir);
+}
+
+// The linear part written from the parameter structs against the firmware's own controller: both
+// driven by the same small random measurements about the pose at rest, the firmware's torque
+// minus its torque at rest is the linear model's output, to the second-order terms (the Coulomb
+// compensation, which the analysis leaves out, set to zero).
+TEST_CASE("each controller's linear part is the firmware controller's small-signal response",
+          "[stability]") {
+  using Vec5 = Eigen::Matrix<double, 5, 1>;
+  const exo::study::Scenario s1 = exo::study::LoadScenario(EXO_SCENARIO_DIR "/s1.toml");
+  const auto chain = exo::model::MakeExoChain<double>();
+  const Eigen::Matrix3d sensor = exo::model::ComputeKinematics(chain, s1.q0).rotation[5];
+  struct Case {
+    exo::control::ControllerKind kind;
+    double inertia_factor;
+  };
+  for (const Case c : {Case{exo::control::ControllerKind::kAfitsmc, 1.0},
+                       Case{exo::control::ControllerKind::kAfitsmc, 0.0},
+                       Case{exo::control::ControllerKind::kPassivity, 1.0},
+                       Case{exo::control::ControllerKind::kAdmittance, 1.0},
+                       Case{exo::control::ControllerKind::kGravity, 1.0}}) {
+    CAPTURE(exo::control::ControllerName(c.kind), c.inertia_factor);
+    exo::control::ControllerParams<double, 5> params;
+    params.feedforward.inertia_factor = c.inertia_factor;
+    // The linearisation leaves the Coulomb compensation out with the plant's Coulomb friction
+    // (its tanh reads as 4 N m s/rad of negative damping about q' = 0): the firmware's is set to
+    // zero here so that the rest of the law is compared.
+    params.feedforward.coulomb_nm.setZero();
+    std::string linearised, note;
+    const LinearController lin =
+        exo::study::LineariseController(c.kind, params, s1.q0, kT, &linearised, &note);
+    REQUIRE(linearised == "full");
+    auto perturbed = std::make_unique<exo::control::Controller<double, 5>>();
+    auto rest = std::make_unique<exo::control::Controller<double, 5>>();
+    REQUIRE(perturbed->Configure(c.kind, chain, params) == exo::Status::kOk);
+    REQUIRE(rest->Configure(c.kind, chain, params) == exo::Status::kOk);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(lin.a.rows());
+    std::uint64_t state = 12345;
+    const auto noise = [&state]() {  // uniform in [-1, 1), deterministic
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      return static_cast<double>(state >> 11) / 4503599627370496.0 - 1.0;
+    };
+    double largest = 0, worst = 0;
+    for (int k = 0; k < 400; ++k) {
+      Eigen::Matrix<double, 13, 1> y = Eigen::Matrix<double, 13, 1>::Zero();
+      if (k > 0) {  // the first tick at rest: the estimator's first call has no difference yet
+        for (int i = 0; i < 5; ++i) y[i] = 1e-8 * noise();
+        for (int i = 5; i < 10; ++i) y[i] = 1e-7 * noise();
+        for (int i = 10; i < 13; ++i) y[i] = 1e-6 * noise();
+      }
+      exo::control::Measurements<double, 5> m, m0;
+      m.q = s1.q0 + y.head<5>();
+      m.qd = y.segment<5>(5);
+      m.cuff_force = sensor.transpose() * Eigen::Vector3d(y.tail<3>());
+      m0.q = s1.q0;
+      const Vec5 du = perturbed->Step(m, kT).torque - rest->Step(m0, kT).torque;
+      const Eigen::VectorXd u = lin.c * x + lin.d * y;
+      x = lin.a * x + lin.b * y;
+      largest = std::max(largest, u.cwiseAbs().maxCoeff());
+      worst = std::max(worst, (du - u).cwiseAbs().maxCoeff());
+    }
+    CHECK(largest > 0);
+    CHECK(worst < 1e-3 * largest);
+  }
 }
