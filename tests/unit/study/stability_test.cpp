@@ -164,13 +164,13 @@ TEST_CASE("a sweep's analysis: shards merge into every case once, counted agains
     options.shards = 2;
     shards.push_back(exo::study::RunStabilityShard(options));
   }
-  // Trips made up for the test: cases 0 and 3 tripped.
+  // Trips made up for the test: every case but case 2 tripped.
   const std::string trips = (dir / "cases.jsonl").string();
   {
     std::ofstream out(trips);
     for (int c = 0; c < 4; ++c) {
       out << "{\"case\": " << c << ", \"runs\": [{\"controller\": \"afitsmc\", \"trip\": "
-          << (c == 0 || c == 3 ? "{\"cause\": \"velocity\"}" : "null") << "}]}\n";
+          << (c != 2 ? "{\"cause\": \"velocity\"}" : "null") << "}]}\n";
     }
   }
   exo::study::StabilityMergeOptions merge;
@@ -189,7 +189,7 @@ TEST_CASE("a sweep's analysis: shards merge into every case once, counted agains
     REQUIRE(afitsmc != std::string::npos);
     CHECK(line.find("\"linearised\":\"none\"") != std::string::npos);  // afsmc
     const bool stable = line.compare(afitsmc + 9, 4, "true") == 0;
-    ++counts[stable ? 0 : 1][n == 0 || n == 3 ? 1 : 0];
+    ++counts[stable ? 0 : 1][n != 2 ? 1 : 0];
   }
   CHECK(n == 4);
   std::stringstream summary;
