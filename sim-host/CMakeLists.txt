@@ -22,6 +22,11 @@ add_library(exo_study STATIC study/closed_loop.cpp study/report.cpp study/tuner.
                              study/endurance.cpp study/sweep.cpp study/sweep_merge.cpp study/compare.cpp
                              study/transparency.cpp study/stability.cpp study/stability_sweep.cpp)
 target_include_directories(exo_study PUBLIC study)
+# The stability analysis works on dynamic matrices (a closed loop of up to a few hundred states,
+# Eigen's EigenSolver): its two files take the host flavour of Eigen (toolchain/exo_targets.cmake,
+# exo_eigen_host) instead of the firmware's EIGEN_NO_MALLOC that the firmware layers pass on.
+set_source_files_properties(study/stability.cpp study/stability_sweep.cpp PROPERTIES
+  COMPILE_OPTIONS "-UEIGEN_NO_MALLOC;-DEIGEN_RUNTIME_NO_MALLOC")
 target_link_libraries(exo_study PUBLIC exo_host_flags exo_app exo_app_instances exo_control_instances
   exo_scenario exo_plant exo_hal_loopback Threads::Threads PRIVATE exo_toml_reader
   nlohmann_json::nlohmann_json)

@@ -127,6 +127,9 @@ target_compile_definitions(sweep_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE
   EXO_SWEEP_DIR="${PROJECT_SOURCE_DIR}/sim-host/sweeps")
 exo_add_unit_test(stability_test SOURCES unit/study/stability_test.cpp LIBRARIES exo_study)
 target_compile_definitions(stability_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
+# Dynamic matrices, as the analysis itself (sim-host/CMakeLists.txt).
+set_source_files_properties(unit/study/stability_test.cpp PROPERTIES
+  COMPILE_OPTIONS "-UEIGEN_NO_MALLOC;-DEIGEN_RUNTIME_NO_MALLOC")
 exo_add_unit_test(dbc_test SOURCES unit/drivers/dbc_test.cpp LIBRARIES exo_drivers)
 target_compile_definitions(dbc_test PRIVATE EXO_DBC_DIR="${PROJECT_SOURCE_DIR}/drivers/dbc")
 

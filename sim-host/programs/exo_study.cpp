@@ -230,7 +230,12 @@ int Stability(const exo::study::Scenario& scenario,
               const exo::control::ControllerParams<double, 5>& params, const std::string& out) {
   std::filesystem::create_directories(out);
   std::ofstream json(out + "/stability.json", std::ios::trunc);
-  json << "{\"scenario\": \"" << scenario.name
+  std::string name;  // a JSON string's content: the name comes from a file
+  for (const char c : scenario.name) {
+    if (c == '"' || c == '\\') name += '\\';
+    if (static_cast<unsigned char>(c) >= 0x20) name += c;
+  }
+  json << "{\"scenario\": \"" << name
        << "\", \"inertia_factor\": " << params.feedforward.inertia_factor << ", \"runs\": [";
   for (std::size_t k = 0; k < controllers.size(); ++k) {
     const exo::study::StabilityResult r =
