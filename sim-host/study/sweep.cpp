@@ -378,7 +378,6 @@ CaseRun RunCase(const Scenario& scenario, ControllerKind controller,
     result = RunInProcess(scenario, options);
     run.study_fault_tick = result.fault_tick;
   }
-  run.stability_json = StabilityJson(AnalyseStability(scenario, controller, params), false);
   run.metrics = result.metrics;
   run.finite = result.finite;
   run.max_command_nm = result.max_command_nm;
@@ -469,7 +468,10 @@ std::string RunShard(const ShardOptions& options) {
   Parallel(indices.size(), options.threads, [&](std::size_t k) {
     const SweepCase c = MakeCase(sweep, indices[k]);
     std::vector<CaseRun> runs;
-    for (const ControllerKind kind : sweep.controllers) runs.push_back(RunCase(c.scenario, kind));
+    for (const ControllerKind kind : sweep.controllers) {
+      runs.push_back(RunCase(c.scenario, kind));
+      runs.back().stability_json = StabilityJson(AnalyseStability(c.scenario, kind), false);
+    }
     lines[k] = CaseJson(sweep, c, runs);
     const std::lock_guard<std::mutex> lock(progress_mutex);
     ++done;

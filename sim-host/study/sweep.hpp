@@ -74,7 +74,8 @@ struct CaseRun {
   app::FaultCause trip_cause = app::FaultCause::kNone;
   int trip_joint = -1;
   long study_fault_tick = -1;  // the rerun's own fault, if it had one
-  // The closed loop linearised at the case's start pose (stability.hpp), as its JSON object.
+  // The closed loop linearised at the case's start pose (stability.hpp), as its JSON object; a
+  // shard's runs have it, the tuner's do not.
   std::string stability_json;
 };
 
