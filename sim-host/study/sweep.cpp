@@ -17,6 +17,7 @@
 
 #include "exo/boards/toml_reader.hpp"
 #include "parallel.hpp"
+#include "stability.hpp"
 
 namespace exo::study {
 namespace {
@@ -422,6 +423,7 @@ std::string CaseJson(const Sweep& sweep, const SweepCase& c, const std::vector<C
     } else {
       line += ", \"trip\": null, \"limits\": \"device\"";
     }
+    if (!r.stability_json.empty()) line += ", \"stability\": " + r.stability_json;
     line += "}";
   }
   line += "]}";
@@ -466,7 +468,10 @@ std::string RunShard(const ShardOptions& options) {
   Parallel(indices.size(), options.threads, [&](std::size_t k) {
     const SweepCase c = MakeCase(sweep, indices[k]);
     std::vector<CaseRun> runs;
-    for (const ControllerKind kind : sweep.controllers) runs.push_back(RunCase(c.scenario, kind));
+    for (const ControllerKind kind : sweep.controllers) {
+      runs.push_back(RunCase(c.scenario, kind));
+      runs.back().stability_json = StabilityJson(AnalyseStability(c.scenario, kind), false);
+    }
     lines[k] = CaseJson(sweep, c, runs);
     const std::lock_guard<std::mutex> lock(progress_mutex);
     ++done;

@@ -1,0 +1,267 @@
+// SPDX-License-Identifier: MIT
+// The stability analysis (sim-host/study/stability.hpp, issue 31): on a 1-DOF mass with a PD law
+// and one tick of delay its eigenvalues are the roots of the characteristic polynomial written by
+// hand; negative damping and acceleration feedback above the mass are found unstable; and on the
+// 5-DOF coupled system the inertia feed-forward's bound shows.
+#include "stability.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <complex>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "exo/control/controller.hpp"
+#include "exo/model/exo_model.hpp"
+#include "exo/scenario/scenario.hpp"
+
+namespace {
+
+using Eigen::MatrixXd;
+using exo::study::ClosedLoopMatrix;
+using exo::study::DiscretePlant;
+using exo::study::LinearController;
+constexpr double kT = 1e-3;
+constexpr double kPi = 3.14159265358979323846;
+
+// m x'' = u - k x - b x', y = (x, x').
+DiscretePlant MassSpringDamper(double m, double k, double b) {
+  MatrixXd a(2, 2), bu(2, 1);
+  a << 0, 1, -k / m, -b / m;
+  bu << 0, 1 / m;
+  return exo::study::DiscretiseZoh(a, bu, MatrixXd::Identity(2, 2), kT);
+}
+
+// u = -kp x - kd x', no state.
+LinearController Pd(double kp, double kd) {
+  LinearController c{MatrixXd::Zero(0, 0), MatrixXd::Zero(0, 2), MatrixXd::Zero(1, 0),
+                     MatrixXd(1, 2)};
+  c.d << -kp, -kd;
+  return c;
+}
+
+// u = kappa m a^, a^ the firmware's estimator: a+ = (1 - alpha) a + alpha (v - v_prev) / T,
+// states (v_prev, a), the updated estimate used in the tick.
+LinearController AccelerationFeedback(double kappa, double m, double cutoff_hz) {
+  const double alpha = 1 - std::exp(-2 * kPi * cutoff_hz * kT);
+  LinearController c;
+  c.a = MatrixXd(2, 2);
+  c.a << 0, 0, -alpha / kT, 1 - alpha;
+  c.b = MatrixXd(2, 2);
+  c.b << 0, 1, 0, alpha / kT;
+  c.c = kappa * m * c.a.row(1);
+  c.d = kappa * m * c.b.row(1);
+  return c;
+}
+
+exo::study::StabilityResult Analyse(const DiscretePlant& p, const LinearController& c) {
+  return exo::study::Analyse(ClosedLoopMatrix(p, c, 1), kT);
+}
+
+}  // namespace
+
+TEST_CASE("a mass with a PD law one tick late: the eigenvalues are the hand-derived cubic's roots",
+          "[stability]") {
+  const double m = 0.8, kp = 300, kd = 4;
+  const DiscretePlant plant = MassSpringDamper(m, 0, 0);
+  // The exact hold of a double integrator.
+  const double a = kT * kT / (2 * m), c = kT / m;
+  CHECK(plant.a(0, 0) == Approx(1).margin(1e-14));
+  CHECK(plant.a(0, 1) == Approx(kT).epsilon(1e-12));
+  CHECK(plant.a(1, 1) == Approx(1).margin(1e-14));
+  CHECK(plant.b(0, 0) == Approx(a).epsilon(1e-12));
+  CHECK(plant.b(1, 0) == Approx(c).epsilon(1e-12));
+  // State (x, v, u(k-1)): det(zI - A) = z^3 - 2 z^2 + (1 + c kd + a kp) z + (T c kp - c kd - a kp).
+  const double p2 = -2, p1 = 1 + c * kd + a * kp, p0 = kT * c * kp - c * kd - a * kp;
+  const exo::study::StabilityResult r = Analyse(plant, Pd(kp, kd));
+  REQUIRE(r.modes.size() == 3);
+  std::complex<double> sum = 0, pairs = 0, product = 1;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::complex<double> z = r.modes[i].z;
+    CHECK(std::abs(z * z * z + p2 * z * z + p1 * z + p0) < 1e-12);
+    sum += z;
+    product *= z;
+    for (std::size_t j = i + 1; j < 3; ++j) pairs += z * r.modes[j].z;
+  }
+  CHECK(std::abs(sum + p2) < 1e-12);
+  CHECK(std::abs(pairs - p1) < 1e-12);
+  CHECK(std::abs(product + p0) < 1e-12);
+  CHECK(r.stable);
+}
+
+TEST_CASE("a damping ratio and frequency are read back from a discrete eigenvalue", "[stability]") {
+  const double zeta = 0.07, f = 14.0, w = 2 * kPi * f / std::sqrt(1 - zeta * zeta);
+  const std::complex<double> s(-zeta * w, w * std::sqrt(1 - zeta * zeta));
+  const exo::study::Mode mode = exo::study::ModeOf(std::exp(s * kT), kT);
+  CHECK(mode.damping_ratio == Approx(zeta).epsilon(1e-9));
+  CHECK(mode.frequency_hz == Approx(f).epsilon(1e-9));
+}
+
+TEST_CASE("negative damping is unstable, positive damping stable", "[stability]") {
+  const DiscretePlant plant = MassSpringDamper(0.8, 200, 0);
+  const exo::study::StabilityResult damped = Analyse(plant, Pd(0, 2));
+  const exo::study::StabilityResult negative = Analyse(plant, Pd(0, -2));
+  CHECK(damped.stable);
+  CHECK(damped.min_damping_ratio > 0);
+  CHECK_FALSE(negative.stable);
+  CHECK(negative.min_damping_ratio < 0);
+  CHECK(negative.spectral_radius > 1);
+}
+
+TEST_CASE("acceleration feedback through the estimator: stable below the mass, unstable above",
+          "[stability]") {
+  const double m = 0.8;
+  const DiscretePlant plant = MassSpringDamper(m, 2000, 20);
+  CHECK(Analyse(plant, AccelerationFeedback(0.5, m, 20)).stable);
+  // More than the mass cancelled: the apparent mass is negative.
+  CHECK_FALSE(Analyse(plant, AccelerationFeedback(1.5, m, 20)).stable);
+}
+
+TEST_CASE("the coupled 5-DOF system: afitsmc's inertia feed-forward bounds its stability",
+          "[stability]") {
+  const exo::study::Scenario s1 = exo::study::LoadScenario(EXO_SCENARIO_DIR "/s1.toml");
+  exo::control::ControllerParams<double, 5> params;
+  params.feedforward.inertia_factor = 0;
+  const exo::study::StabilityResult without =
+      exo::study::AnalyseStability(s1, exo::control::ControllerKind::kAfitsmc, params);
+  CHECK(without.linearised == "full");
+  CHECK(without.stable);
+  CHECK(without.min_damping_ratio > 0.05);
+  // Plant (16) + delay (5) + estimator (10) + the first operator's sections (5 x 21).
+  CHECK(without.modes.size() == 136);
+  params.feedforward.inertia_factor = 2;
+  const exo::study::StabilityResult twice =
+      exo::study::AnalyseStability(s1, exo::control::ControllerKind::kAfitsmc, params);
+  CHECK_FALSE(twice.stable);
+  CHECK(twice.spectral_radius > 1);
+  // A controller with no linear part here says so and reports no modes.
+  const exo::study::StabilityResult afsmc =
+      exo::study::AnalyseStability(s1, exo::control::ControllerKind::kAfsmc);
+  CHECK(afsmc.linearised == "none");
+  CHECK(afsmc.modes.empty());
+  CHECK_FALSE(afsmc.note.empty());
+}
+
+TEST_CASE("a sweep's analysis: shards merge into every case once, counted against the trips",
+          "[stability]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "exo-stability-test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string sweep_path = (dir / "sweep.toml").string();
+  std::ofstream(sweep_path) << "[sweep]\nname = \"t\"\nscenarios = [\"" EXO_SCENARIO_DIR
+                               "/s1.toml\", \"" EXO_SCENARIO_DIR
+                               "/s3.toml\"]\ncontrollers = [\"afitsmc\", \"afsmc\"]\ncount = "
+                               "4\nseed = 5\n[parameters]\ncuff_damping_nsm = { grid = [5.0, "
+                               "60.0] }\n";
+  std::vector<std::string> shards;
+  for (std::size_t k = 0; k < 2; ++k) {
+    exo::study::StabilityShardOptions options;
+    options.sweep_path = sweep_path;
+    options.out_dir = (dir / "shards").string();
+    options.shard = k;
+    options.shards = 2;
+    shards.push_back(exo::study::RunStabilityShard(options));
+  }
+  // Trips made up for the test: every case but case 2 tripped.
+  const std::string trips = (dir / "cases.jsonl").string();
+  {
+    std::ofstream out(trips);
+    for (int c = 0; c < 4; ++c) {
+      out << "{\"case\": " << c << ", \"runs\": [{\"controller\": \"afitsmc\", \"trip\": "
+          << (c != 2 ? "{\"cause\": \"velocity\"}" : "null") << "}]}\n";
+    }
+  }
+  exo::study::StabilityMergeOptions merge;
+  merge.out_dir = (dir / "merged").string();
+  merge.shard_paths = shards;
+  merge.trips_path = trips;
+  merge.plots = false;
+  exo::study::MergeStability(merge);
+  std::ifstream in(dir / "merged" / "stability.jsonl");
+  std::size_t counts[2][2] = {{0, 0}, {0, 0}};
+  std::string line;
+  int n = 0;
+  for (; std::getline(in, line); ++n) {
+    CHECK(line.rfind("{\"case\":" + std::to_string(n) + ",", 0) == 0);
+    const std::size_t afitsmc = line.find("\"stable\":");
+    REQUIRE(afitsmc != std::string::npos);
+    CHECK(line.find("\"linearised\":\"none\"") != std::string::npos);  // afsmc
+    const bool stable = line.compare(afitsmc + 9, 4, "true") == 0;
+    ++counts[stable ? 0 : 1][n != 2 ? 1 : 0];
+  }
+  CHECK(n == 4);
+  std::stringstream summary;
+  summary << std::ifstream(dir / "merged" / "summary.md").rdbuf();
+  const std::string expected = "| afitsmc | unstable | " + std::to_string(counts[1][1]) + " | " +
+                               std::to_string(counts[1][0]) + " | " + std::to_string(counts[0][1]) +
+                               " | " + std::to_string(counts[0][0]) + " |";
+  CHECK(summary.str().find(expected) != std::string::npos);
+  CHECK(summary.str().find("| afsmc | none | not linearised") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+// The linear part written from the parameter structs against the firmware's own controller: both
+// driven by the same small random measurements about the pose at rest, the firmware's torque
+// minus its torque at rest is the linear model's output, to the second-order terms (the Coulomb
+// compensation, which the analysis leaves out, set to zero).
+TEST_CASE("each controller's linear part is the firmware controller's small-signal response",
+          "[stability]") {
+  using Vec5 = Eigen::Matrix<double, 5, 1>;
+  const exo::study::Scenario s1 = exo::study::LoadScenario(EXO_SCENARIO_DIR "/s1.toml");
+  const auto chain = exo::model::MakeExoChain<double>();
+  const Eigen::Matrix3d sensor = exo::model::ComputeKinematics(chain, s1.q0).rotation[5];
+  struct Case {
+    exo::control::ControllerKind kind;
+    double inertia_factor;
+  };
+  for (const Case c : {Case{exo::control::ControllerKind::kAfitsmc, 1.0},
+                       Case{exo::control::ControllerKind::kAfitsmc, 0.0},
+                       Case{exo::control::ControllerKind::kPassivity, 1.0},
+                       Case{exo::control::ControllerKind::kAdmittance, 1.0},
+                       Case{exo::control::ControllerKind::kGravity, 1.0}}) {
+    CAPTURE(exo::control::ControllerName(c.kind), c.inertia_factor);
+    exo::control::ControllerParams<double, 5> params;
+    params.feedforward.inertia_factor = c.inertia_factor;
+    // The linearisation leaves the Coulomb compensation out with the plant's Coulomb friction
+    // (its tanh reads as 4 N m s/rad of negative damping about q' = 0): the firmware's is set to
+    // zero here so that the rest of the law is compared.
+    params.feedforward.coulomb_nm.setZero();
+    std::string linearised, note;
+    const LinearController lin =
+        exo::study::LineariseController(c.kind, params, s1.q0, kT, &linearised, &note);
+    REQUIRE(linearised == "full");
+    auto perturbed = std::make_unique<exo::control::Controller<double, 5>>();
+    auto rest = std::make_unique<exo::control::Controller<double, 5>>();
+    REQUIRE(perturbed->Configure(c.kind, chain, params) == exo::Status::kOk);
+    REQUIRE(rest->Configure(c.kind, chain, params) == exo::Status::kOk);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(lin.a.rows());
+    std::uint64_t state = 12345;
+    const auto noise = [&state]() {  // uniform in [-1, 1), deterministic
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      return static_cast<double>(state >> 11) / 4503599627370496.0 - 1.0;
+    };
+    double largest = 0, worst = 0;
+    for (int k = 0; k < 400; ++k) {
+      Eigen::Matrix<double, 13, 1> y = Eigen::Matrix<double, 13, 1>::Zero();
+      if (k > 0) {  // the first tick at rest: the estimator's first call has no difference yet
+        for (int i = 0; i < 5; ++i) y[i] = 1e-8 * noise();
+        for (int i = 5; i < 10; ++i) y[i] = 1e-7 * noise();
+        for (int i = 10; i < 13; ++i) y[i] = 1e-6 * noise();
+      }
+      exo::control::Measurements<double, 5> m, m0;
+      m.q = s1.q0 + y.head<5>();
+      m.qd = y.segment<5>(5);
+      m.cuff_force = sensor.transpose() * Eigen::Vector3d(y.tail<3>());
+      m0.q = s1.q0;
+      const Vec5 du = perturbed->Step(m, kT).torque - rest->Step(m0, kT).torque;
+      const Eigen::VectorXd u = lin.c * x + lin.d * y;
+      x = lin.a * x + lin.b * y;
+      largest = std::max(largest, u.cwiseAbs().maxCoeff());
+      worst = std::max(worst, (du - u).cwiseAbs().maxCoeff());
+    }
+    CHECK(largest > 0);
+    CHECK(worst < 1e-3 * largest);
+  }
+}
