@@ -24,12 +24,16 @@ target_link_options(exo_test_support INTERFACE
 
 # exo_add_unit_test(NAME SOURCES ... [LIBRARIES ...] [LABELS ...]): a Catch2 executable whose
 # test cases ctest discovers one by one; label unit plus the given labels.
+# Every unit test executable: the sanitizer build builds this target alone (CMakePresets.json).
+add_custom_target(exo_unit_tests)
 function(exo_add_unit_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
+  add_dependencies(exo_unit_tests ${name})
   target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain exo_test_support ${ARG_LIBRARIES})
-  # Test cases tagged [long] (minutes of closed loop) run in host-debug only: under the sanitizers
-  # they take 3-6 minutes each, and the code they run is covered there by the shorter cases.
+  # Test cases tagged [long] (seconds to minutes of closed loop or integration) run in host-debug
+  # only: under the sanitizers they take 10 s to 6 minutes each, and the code they run is covered
+  # there by the shorter cases (CI's time budget, docs/performance.md).
   if(EXO_SANITIZE)
     set(spec TEST_SPEC "~[.]~[long]")
   else()

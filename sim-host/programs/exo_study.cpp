@@ -453,7 +453,10 @@ int main(int argc, char** argv) {
       std::vector<exo::control::ControllerKind> kinds;
       for (const std::string& name : stability_controllers) kinds.push_back(ParseController(name));
       exo::control::ControllerParams<double, 5> params;
-      if (inertia_factor >= 0) params.feedforward.inertia_factor = inertia_factor;
+      if (inertia_factor >= 0) {  // the shared feed-forward's and the wearable law's own
+        params.feedforward.inertia_factor = inertia_factor;
+        params.sliding.wearable_inertia_factor = inertia_factor;
+      }
       if (!stability_sweep.empty() && stability_case < 0) {
         exo::study::StabilityShardOptions stability_options;
         stability_options.sweep_path = stability_sweep;

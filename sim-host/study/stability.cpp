@@ -3,6 +3,7 @@
 #include "stability.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -193,8 +194,9 @@ LinearController SlidingMode(ControllerKind kind, const control::ControllerParam
       (1 - alpha) * b.State(est, kJoints) + (alpha / period_s) * (qd - b.State(prev, kJoints));
   b.SetNext(prev, qd);
   b.SetNext(est, acceleration);
-  Lin u = MatrixXd(model.gravity_gradient) * q +
-          ff.inertia_factor * (MatrixXd(model.mass) * acceleration);
+  // The wearable law feeds forward its own inertia factor (sliding_mode.hpp, AdjustFeedforward).
+  const double kappa = wearable ? sm.wearable_inertia_factor : ff.inertia_factor;
+  Lin u = MatrixXd(model.gravity_gradient) * q + kappa * (MatrixXd(model.mass) * acceleration);
   if (ff.friction) u = u + Diagonal(ff.viscous_nms) * qd;
   Lin feedback = b.Zero(kJoints);
   if (smc) {
@@ -228,13 +230,28 @@ LinearController SlidingMode(ControllerKind kind, const control::ControllerParam
   if (wearable) {
     // sat(s / phi) (K1 + K2 |s|^0.5 + K3^|s| - 1): slope K1 / phi at s = 0, K1 the gain at reset.
     const Lin s = e + feedback;
-    u = u + (sm.adapt_k1.initial_gain / sm.boundary_layer_nm) * s;
+    const double slope =
+        std::min(sm.adapt_k1.initial_gain / sm.boundary_layer_nm, sm.force_gain_limit);
+    u = u + slope * s;
+    // Joint damping and the null-space damping, linear in q' at the pose.
+    MatrixXd damping = sm.joint_damping_nms * MatrixXd::Identity(kJoints, kJoints);
+    if (sm.force_weighting_m > 0.0 && sm.null_space_damping_nms > 0.0) {
+      const auto weighting =
+          model::ForceWeighting<double>::Make(sm.force_weighting_m, sm.force_weighting_damping_m);
+      const model::Jacobian<double, 5> jacobian = model.jacobian;
+      for (int c = 0; c < kJoints; ++c) {
+        damping.col(c) += sm.null_space_damping_nms *
+                          model::NullSpaceVelocity<double, 5>(jacobian, Vec5(Vec5::Unit(c)), weighting);
+      }
+    }
+    u = u - damping * qd;
     *linearised = "full";
-    char text[200];
+    char text[300];
     std::snprintf(text, sizeof text,
-                  "switching as K1/phi = %.4g / %.4g N m; the K2 and exponential terms have slope "
-                  "0 at s = 0; the FIS's gains frozen at their initial values",
-                  sm.adapt_k1.initial_gain, sm.boundary_layer_nm);
+                  "switching as min(K1/phi, limit) = %.4g N m per N m; the K2 and exponential terms "
+                  "have slope 0 at s = 0; the FIS's gains frozen at their initial values; the "
+                  "passivity layer's tank full (it scales nothing)",
+                  slope);
     *note = text;
   } else {
     *linearised = "partial";

@@ -342,7 +342,7 @@ TEST_CASE("fault matrix: a silent actuator on every joint is a safe torque off",
 // The end of the encoder's range is a likely encoder fault: that joint's damping would act on a
 // wrong speed, so it leaves motor mode at once while the others hold.
 TEST_CASE("fault matrix: an out-of-range reply on every joint releases that joint, the rest hold",
-          "[fault]") {
+          "[fault][long]") {
   ExpectOnEveryJoint({"out-of-range", &exo::plant::FaultPlan::out_of_range_motor,
                       FaultCause::kPositionLimit, 1, true});
 }
@@ -353,7 +353,7 @@ TEST_CASE("fault matrix: an error code on every joint releases that joint, the r
       {"error code", &exo::plant::FaultPlan::error_motor, FaultCause::kActuatorError, 1, true});
 }
 
-TEST_CASE("fault matrix: a hot motor on every joint is a safe torque off", "[fault]") {
+TEST_CASE("fault matrix: a hot motor on every joint is a safe torque off", "[fault][long]") {
   ExpectOnEveryJoint(
       {"85 degC", &exo::plant::FaultPlan::hot_motor, FaultCause::kOverTemperature, 1, false});
 }

@@ -28,7 +28,7 @@ TEST_CASE("survey", "[.survey]") {
   }
 }
 
-TEST_CASE("every controller keeps the 1-DOF interaction bounded", "[unit][controllers]") {
+TEST_CASE("every controller keeps the 1-DOF interaction bounded", "[unit][controllers][long]") {
   const auto floor = exo::test::RunOneDof(ControllerKind::kGravity, Params{});
   REQUIRE(floor.finite);
   for (const auto kind : exo::control::kAllControllers) {
@@ -74,7 +74,7 @@ TEST_CASE("over 300 s the wearable AFITSMC holds its performance and the paper's
 
 // The user leans on an end stop for 10 s, then lets go: the wearable law's feedback term stays
 // below the torque limit while held and has let go 1 s after the release; the paper's does not.
-TEST_CASE("windup: holding against a stop stores no torque for later", "[unit][controllers]") {
+TEST_CASE("windup: holding against a stop stores no torque for later", "[unit][controllers][long]") {
   const Params p;
   const double limit = p.feedforward.torque_limit_nm[0];
   auto push = [](double t) { return Eigen::Vector3d(0, (t >= 1.0 && t < 11.0) ? 3.0 : 0.0, 0); };
@@ -127,7 +127,7 @@ TEST_CASE("windup: the admittance reference leads a blocked arm by its bound at 
   CHECK((bounded.position() - q).cwiseAbs().maxCoeff() <= 0.1 + 1e-12);
 }
 
-TEST_CASE("sliding variables reach a band around zero", "[unit][controllers]") {
+TEST_CASE("sliding variables reach a band around zero", "[unit][controllers][long]") {
   for (const auto kind : {ControllerKind::kSmc, ControllerKind::kFitsmc, ControllerKind::kAfitsmc,
                           ControllerKind::kAfsmc, ControllerKind::kPassivity}) {
     INFO(ControllerName(kind));
@@ -136,7 +136,7 @@ TEST_CASE("sliding variables reach a band around zero", "[unit][controllers]") {
   }
 }
 
-TEST_CASE("adapted gains stay inside their bounds", "[unit][controllers]") {
+TEST_CASE("adapted gains stay inside their bounds", "[unit][controllers][long]") {
   Params p;
   // Fast adaptation and tight bounds, so that the bounds are actually reached.
   p.sliding.adapt_k1.rate = 500;
@@ -168,7 +168,7 @@ TEST_CASE("adapted gains stay inside their bounds", "[unit][controllers]") {
 }
 
 TEST_CASE("inertia compensation with the estimated acceleration stays stable",
-          "[unit][controllers]") {
+          "[unit][controllers][long]") {
   for (const double kappa : {0.0, 0.5, 1.0}) {
     for (const double cutoff : {10.0, 20.0, 50.0}) {
       Params p;
@@ -404,7 +404,7 @@ TEST_CASE("the float instantiation runs the exoskeleton", "[unit][controllers]")
   }
 }
 
-TEST_CASE("the embedded AFITSMC configuration behaves like the paper's", "[unit][controllers]") {
+TEST_CASE("the embedded AFITSMC configuration behaves like the paper's", "[unit][controllers][long]") {
   // M = 10 sections and the FIS/adaptation at 250 Hz: what fits the Cortex-M4F budget.
   Params embedded;
   embedded.sliding.sections = 10;

@@ -41,7 +41,7 @@ exo::plant::PlantState<5> Simulate(double seconds, int substeps_per_ms) {
 }  // namespace
 
 TEST_CASE("energy of the free exoskeleton drifts less than 1e-7 relative over 10 s at 10 kHz",
-          "[unit][plant]") {
+          "[unit][plant][long]") {
   exo::plant::Plant<5> plant(FreeExoskeleton());
   plant.Reset(Q0(), Qd0());
   const double e0 = plant.ExoskeletonEnergy();
@@ -58,7 +58,7 @@ TEST_CASE("energy of the free exoskeleton drifts less than 1e-7 relative over 10
 }
 
 TEST_CASE("RK4 converges with order 4: halving the step divides the error by about 16",
-          "[unit][plant]") {
+          "[unit][plant][long]") {
   const auto reference = Simulate(1.0, 64);  // h = 15.6 us
   double errors[3];
   const int substeps[3] = {1, 2, 4};  // h = 1000, 500, 250 us

@@ -122,7 +122,7 @@ TEST_CASE("the coupled 5-DOF system: afitsmc's inertia feed-forward bounds its s
           "[stability]") {
   const exo::study::Scenario s1 = exo::study::LoadScenario(EXO_SCENARIO_DIR "/s1.toml");
   exo::control::ControllerParams<double, 5> params;
-  params.feedforward.inertia_factor = 0;
+  params.sliding.wearable_inertia_factor = 0;
   const exo::study::StabilityResult without =
       exo::study::AnalyseStability(s1, exo::control::ControllerKind::kAfitsmc, params);
   CHECK(without.linearised == "full");
@@ -130,7 +130,7 @@ TEST_CASE("the coupled 5-DOF system: afitsmc's inertia feed-forward bounds its s
   CHECK(without.min_damping_ratio > 0.05);
   // Plant (16) + delay (5) + estimator (10) + the first operator's sections (5 x 21).
   CHECK(without.modes.size() == 136);
-  params.feedforward.inertia_factor = 2;
+  params.sliding.wearable_inertia_factor = 2;
   const exo::study::StabilityResult twice =
       exo::study::AnalyseStability(s1, exo::control::ControllerKind::kAfitsmc, params);
   CHECK_FALSE(twice.stable);
@@ -224,6 +224,7 @@ TEST_CASE("each controller's linear part is the firmware controller's small-sign
     CAPTURE(exo::control::ControllerName(c.kind), c.inertia_factor);
     exo::control::ControllerParams<double, 5> params;
     params.feedforward.inertia_factor = c.inertia_factor;
+    params.sliding.wearable_inertia_factor = c.inertia_factor;
     // The linearisation leaves the Coulomb compensation out with the plant's Coulomb friction
     // (its tanh reads as 4 N m s/rad of negative damping about q' = 0): the firmware's is set to
     // zero here so that the rest of the law is compared.

@@ -77,7 +77,7 @@ struct SlidingModeParams {
   Scalar null_space_damping_nms{0.5};
   Scalar force_gain_limit{60};
   Scalar exponential_limit_nm{1};
-  PortTankParams<Scalar> port{true, Scalar(0.1), Scalar(0.05), Scalar(0.5)};
+  PortTankParams<Scalar> port{true, Scalar(0.5), Scalar(0.1), Scalar(0.5)};
   // AFITSMC: the FIS and the adaptation run every `gain_update_divider` ticks (integrating the
   // time since their last run) and the gains are held in between; 1 = every tick (the paper). A divider of
   // 4 cuts the Cortex-M4F cost of a step by about 40 % (docs/performance.md).
