@@ -240,18 +240,19 @@ LinearController SlidingMode(ControllerKind kind, const control::ControllerParam
           model::ForceWeighting<double>::Make(sm.force_weighting_m, sm.force_weighting_damping_m);
       const model::Jacobian<double, 5> jacobian = model.jacobian;
       for (int c = 0; c < kJoints; ++c) {
-        damping.col(c) += sm.null_space_damping_nms *
-                          model::NullSpaceVelocity<double, 5>(jacobian, Vec5(Vec5::Unit(c)), weighting);
+        damping.col(c) += sm.null_space_damping_nms * model::NullSpaceVelocity<double, 5>(
+                                                          jacobian, Vec5(Vec5::Unit(c)), weighting);
       }
     }
     u = u - damping * qd;
     *linearised = "full";
     char text[300];
-    std::snprintf(text, sizeof text,
-                  "switching as min(K1/phi, limit) = %.4g N m per N m; the K2 and exponential terms "
-                  "have slope 0 at s = 0; the FIS's gains frozen at their initial values; the "
-                  "passivity layer's tank full (it scales nothing)",
-                  slope);
+    std::snprintf(
+        text, sizeof text,
+        "switching as min(K1/phi, limit) = %.4g N m per N m; the K2 and exponential terms "
+        "have slope 0 at s = 0; the FIS's gains frozen at their initial values; the "
+        "passivity layer's tank full (it scales nothing)",
+        slope);
     *note = text;
   } else {
     *linearised = "partial";

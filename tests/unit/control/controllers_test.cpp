@@ -74,7 +74,8 @@ TEST_CASE("over 300 s the wearable AFITSMC holds its performance and the paper's
 
 // The user leans on an end stop for 10 s, then lets go: the wearable law's feedback term stays
 // below the torque limit while held and has let go 1 s after the release; the paper's does not.
-TEST_CASE("windup: holding against a stop stores no torque for later", "[unit][controllers][long]") {
+TEST_CASE("windup: holding against a stop stores no torque for later",
+          "[unit][controllers][long]") {
   const Params p;
   const double limit = p.feedforward.torque_limit_nm[0];
   auto push = [](double t) { return Eigen::Vector3d(0, (t >= 1.0 && t < 11.0) ? 3.0 : 0.0, 0); };
@@ -404,7 +405,8 @@ TEST_CASE("the float instantiation runs the exoskeleton", "[unit][controllers]")
   }
 }
 
-TEST_CASE("the embedded AFITSMC configuration behaves like the paper's", "[unit][controllers][long]") {
+TEST_CASE("the embedded AFITSMC configuration behaves like the paper's",
+          "[unit][controllers][long]") {
   // M = 10 sections and the FIS/adaptation at 250 Hz: what fits the Cortex-M4F budget.
   Params embedded;
   embedded.sliding.sections = 10;

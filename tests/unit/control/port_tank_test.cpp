@@ -2,21 +2,22 @@
 // The passivity layer's tank (firmware/control/port_tank.hpp) against an exhaustive oracle of its
 // promise: while it lets the law act at all, the energy the port has given the wearer beyond what
 // it took, over any stretch of ticks, is below the tank's capacity.
-#include <catch2/catch.hpp>
+#include "exo/control/port_tank.hpp"
+
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
 #include <vector>
 
-#include "exo/control/port_tank.hpp"
 #include "exo/core/fixed.hpp"
 
 namespace {
 
+using exo::Q20;
 using exo::control::JointVector;
 using exo::control::PortTank;
 using exo::control::PortTankParams;
-using exo::Q20;
 
 constexpr int kJoints = 5;
 constexpr double kDt = 1e-3;
@@ -164,15 +165,14 @@ TEST_CASE("port tank: Q11.20 follows double within its resolution") {
   reference.Configure(Params());
   const PortTankParams<double> p = Params();
   PortTank<Q20, kJoints> fixed;
-  fixed.Configure(PortTankParams<Q20>{true, Q20(p.capacity_j), Q20(p.fade_j),
-                                      Q20(p.hold_time_constant_s)});
+  fixed.Configure(
+      PortTankParams<Q20>{true, Q20(p.capacity_j), Q20(p.fade_j), Q20(p.hold_time_constant_s)});
   double worst_level = 0, worst_scale = 0;
   for (const auto& [torque, velocity] : Bursts(7, 3000)) {
     const double scale = reference.Update(torque, velocity, kDt);
-    const Q20 fixed_scale =
-        fixed.Update(torque.cast<Q20>(), velocity.cast<Q20>(), Q20(kDt));
-    worst_level = std::max(worst_level,
-                           std::abs(reference.level_j() - static_cast<double>(fixed.level_j())));
+    const Q20 fixed_scale = fixed.Update(torque.cast<Q20>(), velocity.cast<Q20>(), Q20(kDt));
+    worst_level =
+        std::max(worst_level, std::abs(reference.level_j() - static_cast<double>(fixed.level_j())));
     worst_scale = std::max(worst_scale, std::abs(scale - static_cast<double>(fixed_scale)));
   }
   // 1 ms is 1048.576 LSB in Q11.20: each tick's energy is off by 0.04 %, a few percent of the

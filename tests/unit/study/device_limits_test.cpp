@@ -48,7 +48,8 @@ TEST_CASE("with the device's limits the shipped controllers trip nothing on s1-s
   }
 }
 
-TEST_CASE("with the device's limits the paper's SMC gains trip at once", "[unit][study][device][long]") {
+TEST_CASE("with the device's limits the paper's SMC gains trip at once",
+          "[unit][study][device][long]") {
   const exo::study::RunResult r = RunWithDeviceLimits("s1", exo::control::ControllerKind::kSmc);
   CHECK(r.fault_tick >= 0);
   CHECK(r.fault_tick < 100);

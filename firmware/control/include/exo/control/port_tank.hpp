@@ -67,8 +67,8 @@ class PortTank {
   // After the law: active_nm is what the law adds to the nominal gravity torque [N m]. Returns
   // what the layer lets through: the held slow part plus the scale times the rest.
   JointVector<Scalar, N> Limit(const JointVector<Scalar, N>& active_nm, Scalar dt_s) {
-    const Scalar rate = Clamp(scale_ * dt_s * inverse_hold_time_constant_per_s_, Scalar(0),
-                              Scalar(1));
+    const Scalar rate =
+        Clamp(scale_ * dt_s * inverse_hold_time_constant_per_s_, Scalar(0), Scalar(1));
     held_nm_ += rate * (active_nm - held_nm_);
     return held_nm_ + scale_ * (active_nm - held_nm_);
   }

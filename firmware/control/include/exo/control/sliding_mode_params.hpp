@@ -47,8 +47,8 @@ struct SlidingModeParams {
   Scalar adapt_leak_per_s{0.2};
   //   force weighting mu and lambda [m] and its limit [N m] (model/force_weighting.hpp): the
   //     operators integrate e + (mu^2 - lambda^2) J^T (J J^T + lambda^2 I)^-1 f_c, scaled down as a
-  //     whole until no joint's share exceeds the limit, which raises the part of a light cuff force that a near-singular pose hides from J^T f_c;
-  //     mu = 0 switches it off.
+  //     whole until no joint's share exceeds the limit, which raises the part of a light cuff force
+  //     that a near-singular pose hides from J^T f_c; mu = 0 switches it off.
   double force_weighting_m = 0.2;
   double force_weighting_damping_m = 0.02;
   Scalar force_weighting_limit_nm{0.05};
@@ -79,8 +79,8 @@ struct SlidingModeParams {
   Scalar exponential_limit_nm{1};
   PortTankParams<Scalar> port{true, Scalar(0.5), Scalar(0.1), Scalar(0.5)};
   // AFITSMC: the FIS and the adaptation run every `gain_update_divider` ticks (integrating the
-  // time since their last run) and the gains are held in between; 1 = every tick (the paper). A divider of
-  // 4 cuts the Cortex-M4F cost of a step by about 40 % (docs/performance.md).
+  // time since their last run) and the gains are held in between; 1 = every tick (the paper). A
+  // divider of 4 cuts the Cortex-M4F cost of a step by about 40 % (docs/performance.md).
   int gain_update_divider = 1;
 };
 
