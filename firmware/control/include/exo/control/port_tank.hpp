@@ -70,6 +70,9 @@ class PortTank {
     const Scalar rate =
         Clamp(scale_ * dt_s * inverse_hold_time_constant_per_s_, Scalar(0), Scalar(1));
     held_nm_ += rate * (active_nm - held_nm_);
+    if (scale_ == Scalar(1)) {
+      return active_nm;
+    }
     return held_nm_ + scale_ * (active_nm - held_nm_);
   }
 

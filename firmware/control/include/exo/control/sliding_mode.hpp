@@ -55,23 +55,7 @@ class SlidingModeController
   }
 
  private:
-  static bool Valid(const SlidingModeParams<Scalar>& params) {
-    return params.alpha1 >= Scalar(0) && params.alpha2 >= Scalar(0) && params.gamma > Scalar(0) &&
-           params.gamma < Scalar(2) && params.k1 >= Scalar(0) && params.k2 >= Scalar(0) &&
-           params.k3 >= Scalar(1) && params.integral_limit_nms > Scalar(0) &&
-           params.fis_error_scale_nm > Scalar(0) && params.gain_update_divider >= 1 &&
-           params.feedback_limit_nm > Scalar(0) && params.boundary_layer_nm > Scalar(0) &&
-           params.memory_band_low_rad_s > 0 && params.feedback_scale > Scalar(0) &&
-           params.memory_band_low_rad_s < params.band_high_rad_s &&
-           params.adapt_dead_zone_nm >= Scalar(0) && params.adapt_leak_per_s >= Scalar(0) &&
-           params.wearable_inertia_factor >= Scalar(0) && params.joint_damping_nms >= Scalar(0) &&
-           params.null_space_damping_nms >= Scalar(0) && params.force_gain_limit > Scalar(0) &&
-           params.exponential_limit_nm > Scalar(0) &&
-           (params.force_weighting_m == 0.0 ||
-            (model::ForceWeighting<Scalar>::Valid(params.force_weighting_m,
-                                                  params.force_weighting_damping_m) &&
-             params.force_weighting_limit_nm > Scalar(0)));
-  }
+  static bool Valid(const SlidingModeParams<Scalar>& params) { return ValidParams(params); }
 
   // The wearable law feeds forward its own inertia factor and runs behind the passivity layer.
   FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p,
@@ -161,6 +145,7 @@ class SlidingModeController
     integral_.setZero();
     feedback_.setZero();
     saturation_sign_.setZero();
+    null_space_damping_nm_.setZero();
     tick_ = 0;
     adaptation_elapsed_s_ = Scalar(0);
     for (int i = 0; i < N; ++i) {
@@ -183,18 +168,19 @@ class SlidingModeController
     // What the integral and fractional operators integrate: e, or for the wearable law e with
     // the weak directions of a light cuff force raised. The surface and the FIS see e itself.
     JointVector<Scalar, N> integrated = f.error;
-    if (weighted_) {
-      integrated += model::ScaledWithin(
-          model::WeakDirectionBoost(feedforward_.jacobian(), f.force_base, weighting_),
-          params_.force_weighting_limit_nm);
-    }
     JointVector<Scalar, N> damping_nm = JointVector<Scalar, N>::Zero();
     if (Wearable()) {
       damping_nm = params_.joint_damping_nms * m.qd;
-      if (weighted_) {
-        damping_nm += params_.null_space_damping_nms *
-                      model::NullSpaceVelocity(feedforward_.jacobian(), m.qd, weighting_);
+    }
+    if (weighted_) {
+      const model::WeightedGram<Scalar, N> gram(feedforward_.jacobian(), weighting_);
+      integrated += model::ScaledWithin(gram.Boost(f.force_base), params_.force_weighting_limit_nm);
+      // The self-motion it damps builds over tenths of a second: computed with the gains (every
+      // gain_update_divider ticks) and held in between.
+      if (tick_ == 0) {
+        null_space_damping_nm_ = params_.null_space_damping_nms * gram.NullSpaceVelocity(m.qd);
       }
+      damping_nm += null_space_damping_nm_;
     }
     const bool update_gains = Adaptive() && tick_ == 0;
     adaptation_elapsed_s_ += dt_s;
@@ -338,6 +324,7 @@ class SlidingModeController
   JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
   JointVector<Scalar, N> feedback_ = JointVector<Scalar, N>::Zero();  // last fractional term [N m]
   JointVector<Scalar, N> exponential_cap_ = JointVector<Scalar, N>::Zero();
+  JointVector<Scalar, N> null_space_damping_nm_ = JointVector<Scalar, N>::Zero();  // held [N m]
   // The wearable law's last command per joint: +1 or -1 at its torque limit, else 0.
   JointVector<Scalar, N> saturation_sign_ = JointVector<Scalar, N>::Zero();
   std::array<Operator, N> operator1_{};

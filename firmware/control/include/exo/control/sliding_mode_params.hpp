@@ -6,6 +6,7 @@
 #include "exo/control/adaptive_gain.hpp"
 #include "exo/control/it2_rule_base.hpp"
 #include "exo/control/port_tank.hpp"
+#include "exo/model/force_weighting.hpp"
 
 namespace exo::control {
 
@@ -83,5 +84,25 @@ struct SlidingModeParams {
   // divider of 4 cuts the Cortex-M4F cost of a step by about 40 % (docs/performance.md).
   int gain_update_divider = 1;
 };
+
+// Whether a parameter set is one the family can run (before the parts' own checks).
+template <typename Scalar>
+bool ValidParams(const SlidingModeParams<Scalar>& params) {
+  return params.alpha1 >= Scalar(0) && params.alpha2 >= Scalar(0) && params.gamma > Scalar(0) &&
+         params.gamma < Scalar(2) && params.k1 >= Scalar(0) && params.k2 >= Scalar(0) &&
+         params.k3 >= Scalar(1) && params.integral_limit_nms > Scalar(0) &&
+         params.fis_error_scale_nm > Scalar(0) && params.gain_update_divider >= 1 &&
+         params.feedback_limit_nm > Scalar(0) && params.boundary_layer_nm > Scalar(0) &&
+         params.memory_band_low_rad_s > 0 && params.feedback_scale > Scalar(0) &&
+         params.memory_band_low_rad_s < params.band_high_rad_s &&
+         params.adapt_dead_zone_nm >= Scalar(0) && params.adapt_leak_per_s >= Scalar(0) &&
+         params.wearable_inertia_factor >= Scalar(0) && params.joint_damping_nms >= Scalar(0) &&
+         params.null_space_damping_nms >= Scalar(0) && params.force_gain_limit > Scalar(0) &&
+         params.exponential_limit_nm > Scalar(0) &&
+         (params.force_weighting_m == 0.0 ||
+          (model::ForceWeighting<Scalar>::Valid(params.force_weighting_m,
+                                                params.force_weighting_damping_m) &&
+           params.force_weighting_limit_nm > Scalar(0)));
+}
 
 }  // namespace exo::control

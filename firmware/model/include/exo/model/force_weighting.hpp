@@ -22,26 +22,42 @@ namespace exo::model {
 
 inline constexpr double kWeightedForceRangeN = 8.0;  // per axis [N]
 
-// x = A^-1 b for a symmetric positive definite 3x3 A, by LDL^T without square roots: three
-// reciprocals of the pivots, the rest products and sums. Reads the lower triangle only.
+// A symmetric positive definite 3x3 A factored as LDL^T without square roots (three reciprocals
+// of the pivots, the rest products and sums; reads the lower triangle only), for solves with
+// several right-hand sides.
+template <typename Scalar>
+class SymmetricPositive3 {
+ public:
+  explicit SymmetricPositive3(const Eigen::Matrix<Scalar, 3, 3>& a) {
+    inverse_d1_ = Scalar(1) / a(0, 0);
+    l21_ = a(1, 0) * inverse_d1_;
+    l31_ = a(2, 0) * inverse_d1_;
+    const Scalar d2 = a(1, 1) - l21_ * a(1, 0);
+    inverse_d2_ = Scalar(1) / d2;
+    l32_ = (a(2, 1) - l31_ * a(1, 0)) * inverse_d2_;
+    const Scalar d3 = a(2, 2) - l31_ * a(2, 0) - l32_ * l32_ * d2;
+    inverse_d3_ = Scalar(1) / d3;
+  }
+  // x = A^-1 b.
+  Vector3<Scalar> Solve(const Vector3<Scalar>& b) const {
+    const Scalar y2 = b[1] - l21_ * b[0];
+    const Scalar y3 = b[2] - l31_ * b[0] - l32_ * y2;
+    Vector3<Scalar> x;
+    x[2] = y3 * inverse_d3_;
+    x[1] = y2 * inverse_d2_ - l32_ * x[2];
+    x[0] = b[0] * inverse_d1_ - l21_ * x[1] - l31_ * x[2];
+    return x;
+  }
+
+ private:
+  Scalar inverse_d1_, inverse_d2_, inverse_d3_, l21_, l31_, l32_;
+};
+
+// x = A^-1 b for a symmetric positive definite 3x3 A (one right-hand side).
 template <typename Scalar>
 Vector3<Scalar> SolveSymmetricPositive3(const Eigen::Matrix<Scalar, 3, 3>& a,
                                         const Vector3<Scalar>& b) {
-  const Scalar inverse_d1 = Scalar(1) / a(0, 0);
-  const Scalar l21 = a(1, 0) * inverse_d1;
-  const Scalar l31 = a(2, 0) * inverse_d1;
-  const Scalar d2 = a(1, 1) - l21 * a(1, 0);
-  const Scalar inverse_d2 = Scalar(1) / d2;
-  const Scalar l32 = (a(2, 1) - l31 * a(1, 0)) * inverse_d2;
-  const Scalar d3 = a(2, 2) - l31 * a(2, 0) - l32 * l32 * d2;
-  const Scalar inverse_d3 = Scalar(1) / d3;
-  const Scalar y2 = b[1] - l21 * b[0];
-  const Scalar y3 = b[2] - l31 * b[0] - l32 * y2;
-  Vector3<Scalar> x;
-  x[2] = y3 * inverse_d3;
-  x[1] = y2 * inverse_d2 - l32 * x[2];
-  x[0] = b[0] * inverse_d1 - l21 * x[1] - l31 * x[2];
-  return x;
+  return SymmetricPositive3<Scalar>(a).Solve(b);
 }
 
 // The boost's configuration-time constants, from mu > lambda > 0 [m].
@@ -58,46 +74,64 @@ struct ForceWeighting {
   }
 };
 
-// (J J^T + lambda^2 I) / (mu^2 - lambda^2), lower half. The Jacobian is scaled before its rows are
-// multiplied, not their products after: in Q11.20 the products' rounding then enters the solve
-// unamplified.
+// (J J^T + lambda^2 I) / (mu^2 - lambda^2) at one pose, factored once for the boost and the
+// null-space velocity of a tick. The Jacobian is scaled before its rows are multiplied, not their
+// products after: in Q11.20 the products' rounding then enters the solve unamplified.
 template <typename Scalar, int N>
-Eigen::Matrix<Scalar, 3, 3> ScaledGram(const Jacobian<Scalar, N>& j,
-                                       const ForceWeighting<Scalar>& w) {
-  const Jacobian<Scalar, N> scaled_j = j * w.root_inverse_span_per_m;
-  Eigen::Matrix<Scalar, 3, 3> scaled;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c <= r; ++c) {
-      scaled(r, c) = scaled_j.row(r).dot(scaled_j.row(c));
-    }
-    scaled(r, r) += w.damping_ratio;
-  }
-  return scaled;
-}
+class WeightedGram {
+ public:
+  WeightedGram(const Jacobian<Scalar, N>& j, const ForceWeighting<Scalar>& w)
+      : j_(j), scaled_j_(j * w.root_inverse_span_per_m), factors_(Gram(scaled_j_, w)) {}
 
-// boost [N m] of the force f [N] (base frame, clipped) through the tool Jacobian j [m/rad].
+  // boost [N m] of the force f [N] (base frame, clipped per axis to kWeightedForceRangeN).
+  Eigen::Matrix<Scalar, N, 1> Boost(const Vector3<Scalar>& force_n) const {
+    const Scalar range(kWeightedForceRangeN);
+    Vector3<Scalar> clipped;
+    for (int r = 0; r < 3; ++r) {
+      clipped[r] = Clamp(force_n[r], -range, range);
+    }
+    return j_.transpose() * factors_.Solve(clipped);
+  }
+
+  // q' less its part the cuff moves with: q' - J^T (J J^T + lambda^2 I)^-1 J q' [rad/s], the joint
+  // motion the wearer cannot feel (and near a singularity, the motion a push can hardly move).
+  Eigen::Matrix<Scalar, N, 1> NullSpaceVelocity(const Eigen::Matrix<Scalar, N, 1>& qd) const {
+    const Vector3<Scalar> cuff = scaled_j_ * qd;  // J q' / sqrt(mu^2 - lambda^2)
+    return qd - scaled_j_.transpose() * factors_.Solve(cuff);
+  }
+
+ private:
+  static Eigen::Matrix<Scalar, 3, 3> Gram(const Jacobian<Scalar, N>& scaled_j,
+                                          const ForceWeighting<Scalar>& w) {
+    Eigen::Matrix<Scalar, 3, 3> scaled;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c <= r; ++c) {
+        scaled(r, c) = scaled_j.row(r).dot(scaled_j.row(c));
+      }
+      scaled(r, r) += w.damping_ratio;
+    }
+    return scaled;
+  }
+
+  const Jacobian<Scalar, N>& j_;
+  Jacobian<Scalar, N> scaled_j_;
+  SymmetricPositive3<Scalar> factors_;
+};
+
+// The weak-direction boost at one pose (WeightedGram::Boost).
 template <typename Scalar, int N>
 Eigen::Matrix<Scalar, N, 1> WeakDirectionBoost(const Jacobian<Scalar, N>& j,
                                                const Vector3<Scalar>& force_n,
                                                const ForceWeighting<Scalar>& w) {
-  const Scalar range(kWeightedForceRangeN);
-  Vector3<Scalar> clipped;
-  for (int r = 0; r < 3; ++r) {
-    clipped[r] = Clamp(force_n[r], -range, range);
-  }
-  return j.transpose() * SolveSymmetricPositive3(ScaledGram(j, w), clipped);
+  return WeightedGram<Scalar, N>(j, w).Boost(force_n);
 }
 
-// q' less its part the cuff moves with: q' - J^T (J J^T + lambda^2 I)^-1 J q' [rad/s], the joint
-// motion the wearer cannot feel (and near a singularity, the motion a push can hardly move),
-// scaled like WeakDirectionBoost so that Q11.20 holds it.
+// The null-space velocity at one pose (WeightedGram::NullSpaceVelocity).
 template <typename Scalar, int N>
 Eigen::Matrix<Scalar, N, 1> NullSpaceVelocity(const Jacobian<Scalar, N>& j,
                                               const Eigen::Matrix<Scalar, N, 1>& qd,
                                               const ForceWeighting<Scalar>& w) {
-  const Jacobian<Scalar, N> scaled_j = j * w.root_inverse_span_per_m;
-  const Vector3<Scalar> cuff = scaled_j * qd;  // J q' / sqrt(mu^2 - lambda^2)
-  return qd - scaled_j.transpose() * SolveSymmetricPositive3(ScaledGram(j, w), cuff);
+  return WeightedGram<Scalar, N>(j, w).NullSpaceVelocity(qd);
 }
 
 // v scaled down as a whole so that no element exceeds bound (> 0) in magnitude: unlike clamping
