@@ -28,6 +28,7 @@ PortTankParams<double> Params() {
   p.capacity_j = 0.05;
   p.fade_j = 0.01;
   p.hold_time_constant_s = 0.2;
+  p.velocity_deadband_rad_s = 0;  // the oracle counts every share
   return p;
 }
 
@@ -165,8 +166,8 @@ TEST_CASE("port tank: Q11.20 follows double within its resolution") {
   reference.Configure(Params());
   const PortTankParams<double> p = Params();
   PortTank<Q20, kJoints> fixed;
-  fixed.Configure(
-      PortTankParams<Q20>{true, Q20(p.capacity_j), Q20(p.fade_j), Q20(p.hold_time_constant_s)});
+  fixed.Configure(PortTankParams<Q20>{true, Q20(p.capacity_j), Q20(p.fade_j),
+                                      Q20(p.hold_time_constant_s), Q20(0)});
   double worst_level = 0, worst_scale = 0;
   for (const auto& [torque, velocity] : Bursts(7, 3000)) {
     const double scale = reference.Update(torque, velocity, kDt);
@@ -179,4 +180,25 @@ TEST_CASE("port tank: Q11.20 follows double within its resolution") {
   // capacity over 3 s of bursts that move about 3 J through the port.
   CHECK(worst_level < 0.05 * Params().capacity_j);
   CHECK(worst_scale < 0.2);
+}
+
+// The MIT reply's velocity is truncated: at rest it reads half an LSB (0.0122 rad/s) off zero.
+// Against a steady 5 N m push on every joint that alone would drain 0.3 W from the port; below
+// the deadband it drains nothing, and a real motion above it still counts.
+TEST_CASE("port tank: a velocity bias at rest neither drains nor fills the tank") {
+  PortTankParams<double> p = Params();
+  p.velocity_deadband_rad_s = 0.025;
+  PortTank<double, kJoints> tank;
+  tank.Configure(p);
+  const JointVector<double, kJoints> push = JointVector<double, kJoints>::Constant(5.0);
+  const JointVector<double, kJoints> bias = JointVector<double, kJoints>::Constant(-0.0122);
+  for (int k = 0; k < 10000; ++k) {
+    REQUIRE(tank.Update(push, bias, kDt) == 1.0);
+  }
+  CHECK(tank.level_j() == p.capacity_j);
+  const JointVector<double, kJoints> moving = JointVector<double, kJoints>::Constant(-0.5);
+  for (int k = 0; k < 10; ++k) {
+    (void)tank.Update(push, moving, kDt);
+  }
+  CHECK(std::abs(tank.level_j() - (p.capacity_j - 10 * 12.5 * kDt)) < 1e-9);
 }

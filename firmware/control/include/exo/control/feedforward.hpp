@@ -267,9 +267,9 @@ class ModelFeedforward {
     // J^T f_c: the error without the wall's desired torque.
     f.active_scale = port_.Update(f.error + m.desired_interaction_nm, m.qd, dt_s);
     if (f.active_scale == Scalar(1)) {  // the tank above its fade: nothing to scale
-      f.model_torque = InverseDynamics(
-                           m.qd, JointVector<Scalar, N>(params_.inertia_factor * f.acceleration)) +
-                       f.friction;
+      f.model_torque =
+          InverseDynamics(m.qd, JointVector<Scalar, N>(params_.inertia_factor * f.acceleration)) +
+          f.friction;
       return f;
     }
     const JointVector<Scalar, N> qd = f.active_scale * m.qd;

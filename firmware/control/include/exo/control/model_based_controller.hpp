@@ -12,8 +12,8 @@
 // A law provides: static bool Valid(const Params&); optionally
 // FeedforwardParams AdjustFeedforward(FeedforwardParams, const Params&) const (called after
 // Valid), bool LawConfigurable(const Params&) const (the checks of its parts, no side effect),
-// void ConfigureLaw() (the commit), void ResetLaw(); and JointVector Law(const Measurements&,
-// const Feedforward&, Scalar dt_s, ControlOutput*) [N m].
+// void ConfigureLaw() (the commit), JointVector PassiveTorque() const, void ResetLaw(); and
+// JointVector Law(const Measurements&, const Feedforward&, Scalar dt_s, ControlOutput*) [N m].
 #pragma once
 
 #include "exo/control/controller_types.hpp"
@@ -56,8 +56,11 @@ class ModelBasedController {
     const Feedforward<Scalar, N> f = feedforward_.Evaluate(m, dt_s);
     out.error = f.error;
     JointVector<Scalar, N> torque_nm = self().Law(m, f, dt_s, &out);
-    if (feedforward_.port().enabled()) {
-      torque_nm = f.model_torque + feedforward_.port().Limit(torque_nm - f.model_torque, dt_s);
+    // A non-finite command skips the layer (Emit refuses it) so that it cannot enter the held part.
+    if (feedforward_.port().enabled() && AllElementsFinite<Scalar>(torque_nm)) {
+      // The law's passive terms (its damping) pass the layer untouched.
+      const JointVector<Scalar, N> kept = f.model_torque + self().PassiveTorque();
+      torque_nm = kept + feedforward_.port().Limit(torque_nm - kept, dt_s);
       out.port_energy_j = feedforward_.port().level_j();
       out.active_scale = f.active_scale;
     }
@@ -79,6 +82,8 @@ class ModelBasedController {
     return p;
   }
   bool LawConfigurable(const Params&) const { return true; }
+  // The part of the last Law() that only dissipates [N m], which the passivity layer leaves alone.
+  JointVector<Scalar, N> PassiveTorque() const { return JointVector<Scalar, N>::Zero(); }
   void ConfigureLaw() {}
   void ResetLaw() {}
 

@@ -28,6 +28,10 @@ struct PortTankParams {
   // The slow part of a law's active terms, which the layer holds when it fades them: a first-order
   // low-pass with this time constant [s], advancing only as fast as the layer lets the law act.
   Scalar hold_time_constant_s{0.5};
+  // A joint's share counts only above this speed [rad/s]: the MIT reply's velocity is truncated
+  // (a bias of half its 0.024 rad/s LSB), which at rest against a steady push would otherwise
+  // drain or fill the tank by about 0.01 W per N m.
+  Scalar velocity_deadband_rad_s{0.025};
 };
 
 template <typename Scalar, int N>
@@ -35,7 +39,8 @@ class PortTank {
  public:
   static bool Valid(const PortTankParams<Scalar>& p) {
     return !p.enabled ||
-           (p.fade_j > Scalar(0) && p.capacity_j >= p.fade_j && p.hold_time_constant_s > Scalar(0));
+           (p.fade_j > Scalar(0) && p.capacity_j >= p.fade_j &&
+            p.hold_time_constant_s > Scalar(0) && p.velocity_deadband_rad_s >= Scalar(0));
   }
 
   void Configure(const PortTankParams<Scalar>& p) {
@@ -58,7 +63,13 @@ class PortTank {
     if (!params_.enabled) {
       return scale_;
     }
-    const Scalar level = MulAdd(interaction_nm.dot(qd), dt_s, level_j_);
+    Scalar power_w(0);
+    for (int i = 0; i < N; ++i) {
+      if (Abs(qd[i]) > params_.velocity_deadband_rad_s) {
+        power_w = MulAdd(interaction_nm[i], qd[i], power_w);
+      }
+    }
+    const Scalar level = MulAdd(power_w, dt_s, level_j_);
     level_j_ = level < params_.capacity_j ? level : params_.capacity_j;
     scale_ = Clamp(level_j_ * inverse_fade_per_j_, Scalar(0), Scalar(1));
     return scale_;

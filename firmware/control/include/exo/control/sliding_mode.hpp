@@ -141,7 +141,10 @@ class SlidingModeController
     }
   }
 
+  JointVector<Scalar, N> PassiveTorque() const { return passive_nm_; }
+
   void ResetLaw() {
+    passive_nm_.setZero();
     integral_.setZero();
     feedback_.setZero();
     saturation_sign_.setZero();
@@ -182,6 +185,10 @@ class SlidingModeController
       }
       damping_nm += null_space_damping_nm_;
     }
+    passive_nm_ = -damping_nm;
+    // Behind a faded passivity layer the law's output does not reach the joints: it integrates
+    // and adapts nothing meanwhile, so the tank's refill does not release a wound-up push.
+    const bool faded = f.active_scale < Scalar(1);
     const bool update_gains = Adaptive() && tick_ == 0;
     adaptation_elapsed_s_ += dt_s;
     const Scalar adaptation_period_s = adaptation_elapsed_s_;  // since the gains last moved
@@ -199,8 +206,9 @@ class SlidingModeController
         // the wearable law also while the last command was saturated in the input's direction,
         // so the switching term's share of a saturated command winds nothing up either.
         const bool hold =
-            limited && ((Abs(feedback_[i]) >= limit && integrated[i] * feedback_[i] > Scalar(0)) ||
-                        integrated[i] * saturation_sign_[i] > Scalar(0));
+            limited &&
+            (faded || (Abs(feedback_[i]) >= limit && integrated[i] * feedback_[i] > Scalar(0)) ||
+             integrated[i] * saturation_sign_[i] > Scalar(0));
         const Scalar input = hold ? Scalar(0) : integrated[i];
         // After skipped ticks the operators advance every period since their last sample, with
         // this sample held (zero-order hold): their time is the loop's, not the step count.
@@ -237,7 +245,7 @@ class SlidingModeController
         saturation_sign_[i] =
             u[i] >= torque_limit ? Scalar(1) : (u[i] <= -torque_limit ? Scalar(-1) : Scalar(0));
       }
-      if (update_gains) {
+      if (update_gains && !faded) {
         gain1_[i].Adapt(s, adaptation_period_s);
         gain2_[i].Adapt(s, adaptation_period_s);
       }
@@ -325,6 +333,7 @@ class SlidingModeController
   JointVector<Scalar, N> feedback_ = JointVector<Scalar, N>::Zero();  // last fractional term [N m]
   JointVector<Scalar, N> exponential_cap_ = JointVector<Scalar, N>::Zero();
   JointVector<Scalar, N> null_space_damping_nm_ = JointVector<Scalar, N>::Zero();  // held [N m]
+  JointVector<Scalar, N> passive_nm_ = JointVector<Scalar, N>::Zero();  // -damping of the tick
   // The wearable law's last command per joint: +1 or -1 at its torque limit, else 0.
   JointVector<Scalar, N> saturation_sign_ = JointVector<Scalar, N>::Zero();
   std::array<Operator, N> operator1_{};
