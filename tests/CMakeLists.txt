@@ -15,7 +15,9 @@ endif()
 find_package(Catch2 2.13 REQUIRED)
 include(Catch)
 
-add_library(exo_test_support STATIC support/alloc_counter.cpp)
+# An object library: its __wrap_malloc is linked into every test whatever the order of the static
+# libraries after it (a library that calls malloc, such as exo_study's dynamic Eigen, comes later).
+add_library(exo_test_support OBJECT support/alloc_counter.cpp)
 target_include_directories(exo_test_support PUBLIC support)
 target_link_libraries(exo_test_support PUBLIC exo_host_flags)
 # Count every malloc-family call of the test executable's objects (support/alloc_counter.cpp).
