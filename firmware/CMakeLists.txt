@@ -42,6 +42,7 @@ target_link_libraries(exo_app_instances PRIVATE exo_app exo_fw_flags)
 if(EXO_TARGET_IS_MCU)
   set_target_properties(exo_control_instances exo_model_instances exo_app_instances
     PROPERTIES EXCLUDE_FROM_ALL TRUE)
+  add_subdirectory(boards/cortex-m)
   if(EXO_BOARD STREQUAL "stm32f405")
     add_subdirectory(boards/stm32f405)
   else()

@@ -49,7 +49,7 @@ if(EXO_TARGET_IS_MCU)
   target_link_options(exo_cpu INTERFACE ${EXO_CPU_FLAGS})
 
   # Every heap entry point newlib and libstdc++ offer, wrapped at link time so that a reference
-  # fails the link (firmware/boards/mps2/no_heap.cpp).
+  # fails the link (firmware/boards/cortex-m/src/no_heap.cpp).
   set(EXO_HEAP_SYMBOLS
     malloc free calloc realloc memalign aligned_alloc posix_memalign
     _malloc_r _free_r _calloc_r _realloc_r _sbrk _sbrk_r

@@ -27,7 +27,7 @@ target_compile_options(exo_embedded INTERFACE
   # and a call of the library's sqrtf on the Cortex-M4F (the results are the same bits).
   -fno-math-errno)
 if(EXO_TARGET_IS_MCU)
-  # No function may take more than 8 KiB of the 64 KiB main stack (toolchain/boards/mps2/mps2.ld);
+  # No function may take more than 8 KiB of the 64 KiB main stack (firmware/boards/mps2/mps2.ld);
   # a double-precision model evaluation with its kinematics takes about 3 KiB.
   target_compile_options(exo_embedded INTERFACE -Wframe-larger-than=8192 -Wstack-usage=8192)
 endif()

@@ -1,33 +1,17 @@
 # SPDX-License-Identifier: MIT
-# The MPS2 boards (QEMU mps2-an385/an386/an500): startup code, linker script, heap trap,
-# semihosting, cycle counter, the board's clock and scalar, and the composition root.
-
-# An OBJECT library, not an archive: the vector table and the heap traps are always linked.
-add_library(exo_target_runtime OBJECT startup.cpp semihost.cpp cycle_counter.cpp no_heap.cpp)
+# The MPS2 boards (QEMU mps2-an385/an386/an500): the linker script, the CMSDK UART, timer and
+# watchdog, the backstops' stop frames and watchdog, and the composition root. The runtime and
+# what the firmware image shares with every Cortex-M board are firmware/boards/cortex-m's.
+exo_cortex_m_runtime(LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld)
 target_include_directories(exo_target_runtime PUBLIC include)
-target_link_libraries(exo_target_runtime PUBLIC exo_cpu exo_cxx exo_warnings exo_embedded exo_hal)
-# The short core name benchmarks print (cm4f, cm7, cm3).
-target_compile_definitions(exo_target_runtime PUBLIC EXO_CORE_NAME="${EXO_CORE_NAME}")
-target_link_options(exo_target_runtime INTERFACE
-  -T${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld
-  --specs=nano.specs -nostartfiles
-  LINKER:--gc-sections
-  ${EXO_HEAP_SYMBOLS})
-
-# The board's scalar (board_scalar.hpp) for the firmware image and the target tests.
-add_library(exo_board_scalar INTERFACE)
-target_include_directories(exo_board_scalar INTERFACE include)
-target_compile_definitions(exo_board_scalar INTERFACE
-  EXO_BOARD_SCALAR_DOUBLE=$<STREQUAL:${EXO_SCALAR},double>
-  EXO_BOARD_SCALAR_FIXED=$<STREQUAL:${EXO_SCALAR},fixed>)
-target_link_libraries(exo_board_scalar INTERFACE exo_core)
 
 # The firmware image: the composition root with the production controller. Its stack: the
 # high-water mark measured in the loop (scripts/fil: 5.9 KiB on cm4f, 6.3 KiB on cm3, 7.4 KiB on
 # cm7, the law's kernels out of line with frames of their own) plus at least half again
 # (docs/performance.md); fil-case checks that a third stays unused.
 exo_add_image(exo-fw-mps2 SOURCES firmware_main.cpp backstops.cpp fault_injection.cpp
-  LIBRARIES exo_app exo_hal_mcu exo_hal_slcan exo_board_scalar STACK_BYTES 12288)
+  LIBRARIES exo_cortex_m_firmware exo_app exo_hal_mcu exo_hal_slcan exo_board_scalar
+  STACK_BYTES 12288)
 add_test(NAME board-firmware-safe-state COMMAND exo-fw-mps2)
 set_tests_properties(board-firmware-safe-state PROPERTIES LABELS target TIMEOUT 300
   PASS_REGULAR_EXPRESSION "firmware: safe state reached")

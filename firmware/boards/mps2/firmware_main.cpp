@@ -18,137 +18,38 @@
 #include <cstdint>
 
 #include "exo/boards/fault_injection.hpp"
+#include "exo/boards/firmware_runs.hpp"
 #include "exo/boards/mps2_firmware.hpp"
 #include "exo/target/cycle_counter.hpp"
 #include "exo/target/semihost.hpp"
-#include "exo/target/stack_watermark.hpp"
 
 namespace {
 
 exo::boards::Mps2Firmware g_firmware;
-
-// Instructions per SysTick count under -icount shift=0 (measured at boot).
-double g_instructions_per_tick = 40.0;
-
-// `prefix`: "fil" or "firmware", the run's name in the log.
-void PrintReport(const char* prefix, const exo::app::TickReport& report) {
-  exo::target::Print(prefix);
-  exo::target::Print(": tick ");
-  exo::target::PrintInt(report.tick);
-  exo::target::Print(" state ");
-  exo::target::Print(exo::app::SupervisorStateName(report.state));
-  exo::target::Print(" cause ");
-  exo::target::Print(exo::app::FaultCauseName(report.cause));
-  exo::target::Print(" joint ");
-  exo::target::PrintInt(report.fault_joint + 1);
-  exo::target::Print(" safe-stop ");
-  exo::target::PrintInt(report.safe_stop_sent ? 1 : 0);
-  exo::target::Print(" hold ");
-  exo::target::PrintInt(report.damped_hold ? 1 : 0);
-  exo::target::Print("\n");
-}
-
-void PrintBench(const char* what, std::uint64_t value, const char* unit) {
-  exo::target::Print("bench: fil ");
-  exo::target::Print(what);
-  exo::target::Print(" " EXO_CORE_NAME " = ");
-  exo::target::PrintInt(static_cast<std::int64_t>(value));
-  exo::target::Print(unit);
-}
 
 int SelfTest() {
   if (g_firmware.Configure(exo::boards::RealTimeConfig()) != exo::Status::kOk) {
     exo::target::Print("firmware: configuration refused\n");
     return 1;
   }
-  auto& loop = g_firmware.loop();
-  loop.Start();
-  const int allowed_ticks = loop.config().device.limits.wait_devices_ticks + 1;
-  exo::app::TickReport report;
-  int tick = 0;
-  const std::uint64_t start_us = g_firmware.clock().NowMicros();
-  for (; tick < allowed_ticks + 10 && report.state != exo::app::SupervisorState::kFault; ++tick) {
-    report = g_firmware.TickAndWait(g_firmware.clock().NowMicros());
-  }
-  // Each wait for a reply ends at its deadline (timer 0), so every tick keeps its period; a wait
-  // that slept to the next unrelated interrupt would take SysTick's wrap, 0.67 s.
-  const std::uint64_t elapsed_us = g_firmware.clock().NowMicros() - start_us;
-  const std::uint64_t allowed_us =
-      static_cast<std::uint64_t>(tick) * loop.config().period_us * 3U / 2U;
-  PrintReport("firmware", report);
-  exo::target::Print("firmware: ");
-  exo::target::PrintInt(tick);
-  exo::target::Print(" ticks in ");
-  exo::target::PrintInt(static_cast<std::int64_t>(elapsed_us));
-  exo::target::Print(" us\n");
+  // Each wait for a reply ends at its deadline (timer 0), so every tick keeps its period.
+  const bool safe = exo::boards::RunSelfTest(g_firmware);
   exo::target::Print("firmware: frames sent ");
   exo::target::PrintInt(g_firmware.bus(0).counters().tx_frames);
   exo::target::Print(" / ");
   exo::target::PrintInt(g_firmware.bus(1).counters().tx_frames);
   exo::target::Print("\n");
-  const bool safe = report.state == exo::app::SupervisorState::kFault &&
-                    report.cause == exo::app::FaultCause::kDevicesTimeout &&
-                    report.safe_stop_sent && tick <= allowed_ticks && elapsed_us <= allowed_us;
-  exo::target::Print(safe ? "firmware: safe state reached\n"
-                          : "firmware: safe state NOT reached\n");
-  return safe ? 0 : 1;
+  return exo::boards::EndSelfTest(safe);
 }
 
-int FirmwareInTheLoop(std::uint32_t ticks) {
+int FirmwareInTheLoop(std::uint32_t ticks, double instructions_per_tick) {
   if (g_firmware.Configure(exo::boards::LockstepConfig()) != exo::Status::kOk) {
     exo::target::Print("fil: configuration refused\n");
     return 1;
   }
-  auto& loop = g_firmware.loop();
-  loop.Start();
-  exo::app::TickReport report;
-  exo::app::SupervisorState last_state = exo::app::SupervisorState::kBoot;
-  std::uint64_t worst = 0, worst_tick = 0, sum = 0, interrupts = 0, counted = 0;
-  for (std::uint32_t k = 0; k < ticks; ++k) {
-    const std::uint64_t t0 = exo::target::CycleCounter::Ticks();
-    const std::uint64_t slept0 = exo::boards::CortexMCore::slept_ticks();
-    const std::uint32_t interrupts0 = g_firmware.uart_interrupts();
-    report = g_firmware.Tick();
-    const std::uint64_t work = (exo::target::CycleCounter::Ticks() - t0) -
-                               (exo::boards::CortexMCore::slept_ticks() - slept0);
-    // The control ticks: start-up waits on each actuator in turn and is not a period's work.
-    if (report.state == exo::app::SupervisorState::kRun) {
-      sum += work;
-      interrupts += g_firmware.uart_interrupts() - interrupts0;
-      ++counted;
-      if (work > worst) {
-        worst = work;
-        worst_tick = k;
-      }
-    }
-    if (report.state != last_state || k % 1000U == 0U) {
-      PrintReport("fil", report);
-      last_state = report.state;
-    }
-  }
-  loop.Stop();
-  PrintReport("fil", report);
-  const auto instructions = [](std::uint64_t counts) {
-    return static_cast<std::uint64_t>(static_cast<double>(counts) * g_instructions_per_tick + 0.5);
-  };
-  PrintBench("tick", instructions(worst), " instructions (worst)\n");
-  PrintBench("tick mean", counted > 0 ? instructions(sum / counted) : 0, " instructions\n");
-  PrintBench("uart interrupts mean", counted > 0 ? (interrupts + counted / 2) / counted : 0,
-             " per tick (the serial transport interrupts once per byte received)\n");
-  exo::target::Print("fil: worst tick ");
-  exo::target::PrintInt(static_cast<std::int64_t>(worst_tick));
-  exo::target::Print(" of ");
-  exo::target::PrintInt(static_cast<std::int64_t>(counted));
-  exo::target::Print(" control ticks; malformed lines ");
-  exo::target::PrintInt(g_firmware.transport(0).malformed_lines());
-  exo::target::Print(" / ");
-  exo::target::PrintInt(g_firmware.transport(1).malformed_lines());
-  exo::target::Print("\n");
-  PrintBench("stack", exo::target::StackHighWaterBytes(), " bytes\n");
-  exo::target::Print("fil: stack reserved ");
-  exo::target::PrintInt(exo::target::StackSizeBytes());
-  exo::target::Print(" bytes\n");
-  return 0;
+  return exo::boards::RunFirmwareInTheLoop(
+      g_firmware, ticks, instructions_per_tick,
+      " per tick (the serial transport interrupts once per byte received)\n");
 }
 
 [[noreturn]] void RealTime() {
@@ -156,12 +57,7 @@ int FirmwareInTheLoop(std::uint32_t ticks) {
     exo::target::Print("firmware: configuration refused\n");
     exo::target::Exit(1);
   }
-  g_firmware.loop().Start();
-  std::uint64_t period_start_us = g_firmware.clock().NowMicros();
-  for (;;) {
-    (void)g_firmware.TickAndWait(period_start_us);
-    period_start_us += g_firmware.loop().config().period_us;
-  }
+  exo::boards::RunRealTime(g_firmware);
 }
 
 // After a backstop's reset: the stop frames again, and no control until power is cycled. A board
@@ -172,39 +68,12 @@ int SafeStateAfterReset(bool forever) {
   exo::target::Print("firmware: safe state after reset: stop frames sent, control stays off\n");
   if (!forever) return 6;
   exo::boards::StartWatchdog(1000000);
-  exo::boards::SysTickClock clock;
+  exo::boards::Mps2Clock clock;
   for (std::uint64_t next_us = clock.NowMicros();; next_us += 100000U) {
     clock.SleepUntil(next_us);
     exo::boards::KickWatchdog();
     (void)exo::boards::SendStopFrames();
   }
-}
-
-// The decimal number at `text`, or 0.
-std::uint32_t ParseCount(const char* text) {
-  std::uint32_t value = 0;
-  for (int i = 0; i < 10 && text[i] >= '0' && text[i] <= '9'; ++i) {
-    value = value * 10U + static_cast<std::uint32_t>(text[i] - '0');
-  }
-  return value;
-}
-
-bool StartsWith(const char* text, const char* prefix) {
-  int i = 0;
-  for (; prefix[i] != '\0'; ++i) {
-    if (text[i] != prefix[i]) return false;
-  }
-  return true;
-}
-
-// The command line after its first word (argv[0]).
-const char* Arguments(const char* line) {
-  int i = 0;
-  for (; i < 255 && line[i] != '\0' && line[i] != ' '; ++i) {
-  }
-  for (; i < 255 && line[i] == ' '; ++i) {
-  }
-  return line + i;
 }
 
 }  // namespace
@@ -235,8 +104,10 @@ int main() {
     exo::target::Print("firmware: no MPU for the stack guard\n");
     return 1;
   }
+  using exo::boards::StartsWith;
   static char line[256];
-  const char* command = exo::target::CommandLine(line, sizeof line) > 0 ? Arguments(line) : "";
+  const char* command =
+      exo::target::CommandLine(line, sizeof line) > 0 ? exo::boards::Arguments(line) : "";
   if (cause != exo::boards::ResetCause::kPowerOn) {
     return SafeStateAfterReset(StartsWith(command, "run"));
   }
@@ -244,13 +115,14 @@ int main() {
     return SelfTest();
   }
   if (StartsWith(command, "fil ")) {
-    g_instructions_per_tick = exo::target::CycleCounter::Calibrate(100000);
-    const std::uint32_t ticks = ParseCount(command + 4);
+    // Instructions per SysTick count under -icount shift=0.
+    const double instructions_per_tick = exo::target::CycleCounter::Calibrate(100000);
+    const std::uint32_t ticks = exo::boards::ParseCount(command + 4);
     if (ticks == 0) {
       exo::target::Print("fil: expected 'fil TICKS'\n");
       return 2;
     }
-    return FirmwareInTheLoop(ticks);
+    return FirmwareInTheLoop(ticks, instructions_per_tick);
   }
   if (StartsWith(command, "run")) {
     RealTime();

@@ -1,33 +1,21 @@
 # SPDX-License-Identifier: MIT
 # The STM32F405 board (QEMU netduinoplus2; Olimex STM32-H405, Netduino Plus 2, ODrive v3's MCU):
-# startup, linker script, clock tree, backstops, the buses and the composition root. The generic
-# Cortex-M parts (semihosting, the SysTick cycle counter, the heap traps, PRIMASK, the board's
-# scalar) are the MPS2 board's, compiled here as they are.
+# the linker script (.data in flash), the vectors past the first 32 interrupts, the clock tree,
+# the backstops' stop frames and IWDG, the buses and the composition root. The runtime and what
+# the firmware image shares with every Cortex-M board are firmware/boards/cortex-m's.
 set(EXO_STM32F405_CAN slcan CACHE STRING
   "The image's CAN buses: slcan (USART1/USART2, what QEMU can carry) or bxcan (CAN1/CAN2)")
 set_property(CACHE EXO_STM32F405_CAN PROPERTY STRINGS slcan bxcan)
-set(mps2 ${CMAKE_CURRENT_SOURCE_DIR}/../mps2)
 
-add_library(exo_target_runtime OBJECT startup.cpp ${mps2}/semihost.cpp ${mps2}/cycle_counter.cpp
-  ${mps2}/no_heap.cpp)
-target_include_directories(exo_target_runtime PUBLIC include ${mps2}/include)
-target_link_libraries(exo_target_runtime PUBLIC exo_cpu exo_cxx exo_warnings exo_embedded exo_hal)
-target_compile_definitions(exo_target_runtime PUBLIC EXO_CORE_NAME="${EXO_CORE_NAME}")
-target_link_options(exo_target_runtime INTERFACE
-  -T${CMAKE_CURRENT_SOURCE_DIR}/stm32f405.ld
-  --specs=nano.specs -nostartfiles
-  LINKER:--gc-sections
-  ${EXO_HEAP_SYMBOLS})
-
-add_library(exo_board_scalar INTERFACE)
-target_include_directories(exo_board_scalar INTERFACE ${mps2}/include)
-target_compile_definitions(exo_board_scalar INTERFACE EXO_BOARD_SCALAR_DOUBLE=0 EXO_BOARD_SCALAR_FIXED=0)
-target_link_libraries(exo_board_scalar INTERFACE exo_core)
+exo_cortex_m_runtime(LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/stm32f405.ld COPY_DATA
+  SOURCES vectors.cpp)
+target_include_directories(exo_target_runtime PUBLIC include)
 
 # The image, in its budget: 256 KiB of flash, 64 KiB of RAM (stm32f405.ld asserts them). Its
 # stack as on the MPS2 Cortex-M4F image (5.9 KiB high water there, fil-case keeps a third free).
-exo_add_image(exo-fw-stm32f405 SOURCES firmware_main.cpp backstops.cpp transport.cpp fault_injection.cpp
-  LIBRARIES exo_app exo_hal_mcu exo_hal_slcan exo_board_scalar STACK_BYTES 12288)
+exo_add_image(exo-fw-stm32f405 SOURCES firmware_main.cpp backstops.cpp transport.cpp
+  LIBRARIES exo_cortex_m_firmware exo_app exo_hal_mcu exo_hal_slcan exo_board_scalar
+  STACK_BYTES 12288)
 target_compile_definitions(exo-fw-stm32f405 PRIVATE
   EXO_STM32F405_BXCAN=$<STREQUAL:${EXO_STM32F405_CAN},bxcan>)
 target_link_options(exo-fw-stm32f405 PRIVATE LINKER:--defsym=__exo_flash_budget=256K

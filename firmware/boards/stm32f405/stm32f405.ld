@@ -28,7 +28,8 @@ PROVIDE(__exo_ram_budget = 128K - 32);
 
 SECTIONS
 {
-  .isr_vector : { KEEP(*(.isr_vector)) } > FLASH
+  /* The Cortex-M table (system exceptions, interrupts 0-31), then the part's interrupts 32-81. */
+  .isr_vector : { KEEP(*(.isr_vector)) KEEP(*(.isr_vector.*)) } > FLASH
 
   .text :
   {

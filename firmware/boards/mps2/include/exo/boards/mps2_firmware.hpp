@@ -13,9 +13,9 @@
 
 #include "exo/app/control_loop.hpp"
 #include "exo/boards/backstops.hpp"
-#include "exo/boards/board_scalar.hpp"
 #include "exo/boards/cmsdk_timer.hpp"
 #include "exo/boards/cmsdk_uart.hpp"
+#include "exo/boards/firmware_config.hpp"
 #include "exo/boards/interrupt_mask.hpp"
 #include "exo/boards/systick_clock.hpp"
 #include "exo/hal/mcu_can.hpp"
@@ -25,7 +25,8 @@
 
 namespace exo::boards {
 
-inline constexpr control::ControllerKind kProductionController = control::ControllerKind::kAfitsmc;
+// SysTick counts the FPGA images' 25 MHz processor clock.
+using Mps2Clock = SysTickClock<25>;
 
 // The core's mask and sleep for the SLCAN transport. Wait() arms timer 0 for the deadline before
 // WFI, so that a reply that never comes ends the wait at its deadline; it keeps the SysTick counts
@@ -35,7 +36,7 @@ struct CortexMCore {
   static void Restore(std::uint32_t previous) { RestoreInterrupts(previous); }
   static void Wait(std::uint64_t deadline_us) {
     const std::uint64_t before = target::CycleCounter::Ticks();
-    const std::uint64_t deadline = deadline_us * SysTickClock::kCountsPerMicrosecond;
+    const std::uint64_t deadline = deadline_us * Mps2Clock::kCountsPerMicrosecond;
     if (deadline <= before) return;
     const std::uint64_t counts = deadline - before;
     timer().ArmOneShot(counts > 0xFFFFFFFFU ? 0xFFFFFFFFU : static_cast<std::uint32_t>(counts));
@@ -51,25 +52,10 @@ struct CortexMCore {
   inline static std::uint64_t slept_ticks_ = 0;
 };
 
-// The production configuration: the 1 kHz period, replies within 300 us of each poll round.
-inline app::LoopConfig RealTimeConfig() {
-  return app::LoopConfig{};
-}
-
-// Lockstep against a simulated plant (scripts/fil): the plant steps on SYNC, so the next tick
-// starts when the last one is done and a slow peer is waited for (a reply round's deadline is 1 s,
-// not 300 us) instead of being an overrun.
-inline app::LoopConfig LockstepConfig() {
-  app::LoopConfig config;
-  config.reply_timeout_us = 1000000;
-  config.device.limits.overrun_ticks = 0;
-  return config;
-}
-
-class Mps2Firmware {
+class Mps2Firmware : public FirmwareTicks<Mps2Firmware> {
  public:
-  using Loop = app::ControlLoop<BoardScalar, control::kFirmwareReducers,
-                                control::ControllerBit(kProductionController)>;
+  using Loop = FirmwareLoop;
+  using Core = CortexMCore;
   using Transport = hal::SlcanController<CmsdkUart, CortexMCore>;
   using Bus = hal::McuCanBus<16>;
 
@@ -96,7 +82,7 @@ class Mps2Firmware {
       EnableIrq(CmsdkUart::TransmitIrq(b));
     }
     EnableIrq(CmsdkTimer::kTimer0Irq);
-    StartWatchdog(WatchdogTimeoutUs(config));
+    StartWatchdog(WatchdogTimeoutUs(config, kWatchdogMaxTimeoutUs));
     return Status::kOk;
   }
 
@@ -112,27 +98,15 @@ class Mps2Firmware {
     transports_[b].OnUartTxIsr();
     uart_interrupts_ = uart_interrupts_ + 1U;
   }
-  std::uint32_t uart_interrupts() const { return uart_interrupts_; }  // since reset
+  std::uint32_t serial_interrupts() const { return uart_interrupts_; }  // since reset
 
   Loop& loop() { return loop_; }
-  hal::Clock& clock() { return clock_; }
+  Mps2Clock& clock() { return clock_; }
   const Bus& bus(int b) const { return buses_[b]; }
-  const Transport& transport(int b) const { return transports_[b]; }
-
-  // One control tick, the watchdog kicked first.
-  app::TickReport Tick() {
-    KickWatchdog();
-    return loop_.Tick();
-  }
-  // One real-time period: the tick, then the wait for the next period's start [us].
-  app::TickReport TickAndWait(std::uint64_t period_start_us) {
-    const app::TickReport report = Tick();
-    clock_.SleepUntil(period_start_us + loop_.config().period_us);
-    return report;
-  }
+  std::uint32_t malformed_lines(int b) const { return transports_[b].malformed_lines(); }
 
  private:
-  SysTickClock clock_;
+  Mps2Clock clock_;
   std::array<CmsdkUart, app::kMaxBuses> uarts_;
   std::array<Transport, app::kMaxBuses> transports_;
   std::array<Bus, app::kMaxBuses> buses_;

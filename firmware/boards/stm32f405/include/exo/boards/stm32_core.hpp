@@ -12,25 +12,14 @@
 #include <cstdint>
 
 #include "exo/boards/interrupt_mask.hpp"
+#include "exo/boards/systick_clock.hpp"
 #include "exo/hal/bxcan_controller.hpp"
 #include "exo/hal/clock.hpp"
 #include "exo/target/cycle_counter.hpp"
 
 namespace exo::boards {
 
-class Stm32SysTickClock final : public hal::Clock {
- public:
-  static constexpr std::uint64_t kCountsPerMicrosecond = 168;  // SYSCLK 168 MHz
-
- private:
-  std::uint64_t DoNowMicros() override {
-    return target::CycleCounter::Ticks() / kCountsPerMicrosecond;
-  }
-  void DoSleepUntil(std::uint64_t deadline_us) override {
-    while (DoNowMicros() < deadline_us) {
-    }
-  }
-};
+using Stm32SysTickClock = SysTickClock<168>;  // SYSCLK 168 MHz
 
 struct Stm32Core {
   static std::uint32_t Mask() { return MaskInterrupts(); }

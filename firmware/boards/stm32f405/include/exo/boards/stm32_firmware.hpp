@@ -8,7 +8,7 @@
 #include <cstdint>
 
 #include "exo/app/control_loop.hpp"
-#include "exo/boards/board_scalar.hpp"
+#include "exo/boards/firmware_config.hpp"
 #include "exo/boards/stm32_backstops.hpp"
 #include "exo/boards/stm32_core.hpp"
 #include "exo/boards/stm32_transport.hpp"
@@ -16,25 +16,10 @@
 
 namespace exo::boards {
 
-inline constexpr control::ControllerKind kProductionController = control::ControllerKind::kAfitsmc;
-
-inline app::LoopConfig RealTimeConfig() {
-  return app::LoopConfig{};
-}
-
-// Lockstep against a simulated plant (scripts/fil): a slow peer is waited for (1 s reply rounds)
-// instead of being an overrun.
-inline app::LoopConfig LockstepConfig() {
-  app::LoopConfig config;
-  config.reply_timeout_us = 1000000;
-  config.device.limits.overrun_ticks = 0;
-  return config;
-}
-
-class Stm32f405Firmware {
+class Stm32f405Firmware : public FirmwareTicks<Stm32f405Firmware> {
  public:
-  using Loop = app::ControlLoop<BoardScalar, control::kFirmwareReducers,
-                                control::ControllerBit(kProductionController)>;
+  using Loop = FirmwareLoop;
+  using Core = Stm32Core;
 
   Stm32f405Firmware() : links_(&clock_), loop_({&links_.bus(0), &links_.bus(1)}, &clock_) {}
 
@@ -52,25 +37,17 @@ class Stm32f405Firmware {
       const int count = config.device.layout.ReceiveFilters(b, filters);
       if (links_.bus(b).SetFilters(filters, count) != Status::kOk) return Status::kInvalidArgument;
     }
-    StartWatchdog(WatchdogTimeoutUs(config));
+    StartWatchdog(WatchdogTimeoutUs(config, kWatchdogMaxTimeoutUs));
     return Status::kOk;
   }
 
   void OnIrq(int bus, int vector) { links_.OnIrq(bus, vector); }
 
   Loop& loop() { return loop_; }
-  hal::Clock& clock() { return clock_; }
+  Stm32SysTickClock& clock() { return clock_; }
   Stm32Links& links() { return links_; }
-
-  app::TickReport Tick() {
-    KickWatchdog();
-    return loop_.Tick();
-  }
-  app::TickReport TickAndWait(std::uint64_t period_start_us) {
-    const app::TickReport report = Tick();
-    clock_.SleepUntil(period_start_us + loop_.config().period_us);
-    return report;
-  }
+  std::uint32_t serial_interrupts() const { return links_.interrupts(); }  // since reset
+  std::uint32_t malformed_lines(int b) const { return links_.malformed(b); }
 
  private:
   Stm32SysTickClock clock_;

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The board's scalar for target images: float on Cortex-M4F, double on M7, Q11.20 fixed point on
-// the FPU-less M3 (EXO_BOARD_SCALAR_DOUBLE / _FIXED come from the exo_board_scalar target,
-// firmware/boards/mps2/CMakeLists.txt).
+// the FPU-less M3, float on the STM32F405 (EXO_BOARD_SCALAR_DOUBLE / _FIXED come from the
+// exo_board_scalar target, firmware/boards/cortex-m/CMakeLists.txt).
 #pragma once
 
 #include "exo/core/fixed.hpp"

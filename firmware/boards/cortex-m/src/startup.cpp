@@ -1,13 +1,26 @@
 // SPDX-License-Identifier: MIT
-// Reset, fault and interrupt vectors of the MPS2 images under QEMU. Paints the main stack (for its
-// high-water mark), runs main() and reports its return value as the exit status over semihosting,
-// so ctest sees a failing target check as a failing test.
+// Reset, fault and interrupt vectors of every Cortex-M (Armv7-M) image: the 16 system exceptions
+// and the first 32 external interrupts (all the MPS2 FPGA images have; a part with more appends
+// its own table in a section `.isr_vector.*`, which its linker script places right after). Copies
+// .data from flash where the board's linker script puts it there (EXO_CORTEX_M_COPY_DATA: a
+// flashed part has only flash; on the MPS2 boards QEMU loads .data at its address), clears .bss,
+// paints the main stack (for its high-water mark), runs main() and reports its return value as
+// the exit status over semihosting, so ctest sees a failing target check as a failing test.
 #include <cstdint>
 
 #include "exo/target/semihost.hpp"
 #include "exo/target/stack_watermark.hpp"
 
+#ifndef EXO_CORTEX_M_COPY_DATA
+#error "EXO_CORTEX_M_COPY_DATA (0 or 1) comes from exo_cortex_m_runtime (cortex-m/CMakeLists.txt)"
+#endif
+
 extern "C" {
+#if EXO_CORTEX_M_COPY_DATA
+extern std::uint32_t __data_start;
+extern std::uint32_t __data_end;
+extern const std::uint32_t __data_load;
+#endif
 extern std::uint32_t __bss_start;
 extern std::uint32_t __bss_end;
 extern std::uint32_t __stack_bottom;
@@ -26,8 +39,8 @@ void NMI_Handler() __attribute__((weak, alias("ExoDefaultFault")));
 void HardFault_Handler() __attribute__((weak, alias("ExoDefaultFault")));
 void ExoDefaultFault();  // never returns: it ends the run
 
-// External interrupts 0-31 (the MPS2 FPGA images' peripherals): an image defines the handlers of
-// the interrupts it enables; any other one that fires is a bug.
+// External interrupts 0-31: an image defines the handlers of the interrupts it enables; any other
+// one that fires is a bug.
 void ExoUnexpectedIrq();  // never returns: it ends the run
 void Irq0_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
 void Irq1_Handler() __attribute__((weak, alias("ExoUnexpectedIrq")));
@@ -143,6 +156,12 @@ extern "C" __attribute__((naked)) void Reset_Handler() {
 
 extern "C" void ExoStartup() {
   exo::target::PaintStack();
+#if EXO_CORTEX_M_COPY_DATA
+  const std::uint32_t* load = &__data_load;
+  for (std::uint32_t* word = &__data_start; word < &__data_end; ++word, ++load) {
+    *word = *load;
+  }
+#endif
   for (std::uint32_t* word = &__bss_start; word < &__bss_end; ++word) {
     *word = 0;
   }

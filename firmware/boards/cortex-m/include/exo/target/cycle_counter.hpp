@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Emulated instruction counts from SysTick. Under `qemu-system-arm -icount shift=0` virtual time
-// advances 1 ns per instruction and SysTick runs from the 25 MHz CPU clock, so one tick is
-// 40 instructions. Calibrate() measures that ratio with a loop of known length instead of
-// trusting it.
+// advances 1 ns per instruction and SysTick runs from the CPU clock (25 MHz on the MPS2 boards,
+// so one tick is 40 instructions; 168 MHz on the STM32F405, 6). Calibrate() measures that ratio
+// with a loop of known length instead of trusting it.
 #pragma once
 
 #include <cstdint>
