@@ -18,18 +18,24 @@ add_library(exo_scenario STATIC scenarios/src/scenario.cpp)
 target_include_directories(exo_scenario PUBLIC scenarios/include)
 target_link_libraries(exo_scenario PUBLIC exo_host_flags exo_plant PRIVATE exo_toml_reader)
 
-add_library(exo_study STATIC study/closed_loop.cpp study/report.cpp study/tuner.cpp study/paper.cpp
-                             study/endurance.cpp study/sweep.cpp study/sweep_merge.cpp study/compare.cpp
+# The closed loop alone (firmware and plant in one process): what the fault matrix and the
+# closed-loop tests need, so the sanitizer build compiles it without the analyses below.
+add_library(exo_closed_loop STATIC study/closed_loop.cpp)
+target_include_directories(exo_closed_loop PUBLIC study)
+target_link_libraries(exo_closed_loop PUBLIC exo_host_flags exo_app exo_app_instances exo_control_instances
+  exo_scenario exo_plant exo_hal_loopback Threads::Threads)
+
+# The studies on top of it: metrics and reports, the tuner, the paper's tables, endurance, sweeps,
+# comparisons, transparency and the stability analysis.
+add_library(exo_study STATIC study/report.cpp study/tuner.cpp study/paper.cpp study/endurance.cpp
+                             study/sweep.cpp study/sweep_merge.cpp study/compare.cpp
                              study/transparency.cpp study/stability.cpp study/stability_sweep.cpp)
-target_include_directories(exo_study PUBLIC study)
 # The stability analysis works on dynamic matrices (a closed loop of up to a few hundred states,
 # Eigen's EigenSolver): its two files take the host flavour of Eigen (toolchain/exo_targets.cmake,
 # exo_eigen_host) instead of the firmware's EIGEN_NO_MALLOC that the firmware layers pass on.
 set_source_files_properties(study/stability.cpp study/stability_sweep.cpp PROPERTIES
   COMPILE_OPTIONS "-UEIGEN_NO_MALLOC;-DEIGEN_RUNTIME_NO_MALLOC")
-target_link_libraries(exo_study PUBLIC exo_host_flags exo_app exo_app_instances exo_control_instances
-  exo_scenario exo_plant exo_hal_loopback Threads::Threads PRIVATE exo_toml_reader
-  nlohmann_json::nlohmann_json)
+target_link_libraries(exo_study PUBLIC exo_closed_loop PRIVATE exo_toml_reader nlohmann_json::nlohmann_json)
 
 add_executable(exo-study programs/exo_study.cpp)
 target_link_libraries(exo-study PRIVATE exo_study exo_device_file CLI11::CLI11)

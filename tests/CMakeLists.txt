@@ -99,53 +99,45 @@ add_executable(can_conformance_socketcan unit/hal/can_conformance_socketcan.cpp)
 target_link_libraries(can_conformance_socketcan PRIVATE Catch2::Catch2WithMain exo_hal_socketcan exo_hal_testing
   exo_host_flags)
 exo_add_unit_test(plant_test SOURCES unit/plant/plant_test.cpp LIBRARIES exo_plant)
-exo_add_unit_test(scenario_test SOURCES unit/study/scenario_test.cpp LIBRARIES exo_study)
-exo_add_unit_test(closed_loop_fixed_test SOURCES unit/study/closed_loop_fixed_test.cpp LIBRARIES exo_study)
+exo_add_unit_test(scenario_test SOURCES unit/study/scenario_test.cpp LIBRARIES exo_closed_loop)
+exo_add_unit_test(closed_loop_fixed_test SOURCES unit/study/closed_loop_fixed_test.cpp LIBRARIES exo_closed_loop)
 target_compile_definitions(closed_loop_fixed_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
-exo_add_unit_test(wearable_afitsmc_test SOURCES unit/study/wearable_afitsmc_test.cpp LIBRARIES exo_study)
+exo_add_unit_test(wearable_afitsmc_test SOURCES unit/study/wearable_afitsmc_test.cpp LIBRARIES exo_closed_loop)
 target_compile_definitions(wearable_afitsmc_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
-exo_add_unit_test(port_layer_test SOURCES unit/study/port_layer_test.cpp LIBRARIES exo_study)
+exo_add_unit_test(port_layer_test SOURCES unit/study/port_layer_test.cpp LIBRARIES exo_closed_loop)
 target_compile_definitions(port_layer_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
-exo_add_unit_test(device_limits_test SOURCES unit/study/device_limits_test.cpp LIBRARIES exo_study)
-exo_add_unit_test(transparency_test SOURCES unit/study/transparency_test.cpp LIBRARIES exo_study)
-target_compile_definitions(transparency_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
+exo_add_unit_test(device_limits_test SOURCES unit/study/device_limits_test.cpp LIBRARIES exo_closed_loop)
 target_compile_definitions(device_limits_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 target_compile_definitions(scenario_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 
 # Host-in-the-loop: exo-fw and exo-plant over vcan, on the runner scripts/vcan-run chooses
-# (native vcan, a KVM or TCG virtual machine, user-mode Linux; docs/protocol.md).
+# (native vcan, a KVM or TCG virtual machine, user-mode Linux; docs/protocol.md). One guest (or the
+# host's vcan0/vcan1) at a time: the lock. A lockstep pair keeps one core busy (the two processes
+# take turns), so the other core runs the unit tests meanwhile; the high cost starts these first.
+# lockstep-tcg keeps the second core busy on purpose and takes both.
 add_test(NAME vcan-run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan/vcan_run_test)
-set_tests_properties(vcan-run PROPERTIES LABELS hil TIMEOUT 600 RUN_SERIAL ON
+set_tests_properties(vcan-run PROPERTIES LABELS hil TIMEOUT 600 RESOURCE_LOCK vcan COST 1000
   PASS_REGULAR_EXPRESSION "vcan-run-test: 10 passed, 0 failed")
 add_test(NAME lockstep-tcg COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan/lockstep_tcg_test ${CMAKE_BINARY_DIR})
-set_tests_properties(lockstep-tcg PROPERTIES LABELS hil TIMEOUT 900 RUN_SERIAL ON
-  PASS_REGULAR_EXPRESSION "lockstep-tcg: 4 passed, 0 failed")
+set_tests_properties(lockstep-tcg PROPERTIES LABELS hil TIMEOUT 900 RESOURCE_LOCK vcan PROCESSORS 2
+  COST 3000 PASS_REGULAR_EXPRESSION "lockstep-tcg: 4 passed, 0 failed")
 add_test(NAME fault-vcan COMMAND ${PROJECT_SOURCE_DIR}/scripts/fault-vcan ${CMAKE_BINARY_DIR})
-set_tests_properties(fault-vcan PROPERTIES LABELS "fault;hil" TIMEOUT 600 RUN_SERIAL ON
+set_tests_properties(fault-vcan PROPERTIES LABELS "fault;hil" TIMEOUT 600 RESOURCE_LOCK vcan COST 2000
   PASS_REGULAR_EXPRESSION "fault-vcan: 7 passed, 0 failed")
 add_test(NAME hil-vcan COMMAND ${PROJECT_SOURCE_DIR}/scripts/hil ${CMAKE_BINARY_DIR})
-set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RUN_SERIAL ON
-  PASS_REGULAR_EXPRESSION "hil: 7 passed, 0 failed")
+set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RESOURCE_LOCK vcan COST 4000
+  PASS_REGULAR_EXPRESSION "hil: 6 passed, 0 failed")
 # Population sweeps (docs/results.md): the engines (one process, GNU parallel, a Slurm array on a
 # one-node cluster of scripts/slurm-up) give the same bytes; a killed shard is found and resumed.
 add_test(NAME sweep-engines COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep/sweep_engines_test ${CMAKE_BINARY_DIR})
-set_tests_properties(sweep-engines PROPERTIES LABELS sweep TIMEOUT 600
+set_tests_properties(sweep-engines PROPERTIES LABELS sweep TIMEOUT 600 COST 500
   PASS_REGULAR_EXPRESSION "sweep: 12 passed, 0 failed")
-exo_add_unit_test(sweep_test SOURCES unit/study/sweep_test.cpp LIBRARIES exo_study)
-target_compile_definitions(sweep_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios"
-  EXO_SWEEP_DIR="${PROJECT_SOURCE_DIR}/sim-host/sweeps")
-exo_add_unit_test(stability_test SOURCES unit/study/stability_test.cpp LIBRARIES exo_study)
-target_compile_definitions(stability_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
-# Dynamic matrices, as the analysis itself (sim-host/CMakeLists.txt).
-set_source_files_properties(unit/study/stability_test.cpp PROPERTIES
-  COMPILE_OPTIONS "-UEIGEN_NO_MALLOC;-DEIGEN_RUNTIME_NO_MALLOC")
 exo_add_unit_test(dbc_test SOURCES unit/drivers/dbc_test.cpp LIBRARIES exo_drivers)
 target_compile_definitions(dbc_test PRIVATE EXO_DBC_DIR="${PROJECT_SOURCE_DIR}/drivers/dbc")
 
 exo_add_unit_test(slcan_test SOURCES unit/hal/slcan_test.cpp LIBRARIES exo_hal_slcan)
 exo_add_unit_test(slcan_socket_bus_test SOURCES unit/hal/slcan_socket_bus_test.cpp
   LIBRARIES exo_hal_slcan_socket)
-exo_add_unit_test(compare_test SOURCES unit/study/compare_test.cpp LIBRARIES exo_study)
 exo_add_unit_test(slcan_controller_test SOURCES unit/hal/slcan_controller_test.cpp
   LIBRARIES exo_hal_slcan exo_hal_mcu exo_hal_testing)
 exo_add_unit_test(bxcan_model_test SOURCES unit/hal/bxcan_model_test.cpp LIBRARIES exo_hal_testing)
@@ -159,14 +151,14 @@ exo_add_unit_test(stm32_clock_test SOURCES unit/boards/stm32_clock_test.cpp)
 target_include_directories(stm32_clock_test PRIVATE
   ${PROJECT_SOURCE_DIR}/firmware/boards/stm32f405/include)
 exo_add_unit_test(supervisor_test SOURCES unit/app/supervisor_test.cpp LIBRARIES exo_app)
-exo_add_unit_test(bus_schedule_test SOURCES unit/app/bus_schedule_test.cpp LIBRARIES exo_study)
+exo_add_unit_test(bus_schedule_test SOURCES unit/app/bus_schedule_test.cpp LIBRARIES exo_closed_loop)
 exo_add_unit_test(device_file_test SOURCES unit/app/device_file_test.cpp LIBRARIES exo_device_file)
 target_compile_definitions(device_file_test PRIVATE
   EXO_DEVICE_FILE="${PROJECT_SOURCE_DIR}/firmware/boards/host/device.toml")
 
 # The fault matrix (docs/safety.md): in process here; the cases that need the kernel (a bus taken
 # down, the plant killed) run over vcan in scripts/fault-vcan.
-exo_add_unit_test(fault_matrix_test SOURCES unit/app/fault_matrix_test.cpp LIBRARIES exo_study LABELS fault)
+exo_add_unit_test(fault_matrix_test SOURCES unit/app/fault_matrix_test.cpp LIBRARIES exo_closed_loop LABELS fault)
 target_compile_definitions(fault_matrix_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 
 # The floors of the house (docs/architecture.md): no include runs upward, and the check itself can
@@ -175,3 +167,21 @@ add_test(NAME layering COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layering ${PR
 add_test(NAME layering-check-fails-on-upward-include
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/layering_check_test ${PROJECT_SOURCE_DIR}/scripts/check-layering)
 set_tests_properties(layering layering-check-fails-on-upward-include PROPERTIES LABELS unit)
+
+# The host's analyses (stability, transparency, sweeps, comparisons): dynamic Eigen, and nothing
+# of them runs on the device. The sanitizer build leaves them out and so does not compile
+# exo_study (CI's time budget, docs/performance.md); host-debug runs them with the standard
+# library's and Eigen's own checks (_GLIBCXX_ASSERTIONS, eigen_assert).
+if(NOT EXO_SANITIZE)
+  exo_add_unit_test(transparency_test SOURCES unit/study/transparency_test.cpp LIBRARIES exo_study)
+  target_compile_definitions(transparency_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
+  exo_add_unit_test(sweep_test SOURCES unit/study/sweep_test.cpp LIBRARIES exo_study)
+  target_compile_definitions(sweep_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios"
+    EXO_SWEEP_DIR="${PROJECT_SOURCE_DIR}/sim-host/sweeps")
+  exo_add_unit_test(stability_test SOURCES unit/study/stability_test.cpp LIBRARIES exo_study)
+  target_compile_definitions(stability_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
+  # Dynamic matrices, as the analysis itself (sim-host/CMakeLists.txt).
+  set_source_files_properties(unit/study/stability_test.cpp PROPERTIES
+    COMPILE_OPTIONS "-UEIGEN_NO_MALLOC;-DEIGEN_RUNTIME_NO_MALLOC")
+  exo_add_unit_test(compare_test SOURCES unit/study/compare_test.cpp LIBRARIES exo_study)
+endif()

@@ -5,6 +5,11 @@
 add_library(exo_cxx INTERFACE)
 target_compile_features(exo_cxx INTERFACE cxx_std_17)
 set_target_properties(exo_cxx PROPERTIES INTERFACE_CXX_EXTENSIONS OFF)
+if(NOT EXO_TARGET_IS_MCU)
+  # The debug build checks every std::array, vector and span index (and more): it is where the
+  # host's analyses run unsanitized (tests/CMakeLists.txt).
+  target_compile_definitions(exo_cxx INTERFACE $<$<CONFIG:Debug>:_GLIBCXX_ASSERTIONS>)
+endif()
 
 # Warnings as errors for everything we write.
 add_library(exo_warnings INTERFACE)
