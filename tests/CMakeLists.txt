@@ -94,6 +94,9 @@ exo_add_bench(bench_controllers SOURCES bench/bench_controllers.cpp LIBRARIES ex
 exo_add_unit_test(codecs_test SOURCES unit/drivers/codecs_test.cpp LIBRARIES exo_drivers)
 exo_add_unit_test(can_conformance_test SOURCES unit/hal/can_conformance_test.cpp
   LIBRARIES exo_hal_loopback exo_hal_testing)
+# SocketCAN's stamps on the loop clock's timeline: no socket needed.
+exo_add_unit_test(socketcan_stamp_test SOURCES unit/hal/socketcan_stamp_test.cpp
+  LIBRARIES exo_hal_socketcan)
 # The same suite on SocketCAN: needs vcan, so the hil suite runs it (scripts/hil).
 add_executable(can_conformance_socketcan unit/hal/can_conformance_socketcan.cpp)
 target_link_libraries(can_conformance_socketcan PRIVATE Catch2::Catch2WithMain exo_hal_socketcan exo_hal_testing

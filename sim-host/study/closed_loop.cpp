@@ -295,6 +295,11 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
   (void)media[1].Attach(&plant1);
   peer.AttachBus(0, &plant0);
   peer.AttachBus(1, &plant1);
+  std::array<hal::CanBus*, app::kMaxBuses> fw_buses = {&fw0, &fw1};
+  if (options.firmware_bus) {
+    for (int b = 0; b < app::kMaxBuses; ++b)
+      fw_buses[b] = options.firmware_bus(b, fw_buses[b], &clock);
+  }
   plant::TruthLog truth;
   if (!options.truth_path.empty()) {
     if (!truth.Open(options.truth_path)) {
@@ -327,8 +332,7 @@ RunResult RunInProcess(const Scenario& scenario, const RunOptions& options) {
   const auto run = [&](auto scalar_tag, const auto& params) {
     using Scalar = decltype(scalar_tag);
     // The controller state is large; keep it off the stack.
-    auto loop =
-        std::make_unique<app::ControlLoop<Scalar>>(std::array<hal::CanBus*, 2>{&fw0, &fw1}, &clock);
+    auto loop = std::make_unique<app::ControlLoop<Scalar>>(fw_buses, &clock);
     if (loop->Configure(layout, options.controller, model::MakeExoChain<double>().Cast<Scalar>(),
                         params) != Status::kOk) {
       result.finite = false;

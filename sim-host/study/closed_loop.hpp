@@ -107,6 +107,9 @@ struct RunOptions {
   std::string candump_path;
   // Called after every tick with the firmware's report and the plant (fault tests observe here).
   std::function<void(const app::TickReport&, const plant::PlantPeer&)> on_tick;
+  // If set: the firmware talks to bus b through what this returns for its in-memory node, on the
+  // run's clock (a test puts a fake between the firmware and the plant; it outlives the run).
+  std::function<hal::CanBus*(int bus, hal::CanBus* node, hal::Clock* clock)> firmware_bus;
   // If set and non-zero (a signal handler's flag): the run ends early, with the safe stop.
   const volatile std::sig_atomic_t* stop_flag = nullptr;
 };

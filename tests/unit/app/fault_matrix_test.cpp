@@ -25,6 +25,7 @@
 #include "exo/hal/loopback_can.hpp"
 #include "exo/model/exo_model.hpp"
 #include "exo/scenario/scenario.hpp"
+#include "late_reply_bus.hpp"
 
 namespace {
 
@@ -334,6 +335,121 @@ TEST_CASE("fault matrix: late replies on every joint are dropped, then a safe to
                       kMaxReactionTicks, false});
 }
 
+// The late reply on an asynchronous bus (late_reply_bus.hpp): joint j's answer to tick k arrives
+// right after tick k + 1's frame to it, stamped after that frame left. What the tick observed, one
+// entry per tick.
+struct TickSeen {
+  SupervisorState state;
+  bool complete;
+  int step_periods;
+  std::uint32_t unexpected;
+};
+
+struct MeanRun {
+  std::vector<TickSeen> ticks;
+  exo::study::RunResult result;
+  std::unique_ptr<exo::testing::LateReplyBus> fake;
+};
+
+// s1 for `duration_s` with the fake on joint j's bus, armed at tick `onset` (the (onset + 1)-th
+// SYNC) on.
+MeanRun RunWithMeanBus(int j, exo::testing::LateReplyBus::Mode mode, long onset,
+                       double duration_s) {
+  exo::study::Scenario scenario =
+      exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
+  scenario.duration_s = duration_s;
+  MeanRun run;
+  exo::study::RunOptions options;
+  options.controller = exo::control::ControllerKind::kAfitsmc;
+  options.keep_samples = false;
+  const exo::drivers::MitActuator actuator = exo::app::DeviceDescription{}.layout.actuators[j];
+  options.firmware_bus = [&](int bus, exo::hal::CanBus* node,
+                             exo::hal::Clock* clock) -> exo::hal::CanBus* {
+    if (bus != actuator.bus) return node;
+    run.fake = std::make_unique<exo::testing::LateReplyBus>(node, bus, actuator, clock, mode,
+                                                            static_cast<std::uint32_t>(onset + 1));
+    return run.fake.get();
+  };
+  options.on_tick = [&](const exo::app::TickReport& r, const exo::plant::PlantPeer&) {
+    run.ticks.push_back({r.state, r.replies_complete, r.step_periods, r.unexpected_replies});
+  };
+  run.result = exo::study::RunInProcess(scenario, options);
+  return run;
+}
+
+// Before the quiet tick, the late answer passed for the next command's: the loop ran on state one
+// tick old with every tick complete and no fault. The bound: missed in tick k, quiet in k + 1,
+// missed again in k + 2, which is the third consecutive tick without its state (reply_misses).
+TEST_CASE("fault matrix: a reply a tick late and read after the next command trips on every joint",
+          "[fault]") {
+  constexpr long kOnset = 500;
+  for (int j = 0; j < 5; ++j) {
+    INFO("late after the command, motor " << j + 1);
+    const MeanRun run = RunWithMeanBus(j, exo::testing::LateReplyBus::Mode::kLate, kOnset, 1.0);
+    long complete_after = 0, run_after = 0;
+    for (std::size_t k = kOnset; k < run.ticks.size(); ++k) {
+      if (run.ticks[k].state != SupervisorState::kRun) break;
+      ++run_after;
+      complete_after += run.ticks[k].complete ? 1 : 0;
+    }
+    const long reaction = run.result.fault_tick < 0 ? -1 : run.result.fault_tick - kOnset + 1;
+    std::printf(
+        "fault-matrix: late after command motor %d -> %s (%s), %ld tick(s) after onset; %ld of "
+        "%ld ticks in run after onset complete; %u replies held\n",
+        j + 1, run.result.fault_tick < 0 ? "no fault" : "fault",
+        exo::app::FaultCauseName(run.result.fault_cause), reaction, complete_after, run_after,
+        run.fake->held());
+    REQUIRE(run.fake->held() > 0);
+    CHECK(run.result.fault_tick >= kOnset);
+    CHECK(reaction >= 1);
+    CHECK(reaction <= kMaxReactionTicks);
+    CHECK(run.result.fault_cause == FaultCause::kReplyMissing);
+    CHECK(run.result.fault_joint == j);
+    CHECK(complete_after == 0);  // no tick after the onset ran on its state
+  }
+}
+
+// Late from the start: the late answer to the enter frame would confirm motor mode and every
+// later answer pass for the next command's. The quiet tick after each missed enter frame keeps the
+// joint unconfirmed: the devices time out.
+TEST_CASE("fault matrix: an actuator late from the start is never confirmed", "[fault]") {
+  for (int j = 0; j < 5; ++j) {
+    INFO("late from the start, motor " << j + 1);
+    const MeanRun run = RunWithMeanBus(j, exo::testing::LateReplyBus::Mode::kLate, -1, 0.3);
+    std::printf("fault-matrix: late from the start motor %d -> %s (%s) at tick %ld\n", j + 1,
+                run.result.fault_tick < 0 ? "no fault" : "fault",
+                exo::app::FaultCauseName(run.result.fault_cause), run.result.fault_tick);
+    CHECK(run.result.fault_cause == FaultCause::kDevicesTimeout);
+    // Start's own check counts as the first of the wait's ticks.
+    CHECK(run.result.fault_tick == exo::app::SupervisorLimits{}.wait_devices_ticks - 2);
+  }
+}
+
+// A healthy actuator that loses one reply: missed in tick k, quiet in k + 1 (no frame to it), its
+// state fresh again in k + 2, whose step covers the three periods; no trip.
+TEST_CASE("fault matrix: one lost reply costs two ticks and trips nothing, on every joint",
+          "[fault]") {
+  constexpr long kLost = 500;
+  for (int j = 0; j < 5; ++j) {
+    INFO("one reply lost, motor " << j + 1);
+    const MeanRun run = RunWithMeanBus(j, exo::testing::LateReplyBus::Mode::kLoseOne, kLost, 0.6);
+    REQUIRE(run.fake->lost() == 1);
+    REQUIRE(run.ticks.size() > kLost + 3);
+    CHECK(run.result.fault_tick < 0);
+    CHECK(run.result.final_state == SupervisorState::kRun);
+    CHECK(run.ticks[kLost - 1].complete);
+    CHECK_FALSE(run.ticks[kLost].complete);
+    CHECK_FALSE(run.ticks[kLost + 1].complete);  // quiet
+    CHECK(run.ticks[kLost + 2].complete);
+    CHECK(run.ticks[kLost + 2].step_periods == 3);
+    const auto sync = static_cast<std::uint32_t>(kLost + 1);  // tick k carries SYNC k + 1
+    CHECK(run.fake->frames_to_actuator(sync) == 1);
+    CHECK(run.fake->frames_to_actuator(sync + 1) == 0);  // quiet: no command
+    CHECK(run.fake->frames_to_actuator(sync + 2) == 1);
+    CHECK(run.result.incomplete_ticks == 2);
+  }
+}
+
 TEST_CASE("fault matrix: a silent actuator on every joint is a safe torque off", "[fault]") {
   ExpectOnEveryJoint({"silent", &exo::plant::FaultPlan::silent_motor, FaultCause::kReplyMissing,
                       kMaxReactionTicks, false});
@@ -471,7 +587,12 @@ TEST_CASE("fault matrix: recovery only by command, back through wait-devices", "
   for (int j = 0; j < 5; ++j) CHECK(peer.motor_mode(j));
   CHECK_FALSE(loop.RequestRecovery());  // healthy, but in the hold and after one tick
   REQUIRE(recover(2) < 20000);
-  CHECK(tick().state == SupervisorState::kRun);  // the enter frames were answered at once
+  // Accepted after the hold, whose every tick sent the stop's frames: which frame a late answer
+  // belongs to is unknown, so the first tick polls no actuator (quiet, docs/safety.md) and the
+  // next one's enter frames are answered at once.
+  CHECK(tick().state == SupervisorState::kWaitDevices);
+  for (int j = 0; j < 5; ++j) CHECK_FALSE(peer.motor_mode(j));
+  CHECK(tick().state == SupervisorState::kRun);
   for (int j = 0; j < 5; ++j) CHECK(peer.motor_mode(j));
   double peak = 0;
   for (int k = 0; k < 50; ++k) {

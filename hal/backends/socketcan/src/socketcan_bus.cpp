@@ -17,6 +17,30 @@
 
 namespace exo::hal {
 
+std::uint64_t KernelStampOnMonotonicNs(std::uint64_t realtime_ns,
+                                       std::int64_t monotonic_minus_realtime_ns) {
+  if (realtime_ns == 0) {
+    return 0;
+  }
+  const auto shift = static_cast<std::uint64_t>(
+      monotonic_minus_realtime_ns < 0 ? -monotonic_minus_realtime_ns : monotonic_minus_realtime_ns);
+  if (monotonic_minus_realtime_ns >= 0) {
+    return realtime_ns + shift;
+  }
+  return realtime_ns > shift ? realtime_ns - shift : 1;
+}
+
+std::int64_t MonotonicMinusRealtimeNs() {
+  timespec real{}, mono{};
+  clock_gettime(CLOCK_REALTIME, &real);
+  clock_gettime(CLOCK_MONOTONIC, &mono);
+  const auto ns = [](const timespec& t) {
+    return static_cast<std::int64_t>(t.tv_sec) * 1000000000LL +
+           static_cast<std::int64_t>(t.tv_nsec);
+  };
+  return ns(mono) - ns(real);
+}
+
 SocketCanBus::~SocketCanBus() {
   Close();
 }
@@ -154,6 +178,8 @@ Status SocketCanBus::ReadAhead() {
     return errno == ENETDOWN ? Status::kBusOff : Status::kUnavailable;
   }
   Status status = Status::kOk;
+  // Sampled once per read: the stamps of one batch share it (the clocks drift apart by ppm).
+  const std::int64_t to_monotonic_ns = got > 0 ? MonotonicMinusRealtimeNs() : 0;
   for (int i = 0; i < got; ++i) {
     const can_frame& r = raw[i];
     if (messages[i].msg_len != sizeof(can_frame) || r.len > 8) {
@@ -179,8 +205,10 @@ Status SocketCanBus::ReadAhead() {
       if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS) {
         timespec stamp{};
         std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
-        frame.timestamp_ns = static_cast<std::uint64_t>(stamp.tv_sec) * 1000000000ULL +
-                             static_cast<std::uint64_t>(stamp.tv_nsec);
+        frame.timestamp_ns =
+            KernelStampOnMonotonicNs(static_cast<std::uint64_t>(stamp.tv_sec) * 1000000000ULL +
+                                         static_cast<std::uint64_t>(stamp.tv_nsec),
+                                     to_monotonic_ns);
       }
     }
     if (frame.timestamp_ns == 0) {

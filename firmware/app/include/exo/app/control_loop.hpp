@@ -150,8 +150,10 @@ class ControlLoop {
     } else {
       JointFlags answered{};
       const bool holding = state == SupervisorState::kFault && InDampedHold();
+      // In run, a joint that missed its last answer is quiet for this tick (bus_schedule.hpp):
+      // unanswered, so the supervisor counts it missing. In fault every frame goes out.
       bus_.Poll(start_us, holding ? Schedule::PollFrame::kDamping : Schedule::PollFrame::kCommand,
-                command_, &answered, released_);
+                command_, &answered, released_, state == SupervisorState::kRun);
       report.replies_complete = true;
       for (const bool a : answered) {
         report.replies_complete = report.replies_complete && a;

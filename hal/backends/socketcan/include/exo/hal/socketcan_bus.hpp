@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Linux SocketCAN backend: a raw CAN socket bound to one interface (vcan0, can0, ...), acceptance
 // filters in the kernel (CAN_RAW_FILTER), error frames enabled (CAN_RAW_ERR_FILTER), receive
-// timestamps from SO_TIMESTAMPNS (wall clock, ns: they order frames across buses), and receive
-// deadlines on CLOCK_MONOTONIC (ppoll, ns resolution). Local loopback stays on: on vcan the other
-// processes see our frames only through it. Receive reads ahead: one recvmmsg takes up to
+// timestamps from SO_TIMESTAMPNS (the kernel's arrival time, ns, on CLOCK_REALTIME: they order
+// frames across buses), moved onto CLOCK_MONOTONIC, the loop clock's timeline, at each read, and
+// receive deadlines on CLOCK_MONOTONIC (ppoll, ns resolution). Local loopback stays on: on vcan the
+// other processes see our frames only through it. Receive reads ahead: one recvmmsg takes up to
 // kReadAhead queued frames into a fixed buffer that later calls drain without a system call (a
 // tick's replies and sensor frames arrive together; each system call is what the transport costs,
 // above all under user-mode Linux).
@@ -15,6 +16,17 @@
 #include "exo/hal/can.hpp"
 
 namespace exo::hal {
+
+// The kernel's receive stamp (SO_TIMESTAMPNS, CLOCK_REALTIME) [ns] on CLOCK_MONOTONIC's timeline,
+// where the loop's clock (HostClock) and so a command's send time live: shifted by
+// `monotonic_minus_realtime_ns`, the two clocks' difference sampled at the read. The arrival time
+// is kept (a stamp taken at the read would put a reply that waited in the queue across a command
+// after that command). A wall-clock step between the arrival and the read moves the stamp by the
+// step. 0 (no stamp) stays 0; a stamp before the monotonic origin reads 1 ns.
+std::uint64_t KernelStampOnMonotonicNs(std::uint64_t realtime_ns,
+                                       std::int64_t monotonic_minus_realtime_ns);
+// CLOCK_MONOTONIC minus CLOCK_REALTIME now [ns], the two read back to back.
+std::int64_t MonotonicMinusRealtimeNs();
 
 class SocketCanBus final : public CanBus {
  public:
