@@ -47,10 +47,15 @@ class ScriptedBus final : public exo::hal::CanBus {
   int silent_joint = -1;  // this joint never answers
   Status send_status = Status::kOk;
   Status flush_status = Status::kOk;
+  std::array<int, exo::drivers::kJoints> frames_to{};  // frames sent to each joint's actuator
 
  private:
   Status DoSend(const CanFrame& f) override {
     if (send_status != Status::kOk) return send_status;
+    for (int j = 0; j < exo::drivers::kJoints; ++j) {
+      const auto& a = layout_->actuators[j];
+      if (a.bus == bus_ && f.id == a.can_id) ++frames_to[static_cast<std::size_t>(j)];
+    }
     if (!answer) return Status::kOk;
     for (int j = 0; j < exo::drivers::kJoints; ++j) {
       const auto& a = layout_->actuators[j];
@@ -121,6 +126,51 @@ TEST_CASE("bus schedule: a reply stamped before its command left is refused", "[
                   BusSchedule<double>::Joint::Zero(), &answered);
     for (int k = 0; k < exo::drivers::kJoints; ++k) CHECK(answered[k] == (k != j));
     CHECK(schedule.traffic().unexpected_replies == 1);
+  }
+}
+
+// The quiet tick (bus_schedule.hpp): a joint whose answer missed tick k is sent nothing in k + 1,
+// where what it sends is a straggler; polled again in k + 2. The safe stop's frames and a poll in
+// fault (quiet_outstanding false) still reach it.
+TEST_CASE("bus schedule: a joint that missed its answer is quiet for one tick, never for the stop",
+          "[unit][app]") {
+  using Schedule = BusSchedule<double>;
+  for (int j = 0; j < exo::drivers::kJoints; ++j) {
+    INFO("joint " << j + 1);
+    Rig rig;
+    rig.clock.Set(5000);
+    Schedule schedule({&rig.bus0, &rig.bus1}, &rig.clock);
+    REQUIRE(schedule.Configure(rig.layout, 300) == Status::kOk);
+    const auto poll = [&](bool quiet_outstanding) {
+      JointFlags answered{};
+      schedule.BeginTick(0);
+      schedule.Poll(rig.clock.NowMicros(), Schedule::PollFrame::kCommand, Schedule::Joint::Zero(),
+                    &answered, {}, quiet_outstanding);
+      rig.clock.Advance(1000);
+      return answered;
+    };
+    const auto frames = [&] { return rig.On(j).frames_to[static_cast<std::size_t>(j)]; };
+    rig.On(j).silent_joint = j;
+    CHECK_FALSE(poll(true)[j]);  // tick k: its answer missed
+    rig.On(j).silent_joint = -1;
+    rig.On(j).Queue(rig.On(j).ReplyOf(j, rig.clock.NowMicros() * 1000U + 10));  // the straggler
+    const int before_quiet = frames();
+    JointFlags answered = poll(true);  // tick k + 1: quiet
+    CHECK(frames() == before_quiet);
+    CHECK_FALSE(answered[j]);
+    CHECK(schedule.traffic().unexpected_replies == 1);
+    for (int k = 0; k < exo::drivers::kJoints; ++k) CHECK(answered[k] == (k != j));
+    CHECK(poll(true)[j]);  // tick k + 2: polled and answered
+    rig.On(j).silent_joint = j;
+    (void)poll(true);
+    const int before_fault = frames();
+    (void)poll(false);  // in fault: polled all the same
+    CHECK(frames() == before_fault + 1);
+    const int before_stop = frames();
+    CHECK(schedule.SafeStop(true));  // zero torque and exit frame to the quiet joint too
+    CHECK(frames() == before_stop + 2);
+    schedule.SendDamping(Schedule::Joint::Zero(), {});
+    CHECK(frames() == before_stop + 3);
   }
 }
 
