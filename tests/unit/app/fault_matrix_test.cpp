@@ -252,10 +252,13 @@ TEST_CASE("fault matrix: no fault runs to the end", "[fault]") {
   CHECK(r.incomplete_ticks == 0);
 }
 
+// 0.03 % per frame: a lost reply costs its joint two ticks (the quiet tick), so two lost in a row
+// trip (docs/safety.md); at this rate that has a probability of about 0.5 % over the run, while
+// about 9 frames are lost in it.
 TEST_CASE("fault matrix: occasional frame loss rides through", "[fault]") {
   exo::plant::FaultPlan plan;
-  plan.loss_probability = {0.01, 0.01};
-  const Observed o = ExpectRideThrough("loss 1 % both buses", plan);
+  plan.loss_probability = {0.0003, 0.0003};
+  const Observed o = ExpectRideThrough("loss 0.03 % both buses", plan);
   CHECK(o.result.incomplete_ticks > 0);  // the loss happened and was ridden through
 }
 
@@ -265,7 +268,7 @@ TEST_CASE("fault matrix: after a lost frame the next step covers the elapsed per
   exo::study::Scenario scenario =
       exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
   scenario.duration_s = 2.0;
-  scenario.faults.loss_probability = {0.01, 0.01};
+  scenario.faults.loss_probability = {0.0003, 0.0003};  // as in the case above
   exo::study::RunOptions options;
   options.controller = exo::control::ControllerKind::kAfitsmc;
   options.keep_samples = false;
