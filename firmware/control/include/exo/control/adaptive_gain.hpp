@@ -19,61 +19,14 @@
 #include <cmath>
 #include <cstdint>
 
+#include "exo/control/adaptive_gain_params.hpp"
+#include "exo/control/it2_mean_side.hpp"
 #include "exo/control/it2_type_reduction.hpp"
 #include "exo/core/fixed.hpp"
 #include "exo/core/scalar.hpp"
 #include "exo/status.hpp"
 
 namespace exo::control {
-
-template <typename Scalar>
-struct AdaptiveGainParams {
-  Scalar rate{1};           // eta [gain units / (|s|^p s)]
-  Scalar surface_power{1};  // p: 1 for K1, 1.5 for K2
-  Scalar gain_min{0};       // K_min >= 0
-  Scalar gain_max{20};      // K_max > K_min
-  Scalar initial_gain{10};  // K^ at reset: every centre starts at initial_gain / 2
-  // The wearable law (0 and 0: the paper's): the drive is (eta/2) max(|s| - dead_zone, 0)^p, and
-  // every centre relaxes towards initial_gain / 2 at leak_per_s (sigma-modification).
-  Scalar dead_zone{0};   // [units of s]
-  Scalar leak_per_s{0};  // [1/s]
-};
-
-// The side of the weighted mean num / den (den > 0) a centre lies on, eq. (52)'s sgn(y_i - mean):
-// +1, -1 or 0, with the mean exactly as the scalar's division gives it. Floating point divides.
-template <typename Scalar>
-class MeanSide {
- public:
-  MeanSide(Scalar num, Scalar den) : mean_(num / den) {}
-  int Of(Scalar centre) const { return centre > mean_ ? 1 : (centre < mean_ ? -1 : 0); }
-
- private:
-  Scalar mean_;
-};
-// Fixed point compares with the quotient q = trunc(n / d), n = num raw 2^F, d = den raw, without
-// computing it (a 64-bit division is a library call of about 70 instructions on a Cortex-M3). For
-// an integer c and n >= 0, q = floor(n / d): c > q iff c d >= n + 1, c < q iff c d <= n - d; for
-// n < 0, q = ceil(n / d): c > q iff c d >= n + d, c < q iff c d <= n - 1. The division saturates
-// only for |mean| >= 2^(31 - F), and the means here are within 1/2 of the centres' range
-// (the box, below 2^(30 - F)): the same answers, bit for bit. |c d| < 2^62, |n| < 2^(31 + F).
-template <int F>
-class MeanSide<Fixed<F>> {
- public:
-  MeanSide(Fixed<F> num, Fixed<F> den) : den_(den.raw()) {
-    const std::int64_t n = static_cast<std::int64_t>(num.raw()) * Fixed<F>::kRawOne;
-    above_from_ = n >= 0 ? n + 1 : n + den_;
-    below_to_ = n >= 0 ? n - den_ : n - 1;
-  }
-  int Of(Fixed<F> centre) const {
-    const std::int64_t scaled = WideProduct(centre.raw(), den_);
-    return scaled >= above_from_ ? 1 : (scaled <= below_to_ ? -1 : 0);
-  }
-
- private:
-  std::int32_t den_;
-  std::int64_t above_from_;  // c d from here up: c above q
-  std::int64_t below_to_;    // c d up to here: c below q
-};
 
 template <typename Scalar, int kRules, ReducerSet kReducers = kAllReducers>
 class AdaptiveGain {
@@ -145,15 +98,25 @@ class AdaptiveGain {
     PreparedFiring f;
     f.lower = lower;
     f.upper = upper;
-    for (int i = 0; i < kRules; ++i) {
-      const Scalar spread = upper[i] - lower[i];
-      f.both[i] = upper[i] + lower[i];
-      f.raised[i] = f.both[i] + spread;
-      f.lowered[i] = f.both[i] - spread;
-      f.sum_upper += upper[i];
-      f.sum_lower += lower[i];
-    }
+    CompleteOrdered(&f);
     return f;
+  }
+  // PrepareOrdered on a firing written into f->lower and f->upper in place (no copy of them).
+  static void CompleteOrdered(PreparedFiring* f) {
+    Scalar sum_upper(0), sum_lower(0);
+    for (int i = 0; i < kRules; ++i) {
+      const Scalar upper = f->upper[i];
+      const Scalar lower = f->lower[i];
+      const Scalar spread = upper - lower;
+      const Scalar both = upper + lower;
+      f->both[i] = both;
+      f->raised[i] = both + spread;
+      f->lowered[i] = both - spread;
+      sum_upper += upper;
+      sum_lower += lower;
+    }
+    f->sum_upper = sum_upper;
+    f->sum_lower = sum_lower;
   }
 
   // K^ for this tick's firing (eq. 60). Keeps the reduction for Adapt().

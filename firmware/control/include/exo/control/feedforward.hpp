@@ -259,23 +259,17 @@ class ModelFeedforward {
     }
     if (!port_.enabled()) {
       f.active_scale = Scalar(1);
-      f.model_torque =
-          InverseDynamics(m.qd, JointVector<Scalar, N>(params_.inertia_factor * f.acceleration)) +
-          f.friction;
+      f.model_torque = ModelTorque(m.qd, Scalar(1), f);
       return f;
     }
     // J^T f_c: the error without the wall's desired torque.
     f.active_scale = port_.Update(f.error + m.desired_interaction_nm, m.qd, dt_s);
     if (f.active_scale == Scalar(1)) {  // the tank above its fade: nothing to scale
-      f.model_torque =
-          InverseDynamics(m.qd, JointVector<Scalar, N>(params_.inertia_factor * f.acceleration)) +
-          f.friction;
+      f.model_torque = ModelTorque(m.qd, Scalar(1), f);
       return f;
     }
-    const JointVector<Scalar, N> qd = f.active_scale * m.qd;
-    const JointVector<Scalar, N> qdd = (params_.inertia_factor * f.active_scale) * f.acceleration;
     f.friction = f.active_scale * f.friction;
-    f.model_torque = InverseDynamics(qd, qdd) + f.friction;
+    f.model_torque = ModelTorque(JointVector<Scalar, N>(f.active_scale * m.qd), f.active_scale, f);
     return f;
   }
 
@@ -319,6 +313,23 @@ class ModelFeedforward {
   PortTank<Scalar, N>& port() { return port_; }
 
  private:
+  // kappa scale M q''^ + C q' + G + tau_f at the tick's q for this q' (f's q''^ and tau_f, the
+  // latter already scaled). Without inertia feed-forward (kappa = 0: q''^ is zero) Newton-Euler
+  // skips the acceleration's terms, and without friction its zero is not added: the same values
+  // (an exact zero added changes nothing but the sign of a zero).
+  JointVector<Scalar, N> ModelTorque(const JointVector<Scalar, N>& qd, Scalar scale,
+                                     const Feedforward<Scalar, N>& f) const {
+    JointVector<Scalar, N> torque =
+        params_.inertia_factor > Scalar(0)
+            ? InverseDynamics(
+                  qd, JointVector<Scalar, N>((params_.inertia_factor * scale) * f.acceleration))
+            : model::VelocityDynamics(chain_, kinematics_, qd);
+    if (params_.friction) {
+      torque += f.friction;
+    }
+    return torque;
+  }
+
   model::Chain<Scalar, N> chain_{};
   model::ChainStructure<N> structure_{};  // the chain's quarter turns and axis-aligned offsets
   model::Kinematics<Scalar, N> kinematics_{};

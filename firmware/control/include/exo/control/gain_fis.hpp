@@ -87,7 +87,6 @@ class GainFisFiring {
     const Scalar a = u + kHalfSpread;
     const Scalar b = u - kHalfSpread;
     Firing first, second;  // Gaussians about every m1 and every m2: exp(-2 d^2)
-    first[nearest] = Exp(Scalar(-2) * (a * a));
     const Scalar a_term = Scalar(4) * a;
     const bool upwards = nearest + 1 < kGainFisSets;
     const bool downwards = nearest > 0;
@@ -95,12 +94,14 @@ class GainFisFiring {
     if (kIsFloatingPoint<Scalar> && Abs(u) <= Scalar(0.5)) {
       // Within half a unit of a centre, a lies in [-0.4, 0.6] and one exponential g = exp(0.8 a)
       // gives both the other Gaussian, exp(-2 b^2) = exp(-2 a^2) g exp(-0.08), and the upward
-      // factor exp(4 a - 2) = g^5 exp(-2).
-      const Scalar g = Exp(Scalar(0.8) * a);
+      // factor exp(4 a - 2) = g^5 exp(-2). Both exponents lie in [-0.72, 0.48]: no range checks.
+      first[nearest] = ExpInRange(Scalar(-2) * (a * a));
+      const Scalar g = ExpInRange(Scalar(0.8) * a);
       const Scalar g2 = g * g;
       second[nearest] = first[nearest] * g * kExpMinusSquaredSpread;
       ratio_up = upwards ? g2 * g2 * g * kExpMinusTwo : Scalar(0);
     } else {
+      first[nearest] = Exp(Scalar(-2) * (a * a));
       second[nearest] = Exp(Scalar(-2) * (b * b));
       ratio_up = upwards ? Exp(a_term - Scalar(2)) : Scalar(0);
     }

@@ -80,7 +80,9 @@ class PortTank {
   JointVector<Scalar, N> Limit(const JointVector<Scalar, N>& active_nm, Scalar dt_s) {
     const Scalar rate =
         Clamp(scale_ * dt_s * inverse_hold_time_constant_per_s_, Scalar(0), Scalar(1));
-    held_nm_ += rate * (active_nm - held_nm_);
+    for (int i = 0; i < N; ++i) {  // held += rate (active - held), fused in float
+      held_nm_[i] = MulAdd(rate, active_nm[i] - held_nm_[i], held_nm_[i]);
+    }
     if (scale_ == Scalar(1)) {
       return active_nm;
     }

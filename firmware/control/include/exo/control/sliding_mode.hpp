@@ -72,7 +72,7 @@ class SlidingModeController
   bool LawConfigurable(const SlidingModeParams<Scalar>& params) const {
     if (next_kind_ != ControllerKind::kSmc) {
       for (const double order : {params.order1, params.order2}) {
-        if (Operator::Check(Spec(params, next_kind_, order)) != OustaloupCheck::kOk) {
+        if (Operator::Check(OperatorSpec(params, next_kind_, order)) != OustaloupCheck::kOk) {
           return false;
         }
       }
@@ -85,8 +85,8 @@ class SlidingModeController
           }
         }
       }
-      if (!Gain::Valid(AdaptationOf(params, next_kind_, params.adapt_k1), params.reducer) ||
-          !Gain::Valid(AdaptationOf(params, next_kind_, params.adapt_k2), params.reducer)) {
+      if (!Gain::Valid(WearableAdaptation(params, next_kind_, params.adapt_k1), params.reducer) ||
+          !Gain::Valid(WearableAdaptation(params, next_kind_, params.adapt_k2), params.reducer)) {
         return false;
       }
     }
@@ -124,19 +124,26 @@ class SlidingModeController
       if (Wearable() && params_.exponential_limit_nm < ceiling) {
         ceiling = params_.exponential_limit_nm;
       }
-      exponential_cap_[i] = log_k3_ > Scalar(0) ? Log(Scalar(1) + ceiling) / log_k3_ : Scalar(0);
+      // The exponent |s| ln K3 then stays within [0, 80]: Switching needs no range checks of Exp
+      // (80 binds only for a ceiling above e^80 N m).
+      const Scalar log_ceiling = Log(Scalar(1) + ceiling);
+      exponential_cap_[i] = log_k3_ > Scalar(0)
+                                ? (log_ceiling < Scalar(80) ? log_ceiling : Scalar(80)) / log_k3_
+                                : Scalar(0);
     }
     if (kind_ != ControllerKind::kSmc) {
       for (int i = 0; i < N; ++i) {
-        (void)operator1_[i].Configure(Spec(params_, kind_, params_.order1));
-        (void)operator2_[i].Configure(Spec(params_, kind_, params_.order2));
+        (void)operator1_[i].Configure(OperatorSpec(params_, kind_, params_.order1));
+        (void)operator2_[i].Configure(OperatorSpec(params_, kind_, params_.order2));
       }
     }
     if (Adaptive()) {
       (void)firing_.Configure(params_.fis_error_scale_nm);
       for (int i = 0; i < N; ++i) {
-        (void)gain1_[i].Configure(AdaptationOf(params_, kind_, params_.adapt_k1), params_.reducer);
-        (void)gain2_[i].Configure(AdaptationOf(params_, kind_, params_.adapt_k2), params_.reducer);
+        (void)gain1_[i].Configure(WearableAdaptation(params_, kind_, params_.adapt_k1),
+                                  params_.reducer);
+        (void)gain2_[i].Configure(WearableAdaptation(params_, kind_, params_.adapt_k2),
+                                  params_.reducer);
       }
     }
   }
@@ -172,10 +179,7 @@ class SlidingModeController
     // the weak directions of a light cuff force raised. The surface and the FIS see e itself.
     JointVector<Scalar, N> integrated = f.error;
     JointVector<Scalar, N> damping_nm = JointVector<Scalar, N>::Zero();
-    if (Wearable()) {
-      damping_nm = params_.joint_damping_nms * m.qd;
-    }
-    if (weighted_) {
+    if (weighted_) {  // the wearable law with the force weighting
       const model::WeightedGram<Scalar, N> gram(feedforward_.jacobian(), weighting_);
       integrated += model::ScaledWithin(gram.Boost(f.force_base), params_.force_weighting_limit_nm);
       // The self-motion it damps builds over tenths of a second: computed with the gains (every
@@ -183,7 +187,11 @@ class SlidingModeController
       if (tick_ == 0) {
         null_space_damping_nm_ = params_.null_space_damping_nms * gram.NullSpaceVelocity(m.qd);
       }
-      damping_nm += null_space_damping_nm_;
+      for (int i = 0; i < N; ++i) {  // b q' + the held null-space damping, fused in float
+        damping_nm[i] = MulAdd(params_.joint_damping_nms, m.qd[i], null_space_damping_nm_[i]);
+      }
+    } else if (Wearable()) {
+      damping_nm = params_.joint_damping_nms * m.qd;
     }
     passive_nm_ = -damping_nm;
     // Behind a faded passivity layer the law's output does not reach the joints: it integrates
@@ -218,7 +226,7 @@ class SlidingModeController
           integral1 = operator1_[i].Step(input);
           integral2 = operator2_[i].Step(shaped);
         }
-        feedback = alpha1_ * integral1 + alpha2_ * integral2;
+        feedback = MulAdd(alpha2_, integral2, alpha1_ * integral1);  // fused in float
         if (limited) {
           feedback = Clamp(feedback, -limit, limit);
         }
@@ -228,9 +236,10 @@ class SlidingModeController
       Scalar k1 = params_.k1;
       Scalar k2 = params_.k2;
       if (update_gains) {
-        typename GainFisFiring<Scalar>::Firing lower, upper;
-        firing_.Fire(e, &lower, &upper);
-        const auto firing = Gain::PrepareOrdered(lower, upper);  // the grid's firing is ordered
+        // The grid's firing is ordered (PrepareOrdered), and fired into place.
+        typename Gain::PreparedFiring firing;
+        firing_.Fire(e, &firing.lower, &firing.upper);
+        Gain::CompleteOrdered(&firing);
         gain1_[i].Evaluate(firing);
         gain2_[i].Evaluate(firing);
       }
@@ -268,47 +277,28 @@ class SlidingModeController
   bool Adaptive() const { return IsAdaptive(kind_); }
   bool Wearable() const { return kind_ == ControllerKind::kAfitsmc; }
 
-  // The wearable law adapts with a dead zone and a leak; the paper's with neither.
-  static AdaptiveGainParams<Scalar> AdaptationOf(const SlidingModeParams<Scalar>& params,
-                                                 ControllerKind kind,
-                                                 AdaptiveGainParams<Scalar> p) {
-    if (kind == ControllerKind::kAfitsmc) {
-      p.dead_zone = params.adapt_dead_zone_nm;
-      p.leak_per_s = params.adapt_leak_per_s;
-    }
-    return p;
-  }
-
-  static OustaloupSpec Spec(const SlidingModeParams<Scalar>& params, ControllerKind kind,
-                            double order) {
-    return OustaloupSpec{
-        order,
-        params.sections,
-        kind == ControllerKind::kAfitsmc ? params.memory_band_low_rad_s : params.band_low_rad_s,
-        params.band_high_rad_s,
-        params.sample_time_s,
-        Discretization::kTustin};
-  }
-
   // The reaching law. SMC: K1 sgn s. FITSMC: K1 sgn s + K2 |s|^0.5 sgn s + (K3^|s| - 1) sgn s, with
   // |s| capped where the exponential term alone reaches the torque limit, so it never overflows.
   // The wearable AFITSMC replaces sgn s by sat(s / phi): the same law outside the boundary layer,
   // continuous inside it, with phi widened to K1 / (force gain limit) once K1 has grown past
   // phi times that limit.
   Scalar Switching(Scalar s, Scalar k1, Scalar k2, Scalar cap) const {
-    Scalar sign = Sign(s);
+    Scalar sign;  // sgn s, or for the wearable law sat(s / phi), computed only where used
     if (Wearable()) {
       const Scalar inverse_layer = k1 * inverse_boundary_layer_ > params_.force_gain_limit
                                        ? params_.force_gain_limit / k1
                                        : inverse_boundary_layer_;
       sign = Clamp(s * inverse_layer, Scalar(-1), Scalar(1));
+    } else {
+      sign = Sign(s);
     }
     if (kind_ == ControllerKind::kSmc) {
       return k1 * sign;
     }
     const Scalar magnitude = Abs(s);
-    const Scalar exponential = Exp((magnitude < cap ? magnitude : cap) * log_k3_) - Scalar(1);
-    return (k1 + k2 * Sqrt(magnitude) + exponential) * sign;
+    const Scalar exponential =
+        ExpInRange((magnitude < cap ? magnitude : cap) * log_k3_) - Scalar(1);
+    return (MulAdd(k2, Sqrt(magnitude), k1) + exponential) * sign;  // fused in float
   }
 
   // A step after skipped ticks advances the operators by up to this many samples (the supervisor

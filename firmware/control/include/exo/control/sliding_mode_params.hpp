@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: MIT
-// The parameters of the sliding-mode family (sliding_mode.hpp), the paper's values by default;
-// the wearable AFITSMC's own choices are explained in docs/control.md, "The wearable law".
+// The parameters of the sliding-mode family (sliding_mode.hpp), the paper's values by default, and
+// the parts' parameters derived from them; the wearable AFITSMC's own choices are explained in
+// docs/control.md, "The wearable law".
 #pragma once
 
-#include "exo/control/adaptive_gain.hpp"
+#include "exo/control/adaptive_gain_params.hpp"
+#include "exo/control/controller_types.hpp"
 #include "exo/control/it2_rule_base.hpp"
+#include "exo/control/oustaloup.hpp"
 #include "exo/control/port_tank.hpp"
 #include "exo/model/force_weighting.hpp"
 
@@ -103,6 +106,31 @@ bool ValidParams(const SlidingModeParams<Scalar>& params) {
           (model::ForceWeighting<Scalar>::Valid(params.force_weighting_m,
                                                 params.force_weighting_damping_m) &&
            params.force_weighting_limit_nm > Scalar(0)));
+}
+
+// The parts' parameters as a law of the family uses them (kind: smc, fitsmc, afitsmc or
+// afitsmc-paper). The wearable law adapts with a dead zone and a leak; the paper's with neither.
+template <typename Scalar>
+AdaptiveGainParams<Scalar> WearableAdaptation(const SlidingModeParams<Scalar>& params,
+                                              ControllerKind kind, AdaptiveGainParams<Scalar> p) {
+  if (kind == ControllerKind::kAfitsmc) {
+    p.dead_zone = params.adapt_dead_zone_nm;
+    p.leak_per_s = params.adapt_leak_per_s;
+  }
+  return p;
+}
+
+// A fractional operator of order `order`: the wearable law's on its memory band.
+template <typename Scalar>
+OustaloupSpec OperatorSpec(const SlidingModeParams<Scalar>& params, ControllerKind kind,
+                           double order) {
+  return OustaloupSpec{
+      order,
+      params.sections,
+      kind == ControllerKind::kAfitsmc ? params.memory_band_low_rad_s : params.band_low_rad_s,
+      params.band_high_rad_s,
+      params.sample_time_s,
+      Discretization::kTustin};
 }
 
 }  // namespace exo::control

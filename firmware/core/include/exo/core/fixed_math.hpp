@@ -114,8 +114,11 @@ inline Fixed<F> Reciprocal(Fixed<F> x) {
 
 // a b - c d by a subtraction, not the negation the generic MulAdd chain needs for a fused float:
 // the same bits unless c d saturates at the bottom of the range, where this one is exact.
+// Always inlined: the model's cross products call it about 130 times a step, and out of line
+// (as GCC left it in the production image) each call cost as much again in its call and spills.
 template <int F>
-inline Fixed<F> DifferenceOfProducts(Fixed<F> a, Fixed<F> b, Fixed<F> c, Fixed<F> d) {
+[[gnu::always_inline]] inline Fixed<F> DifferenceOfProducts(Fixed<F> a, Fixed<F> b, Fixed<F> c,
+                                                            Fixed<F> d) {
   return a * b - c * d;
 }
 

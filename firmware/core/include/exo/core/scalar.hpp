@@ -149,6 +149,13 @@ inline Scalar Reciprocal(Scalar x) {
 inline double Exp(double x) {
   return std::exp(x);
 }
+// Exp of an x known to lie in [-87, 88] (so not NaN), as a caller with a bounded argument has it:
+// float skips the range checks (the same polynomial, the same bits); other scalars call Exp.
+template <typename Scalar>
+[[gnu::always_inline]] inline Scalar ExpInRange(Scalar x) {
+  return Exp(x);
+}
+[[gnu::always_inline]] inline float ExpInRange(float x);
 [[gnu::always_inline]] inline float Exp(float x) {
   if (!(x > -87.0F)) {
     return x != x ? x : 0.0F;
@@ -156,6 +163,9 @@ inline double Exp(double x) {
   if (x > 88.0F) {
     return 3.4028235e38F;
   }
+  return ExpInRange(x);
+}
+[[gnu::always_inline]] inline float ExpInRange(float x) {
   constexpr float kLog2e = 1.44269504F;
   constexpr float kLn2High = 0.693145752F;  // ln 2 split so that n * kLn2High is exact
   constexpr float kLn2Low = 1.42860677e-06F;

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cmath>
+#include <type_traits>
 
 #include "exo/model/chain.hpp"
 #include "exo/model/dynamics.hpp"
@@ -24,19 +25,20 @@ inline constexpr double kWeightedForceRangeN = 8.0;  // per axis [N]
 
 // A symmetric positive definite 3x3 A factored as LDL^T without square roots (three reciprocals
 // of the pivots, the rest products and sums; reads the lower triangle only), for solves with
-// several right-hand sides.
+// several right-hand sides. Reciprocal is the division's 1 / x, bit for bit, in fixed point by
+// the hardware's 32-bit division where the library's 64-bit one took about 70 instructions.
 template <typename Scalar>
 class SymmetricPositive3 {
  public:
   explicit SymmetricPositive3(const Eigen::Matrix<Scalar, 3, 3>& a) {
-    inverse_d1_ = Scalar(1) / a(0, 0);
+    inverse_d1_ = Reciprocal(a(0, 0));
     l21_ = a(1, 0) * inverse_d1_;
     l31_ = a(2, 0) * inverse_d1_;
     const Scalar d2 = a(1, 1) - l21_ * a(1, 0);
-    inverse_d2_ = Scalar(1) / d2;
+    inverse_d2_ = Reciprocal(d2);
     l32_ = (a(2, 1) - l31_ * a(1, 0)) * inverse_d2_;
     const Scalar d3 = a(2, 2) - l31_ * a(2, 0) - l32_ * l32_ * d2;
-    inverse_d3_ = Scalar(1) / d3;
+    inverse_d3_ = Reciprocal(d3);
   }
   // x = A^-1 b.
   Vector3<Scalar> Solve(const Vector3<Scalar>& b) const {
@@ -59,6 +61,28 @@ Vector3<Scalar> SolveSymmetricPositive3(const Eigen::Matrix<Scalar, 3, 3>& a,
                                         const Vector3<Scalar>& b) {
   return SymmetricPositive3<Scalar>(a).Solve(b);
 }
+
+namespace weighting_detail {
+
+// a . b (two vector expressions of one length). float: a MulAdd chain, one fused multiply-add and
+// one rounding per term after the first (a multiply and an add in Eigen's sum, which the build
+// does not let the compiler fuse); double and fixed point: Eigen's sum, as before. The boost and
+// the null-space velocity below keep Eigen's products outside float likewise: double and Q11.20
+// give the same bits as before the float path was fused.
+template <typename Scalar, typename A, typename B>
+[[gnu::always_inline]] inline Scalar Dot(const A& a, const B& b) {
+  if constexpr (std::is_same_v<Scalar, float>) {
+    Scalar sum = a(0) * b(0);
+    for (int k = 1; k < a.size(); ++k) {
+      sum = MulAdd(a(k), b(k), sum);
+    }
+    return sum;
+  } else {
+    return a.dot(b);
+  }
+}
+
+}  // namespace weighting_detail
 
 // The boost's configuration-time constants, from mu > lambda > 0 [m].
 template <typename Scalar>
@@ -90,14 +114,36 @@ class WeightedGram {
     for (int r = 0; r < 3; ++r) {
       clipped[r] = Clamp(force_n[r], -range, range);
     }
-    return j_.transpose() * factors_.Solve(clipped);
+    if constexpr (!std::is_same_v<Scalar, float>) {
+      return j_.transpose() * factors_.Solve(clipped);
+    } else {
+      const Vector3<Scalar> solved = factors_.Solve(clipped);
+      Eigen::Matrix<Scalar, N, 1> boost;
+      for (int i = 0; i < N; ++i) {
+        boost[i] = weighting_detail::Dot<Scalar>(j_.col(i), solved);
+      }
+      return boost;
+    }
   }
 
   // q' less its part the cuff moves with: q' - J^T (J J^T + lambda^2 I)^-1 J q' [rad/s], the joint
   // motion the wearer cannot feel (and near a singularity, the motion a push can hardly move).
   Eigen::Matrix<Scalar, N, 1> NullSpaceVelocity(const Eigen::Matrix<Scalar, N, 1>& qd) const {
-    const Vector3<Scalar> cuff = scaled_j_ * qd;  // J q' / sqrt(mu^2 - lambda^2)
-    return qd - scaled_j_.transpose() * factors_.Solve(cuff);
+    if constexpr (!std::is_same_v<Scalar, float>) {
+      const Vector3<Scalar> cuff = scaled_j_ * qd;  // J q' / sqrt(mu^2 - lambda^2)
+      return qd - scaled_j_.transpose() * factors_.Solve(cuff);
+    } else {
+      Vector3<Scalar> cuff;
+      for (int r = 0; r < 3; ++r) {
+        cuff[r] = weighting_detail::Dot<Scalar>(scaled_j_.row(r), qd);
+      }
+      const Vector3<Scalar> solved = factors_.Solve(cuff);
+      Eigen::Matrix<Scalar, N, 1> velocity;
+      for (int i = 0; i < N; ++i) {
+        velocity[i] = qd[i] - weighting_detail::Dot<Scalar>(scaled_j_.col(i), solved);
+      }
+      return velocity;
+    }
   }
 
  private:
@@ -106,7 +152,7 @@ class WeightedGram {
     Eigen::Matrix<Scalar, 3, 3> scaled;
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c <= r; ++c) {
-        scaled(r, c) = scaled_j.row(r).dot(scaled_j.row(c));
+        scaled(r, c) = weighting_detail::Dot<Scalar>(scaled_j.row(r), scaled_j.row(c));
       }
       scaled(r, r) += w.damping_ratio;
     }
