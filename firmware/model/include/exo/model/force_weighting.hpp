@@ -89,23 +89,27 @@ template <typename Scalar>
 struct ForceWeighting {
   Scalar root_inverse_span_per_m{0};  // 1 / sqrt(mu^2 - lambda^2) [1/m]
   Scalar damping_ratio{0};            // lambda^2 / (mu^2 - lambda^2) [1]
+  Scalar inverse_span_per_m2{0};      // 1 / (mu^2 - lambda^2) [1/m^2]
 
   static bool Valid(double mu_m, double lambda_m) { return lambda_m > 0 && mu_m > lambda_m; }
   static ForceWeighting Make(double mu_m, double lambda_m) {
     const double span_m2 = mu_m * mu_m - lambda_m * lambda_m;
     return ForceWeighting{static_cast<Scalar>(1.0 / std::sqrt(span_m2)),
-                          static_cast<Scalar>(lambda_m * lambda_m / span_m2)};
+                          static_cast<Scalar>(lambda_m * lambda_m / span_m2),
+                          static_cast<Scalar>(1.0 / span_m2)};
   }
 };
 
 // (J J^T + lambda^2 I) / (mu^2 - lambda^2) at one pose, factored once for the boost and the
 // null-space velocity of a tick. The Jacobian is scaled before its rows are multiplied, not their
-// products after: in Q11.20 the products' rounding then enters the solve unamplified.
+// products after: in Q11.20 the products' rounding then enters the solve unamplified. In float,
+// where a product's rounding is relative, the Gram's six products are scaled instead (and the
+// null-space velocity's right-hand side): fused, without the scaled copy of J.
 template <typename Scalar, int N>
 class WeightedGram {
  public:
   WeightedGram(const Jacobian<Scalar, N>& j, const ForceWeighting<Scalar>& w)
-      : j_(j), scaled_j_(j * w.root_inverse_span_per_m), factors_(Gram(scaled_j_, w)) {}
+      : j_(j), scaled_j_(Scaled(j, w)), factors_(Gram(j, scaled_j_, w)), weighting_(w) {}
 
   // boost [N m] of the force f [N] (base frame, clipped per axis to kWeightedForceRangeN).
   Eigen::Matrix<Scalar, N, 1> Boost(const Vector3<Scalar>& force_n) const {
@@ -132,27 +136,43 @@ class WeightedGram {
     if constexpr (!std::is_same_v<Scalar, float>) {
       const Vector3<Scalar> cuff = scaled_j_ * qd;  // J q' / sqrt(mu^2 - lambda^2)
       return qd - scaled_j_.transpose() * factors_.Solve(cuff);
-    } else {
+    } else {  // q' - J^T A^-1 (J q' / (mu^2 - lambda^2)), A the scaled Gram
       Vector3<Scalar> cuff;
       for (int r = 0; r < 3; ++r) {
-        cuff[r] = weighting_detail::Dot<Scalar>(scaled_j_.row(r), qd);
+        cuff[r] = weighting_.inverse_span_per_m2 * weighting_detail::Dot<Scalar>(j_.row(r), qd);
       }
       const Vector3<Scalar> solved = factors_.Solve(cuff);
       Eigen::Matrix<Scalar, N, 1> velocity;
       for (int i = 0; i < N; ++i) {
-        velocity[i] = qd[i] - weighting_detail::Dot<Scalar>(scaled_j_.col(i), solved);
+        velocity[i] = qd[i] - weighting_detail::Dot<Scalar>(j_.col(i), solved);
       }
       return velocity;
     }
   }
 
  private:
-  static Eigen::Matrix<Scalar, 3, 3> Gram(const Jacobian<Scalar, N>& scaled_j,
+  // J / sqrt(mu^2 - lambda^2); float does without it (left unset).
+  static Jacobian<Scalar, N> Scaled(const Jacobian<Scalar, N>& j, const ForceWeighting<Scalar>& w) {
+    if constexpr (std::is_same_v<Scalar, float>) {
+      (void)w;
+      return Jacobian<Scalar, N>();
+    } else {
+      return j * w.root_inverse_span_per_m;
+    }
+  }
+  static Eigen::Matrix<Scalar, 3, 3> Gram(const Jacobian<Scalar, N>& j,
+                                          const Jacobian<Scalar, N>& scaled_j,
                                           const ForceWeighting<Scalar>& w) {
     Eigen::Matrix<Scalar, 3, 3> scaled;
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c <= r; ++c) {
-        scaled(r, c) = weighting_detail::Dot<Scalar>(scaled_j.row(r), scaled_j.row(c));
+        if constexpr (std::is_same_v<Scalar, float>) {
+          (void)scaled_j;
+          scaled(r, c) = w.inverse_span_per_m2 * weighting_detail::Dot<Scalar>(j.row(r), j.row(c));
+        } else {
+          (void)j;
+          scaled(r, c) = scaled_j.row(r).dot(scaled_j.row(c));
+        }
       }
       scaled(r, r) += w.damping_ratio;
     }
@@ -160,8 +180,9 @@ class WeightedGram {
   }
 
   const Jacobian<Scalar, N>& j_;
-  Jacobian<Scalar, N> scaled_j_;
+  Jacobian<Scalar, N> scaled_j_;  // J / sqrt(mu^2 - lambda^2), not in float
   SymmetricPositive3<Scalar> factors_;
+  const ForceWeighting<Scalar>& weighting_;
 };
 
 // The weak-direction boost at one pose (WeightedGram::Boost).
