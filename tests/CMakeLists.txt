@@ -133,7 +133,8 @@ set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RESOURCE_LOCK v
 # Population sweeps (docs/results.md): the engines (one process, GNU parallel, a Slurm array on a
 # one-node cluster of scripts/slurm-up) give the same bytes; a killed shard is found and resumed.
 add_test(NAME sweep-engines COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep/sweep_engines_test ${CMAKE_BINARY_DIR})
-set_tests_properties(sweep-engines PROPERTIES LABELS sweep TIMEOUT 600 COST 500
+# Two shards on two cores.
+set_tests_properties(sweep-engines PROPERTIES LABELS sweep TIMEOUT 600 COST 500 PROCESSORS 2
   PASS_REGULAR_EXPRESSION "sweep: 12 passed, 0 failed")
 exo_add_unit_test(dbc_test SOURCES unit/drivers/dbc_test.cpp LIBRARIES exo_drivers)
 target_compile_definitions(dbc_test PRIVATE EXO_DBC_DIR="${PROJECT_SOURCE_DIR}/drivers/dbc")

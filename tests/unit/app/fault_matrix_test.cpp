@@ -253,8 +253,8 @@ TEST_CASE("fault matrix: no fault runs to the end", "[fault]") {
 }
 
 // 0.03 % per frame: a lost reply costs its joint two ticks (the quiet tick), so two lost in a row
-// trip (docs/safety.md); at this rate that has a probability of about 0.5 % over the run, while
-// about 9 frames are lost in it.
+// trip (docs/safety.md); at this rate that has a probability of about 0.1 % over the run, in
+// which about 3 replies are expected lost (this seed loses frames in 9 ticks).
 TEST_CASE("fault matrix: occasional frame loss rides through", "[fault]") {
   exo::plant::FaultPlan plan;
   plan.loss_probability = {0.0003, 0.0003};
@@ -409,6 +409,63 @@ TEST_CASE("fault matrix: a reply a tick late and read after the next command tri
     CHECK(run.result.fault_cause == FaultCause::kReplyMissing);
     CHECK(run.result.fault_joint == j);
     CHECK(complete_after == 0);  // no tick after the onset ran on its state
+  }
+}
+
+// Two ticks late, the band the quiet tick leaves open: missed in tick k, quiet in k + 1, and in
+// k + 2 the answer to k arrives after that tick's command, where nothing tells it from that
+// command's (docs/safety.md). The pattern is two ticks without state in every three, so the
+// per-joint window (10 misses in 50) trips it within 16 ticks, after at most 5 ticks run on
+// state two ticks old.
+TEST_CASE("fault matrix: a reply two ticks late trips on every joint within the window budget",
+          "[fault]") {
+  constexpr long kOnset = 500;
+  constexpr long kWindowReactionTicks = 16;
+  for (int j = 0; j < 5; ++j) {
+    INFO("two ticks late, motor " << j + 1);
+    const MeanRun run = RunWithMeanBus(j, exo::testing::LateReplyBus::Mode::kTwoLate, kOnset, 1.0);
+    long stale_complete = 0;
+    for (std::size_t k = kOnset; k < run.ticks.size(); ++k) {
+      if (run.ticks[k].state != SupervisorState::kRun) break;
+      stale_complete += run.ticks[k].complete ? 1 : 0;
+    }
+    const long reaction = run.result.fault_tick < 0 ? -1 : run.result.fault_tick - kOnset + 1;
+    std::printf(
+        "fault-matrix: two ticks late motor %d -> %s (%s), %ld tick(s) after onset, %ld of them "
+        "on stale state\n",
+        j + 1, run.result.fault_tick < 0 ? "no fault" : "fault",
+        exo::app::FaultCauseName(run.result.fault_cause), reaction, stale_complete);
+    REQUIRE(run.fake->held() > 0);
+    CHECK(reaction >= 1);
+    CHECK(reaction <= kWindowReactionTicks);
+    CHECK(run.result.fault_cause == FaultCause::kReplyMissing);
+    CHECK(run.result.fault_joint == j);
+    CHECK(stale_complete <= 5);
+  }
+}
+
+// In fault nothing is held back: the damped hold's, zero-torque and exit frames go to a joint
+// whose replies are gone in every tick, though in run its misses would make every other tick
+// quiet (the loop polls in fault with the quiet set ignored).
+TEST_CASE("fault matrix: a silent actuator is sent its safety frames in every tick of the fault",
+          "[fault]") {
+  constexpr long kOnset = 500;
+  for (int j = 0; j < 5; ++j) {
+    INFO("silent, motor " << j + 1);
+    const MeanRun run = RunWithMeanBus(j, exo::testing::LateReplyBus::Mode::kSilent, kOnset, 1.0);
+    REQUIRE(run.result.fault_tick >= kOnset);
+    REQUIRE(run.result.fault_cause == FaultCause::kReplyMissing);
+    long fault_ticks = 0, without_frame = 0;
+    for (std::size_t k = static_cast<std::size_t>(run.result.fault_tick) + 1; k < run.ticks.size();
+         ++k) {
+      if (run.ticks[k].state != SupervisorState::kFault) continue;
+      ++fault_ticks;
+      without_frame += run.fake->frames_to_actuator(static_cast<std::uint32_t>(k + 1)) == 0 ? 1 : 0;
+    }
+    std::printf("fault-matrix: silent motor %d -> %ld ticks in fault, %ld without a frame to it\n",
+                j + 1, fault_ticks, without_frame);
+    CHECK(fault_ticks > 100);
+    CHECK(without_frame == 0);
   }
 }
 

@@ -6,9 +6,12 @@
 // read of what the bus held), stamped on arrival, so that neither the read before the round nor
 // the stamp check can tell it from that frame's answer (MIT replies carry no sequence number). A
 // reply whose actuator is sent nothing in the next tick arrives at the end of that tick, before
-// the following SYNC. kLoseOne instead loses the actuator's first reply once armed, for the
-// healthy case. Armed from the `from_sync`-th SYNC the firmware sends on this bus on (tick k
-// carries the (k + 1)-th). The wrapped bus must deliver synchronously (the in-memory medium).
+// the following SYNC. kTwoLate holds each reply a tick longer: released right after the frame
+// to the actuator two ticks on (the band the firmware's quiet tick leaves, docs/safety.md).
+// kLoseOne instead loses the actuator's first reply once armed, for the healthy case; kSilent
+// loses every reply once armed. Armed from
+// the `from_sync`-th SYNC the firmware sends on this bus on (tick k carries the (k + 1)-th). The
+// wrapped bus must deliver synchronously (the in-memory medium).
 #pragma once
 
 #include <cstdint>
@@ -24,7 +27,7 @@ namespace exo::testing {
 
 class LateReplyBus final : public hal::CanBus {
  public:
-  enum class Mode : std::uint8_t { kLate, kLoseOne };
+  enum class Mode : std::uint8_t { kLate, kTwoLate, kLoseOne, kSilent };
 
   LateReplyBus(hal::CanBus* inner, int bus, const drivers::MitActuator& actuator, hal::Clock* clock,
                Mode mode, std::uint32_t from_sync)
@@ -33,6 +36,7 @@ class LateReplyBus final : public hal::CanBus {
         actuator_(actuator),
         clock_(clock),
         mode_(mode),
+        lateness_(mode == Mode::kTwoLate ? 2U : 1U),
         from_sync_(from_sync) {}
 
   // Frames the firmware sent to the actuator while the firmware's n-th SYNC was the last one.
@@ -53,13 +57,15 @@ class LateReplyBus final : public hal::CanBus {
     const bool sync = frame.id == drivers::kSyncId;
     if (sync) {
       ++syncs_;
-      ReleaseDue(syncs_ >= 2 ? syncs_ - 2 : 0, syncs_ >= 2);  // nothing sent to it last tick
+      // Nothing was sent to it in the last tick.
+      ReleaseDue(syncs_ >= lateness_ + 1 ? syncs_ - lateness_ - 1 : 0, syncs_ >= lateness_ + 1);
     }
     const Status status = inner_->Send(frame);
     Pump();  // what the peers answered at once
     if (!sync && frame.id == actuator_.can_id && !frame.extended) {
       ++frames_to_actuator_[syncs_];
-      ReleaseDue(syncs_ - 1, syncs_ >= 1);  // the answers of the last tick, after this frame
+      // The answers of `lateness_` ticks ago, after this frame.
+      ReleaseDue(syncs_ >= lateness_ ? syncs_ - lateness_ : 0, syncs_ >= lateness_);
     }
     return status;
   }
@@ -81,6 +87,8 @@ class LateReplyBus final : public hal::CanBus {
     for (int guard = 0; guard < 64 && inner_->Receive(&f, 0) == Status::kOk; ++guard) {
       if (!actuator_.Owns(bus_, f) || syncs_ < from_sync_) {
         out_.push_back(f);
+      } else if (mode_ == Mode::kSilent) {
+        lost_ = true;
       } else if (mode_ == Mode::kLoseOne) {
         if (lost_) out_.push_back(f);
         lost_ = true;
@@ -112,6 +120,7 @@ class LateReplyBus final : public hal::CanBus {
   drivers::MitActuator actuator_;
   hal::Clock* clock_;
   Mode mode_;
+  std::uint32_t lateness_;  // [ticks]
   std::uint32_t from_sync_;
   std::uint32_t syncs_ = 0;
   std::deque<Held> held_;

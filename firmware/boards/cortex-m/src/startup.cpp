@@ -179,9 +179,11 @@ extern "C" __attribute__((section(".isr_vector"), used)) const Vector g_vector_t
     Reset_Handler,
     NMI_Handler,
     HardFault_Handler,
-    FaultHandler,  // MemManage
-    FaultHandler,  // BusFault
-    FaultHandler,  // UsageFault
+    // Not enabled in SHCSR, so these escalate to HardFault; should one be enabled, it still ends
+    // in the handler that sends the stop frames.
+    HardFault_Handler,  // MemManage
+    HardFault_Handler,  // BusFault
+    HardFault_Handler,  // UsageFault
     nullptr,
     nullptr,
     nullptr,

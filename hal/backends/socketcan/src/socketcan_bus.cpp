@@ -9,7 +9,9 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <ctime>
 
@@ -31,14 +33,37 @@ std::uint64_t KernelStampOnMonotonicNs(std::uint64_t realtime_ns,
 }
 
 std::int64_t MonotonicMinusRealtimeNs() {
-  timespec real{}, mono{};
-  clock_gettime(CLOCK_REALTIME, &real);
-  clock_gettime(CLOCK_MONOTONIC, &mono);
-  const auto ns = [](const timespec& t) {
+  const auto ns = [](clockid_t clock) {
+    timespec t{};
+    clock_gettime(clock, &t);
     return static_cast<std::int64_t>(t.tv_sec) * 1000000000LL +
            static_cast<std::int64_t>(t.tv_nsec);
   };
-  return ns(mono) - ns(real);
+  // The realtime read bracketed by two monotonic ones, the tightest of three tries: a preemption
+  // between the reads (seconds of it in a loaded virtual machine) would move every stamp of the
+  // batch by its length.
+  std::int64_t best_gap = INT64_MAX;
+  std::int64_t sampled = 0;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const std::int64_t before = ns(CLOCK_MONOTONIC);
+    const std::int64_t real = ns(CLOCK_REALTIME);
+    const std::int64_t after = ns(CLOCK_MONOTONIC);
+    if (after - before < best_gap) {
+      best_gap = after - before;
+      sampled = before + (after - before) / 2 - real;
+    }
+  }
+  // One value for the process, moved only by a wall-clock step (over 50 us): the stamps of frames
+  // read in different batches and on different sockets keep the kernel's order (exo-plant merges
+  // its two buses by stamp).
+  static std::atomic<std::int64_t> held{INT64_MIN};
+  const std::int64_t current = held.load(std::memory_order_relaxed);
+  constexpr std::int64_t kStepNs = 50000;
+  if (current == INT64_MIN || sampled - current > kStepNs || current - sampled > kStepNs) {
+    held.store(sampled, std::memory_order_relaxed);
+    return sampled;
+  }
+  return current;
 }
 
 SocketCanBus::~SocketCanBus() {

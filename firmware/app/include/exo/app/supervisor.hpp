@@ -8,8 +8,9 @@
 //            slower than recovery_speed_rad_s--> kWaitDevices
 //
 // Fault conditions, checked every tick in kRun:
-//   an actuator's reply missing for reply_misses consecutive ticks (one or two missing ticks ride
-//   through with zero torque), or reply_window_misses times in its last reply_window_ticks ticks;
+//   an actuator's reply missing for reply_misses consecutive ticks (one lost reply, two missing
+//   ticks with its quiet tick, rides through on the last command held), or reply_window_misses
+//   times in its last reply_window_ticks ticks;
 //   incomplete_window_misses ticks with some reply missing in the last incomplete_window_ticks
 //   (misses spread over the joints, each under its own budget, still starve the controller);
 //   an actuator reporting an error code, or a temperature at its limit (a warning below it); the

@@ -87,15 +87,15 @@ inline const char* SupervisorStateName(SupervisorState state) {
 struct SupervisorLimits {
   int reply_misses = 3;  // consecutive ticks [ticks]
   // Intermittent loss: a joint whose replies go missing this often is not trusted even if no
-  // three misses are consecutive (two in every three trips after about 15 ticks). At a random 2 %
-  // loss per reply (1 % per frame, both ways) ten of fifty has a probability of about 1e-7 per
-  // window [misses, ticks; ticks <= 63].
+  // three misses are consecutive (two in every three trips after about 15 ticks). The quiet tick
+  // after each miss counts too, so 5 lost replies in 50 ticks trip: at a random 1 % loss per
+  // reply about 1e-4 per window, at 2 % about 2e-3 (docs/safety.md) [misses, ticks; ticks <= 63].
   int reply_window_misses = 10;
   int reply_window_ticks = 50;
   // Ticks with any reply missing, whichever joint: a pattern that misses each joint in turn keeps
   // every joint under its own budget while the controller steps once in six periods. 20 of 50
-  // trips such a pattern within 24 ticks; at a random 1 % loss per reply (about 5 % of ticks
-  // incomplete) it has a probability of about 1e-11 per window [ticks, ticks; ticks <= 63].
+  // trips such a pattern within 24 ticks; at a random 1 % loss per reply (about 10 % of ticks
+  // incomplete, each loss with its quiet tick) about 2e-5 per window [ticks, ticks; ticks <= 63].
   int incomplete_window_misses = 20;
   int incomplete_window_ticks = 50;
   int sensor_misses = 3;    // consecutive ticks [ticks]

@@ -25,7 +25,8 @@ namespace exo::hal {
 // step. 0 (no stamp) stays 0; a stamp before the monotonic origin reads 1 ns.
 std::uint64_t KernelStampOnMonotonicNs(std::uint64_t realtime_ns,
                                        std::int64_t monotonic_minus_realtime_ns);
-// CLOCK_MONOTONIC minus CLOCK_REALTIME now [ns], the two read back to back.
+// CLOCK_MONOTONIC minus CLOCK_REALTIME now [ns]: the realtime read between two monotonic ones;
+// one value per process, moved only when the wall clock steps (more than 50 us).
 std::int64_t MonotonicMinusRealtimeNs();
 
 class SocketCanBus final : public CanBus {
