@@ -24,6 +24,13 @@ target_link_libraries(exo_test_support PUBLIC exo_host_flags)
 target_link_options(exo_test_support INTERFACE
   LINKER:--wrap=malloc LINKER:--wrap=calloc LINKER:--wrap=realloc)
 
+# Catch2's single header, precompiled once and reused by every unit test: parsing it took about
+# 0.8 s of CPU in each of the hundred test files of each host build (docs/performance.md, "The test
+# run"). A test whose flags differ from these gets no PCH from GCC and parses the header itself.
+add_library(exo_test_pch OBJECT support/catch_pch.cpp)
+target_link_libraries(exo_test_pch PRIVATE Catch2::Catch2 exo_host_flags)
+target_precompile_headers(exo_test_pch PRIVATE <catch2/catch.hpp>)
+
 # exo_add_unit_test(NAME SOURCES ... [LIBRARIES ...] [LABELS ...]): a Catch2 executable whose
 # test cases ctest discovers one by one; label unit plus the given labels.
 # Every unit test executable: the sanitizer build builds this target alone (CMakePresets.json).
@@ -33,6 +40,7 @@ function(exo_add_unit_test name)
   add_executable(${name} ${ARG_SOURCES})
   add_dependencies(exo_unit_tests ${name})
   target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain exo_test_support ${ARG_LIBRARIES})
+  target_precompile_headers(${name} REUSE_FROM exo_test_pch)
   # Test cases tagged [long] (seconds to minutes of closed loop or integration) run in host-debug
   # only: under the sanitizers they take 10 s to 6 minutes each, and the code they run is covered
   # there by the shorter cases (CI's time budget, docs/performance.md).
@@ -129,6 +137,7 @@ set_tests_properties(fault-vcan PROPERTIES LABELS "fault;hil" TIMEOUT 600 RESOUR
   PASS_REGULAR_EXPRESSION "fault-vcan: 7 passed, 0 failed")
 add_test(NAME hil-vcan COMMAND ${PROJECT_SOURCE_DIR}/scripts/hil ${CMAKE_BINARY_DIR})
 set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RESOURCE_LOCK vcan COST 4000
+  ENVIRONMENT "EXO_HIL_DURATION=2;EXO_HIL_REALTIME_S=2"
   PASS_REGULAR_EXPRESSION "hil: 6 passed, 0 failed")
 # Population sweeps (docs/results.md): the engines (one process, GNU parallel, a Slurm array on a
 # one-node cluster of scripts/slurm-up) give the same bytes; a killed shard is found and resumed.
