@@ -149,6 +149,20 @@ MatrixXd Diagonal(const Vec5& v) {
   return MatrixXd(v.asDiagonal());
 }
 
+// The cuff force the law sees (measurement_filters.hpp): the sensor's sample, or with a corner
+// `cutoff_hz` > 0 its low-pass f+ = (1 - alpha) f + alpha y_f in the 3 states from `first`.
+int AllocateForceFilter(Builder* b, double cutoff_hz) {
+  return cutoff_hz > 0 ? b->Allocate(3) : -1;
+}
+Lin CuffForce(Builder* b, int first, double cutoff_hz, double period_s) {
+  const Lin sample = b->Measurement(2 * kJoints, 3);
+  if (first < 0) return sample;
+  const double alpha = 1 - std::exp(-2 * kPi * cutoff_hz * period_s);
+  const Lin filtered = (1 - alpha) * b->State(first, 3) + alpha * sample;
+  b->SetNext(first, filtered);
+  return filtered;
+}
+
 LinearController SlidingMode(ControllerKind kind, const control::ControllerParams<double, 5>& p,
                              const ModelLinearisation& model, double period_s,
                              std::string* linearised, std::string* note) {
@@ -184,9 +198,12 @@ LinearController SlidingMode(ControllerKind kind, const control::ControllerParam
   const int op1 = smc ? 0 : b.Allocate(kJoints * m1);
   const int op2 = second_linear ? b.Allocate(kJoints * m2) : 0;
   const int integral = smc ? b.Allocate(kJoints) : 0;
+  // The wearable law sets its own force corner (sliding_mode.hpp, AdjustFeedforward).
+  const double force_cutoff_hz = wearable ? sm.wearable_force_cutoff_hz : ff.force_cutoff_hz;
+  const int force_filter = AllocateForceFilter(&b, force_cutoff_hz);
   b.Finish();
   const Lin q = b.Measurement(0, kJoints), qd = b.Measurement(kJoints, kJoints);
-  const Lin f = b.Measurement(2 * kJoints, 3);
+  const Lin f = CuffForce(&b, force_filter, force_cutoff_hz, period_s);
   const Lin e = MatrixXd(model.jacobian.transpose()) * f;
   // The acceleration estimator (feedforward.hpp): a+ = a + alpha ((q' - q'_prev) / T - a).
   const double alpha = 1 - std::exp(-2 * kPi * ff.acceleration_cutoff_hz * period_s);
@@ -285,9 +302,11 @@ LinearController Passivity(const control::ControllerParams<double, 5>& p,
   const control::PassivityParams<double, 5>& pp = p.passivity;
   Builder b;
   const int pos = b.Allocate(kJoints), vel = b.Allocate(kJoints), theta = b.Allocate(kJoints);
+  const int force_filter = AllocateForceFilter(&b, p.feedforward.force_cutoff_hz);
   b.Finish();
   const Lin q = b.Measurement(0, kJoints), qd = b.Measurement(kJoints, kJoints);
-  const Lin e = MatrixXd(model.jacobian.transpose()) * b.Measurement(2 * kJoints, 3);
+  const Lin e = MatrixXd(model.jacobian.transpose()) *
+                CuffForce(&b, force_filter, p.feedforward.force_cutoff_hz, period_s);
   const Reference r =
       AdmittanceReference(&b, pos, vel, e, pp.virtual_inertia, pp.virtual_damping, period_s);
   const Lin qd_r = r.velocity - pp.lambda * (q - r.position);
@@ -309,9 +328,11 @@ LinearController Admittance(const control::ControllerParams<double, 5>& p,
   const control::AdmittanceParams<double, 5>& ap = p.admittance;
   Builder b;
   const int pos = b.Allocate(kJoints), vel = b.Allocate(kJoints);
+  const int force_filter = AllocateForceFilter(&b, p.feedforward.force_cutoff_hz);
   b.Finish();
   const Lin q = b.Measurement(0, kJoints), qd = b.Measurement(kJoints, kJoints);
-  const Lin e = MatrixXd(model.jacobian.transpose()) * b.Measurement(2 * kJoints, 3);
+  const Lin e = MatrixXd(model.jacobian.transpose()) *
+                CuffForce(&b, force_filter, p.feedforward.force_cutoff_hz, period_s);
   const Reference r =
       AdmittanceReference(&b, pos, vel, e, ap.virtual_inertia, ap.virtual_damping, period_s);
   const Lin u = MatrixXd(model.mass) * r.acceleration + MatrixXd(model.gravity_gradient) * q +

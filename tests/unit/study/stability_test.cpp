@@ -215,16 +215,22 @@ TEST_CASE("each controller's linear part is the firmware controller's small-sign
   struct Case {
     exo::control::ControllerKind kind;
     double inertia_factor;
+    double force_cutoff_hz;  // the cuff force's low-pass (measurement_filters.hpp), 0 = off
   };
-  for (const Case c : {Case{exo::control::ControllerKind::kAfitsmc, 1.0},
-                       Case{exo::control::ControllerKind::kAfitsmc, 0.0},
-                       Case{exo::control::ControllerKind::kPassivity, 1.0},
-                       Case{exo::control::ControllerKind::kAdmittance, 1.0},
-                       Case{exo::control::ControllerKind::kGravity, 1.0}}) {
-    CAPTURE(exo::control::ControllerName(c.kind), c.inertia_factor);
+  for (const Case c : {Case{exo::control::ControllerKind::kAfitsmc, 1.0, 0.0},
+                       Case{exo::control::ControllerKind::kAfitsmc, 0.0, 0.0},
+                       Case{exo::control::ControllerKind::kAfitsmc, 0.0, 60.0},
+                       Case{exo::control::ControllerKind::kPassivity, 1.0, 0.0},
+                       Case{exo::control::ControllerKind::kPassivity, 1.0, 60.0},
+                       Case{exo::control::ControllerKind::kAdmittance, 1.0, 0.0},
+                       Case{exo::control::ControllerKind::kAdmittance, 1.0, 60.0},
+                       Case{exo::control::ControllerKind::kGravity, 1.0, 0.0}}) {
+    CAPTURE(exo::control::ControllerName(c.kind), c.inertia_factor, c.force_cutoff_hz);
     exo::control::ControllerParams<double, 5> params;
     params.feedforward.inertia_factor = c.inertia_factor;
     params.sliding.wearable_inertia_factor = c.inertia_factor;
+    params.feedforward.force_cutoff_hz = c.force_cutoff_hz;  // the wearable law sets its own:
+    params.sliding.wearable_force_cutoff_hz = c.force_cutoff_hz;
     // The linearisation leaves the Coulomb compensation out with the plant's Coulomb friction
     // (its tanh reads as 4 N m s/rad of negative damping about q' = 0): the firmware's is set to
     // zero here so that the rest of the law is compared.

@@ -1,59 +1,20 @@
 // SPDX-License-Identifier: MIT
 // The parts every controller shares: the nominal model evaluated once per tick, the interaction
-// error e = J^T f_c - tau_d, the acceleration estimate, nominal friction, and the torque limit.
+// error e = J^T f_c - tau_d (f_c optionally low-passed), the acceleration estimate, nominal
+// friction, and the torque limit.
 #pragma once
 
 #include <Eigen/Core>
 #include <cmath>
 
 #include "exo/control/controller_types.hpp"
+#include "exo/control/measurement_filters.hpp"
 #include "exo/control/port_tank.hpp"
 #include "exo/core/scalar.hpp"
 #include "exo/drivers/bus_layout.hpp"
 #include "exo/model/dynamics.hpp"
 
 namespace exo::control {
-
-// q''^ = first-order low-pass of the velocity difference (q'[k] - q'[k-1]) / dt. The first call
-// after a reset returns 0 (no difference yet).
-template <typename Scalar, int N>
-class AccelerationEstimator {
- public:
-  void Configure(Scalar cutoff_hz) {
-    cutoff_hz_ = cutoff_hz;
-    step_dt_s_ = Scalar(0);
-  }
-  void Reset() {
-    primed_ = false;
-    estimate_.setZero();
-  }
-
-  const JointVector<Scalar, N>& Update(const JointVector<Scalar, N>& qd, Scalar dt_s) {
-    if (primed_ && dt_s > Scalar(0)) {
-      if (!(dt_s == step_dt_s_)) {  // the period is constant: one division and exp per change
-        step_dt_s_ = dt_s;
-        inverse_dt_per_s_ = Scalar(1) / dt_s;
-        // Exact discretisation of a first-order lag: alpha = 1 - exp(-2 pi fc dt).
-        alpha_ = Scalar(1) - Exp(-Scalar(2) * Scalar(3.14159265358979) * cutoff_hz_ * dt_s);
-      }
-      const JointVector<Scalar, N> raw = (qd - previous_) * inverse_dt_per_s_;
-      estimate_ += alpha_ * (raw - estimate_);
-    }
-    previous_ = qd;
-    primed_ = true;
-    return estimate_;
-  }
-  const JointVector<Scalar, N>& estimate() const { return estimate_; }
-
- private:
-  Scalar cutoff_hz_{20};
-  Scalar step_dt_s_{0};         // the period alpha_ and inverse_dt_per_s_ are for [s]
-  Scalar inverse_dt_per_s_{0};  // [1/s]
-  Scalar alpha_{0};
-  bool primed_ = false;
-  JointVector<Scalar, N> previous_ = JointVector<Scalar, N>::Zero();
-  JointVector<Scalar, N> estimate_ = JointVector<Scalar, N>::Zero();
-};
 
 // The motors' torque ranges as command limits [N m]: joint i gets actuator i's range (a chain
 // longer than the layout repeats the last actuator's).
@@ -95,6 +56,10 @@ struct FeedforwardParams {
   // destabilises (docs/control.md).
   Scalar inertia_factor{1};
   Scalar acceleration_cutoff_hz{20};
+  // Corner of the first-order low-pass on the cuff force before e is formed [Hz]; 0 = the raw
+  // sensor sample. The sensor's noise reaches the motors through the law's force gain, and the
+  // filter's lag is phase lost at the exoskeleton-cuff mode (docs/control.md).
+  Scalar force_cutoff_hz{0};
   // Nominal joint friction tau_f = viscous q' + coulomb tanh(q' / coulomb_width) [N m]. Below
   // the actuators' own (docs/model.md): compensating more viscous friction than a joint has is
   // negative damping. Joint 5's AK60-6 has less friction than the AK80-9s; its nominal values
@@ -215,6 +180,7 @@ class ModelFeedforward {
  public:
   static bool Valid(const FeedforwardParams<Scalar, N>& p) {
     return p.inertia_factor >= Scalar(0) && p.acceleration_cutoff_hz > Scalar(0) &&
+           p.force_cutoff_hz >= Scalar(0) &&
            p.coulomb_width_rad_s > Scalar(0) && (p.torque_limit_nm.array() > Scalar(0)).all() &&
            PortTank<Scalar, N>::Valid(p.port);
   }
@@ -228,12 +194,14 @@ class ModelFeedforward {
     structure_ = model::FindChainStructure(nominal);
     params_ = p;
     estimator_.Configure(p.acceleration_cutoff_hz);
+    force_filter_.Configure(p.force_cutoff_hz);
     port_.Configure(p.port);
     Reset();
     return Status::kOk;
   }
   void Reset() {
     estimator_.Reset();
+    force_filter_.Reset();
     port_.Reset();
   }
 
@@ -241,7 +209,10 @@ class ModelFeedforward {
   Feedforward<Scalar, N> Evaluate(const Measurements<Scalar, N>& m, Scalar dt_s) {
     Feedforward<Scalar, N> f;
     model::ComputeKinematics(chain_, structure_, m.q, &kinematics_);
-    f.force_base = model::Product(kinematics_.rotation[N], m.cuff_force);
+    f.force_base = model::Product(kinematics_.rotation[N],
+                                  params_.force_cutoff_hz > Scalar(0)
+                                      ? force_filter_.Update(m.cuff_force, dt_s)
+                                      : m.cuff_force);
     jacobian_ = model::ToolJacobian(kinematics_);
     for (int i = 0; i < N; ++i) {
       f.error[i] = model::Dot(model::Vector3<Scalar>(jacobian_.col(i)), f.force_base) -
@@ -336,6 +307,7 @@ class ModelFeedforward {
   model::Jacobian<Scalar, N> jacobian_ = model::Jacobian<Scalar, N>::Zero();
   FeedforwardParams<Scalar, N> params_{};
   AccelerationEstimator<Scalar, N> estimator_;
+  CuffForceFilter<Scalar> force_filter_;
   PortTank<Scalar, N> port_;
 };
 

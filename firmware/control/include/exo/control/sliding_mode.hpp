@@ -63,6 +63,7 @@ class SlidingModeController
     FeedforwardParams<Scalar, N> adjusted = p;
     if (next_kind_ == ControllerKind::kAfitsmc) {
       adjusted.inertia_factor = params.wearable_inertia_factor;
+      adjusted.force_cutoff_hz = params.wearable_force_cutoff_hz;
       adjusted.port = params.port;
     }
     return adjusted;

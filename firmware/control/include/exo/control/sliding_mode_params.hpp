@@ -75,8 +75,11 @@ struct SlidingModeParams {
   //     K1 / phi on s; the layer widens as K1 adapts so that this gain never exceeds the limit;
   //   exponential limit [N m]: the term (K3^|s| - 1) never exceeds it (alone it would saturate a
   //     motor at |s| = 4.25 N m);
+  //   force cutoff [Hz]: the low-pass on the cuff force (FeedforwardParams::force_cutoff_hz) for
+  //     this law: the sensor's noise through K1 / phi is what the motors buzz with;
   //   port: the passivity layer on the interaction port (port_tank.hpp).
   Scalar wearable_inertia_factor{0};
+  Scalar wearable_force_cutoff_hz{0};
   Scalar joint_damping_nms{0.02};
   Scalar null_space_damping_nms{0.5};
   Scalar force_gain_limit{60};
@@ -99,7 +102,8 @@ bool ValidParams(const SlidingModeParams<Scalar>& params) {
          params.memory_band_low_rad_s > 0 && params.feedback_scale > Scalar(0) &&
          params.memory_band_low_rad_s < params.band_high_rad_s &&
          params.adapt_dead_zone_nm >= Scalar(0) && params.adapt_leak_per_s >= Scalar(0) &&
-         params.wearable_inertia_factor >= Scalar(0) && params.joint_damping_nms >= Scalar(0) &&
+         params.wearable_inertia_factor >= Scalar(0) && params.wearable_force_cutoff_hz >= Scalar(0) &&
+         params.joint_damping_nms >= Scalar(0) &&
          params.null_space_damping_nms >= Scalar(0) && params.force_gain_limit > Scalar(0) &&
          params.exponential_limit_nm > Scalar(0) &&
          (params.force_weighting_m == 0.0 ||

@@ -1,0 +1,118 @@
+// SPDX-License-Identifier: MIT
+// The cuff force's low-pass (firmware/control/measurement_filters.hpp) against closed forms: the
+// continuous first-order lag's step response sampled at the ticks, and the variance a first-order
+// recursion leaves of white noise; in double, float and Q11.20; and through the feed-forward, where
+// it shapes the interaction error e = J^T f_c every law works on.
+#include "exo/control/measurement_filters.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "exo/control/feedforward.hpp"
+#include "exo/core/fixed.hpp"
+#include "exo/model/exo_model.hpp"
+
+namespace {
+
+using exo::Q20;
+using exo::control::CuffForceFilter;
+
+constexpr double kDt = 1e-3;
+constexpr double kPi = 3.14159265358979323846;
+
+template <typename Scalar>
+Eigen::Matrix<Scalar, 3, 1> Force(double x, double y, double z) {
+  return Eigen::Matrix<Scalar, 3, 1>(Scalar(x), Scalar(y), Scalar(z));
+}
+
+// y(k T) of a unit-DC first-order lag with corner fc [Hz] after a step at t = 0 from y = 0 (the
+// exact discretisation holds the step over each period, so the samples are the continuous ones).
+double StepResponse(double cutoff_hz, int ticks, double dt_s = kDt) {
+  return 1.0 - std::exp(-2.0 * kPi * cutoff_hz * dt_s * ticks);
+}
+
+// Q11.20 holds 1 ms as 1049 LSB, 0.04 % long: the lag is the continuous one for that period.
+template <typename Scalar>
+void CheckStepResponse(double tolerance_n) {
+  const double dt_s = static_cast<double>(Scalar(kDt));
+  CuffForceFilter<Scalar> filter;
+  filter.Configure(Scalar(60));
+  // The first sample passes: the filter starts at the force, not at zero.
+  const auto first = filter.Update(Force<Scalar>(0.5, -0.25, 2.0), Scalar(kDt));
+  CHECK(static_cast<double>(first[0]) == Approx(0.5).margin(tolerance_n));
+  CHECK(static_cast<double>(first[1]) == Approx(-0.25).margin(tolerance_n));
+  CHECK(static_cast<double>(first[2]) == Approx(2.0).margin(tolerance_n));
+  // A step of +1 N on every axis from there.
+  double worst = 0;
+  for (int k = 1; k <= 100; ++k) {
+    const auto y = filter.Update(Force<Scalar>(1.5, 0.75, 3.0), Scalar(kDt));
+    const double rise = StepResponse(60, k, dt_s);
+    worst = std::max({worst, std::abs(static_cast<double>(y[0]) - (0.5 + rise)),
+                      std::abs(static_cast<double>(y[1]) - (-0.25 + rise)),
+                      std::abs(static_cast<double>(y[2]) - (2.0 + rise))});
+  }
+  INFO("worst deviation from the sampled first-order lag: " << worst << " N");
+  CHECK(worst < tolerance_n);
+}
+
+}  // namespace
+
+TEST_CASE("cuff force filter: a step follows the sampled first-order lag",
+          "[unit][control][filters]") {
+  CheckStepResponse<double>(1e-12);
+  CheckStepResponse<float>(2e-6);
+  CheckStepResponse<Q20>(2e-5);  // 100 roundings of one LSB (1e-6 N) at most
+}
+
+TEST_CASE("cuff force filter: white noise keeps alpha / (2 - alpha) of its variance",
+          "[unit][control][filters]") {
+  // y+ = (1 - a) y + a x with white x of variance s^2: var y = a^2 s^2 / (1 - (1 - a)^2).
+  for (const double cutoff_hz : {40.0, 60.0, 120.0}) {
+    CuffForceFilter<double> filter;
+    filter.Configure(cutoff_hz);
+    std::mt19937 rng(31);
+    std::normal_distribution<double> noise(0.0, 0.02);
+    double squares = 0;
+    const int samples = 400000;
+    (void)filter.Update(Force<double>(0, 0, 0), kDt);
+    for (int k = 0; k < samples; ++k) {
+      const auto y = filter.Update(Force<double>(noise(rng), noise(rng), noise(rng)), kDt);
+      squares += y.squaredNorm();
+    }
+    const double alpha = 1.0 - std::exp(-2.0 * kPi * cutoff_hz * kDt);
+    const double expected = alpha / (2.0 - alpha) * 3.0 * 0.02 * 0.02;
+    INFO("corner " << cutoff_hz << " Hz");
+    CHECK(squares / samples == Approx(expected).epsilon(0.02));
+  }
+}
+
+TEST_CASE("cuff force filter: the feed-forward's error is the filtered force's, or the raw one's",
+          "[unit][control][filters]") {
+  const auto chain = exo::model::MakeExoChain<double>();
+  exo::control::Measurements<double, 5> m;
+  m.q << 0.4, 0.4, -0.1, -0.1, 0.1;
+  const auto jacobian = exo::model::ToolJacobian(exo::model::ComputeKinematics(chain, m.q));
+  const auto rotation = exo::model::ComputeKinematics(chain, m.q).rotation[5];
+
+  const exo::control::FeedforwardParams<double, 5> raw_params;
+  exo::control::FeedforwardParams<double, 5> filtered_params = raw_params;
+  filtered_params.force_cutoff_hz = 60;
+  exo::control::ModelFeedforward<double, 5> raw, filtered;
+  REQUIRE(raw.Configure(chain, raw_params) == exo::Status::kOk);
+  REQUIRE(filtered.Configure(chain, filtered_params) == exo::Status::kOk);
+  (void)raw.Evaluate(m, kDt);
+  (void)filtered.Evaluate(m, kDt);  // zero force, the filter primed at zero
+  m.cuff_force << 1.0, -2.0, 0.5;
+  const Eigen::Vector3d force_base = rotation * m.cuff_force;
+  for (int k = 1; k <= 20; ++k) {
+    const auto fr = raw.Evaluate(m, kDt);
+    const auto ff = filtered.Evaluate(m, kDt);
+    const Eigen::Matrix<double, 5, 1> step = jacobian.transpose() * force_base;
+    INFO("tick " << k);
+    CHECK((fr.error - step).norm() < 1e-12);
+    CHECK((ff.error - StepResponse(60, k) * step).norm() < 1e-12 * step.norm());
+  }
+  filtered_params.force_cutoff_hz = -1;
+  CHECK(filtered.Configure(chain, filtered_params) == exo::Status::kInvalidArgument);
+}
