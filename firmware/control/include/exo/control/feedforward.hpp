@@ -180,9 +180,8 @@ class ModelFeedforward {
  public:
   static bool Valid(const FeedforwardParams<Scalar, N>& p) {
     return p.inertia_factor >= Scalar(0) && p.acceleration_cutoff_hz > Scalar(0) &&
-           p.force_cutoff_hz >= Scalar(0) &&
-           p.coulomb_width_rad_s > Scalar(0) && (p.torque_limit_nm.array() > Scalar(0)).all() &&
-           PortTank<Scalar, N>::Valid(p.port);
+           p.force_cutoff_hz >= Scalar(0) && p.coulomb_width_rad_s > Scalar(0) &&
+           (p.torque_limit_nm.array() > Scalar(0)).all() && PortTank<Scalar, N>::Valid(p.port);
   }
 
   // Refused parameters leave the previous configuration.
@@ -209,10 +208,10 @@ class ModelFeedforward {
   Feedforward<Scalar, N> Evaluate(const Measurements<Scalar, N>& m, Scalar dt_s) {
     Feedforward<Scalar, N> f;
     model::ComputeKinematics(chain_, structure_, m.q, &kinematics_);
-    f.force_base = model::Product(kinematics_.rotation[N],
-                                  params_.force_cutoff_hz > Scalar(0)
-                                      ? force_filter_.Update(m.cuff_force, dt_s)
-                                      : m.cuff_force);
+    f.force_base =
+        model::Product(kinematics_.rotation[N], params_.force_cutoff_hz > Scalar(0)
+                                                    ? force_filter_.Update(m.cuff_force, dt_s)
+                                                    : m.cuff_force);
     jacobian_ = model::ToolJacobian(kinematics_);
     for (int i = 0; i < N; ++i) {
       f.error[i] = model::Dot(model::Vector3<Scalar>(jacobian_.col(i)), f.force_base) -

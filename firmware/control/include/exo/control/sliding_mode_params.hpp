@@ -102,8 +102,8 @@ bool ValidParams(const SlidingModeParams<Scalar>& params) {
          params.memory_band_low_rad_s > 0 && params.feedback_scale > Scalar(0) &&
          params.memory_band_low_rad_s < params.band_high_rad_s &&
          params.adapt_dead_zone_nm >= Scalar(0) && params.adapt_leak_per_s >= Scalar(0) &&
-         params.wearable_inertia_factor >= Scalar(0) && params.wearable_force_cutoff_hz >= Scalar(0) &&
-         params.joint_damping_nms >= Scalar(0) &&
+         params.wearable_inertia_factor >= Scalar(0) &&
+         params.wearable_force_cutoff_hz >= Scalar(0) && params.joint_damping_nms >= Scalar(0) &&
          params.null_space_damping_nms >= Scalar(0) && params.force_gain_limit > Scalar(0) &&
          params.exponential_limit_nm > Scalar(0) &&
          (params.force_weighting_m == 0.0 ||
