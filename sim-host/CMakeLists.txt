@@ -26,10 +26,11 @@ target_link_libraries(exo_closed_loop PUBLIC exo_host_flags exo_app exo_app_inst
   exo_scenario exo_plant exo_hal_loopback Threads::Threads)
 
 # The studies on top of it: metrics and reports, the tuner, the paper's tables, endurance, sweeps,
-# comparisons, transparency and the stability analysis.
+# comparisons, transparency, the virtual walls and the stability analysis.
 add_library(exo_study STATIC study/report.cpp study/tuner.cpp study/paper.cpp study/endurance.cpp
                              study/sweep.cpp study/sweep_merge.cpp study/compare.cpp
-                             study/transparency.cpp study/stability.cpp study/stability_sweep.cpp)
+                             study/transparency.cpp study/walls.cpp study/stability.cpp
+                             study/stability_sweep.cpp)
 # The stability analysis works on dynamic matrices (a closed loop of up to a few hundred states,
 # Eigen's EigenSolver): its two files take the host flavour of Eigen (toolchain/exo_targets.cmake,
 # exo_eigen_host) instead of the firmware's EIGEN_NO_MALLOC that the firmware layers pass on.

@@ -21,6 +21,10 @@
 //       (or --sweep FILE --case I for a sweep case's pose)
 //       apparent mass, damping, stiffness, breakaway force per axis at the scenario's pose;
 //       DIR/transparency.json, DIR/transparency.md, DIR/bode.png (against unpowered and gravity)
+//   exo-study walls --scenario FILE --out DIR [--controller NAME]... [--joint J]...
+//       the stiffest virtual wall each controller renders on each joint (1-5) without a
+//       sustained oscillation, and whether the device's wall is stable; DIR/walls.json,
+//       DIR/walls.md (default: every controller, every joint); --verbose: every run on stderr
 //   exo-study stability (--scenario FILE | --sweep FILE [--case I]) [--controller NAME]...
 //       [--inertia-factor K] --out DIR
 //       the closed loop linearised at the start pose: DIR/stability.json (every eigenvalue)
@@ -50,6 +54,7 @@
 #include "sweep.hpp"
 #include "transparency.hpp"
 #include "tuner.hpp"
+#include "walls.hpp"
 
 namespace {
 
@@ -222,6 +227,45 @@ int Transparency(const exo::study::Scenario& scenario, const std::string& contro
   std::printf("transparency: wrote %s/transparency.json, %s/transparency.md%s\n", out.c_str(),
               out.c_str(), plotted ? ", bode.png" : " (no plots: gnuplot not found)");
   return r.faulted ? 1 : 0;
+}
+
+// The virtual walls: per controller and joint the bisection, a line each on stdout.
+int Walls(const exo::study::Scenario& scenario,
+          const std::vector<exo::control::ControllerKind>& controllers,
+          const std::vector<int>& joints, const std::string& out, bool verbose) {
+  std::filesystem::create_directories(out);
+  exo::study::WallOptions options;
+  options.verbose = verbose;
+  std::vector<exo::study::WallResult> results;
+  const auto start = std::chrono::steady_clock::now();
+  for (const exo::control::ControllerKind kind : controllers) {
+    for (const int joint : joints) {
+      results.push_back(exo::study::MeasureWall(scenario, kind, joint - 1, options));
+      const exo::study::WallResult& r = results.back();
+      std::printf(
+          "walls: %s %s joint %d: k_max %s%.4g N m/rad (%d iterations, %.1f s); device k %.4g: "
+          "%s (p-p %.3g rad/s, ratio %.2f, depth %.3g rad, fault %s)\n",
+          scenario.name.c_str(), r.controller.c_str(), joint,
+          r.search.stable_at_high ? ">= " : (r.search.stable_at_low ? "" : "< "),
+          r.search.stable_at_low ? r.k_max_nm_rad : options.search.low, r.search.iterations,
+          r.seconds, static_cast<double>(options.device.walls.stiffness_nm_rad),
+          r.stable_at_device_k ? "stable" : "OSCILLATES",
+          r.at_device_k.figures.peak_to_peak_rad_s.empty()
+              ? 0.0
+              : r.at_device_k.figures.peak_to_peak_rad_s.back(),
+          r.at_device_k.figures.ratio, r.at_device_k.depth_rad, r.at_device_k.fault.c_str());
+      std::fflush(stdout);
+    }
+  }
+  exo::study::WriteWallsJson(out + "/walls.json", scenario.name, results, options);
+  exo::study::WriteWallsTable(out + "/walls.md", scenario.name, results, options);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  bool all_stable = true;
+  for (const auto& r : results) all_stable = all_stable && r.stable_at_device_k;
+  std::printf("walls: wrote %s/walls.json, %s/walls.md (%.1f s)%s\n", out.c_str(), out.c_str(),
+              seconds, all_stable ? "" : "; the device's wall OSCILLATES somewhere");
+  return 0;
 }
 
 // One case: every controller's analysis, DIR/stability.json and a line each on stdout.
@@ -409,6 +453,17 @@ int main(int argc, char** argv) {
                          "Skip the unpowered and gravity references");
   transparency->add_flag("--no-linearity", no_linearity, "Skip the second-amplitude check");
   transparency->add_flag("--no-breakaway", no_breakaway, "Skip the breakaway ramps");
+  std::vector<std::string> wall_controllers;
+  std::vector<int> wall_joints;
+  CLI::App* walls = app.add_subcommand(
+      "walls", "The stiffest virtual wall each controller renders without a sustained oscillation");
+  walls->add_option("--scenario", scenario, "Scenario file (TOML): its pose")->required();
+  walls->add_option("--out", out, "Output directory")->required();
+  walls->add_option("--controller", wall_controllers, "Controllers (repeatable; default: all)");
+  walls->add_option("--joint", wall_joints, "Joints 1-5 (repeatable; default: all)")
+      ->check(CLI::Range(1, 5));
+  bool walls_verbose = false;
+  walls->add_flag("--verbose", walls_verbose, "Every run of the bisection on stderr");
   std::string stability_sweep, trips_path;
   std::vector<std::string> stability_controllers, stability_shards;
   long stability_case = -1;
@@ -484,6 +539,16 @@ int main(int argc, char** argv) {
       }
       if (scenario.empty()) throw UsageError("stability needs --scenario or --sweep");
       return Stability(exo::study::LoadScenario(scenario), kinds, params, out);
+    }
+    if (walls->parsed()) {
+      std::vector<exo::control::ControllerKind> kinds;
+      for (const std::string& name : wall_controllers) kinds.push_back(ParseController(name));
+      if (kinds.empty()) {
+        kinds.assign(std::begin(exo::control::kAllControllers),
+                     std::end(exo::control::kAllControllers));
+      }
+      if (wall_joints.empty()) wall_joints = {1, 2, 3, 4, 5};
+      return Walls(exo::study::LoadScenario(scenario), kinds, wall_joints, out, walls_verbose);
     }
     if (transparency->parsed()) {
       transparency_options.check_linearity = !no_linearity;

@@ -152,6 +152,22 @@ TransparencySubject ParseSubject(const std::string& name) {
   return s;
 }
 
+RunResult RunPush(const Scenario& base, control::ControllerKind controller,
+                  const std::vector<ForceTerm>& terms, double duration_s,
+                  const app::DeviceDescription& device) {
+  Scenario s = base;
+  s.qd0.setZero();
+  s.force = terms;
+  s.force_period_s = 0;
+  s.duration_s = duration_s;
+  s.faults = plant::FaultPlan{};
+  RunOptions run;
+  run.controller = controller;
+  run.device = device;
+  run.end_at_fault = true;
+  return RunInProcess(s, run);
+}
+
 namespace {
 
 // One record: the truth cuff force and velocity, base frame, every tick.
@@ -201,18 +217,8 @@ Record RunHost(const Scenario& scenario, const TransparencySubject& subject,
 Record RunFirmware(const Scenario& base, const TransparencySubject& subject,
                    const std::vector<ForceTerm>& terms, double duration_s,
                    const TransparencyOptions& options) {
-  Scenario s = base;
-  s.qd0.setZero();
-  s.force = terms;
-  s.force_period_s = 0;
-  s.duration_s = duration_s;
-  s.faults = plant::FaultPlan{};
-  RunOptions run;
-  run.controller = subject.controller;
-  run.device = options.device;
-  run.end_at_fault = true;
-  const RunResult result = RunInProcess(s, run);
-  const plant::PlantParams<5> params = MakePlantParams(s);
+  const RunResult result = RunPush(base, subject.controller, terms, duration_s, options.device);
+  const plant::PlantParams<5> params = MakePlantParams(base);
   Record r;
   for (const Sample& sample : result.samples) {
     const auto kin = model::ComputeKinematics(params.chain, sample.q);

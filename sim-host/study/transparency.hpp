@@ -91,6 +91,13 @@ struct TransparencySubject {
 // "unpowered", "host-gravity" or a firmware controller name; throws std::invalid_argument.
 TransparencySubject ParseSubject(const std::string& name);
 
+// The scenario's pose at rest, the hand's force replaced by `terms`, no faults, for `duration_s`
+// on the closed loop with `device`, ending at a trip: how a benchmark's push drives the device
+// (the transparency runs here, the walls in walls.hpp).
+RunResult RunPush(const Scenario& base, control::ControllerKind controller,
+                  const std::vector<ForceTerm>& terms, double duration_s,
+                  const app::DeviceDescription& device);
+
 struct TransparencyOptions {
   double f_low_hz = 0.2, f_high_hz = 20;
   int lines = 30;

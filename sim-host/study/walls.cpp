@@ -1,0 +1,363 @@
+// SPDX-License-Identifier: MIT
+#include "walls.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "exo/model/dynamics.hpp"
+#include "transparency.hpp"
+
+namespace exo::study {
+
+OscillationFigures DetectOscillation(const std::vector<double>& signal, double dt_s,
+                                     const OscillationCriterion& criterion) {
+  OscillationFigures out;
+  const auto n = static_cast<std::size_t>(std::max(1L, std::lround(criterion.window_s / dt_s)));
+  const std::size_t available = signal.size() / n;
+  const std::size_t windows =
+      std::min(available, static_cast<std::size_t>(std::max(criterion.windows, 1)));
+  if (windows == 0) {
+    return out;
+  }
+  const std::size_t first = signal.size() - windows * n;
+  for (std::size_t w = 0; w < windows; ++w) {
+    const auto begin = signal.begin() + static_cast<std::ptrdiff_t>(first + w * n);
+    const auto [low, high] = std::minmax_element(begin, begin + static_cast<std::ptrdiff_t>(n));
+    out.peak_to_peak_rad_s.push_back(*high - *low);
+  }
+  // Against the window before the last, not the first: a limit cycle that outlives a larger
+  // transient keeps its level from window to window while the first window still holds the
+  // transient.
+  const double previous_p2p = out.peak_to_peak_rad_s[windows >= 2 ? windows - 2 : 0];
+  const double last_p2p = out.peak_to_peak_rad_s.back();
+  out.ratio = previous_p2p > 0 ? last_p2p / previous_p2p : 1.0;
+  // A non-finite signal is the worst oscillation there is.
+  const bool finite = std::all_of(signal.begin() + static_cast<std::ptrdiff_t>(first),
+                                  signal.end(), [](double x) { return std::isfinite(x); });
+  out.oscillating =
+      !finite || (last_p2p > criterion.threshold_rad_s && out.ratio > criterion.decay_ratio);
+  return out;
+}
+
+BisectionResult BisectLog(const std::function<bool(double)>& stable, const LogBisection& search) {
+  if (!(search.low > 0 && search.high > search.low && search.tolerance > 0)) {
+    throw std::invalid_argument("BisectLog: needs 0 < low < high and tolerance > 0");
+  }
+  BisectionResult r;
+  r.stable_at_low = stable(search.low);
+  ++r.evaluations;
+  if (!r.stable_at_low) {
+    return r;
+  }
+  r.stable_at_high = stable(search.high);
+  ++r.evaluations;
+  if (r.stable_at_high) {
+    r.value = search.high;
+    return r;
+  }
+  double low = search.low, high = search.high;
+  // Bounded: each midpoint halves log(high / low); 64 halvings reach any double's resolution.
+  for (int i = 0; i < 64 && high / low > 1 + search.tolerance; ++i) {
+    const double mid = std::sqrt(low * high);
+    ++r.iterations;
+    ++r.evaluations;
+    if (stable(mid)) {
+      low = mid;
+    } else {
+      high = mid;
+    }
+  }
+  r.value = low;
+  return r;
+}
+
+namespace {
+
+// Below this |J_j|^2 [m^2/rad^2] (a 0.1 mm/rad lever) the hand cannot push joint j.
+constexpr double kMinLever2 = 1e-8;
+
+// The nearer soft edge of joint j from q, and the sign of a push into it.
+double NearerEdge(const app::SoftLimits& walls, int j, double q, double* sign) {
+  const double low = walls.low_rad[j], high = walls.high_rad[j];
+  const bool to_high = std::abs(high - q) <= std::abs(q - low);
+  *sign = to_high ? 1.0 : -1.0;
+  return to_high ? high : low;
+}
+
+// The pose with joint j at its edge, and the cuff direction of that joint there: J_j [m/rad].
+Eigen::Vector3d JointDirection(const Scenario& scenario, int joint) {
+  const plant::PlantParams<5> params = MakePlantParams(scenario);
+  const auto kin = model::ComputeKinematics(params.chain, scenario.q0);
+  return model::ToolJacobian(kin).col(joint);
+}
+
+std::vector<ForceTerm> PushTerms(const Eigen::Vector3d& per_nm, const WallOptions& o) {
+  std::vector<ForceTerm> terms;
+  for (int axis = 0; axis < 3; ++axis) {
+    ForceTerm push;
+    push.kind = ForceTerm::Kind::kStep;
+    push.axis = axis;
+    push.amplitude_n = o.push_nm * per_nm[axis];
+    push.start_s = o.push_start_s;
+    ForceTerm pulse = push;
+    pulse.amplitude_n = o.pulse_nm * per_nm[axis];
+    pulse.start_s = o.pulse_start_s;
+    pulse.end_s = o.pulse_start_s + o.pulse_s;
+    terms.push_back(push);
+    terms.push_back(pulse);
+  }
+  return terms;
+}
+
+Scenario AtEdge(const Scenario& scenario, int joint, const app::SoftLimits& walls, double* edge,
+                double* sign) {
+  Scenario s = scenario;
+  *edge = NearerEdge(walls, joint, scenario.q0[joint], sign);
+  s.q0[joint] = *edge;
+  return s;
+}
+
+}  // namespace
+
+WallRun RunWall(const Scenario& scenario, control::ControllerKind controller, int joint,
+                double stiffness_nm_rad, const WallOptions& options) {
+  if (joint < 0 || joint >= 5) {
+    throw std::invalid_argument("RunWall: joint must be 0-4");
+  }
+  app::DeviceDescription device = options.device;
+  device.walls.stiffness_nm_rad = static_cast<float>(stiffness_nm_rad);
+  double edge = 0, sign = 1;
+  Scenario s = AtEdge(scenario, joint, device.walls, &edge, &sign);
+  // Five joints holding a 3-D cuff point yield to any push through the other four (the null
+  // space): the pushed joint leaves the wall and the cuff force returns to zero. The other joints
+  // are held in walls of their own, a narrow soft range about their start (docs/results.md).
+  for (int i = 0; i < 5; ++i) {
+    if (i == joint) continue;
+    const auto at = static_cast<float>(s.q0[i]);
+    const auto pin = static_cast<float>(options.pin_rad);
+    device.walls.low_rad[i] = std::max(device.limits.position_low_rad[i], at - pin);
+    device.walls.high_rad[i] = std::min(device.limits.position_high_rad[i], at + pin);
+  }
+  const Eigen::Vector3d direction = JointDirection(s, joint);
+  // f = push J_j / |J_j|^2 asks J_j . f = push of the joint, and nothing along the cuff's other
+  // directions that this joint cannot feel.
+  const double lever2 = direction.squaredNorm();
+  const bool pushable = lever2 > kMinLever2;
+  const Eigen::Vector3d per_nm =
+      pushable ? Eigen::Vector3d(sign * direction / lever2) : Eigen::Vector3d::Zero();
+  if (!pushable) {
+    // The hand cannot reach this joint (joint 5: the cuff sits on the pronation axis); it starts
+    // in the wall, as deep at every k (the wall's energy grows with k, as a push's would), and
+    // the wall alone brings it back.
+    s.q0[joint] = edge + sign * options.start_depth_rad;
+  }
+  const RunResult result =
+      RunPush(s, controller, PushTerms(per_nm, options), options.duration_s, device);
+  WallRun run;
+  run.stiffness_nm_rad = stiffness_nm_rad;
+  std::vector<double> qd;
+  qd.reserve(result.samples.size());
+  const double dt = 1e-3;
+  const double judged_from = options.duration_s - options.criterion.windows * options.criterion.window_s;
+  double depth_sum = 0;
+  int depth_n = 0;
+  for (const Sample& sample : result.samples) {
+    const double depth = sign * (sample.q[joint] - edge);
+    run.max_depth_rad = std::max(run.max_depth_rad, depth);
+    if (sample.t_s > judged_from) {
+      depth_sum += depth;
+      ++depth_n;
+    }
+    qd.push_back(sample.qd[joint]);
+  }
+  run.depth_rad = depth_n > 0 ? depth_sum / depth_n : 0;
+  run.figures = DetectOscillation(qd, dt, options.criterion);
+  run.tripped = result.fault_tick >= 0 || !result.finite;
+  if (run.tripped) {
+    run.fault = result.fault_tick >= 0 ? app::FaultCauseName(result.fault_cause) : "not finite";
+    run.fault_joint = result.fault_joint;
+    run.fault_s = result.fault_tick >= 0 ? static_cast<double>(result.fault_tick) * dt : -1;
+  }
+  // The hard range reached by the pushed joint on the wall's side is a wall too soft for the
+  // push, not an oscillation, while the push's static depth is at least half the way there (a
+  // lightly damped contact overshoots up to twice its static depth); a stiffer wall that throws a
+  // joint to its hard range oscillates.
+  const double margin =
+      sign > 0 ? static_cast<double>(options.device.limits.position_high_rad[joint]) - edge
+               : edge - static_cast<double>(options.device.limits.position_low_rad[joint]);
+  const bool too_soft = result.fault_tick >= 0 &&
+                        result.fault_cause == app::FaultCause::kPositionLimit &&
+                        result.fault_joint == joint && run.max_depth_rad > 0 &&
+                        options.push_nm >= 0.5 * margin * stiffness_nm_rad;
+  run.oscillating = run.tripped ? !too_soft : run.figures.oscillating;
+  return run;
+}
+
+WallResult MeasureWall(const Scenario& scenario, control::ControllerKind controller, int joint,
+                       const WallOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  WallResult out;
+  out.controller = control::ControllerName(controller);
+  out.joint = joint;
+  double sign = 1;
+  const Scenario s = AtEdge(scenario, joint, options.device.walls, &out.edge_rad, &sign);
+  out.lever_m = JointDirection(s, joint).norm();
+  std::vector<WallRun> runs;
+  out.search = BisectLog(
+      [&](double k) {
+        runs.push_back(RunWall(scenario, controller, joint, k, options));
+        if (options.verbose) {
+          const WallRun& r = runs.back();
+          std::fprintf(stderr, "walls:   %s joint %d k %.4g: %s, p-p", out.controller.c_str(),
+                       joint + 1, k, r.oscillating ? "oscillating" : "stable");
+          for (const double p : r.figures.peak_to_peak_rad_s) std::fprintf(stderr, " %.3g", p);
+          std::fprintf(stderr, " rad/s, ratio %.3g, depth %.3g rad, fault %s\n", r.figures.ratio,
+                       r.depth_rad, r.fault.c_str());
+        }
+        return !runs.back().oscillating;
+      },
+      options.search);
+  out.k_max_nm_rad = out.search.value;
+  const double device_k = options.device.walls.stiffness_nm_rad;
+  out.at_device_k = RunWall(scenario, controller, joint, device_k, options);
+  out.stable_at_device_k = !out.at_device_k.oscillating;
+  out.without_wall = RunWall(scenario, controller, joint, 0, options);
+  for (const WallRun& r : runs) {
+    if (r.stiffness_nm_rad == out.k_max_nm_rad) out.at_k_max = r;
+    if (r.oscillating && r.stiffness_nm_rad > out.k_max_nm_rad &&
+        (out.above_k_max.stiffness_nm_rad == 0 ||
+         r.stiffness_nm_rad < out.above_k_max.stiffness_nm_rad)) {
+      out.above_k_max = r;
+    }
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+namespace {
+
+nlohmann::ordered_json RunJson(const WallRun& r) {
+  nlohmann::ordered_json j;
+  j["k_nm_rad"] = r.stiffness_nm_rad;
+  j["oscillating"] = r.oscillating;
+  j["peak_to_peak_rad_s"] = r.figures.peak_to_peak_rad_s;
+  j["ratio_last_first"] = r.figures.ratio;
+  j["fault"] = r.fault;
+  j["fault_s"] = r.fault_s >= 0 ? nlohmann::ordered_json(r.fault_s) : nlohmann::ordered_json(nullptr);
+  j["fault_joint"] = r.fault_joint >= 0 ? nlohmann::ordered_json(r.fault_joint + 1)
+                                        : nlohmann::ordered_json(nullptr);
+  j["depth_rad"] = r.depth_rad;
+  j["max_depth_rad"] = r.max_depth_rad;
+  return j;
+}
+
+std::ofstream OpenOut(const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  return out;
+}
+
+}  // namespace
+
+void WriteWallsJson(const std::string& path, const std::string& scenario,
+                    const std::vector<WallResult>& results, const WallOptions& o) {
+  nlohmann::ordered_json j;
+  j["scenario"] = scenario;
+  j["device_k_nm_rad"] = o.device.walls.stiffness_nm_rad;
+  j["wall_damping_nms_rad"] = o.device.walls.damping_nms_rad;
+  j["wall_width_rad"] = o.device.walls.damping_ramp_rad;
+  j["experiment"] = {{"push_nm", o.push_nm},
+                     {"push_start_s", o.push_start_s},
+                     {"pulse_nm", o.pulse_nm},
+                     {"pulse_start_s", o.pulse_start_s},
+                     {"pulse_s", o.pulse_s},
+                     {"duration_s", o.duration_s}};
+  j["criterion"] = {{"signal", "the pushed joint's velocity (plant truth)"},
+                    {"window_s", o.criterion.window_s},
+                    {"windows", o.criterion.windows},
+                    {"threshold_rad_s", o.criterion.threshold_rad_s},
+                    {"decay_ratio", o.criterion.decay_ratio},
+                    {"rule",
+                     "oscillating: last window's peak-to-peak > threshold and > decay_ratio x the "
+                     "window before it, or a trip on anything but the hard range"}};
+  j["search"] = {{"low_nm_rad", o.search.low},
+                 {"high_nm_rad", o.search.high},
+                 {"tolerance", o.search.tolerance},
+                 {"scale", "log"}};
+  for (const WallResult& r : results) {
+    nlohmann::ordered_json x;
+    x["controller"] = r.controller;
+    x["joint"] = r.joint + 1;
+    x["edge_rad"] = r.edge_rad;
+    x["lever_m"] = r.lever_m;
+    x["k_max_nm_rad"] = r.k_max_nm_rad;
+    x["k_max_is_bracket_top"] = r.search.stable_at_high;
+    x["unstable_at_bracket_bottom"] = !r.search.stable_at_low;
+    x["stable_at_device_k"] = r.stable_at_device_k;
+    x["iterations"] = r.search.iterations;
+    x["evaluations"] = r.search.evaluations;
+    x["at_device_k"] = RunJson(r.at_device_k);
+    x["at_k_max"] = RunJson(r.at_k_max);
+    if (r.above_k_max.stiffness_nm_rad > 0) x["first_unstable_above"] = RunJson(r.above_k_max);
+    x["without_wall"] = RunJson(r.without_wall);
+    x["seconds"] = r.seconds;
+    j["walls"].push_back(x);
+  }
+  OpenOut(path) << j.dump(2) << "\n";
+}
+
+void WriteWallsTable(const std::string& path, const std::string& scenario,
+                     const std::vector<WallResult>& results, const WallOptions& o) {
+  std::vector<std::string> controllers;
+  for (const WallResult& r : results) {
+    if (std::find(controllers.begin(), controllers.end(), r.controller) == controllers.end()) {
+      controllers.push_back(r.controller);
+    }
+  }
+  std::ofstream out = OpenOut(path);
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "Stiffest wall without a sustained oscillation, k_max [N m/rad], on %s; the "
+                "device's k = %.4g N m/rad (b = %.3g N m s/rad, w = %.3g rad). \"stable\"/"
+                "\"OSCILLATES\": the run at the device's k.\n\n",
+                scenario.c_str(), static_cast<double>(o.device.walls.stiffness_nm_rad),
+                static_cast<double>(o.device.walls.damping_nms_rad),
+                static_cast<double>(o.device.walls.damping_ramp_rad));
+  out << line << "| controller | joint 1 | joint 2 | joint 3 | joint 4 | joint 5 | device k |\n"
+      << "| --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const std::string& c : controllers) {
+    out << "| " << c;
+    for (int joint = 0; joint < 5; ++joint) {
+      const auto it = std::find_if(results.begin(), results.end(), [&](const WallResult& r) {
+        return r.controller == c && r.joint == joint;
+      });
+      if (it == results.end()) {
+        out << " | -";
+        continue;
+      }
+      if (it->at_device_k.tripped && it->at_device_k.fault_s >= 0 &&
+          it->at_device_k.fault_s < o.push_start_s) {
+        std::snprintf(line, sizeof line, " | trips before the push (%s, %.3g s)",
+                      it->at_device_k.fault.c_str(), it->at_device_k.fault_s);
+        out << line;
+        continue;
+      }
+      const char* prefix = it->search.stable_at_high ? ">= " : "";
+      if (!it->search.stable_at_low) prefix = "< ";
+      std::snprintf(line, sizeof line, " | %s%.4g (%s)", prefix,
+                    it->search.stable_at_low ? it->k_max_nm_rad : o.search.low,
+                    it->stable_at_device_k ? "stable" : "OSCILLATES");
+      out << line;
+    }
+    std::snprintf(line, sizeof line, " | %.4g |\n",
+                  static_cast<double>(o.device.walls.stiffness_nm_rad));
+    out << line;
+  }
+}
+
+}  // namespace exo::study

@@ -1,0 +1,129 @@
+// SPDX-License-Identifier: MIT
+// The virtual walls each controller renders (issue 32, point 4; docs/results.md "The virtual walls
+// each controller renders"): the stiffest wall k [N m/rad] (the wall's damping b and width w as
+// the device's, soft_limits.hpp) that the closed loop renders without a sustained oscillation,
+// found by bisection on a log scale, beside the device's own k.
+//
+// The experiment: the scenario's pose at rest with one joint at its nearer soft edge; the hand
+// pushes that joint into the wall with a steady push and then a short pulse on top; from 1 s after
+// the pulse the joint's velocity is cut into windows, and the run oscillates when the last
+// window's peak-to-peak is above a threshold and not decaying against the one before, or when the
+// device trips on anything but the hard range (a wall too soft for the push).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "closed_loop.hpp"
+#include "exo/scenario/scenario.hpp"
+
+namespace exo::study {
+
+// The oscillation detector, on one joint's velocity sampled every dt [rad/s].
+struct OscillationCriterion {
+  double window_s = 0.5;  // each window's length [s]
+  int windows = 4;        // the windows at the end of the signal that are judged
+  // Above this peak-to-peak in the last window a ringing is felt: 0.05 rad/s is a 1.6 mrad (0.5
+  // mm at a 0.3 m lever) oscillation at 5 Hz; the plant's truth at rest in the wall sits far
+  // below it, a sensor's noise on a joint velocity too (test) [rad/s].
+  double threshold_rad_s = 0.05;
+  // Not decaying: the last window keeps more than this share of the peak-to-peak of the window
+  // before it. A ringing that loses 10 % or more per half second (a damping ratio of 0.0067 or
+  // more at 5 Hz: exp(-2 pi 0.0067 5 0.5) = 0.9) decays; a limit cycle keeps 100 %, a growing
+  // oscillation more. Against the first window instead, a limit cycle that outlives a larger
+  // transient passed (measured: admittance, joint 1 on s1 at 1 000 N m/rad, 5.05, 1.25, 0.92,
+  // 0.89 rad/s).
+  double decay_ratio = 0.9;
+};
+
+struct OscillationFigures {
+  std::vector<double> peak_to_peak_rad_s;  // per window, oldest first
+  double ratio = 0;                        // last / the window before it
+  bool oscillating = false;
+};
+
+// Judges the last `windows` windows of `signal`; a signal shorter than that is judged on what it
+// has (a single window cannot decay: its ratio is 1). A non-finite sample oscillates.
+OscillationFigures DetectOscillation(const std::vector<double>& signal, double dt_s,
+                                     const OscillationCriterion& criterion);
+
+// The largest x in [low, high] with stable(x), by bisection on log x until high / low <= 1 +
+// tolerance, assuming stable(x) holds below some threshold and fails above it.
+struct LogBisection {
+  double low = 1, high = 1e4;
+  double tolerance = 0.05;  // relative
+};
+struct BisectionResult {
+  double value = 0;  // the largest stable x found; 0 if stable(low) fails
+  bool stable_at_low = false, stable_at_high = false;
+  int iterations = 0;   // midpoints evaluated
+  int evaluations = 0;  // calls of stable(), the ends included
+};
+BisectionResult BisectLog(const std::function<bool(double)>& stable, const LogBisection& search);
+
+struct WallOptions {
+  // The steady push: the joint torque the hand's force asks of the pushed joint, J_j . f = push,
+  // with f along J_j (the cuff's direction of motion for that joint). At the device's k = 20 N
+  // m/rad, 2 N m is 0.1 rad deep, inside the 0.25 rad between the soft edge and the hard range
+  // [N m].
+  double push_nm = 2;
+  double push_start_s = 0.5;
+  // The excitation: the push doubled for pulse_s from pulse_start_s [N m, s].
+  double pulse_nm = 2;
+  double pulse_start_s = 1.5;
+  double pulse_s = 0.05;
+  double duration_s = 4.5;  // the criterion's windows end here
+  // The other joints' soft range during the run: their start +- pin_rad [rad].
+  double pin_rad = 0.005;
+  // A joint the hand cannot push starts this deep in its wall, at rest: the wall's width w, where
+  // its damping is full [rad].
+  double start_depth_rad = 0.05;
+  OscillationCriterion criterion{};
+  LogBisection search{};
+  bool verbose = false;  // every run of the search on stderr
+  app::DeviceDescription device{};
+};
+
+// One run at one wall stiffness.
+struct WallRun {
+  double stiffness_nm_rad = 0;
+  OscillationFigures figures;
+  bool tripped = false;
+  std::string fault = "none";  // the cause of a trip
+  int fault_joint = -1;
+  double fault_s = -1;       // when it tripped [s]
+  double depth_rad = 0;      // the pushed joint's mean depth in the wall over the judged windows
+  double max_depth_rad = 0;  // its deepest point over the run
+  bool oscillating = false;  // figures.oscillating, or a trip on anything but the hard range
+};
+
+WallRun RunWall(const Scenario& scenario, control::ControllerKind controller, int joint,
+                double stiffness_nm_rad, const WallOptions& options);
+
+struct WallResult {
+  std::string controller;
+  int joint = 0;            // 0-based
+  double edge_rad = 0;      // the soft edge pushed into
+  double lever_m = 0;       // |J_j| at the pose: the cuff's speed per joint speed [m/rad]
+  double k_max_nm_rad = 0;  // the stiffest wall without a sustained oscillation
+  BisectionResult search;
+  WallRun at_device_k;  // the run at the device's k
+  WallRun at_k_max;     // the run at k_max (its figures)
+  WallRun above_k_max;  // the first unstable run above k_max (if the search found one)
+  // The same experiment with the wall off (k = 0): an oscillation here is not the wall's.
+  WallRun without_wall;
+  bool stable_at_device_k = false;
+  double seconds = 0;  // wall time of this controller and joint
+};
+
+WallResult MeasureWall(const Scenario& scenario, control::ControllerKind controller, int joint,
+                       const WallOptions& options);
+
+void WriteWallsJson(const std::string& path, const std::string& scenario,
+                    const std::vector<WallResult>& results, const WallOptions& options);
+void WriteWallsTable(const std::string& path, const std::string& scenario,
+                     const std::vector<WallResult>& results, const WallOptions& options);
+
+}  // namespace exo::study
