@@ -37,8 +37,8 @@ OscillationFigures DetectOscillation(const std::vector<double>& signal, double d
   const double last_p2p = out.peak_to_peak_rad_s.back();
   out.ratio = previous_p2p > 0 ? last_p2p / previous_p2p : 1.0;
   // A non-finite signal is the worst oscillation there is.
-  const bool finite = std::all_of(signal.begin() + static_cast<std::ptrdiff_t>(first),
-                                  signal.end(), [](double x) { return std::isfinite(x); });
+  const bool finite = std::all_of(signal.begin() + static_cast<std::ptrdiff_t>(first), signal.end(),
+                                  [](double x) { return std::isfinite(x); });
   out.oscillating =
       !finite || (last_p2p > criterion.threshold_rad_s && out.ratio > criterion.decay_ratio);
   return out;
@@ -163,7 +163,8 @@ WallRun RunWall(const Scenario& scenario, control::ControllerKind controller, in
   std::vector<double> qd;
   qd.reserve(result.samples.size());
   const double dt = 1e-3;
-  const double judged_from = options.duration_s - options.criterion.windows * options.criterion.window_s;
+  const double judged_from =
+      options.duration_s - options.criterion.windows * options.criterion.window_s;
   double depth_sum = 0;
   int depth_n = 0;
   for (const Sample& sample : result.samples) {
@@ -246,9 +247,10 @@ nlohmann::ordered_json RunJson(const WallRun& r) {
   j["k_nm_rad"] = r.stiffness_nm_rad;
   j["oscillating"] = r.oscillating;
   j["peak_to_peak_rad_s"] = r.figures.peak_to_peak_rad_s;
-  j["ratio_last_first"] = r.figures.ratio;
+  j["ratio_last_previous"] = r.figures.ratio;
   j["fault"] = r.fault;
-  j["fault_s"] = r.fault_s >= 0 ? nlohmann::ordered_json(r.fault_s) : nlohmann::ordered_json(nullptr);
+  j["fault_s"] =
+      r.fault_s >= 0 ? nlohmann::ordered_json(r.fault_s) : nlohmann::ordered_json(nullptr);
   j["fault_joint"] = r.fault_joint >= 0 ? nlohmann::ordered_json(r.fault_joint + 1)
                                         : nlohmann::ordered_json(nullptr);
   j["depth_rad"] = r.depth_rad;
@@ -271,12 +273,9 @@ void WriteWallsJson(const std::string& path, const std::string& scenario,
   j["device_k_nm_rad"] = o.device.walls.stiffness_nm_rad;
   j["wall_damping_nms_rad"] = o.device.walls.damping_nms_rad;
   j["wall_width_rad"] = o.device.walls.damping_ramp_rad;
-  j["experiment"] = {{"push_nm", o.push_nm},
-                     {"push_start_s", o.push_start_s},
-                     {"pulse_nm", o.pulse_nm},
-                     {"pulse_start_s", o.pulse_start_s},
-                     {"pulse_s", o.pulse_s},
-                     {"duration_s", o.duration_s}};
+  j["experiment"] = {{"push_nm", o.push_nm},   {"push_start_s", o.push_start_s},
+                     {"pulse_nm", o.pulse_nm}, {"pulse_start_s", o.pulse_start_s},
+                     {"pulse_s", o.pulse_s},   {"duration_s", o.duration_s}};
   j["criterion"] = {{"signal", "the pushed joint's velocity (plant truth)"},
                     {"window_s", o.criterion.window_s},
                     {"windows", o.criterion.windows},
