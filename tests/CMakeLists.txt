@@ -172,8 +172,8 @@ add_test(NAME layering-check-fails-on-upward-include
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/layering_check_test ${PROJECT_SOURCE_DIR}/scripts/check-layering)
 set_tests_properties(layering layering-check-fails-on-upward-include PROPERTIES LABELS unit)
 
-# The host's analyses (stability, transparency, sweeps, comparisons): dynamic Eigen, and nothing
-# of them runs on the device. The sanitizer build leaves them out and so does not compile
+# The host's analyses (stability, transparency, the walls, sweeps, comparisons): dynamic Eigen,
+# and nothing of them runs on the device. The sanitizer build leaves them out and so does not compile
 # exo_study (CI's time budget, docs/performance.md); host-debug runs them with the standard
 # library's and Eigen's own checks (_GLIBCXX_ASSERTIONS, eigen_assert).
 if(NOT EXO_SANITIZE)

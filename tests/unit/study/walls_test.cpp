@@ -31,18 +31,20 @@ exo::study::Scenario S1() {
 }
 
 void Print(const char* what, const exo::study::WallRun& r) {
-  std::printf("%s: k %.4g, oscillating %d, p-p last %.4g rad/s, ratio %.3f, depth %.4g rad, "
-              "fault %s\n",
-              what, r.stiffness_nm_rad, r.oscillating ? 1 : 0,
-              r.figures.peak_to_peak_rad_s.empty() ? 0.0 : r.figures.peak_to_peak_rad_s.back(),
-              r.figures.ratio, r.depth_rad, r.fault.c_str());
+  std::printf(
+      "%s: k %.4g, oscillating %d, p-p last %.4g rad/s, ratio %.3f, depth %.4g rad, "
+      "fault %s\n",
+      what, r.stiffness_nm_rad, r.oscillating ? 1 : 0,
+      r.figures.peak_to_peak_rad_s.empty() ? 0.0 : r.figures.peak_to_peak_rad_s.back(),
+      r.figures.ratio, r.depth_rad, r.fault.c_str());
 }
 
 }  // namespace
 
-TEST_CASE("walls: the oscillation detector passes a decaying ringing and a noisy push, fails a "
-          "limit cycle and a growing oscillation",
-          "[unit][study][walls]") {
+TEST_CASE(
+    "walls: the oscillation detector passes a decaying ringing and a noisy push, fails a "
+    "limit cycle and a growing oscillation",
+    "[unit][study][walls]") {
   const exo::study::OscillationCriterion criterion;
   // A lightly damped ringing (damping ratio 0.02 at 5 Hz) still 10x above the threshold in the
   // last window: a threshold alone would call it oscillating; its decay clears it.
@@ -127,8 +129,8 @@ TEST_CASE("walls: the log bisection finds a 1-DOF toy's closed-form stability li
 
 TEST_CASE("walls: a wall far stiffer than its measured limit is detected as oscillating",
           "[unit][study][walls]") {
-  // On s1 the bisection finds about 700 N m/rad for gravity compensation on joint 1 and about 320
-  // for the admittance controller on joint 2 (docs/results.md); ten times that rings on.
+  // On s1 the bisection finds 698 N m/rad for gravity compensation on joint 1 and 294 for the
+  // admittance controller on joint 2 (docs/results.md); about ten times that rings on.
   const exo::study::WallOptions options;
   const exo::study::Scenario s1 = S1();
   const exo::study::WallRun gravity =
@@ -142,9 +144,10 @@ TEST_CASE("walls: a wall far stiffer than its measured limit is detected as osci
   CHECK(admittance.oscillating);
 }
 
-TEST_CASE("walls: the shipped controllers render the device's wall on every joint without a "
-          "sustained oscillation",
-          "[unit][study][walls]") {
+TEST_CASE(
+    "walls: the shipped controllers render the device's wall on every joint without a "
+    "sustained oscillation",
+    "[unit][study][walls]") {
   const exo::study::WallOptions options;
   const double k = options.device.walls.stiffness_nm_rad;
   const exo::study::Scenario s1 = S1();
