@@ -183,8 +183,8 @@ add_test(NAME layering-check-fails-on-upward-include
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/layering_check_test ${PROJECT_SOURCE_DIR}/scripts/check-layering)
 set_tests_properties(layering layering-check-fails-on-upward-include PROPERTIES LABELS unit)
 
-# The host's analyses (stability, transparency, sweeps, comparisons): dynamic Eigen, and nothing
-# of them runs on the device. The sanitizer build leaves them out and so does not compile
+# The host's analyses (stability, transparency, the walls, sweeps, comparisons): dynamic Eigen,
+# and nothing of them runs on the device. The sanitizer build leaves them out and so does not compile
 # exo_study (CI's time budget, docs/performance.md); host-debug runs them with the standard
 # library's and Eigen's own checks (_GLIBCXX_ASSERTIONS, eigen_assert).
 if(NOT EXO_SANITIZE)
@@ -199,4 +199,6 @@ if(NOT EXO_SANITIZE)
   set_source_files_properties(unit/study/stability_test.cpp PROPERTIES
     COMPILE_OPTIONS "-UEIGEN_NO_MALLOC;-DEIGEN_RUNTIME_NO_MALLOC")
   exo_add_unit_test(compare_test SOURCES unit/study/compare_test.cpp LIBRARIES exo_study)
+  exo_add_unit_test(walls_test SOURCES unit/study/walls_test.cpp LIBRARIES exo_study)
+  target_compile_definitions(walls_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 endif()
