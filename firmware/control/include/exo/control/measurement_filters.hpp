@@ -70,7 +70,10 @@ class CuffForceFilter {
   }
   void Reset() { primed_ = false; }
 
-  const Vector3& Update(const Vector3& force_n, Scalar dt_s) {
+  // Out of line: the feed-forward calls it only with the filter on, and inlined into the tick's
+  // evaluation its fixed-point exponential cost the Cortex-M3 about 3 900 instructions a step with
+  // the filter off (the inliner's budget went to it instead of the kinematics).
+  [[gnu::noinline]] const Vector3& Update(const Vector3& force_n, Scalar dt_s) {
     if (!primed_ || !(dt_s > Scalar(0))) {
       filtered_n_ = force_n;
       primed_ = true;
