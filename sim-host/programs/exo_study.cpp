@@ -99,9 +99,15 @@ void ParseShard(const std::string& text, std::size_t* shard, std::size_t* shards
 
 int Run(const exo::study::Scenario& scenario, const std::string& controller, const std::string& out,
         const std::string& truth, const std::string& scalar, int csv_every, bool study_limits,
-        const std::string& device_path, const std::string& candump = "") {
+        const std::string& device_path, const std::string& candump = "",
+        double force_cutoff_hz = -1) {
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
+  if (force_cutoff_hz >= 0) {  // every law's and the wearable law's own (docs/control.md)
+    if (scalar != "double") throw UsageError("--force-cutoff-hz runs in double only");
+    options.params.feedforward.force_cutoff_hz = force_cutoff_hz;
+    options.params.sliding.wearable_force_cutoff_hz = force_cutoff_hz;
+  }
   options.scalar = scalar == "fixed" ? exo::study::RunScalar::kFixed
                                      : (scalar == "float" ? exo::study::RunScalar::kFloat
                                                           : exo::study::RunScalar::kDouble);
@@ -334,6 +340,10 @@ int main(int argc, char** argv) {
   std::string candump;
   run->add_option("--candump", candump,
                   "Log every frame the plant receives here (candump -L, as exo-plant --candump)");
+  double force_cutoff_hz = -1;
+  run->add_option("--force-cutoff-hz", force_cutoff_hz,
+                  "The cuff force's low-pass corner [Hz] (default: the parameters' own, off)")
+      ->check(CLI::Range(0.0, 400.0));
   bool study_limits = false;
   run->add_flag("--study-limits", study_limits,
                 "The device's motion checks and walls off, for the paper's gains (metrics.json "
@@ -487,6 +497,10 @@ int main(int argc, char** argv) {
       ->add_option("--inertia-factor", inertia_factor,
                    "The feed-forward's inertia_factor (default: the parameters' own)")
       ->check(CLI::Range(0.0, 10.0));
+  stability
+      ->add_option("--force-cutoff-hz", force_cutoff_hz,
+                   "The cuff force's low-pass corner [Hz] (default: the parameters' own, off)")
+      ->check(CLI::Range(0.0, 400.0));
   stability->add_option("--out", out, "Output directory")->required();
   stability->add_flag("--merge", stability_merge, "Merge stability shards");
   stability->add_option("--trips", trips_path, "With --merge: a sweep's cases.jsonl");
@@ -511,6 +525,10 @@ int main(int argc, char** argv) {
       if (inertia_factor >= 0) {  // the shared feed-forward's and the wearable law's own
         params.feedforward.inertia_factor = inertia_factor;
         params.sliding.wearable_inertia_factor = inertia_factor;
+      }
+      if (force_cutoff_hz >= 0) {
+        params.feedforward.force_cutoff_hz = force_cutoff_hz;
+        params.sliding.wearable_force_cutoff_hz = force_cutoff_hz;
       }
       if (!stability_sweep.empty() && stability_case < 0) {
         exo::study::StabilityShardOptions stability_options;
@@ -572,7 +590,7 @@ int main(int argc, char** argv) {
       exo::study::Scenario file = exo::study::LoadScenario(scenario);
       if (run_duration_s > 0) file.duration_s = run_duration_s;
       return Run(file, controller, out, truth, scalar, csv_every, study_limits, device_path,
-                 candump);
+                 candump, force_cutoff_hz);
     }
     if (compare->parsed()) {
       return Compare(compare_dirs[0], compare_dirs[1], tolerance, frame_ticks);

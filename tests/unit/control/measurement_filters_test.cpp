@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "exo/control/feedforward.hpp"
@@ -34,10 +35,10 @@ double StepResponse(double cutoff_hz, int ticks, double dt_s = kDt) {
 
 // Q11.20 holds 1 ms as 1049 LSB, 0.04 % long: the lag is the continuous one for that period.
 template <typename Scalar>
-void CheckStepResponse(double tolerance_n) {
+void CheckStepResponse(double cutoff_hz, double tolerance_n) {
   const double dt_s = static_cast<double>(Scalar(kDt));
   CuffForceFilter<Scalar> filter;
-  filter.Configure(Scalar(60));
+  filter.Configure(Scalar(cutoff_hz));
   // The first sample passes: the filter starts at the force, not at zero.
   const auto first = filter.Update(Force<Scalar>(0.5, -0.25, 2.0), Scalar(kDt));
   CHECK(static_cast<double>(first[0]) == Approx(0.5).margin(tolerance_n));
@@ -47,7 +48,7 @@ void CheckStepResponse(double tolerance_n) {
   double worst = 0;
   for (int k = 1; k <= 100; ++k) {
     const auto y = filter.Update(Force<Scalar>(1.5, 0.75, 3.0), Scalar(kDt));
-    const double rise = StepResponse(60, k, dt_s);
+    const double rise = StepResponse(cutoff_hz, k, dt_s);
     worst = std::max({worst, std::abs(static_cast<double>(y[0]) - (0.5 + rise)),
                       std::abs(static_cast<double>(y[1]) - (-0.25 + rise)),
                       std::abs(static_cast<double>(y[2]) - (2.0 + rise))});
@@ -56,34 +57,76 @@ void CheckStepResponse(double tolerance_n) {
   CHECK(worst < tolerance_n);
 }
 
+// The mean power of 0.02 N white noise per axis after the filter [N^2].
+template <typename Scalar>
+double FilteredNoisePower(double cutoff_hz) {
+  CuffForceFilter<Scalar> filter;
+  filter.Configure(Scalar(cutoff_hz));
+  std::mt19937 rng(31);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  double squares = 0;
+  const int samples = 400000;
+  (void)filter.Update(Force<Scalar>(0, 0, 0), Scalar(kDt));
+  for (int k = 0; k < samples; ++k) {
+    const auto y = filter.Update(Force<Scalar>(noise(rng), noise(rng), noise(rng)), Scalar(kDt));
+    for (int i = 0; i < 3; ++i) squares += static_cast<double>(y[i]) * static_cast<double>(y[i]);
+  }
+  return squares / samples;
+}
+
 }  // namespace
 
 TEST_CASE("cuff force filter: a step follows the sampled first-order lag",
           "[unit][control][filters]") {
-  CheckStepResponse<double>(1e-12);
-  CheckStepResponse<float>(2e-6);
-  CheckStepResponse<Q20>(2e-5);  // 100 roundings of one LSB (1e-6 N) at most
+  for (const double cutoff_hz : {60.0, 400.0}) {  // 400 Hz: 2 pi fc alone overflows Q11.20
+    INFO("corner " << cutoff_hz << " Hz");
+    CheckStepResponse<double>(cutoff_hz, 1e-12);
+    CheckStepResponse<float>(cutoff_hz, 2e-6);
+    CheckStepResponse<Q20>(cutoff_hz, 2e-5);  // 100 roundings of one LSB (1e-6 N) at most
+  }
+}
+
+TEST_CASE("cuff force filter: a reset, a new period, a bad period or a non-finite sample",
+          "[unit][control][filters]") {
+  CuffForceFilter<double> filter;
+  filter.Configure(60);
+  (void)filter.Update(Force<double>(0, 0, 0), kDt);
+  (void)filter.Update(Force<double>(1, 1, 1), kDt);
+  // After a reset the first sample passes unchanged again.
+  filter.Reset();
+  CHECK(filter.Update(Force<double>(3, -1, 2), kDt)[0] == 3.0);
+  // A new period: the lag is the continuous one sampled at that period.
+  const double slow_dt = 4e-3;
+  for (int k = 1; k <= 10; ++k) {
+    const double y = filter.Update(Force<double>(4, -1, 2), slow_dt)[0];
+    CHECK(y == Approx(3.0 + StepResponse(60, k, slow_dt)).margin(1e-12));
+  }
+  // A period that is not positive passes the sample and starts again from it.
+  CHECK(filter.Update(Force<double>(7, 0, 0), 0.0)[0] == 7.0);
+  CHECK(filter.Update(Force<double>(7, 0, 0), -kDt)[0] == 7.0);
+  // A NaN is returned as it is, and the next finite sample passes: no NaN is held.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CHECK(std::isnan(filter.Update(Force<double>(nan, 0, 0), kDt)[0]));
+  CHECK(filter.Update(Force<double>(5, 5, 5), kDt)[0] == 5.0);
+  CHECK(filter.Update(Force<double>(6, 5, 5), kDt)[0] == Approx(5.0 + StepResponse(60, 1)));
+  const float inf = std::numeric_limits<float>::infinity();
+  CuffForceFilter<float> single;
+  single.Configure(60.0F);
+  (void)single.Update(Force<float>(1, 1, 1), 1e-3F);
+  CHECK(std::isinf(single.Update(Force<float>(1, inf, 1), 1e-3F)[1]));
+  CHECK(single.Update(Force<float>(2, 2, 2), 1e-3F)[1] == 2.0F);
 }
 
 TEST_CASE("cuff force filter: white noise keeps alpha / (2 - alpha) of its variance",
           "[unit][control][filters]") {
   // y+ = (1 - a) y + a x with white x of variance s^2: var y = a^2 s^2 / (1 - (1 - a)^2).
   for (const double cutoff_hz : {40.0, 60.0, 120.0}) {
-    CuffForceFilter<double> filter;
-    filter.Configure(cutoff_hz);
-    std::mt19937 rng(31);
-    std::normal_distribution<double> noise(0.0, 0.02);
-    double squares = 0;
-    const int samples = 400000;
-    (void)filter.Update(Force<double>(0, 0, 0), kDt);
-    for (int k = 0; k < samples; ++k) {
-      const auto y = filter.Update(Force<double>(noise(rng), noise(rng), noise(rng)), kDt);
-      squares += y.squaredNorm();
-    }
+    INFO("corner " << cutoff_hz << " Hz");
     const double alpha = 1.0 - std::exp(-2.0 * kPi * cutoff_hz * kDt);
     const double expected = alpha / (2.0 - alpha) * 3.0 * 0.02 * 0.02;
-    INFO("corner " << cutoff_hz << " Hz");
-    CHECK(squares / samples == Approx(expected).epsilon(0.02));
+    CHECK(FilteredNoisePower<double>(cutoff_hz) == Approx(expected).epsilon(0.02));
+    CHECK(FilteredNoisePower<float>(cutoff_hz) == Approx(expected).epsilon(0.02));
+    CHECK(FilteredNoisePower<Q20>(cutoff_hz) == Approx(expected).epsilon(0.02));
   }
 }
 
@@ -113,6 +156,8 @@ TEST_CASE("cuff force filter: the feed-forward's error is the filtered force's, 
     CHECK((fr.error - step).norm() < 1e-12);
     CHECK((ff.error - StepResponse(60, k) * step).norm() < 1e-12 * step.norm());
   }
-  filtered_params.force_cutoff_hz = -1;
-  CHECK(filtered.Configure(chain, filtered_params) == exo::Status::kInvalidArgument);
+  for (const double refused : {-1.0, 401.0}) {
+    filtered_params.force_cutoff_hz = refused;
+    CHECK(filtered.Configure(chain, filtered_params) == exo::Status::kInvalidArgument);
+  }
 }

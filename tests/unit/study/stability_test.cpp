@@ -229,8 +229,11 @@ TEST_CASE("each controller's linear part is the firmware controller's small-sign
     exo::control::ControllerParams<double, 5> params;
     params.feedforward.inertia_factor = c.inertia_factor;
     params.sliding.wearable_inertia_factor = c.inertia_factor;
-    params.feedforward.force_cutoff_hz = c.force_cutoff_hz;  // the wearable law sets its own:
-    params.sliding.wearable_force_cutoff_hz = c.force_cutoff_hz;
+    // The wearable law sets its own corner and ignores the shared one, the others the reverse:
+    // each gets the other's set to a different corner, so that a swap in the analysis shows.
+    const bool wearable = c.kind == exo::control::ControllerKind::kAfitsmc;
+    params.feedforward.force_cutoff_hz = wearable ? 150.0 : c.force_cutoff_hz;
+    params.sliding.wearable_force_cutoff_hz = wearable ? c.force_cutoff_hz : 150.0;
     // The linearisation leaves the Coulomb compensation out with the plant's Coulomb friction
     // (its tanh reads as 4 N m s/rad of negative damping about q' = 0): the firmware's is set to
     // zero here so that the rest of the law is compared.

@@ -180,8 +180,10 @@ class ModelFeedforward {
  public:
   static bool Valid(const FeedforwardParams<Scalar, N>& p) {
     return p.inertia_factor >= Scalar(0) && p.acceleration_cutoff_hz > Scalar(0) &&
-           p.force_cutoff_hz >= Scalar(0) && p.coulomb_width_rad_s > Scalar(0) &&
-           (p.torque_limit_nm.array() > Scalar(0)).all() && PortTank<Scalar, N>::Valid(p.port);
+           p.acceleration_cutoff_hz <= Scalar(kMaxFilterCutoffHz) &&
+           p.force_cutoff_hz >= Scalar(0) && p.force_cutoff_hz <= Scalar(kMaxFilterCutoffHz) &&
+           p.coulomb_width_rad_s > Scalar(0) && (p.torque_limit_nm.array() > Scalar(0)).all() &&
+           PortTank<Scalar, N>::Valid(p.port);
   }
 
   // Refused parameters leave the previous configuration.

@@ -11,10 +11,15 @@
 
 namespace exo::control {
 
-// alpha of a first-order lag with corner `cutoff_hz` sampled every `dt_s`.
+// The highest corner a filter accepts [Hz]: below the 1 kHz loop's Nyquist frequency, and
+// fc dt stays far inside Q11.20's range.
+inline constexpr double kMaxFilterCutoffHz = 400;
+
+// alpha of a first-order lag with corner `cutoff_hz` sampled every `dt_s`. fc dt first: at most
+// 0.4 for a valid corner at 1 kHz, where 2 pi fc alone passes Q11.20's 2 048 above 326 Hz.
 template <typename Scalar>
 Scalar FirstOrderLagAlpha(Scalar cutoff_hz, Scalar dt_s) {
-  return Scalar(1) - Exp(-Scalar(2) * Scalar(3.14159265358979) * cutoff_hz * dt_s);
+  return Scalar(1) - Exp(-(cutoff_hz * dt_s) * Scalar(2 * 3.14159265358979));
 }
 
 // q''^ = first-order low-pass of the velocity difference (q'[k] - q'[k-1]) / dt. The first call
@@ -58,7 +63,9 @@ class AccelerationEstimator {
 };
 
 // The cuff force [N, sensor frame] through a first-order low-pass. The first sample after a reset
-// passes unchanged: the filter starts where the force is, not at zero.
+// passes unchanged: the filter starts where the force is, not at zero. A non-finite sample is
+// returned as it is (the caller refuses it) and the filter starts again at the next finite one,
+// so one bad sample cannot hold the output at NaN.
 template <typename Scalar>
 class CuffForceFilter {
  public:
@@ -74,9 +81,9 @@ class CuffForceFilter {
   // evaluation its fixed-point exponential cost the Cortex-M3 about 3 900 instructions a step with
   // the filter off (the inliner's budget went to it instead of the kinematics).
   [[gnu::noinline]] const Vector3& Update(const Vector3& force_n, Scalar dt_s) {
-    if (!primed_ || !(dt_s > Scalar(0))) {
+    if (!primed_ || !(dt_s > Scalar(0)) || !AllFinite3(force_n)) {
       filtered_n_ = force_n;
-      primed_ = true;
+      primed_ = AllFinite3(force_n);
       return filtered_n_;
     }
     if (!(dt_s == step_dt_s_)) {
@@ -90,6 +97,10 @@ class CuffForceFilter {
   }
 
  private:
+  static bool AllFinite3(const Vector3& v) {
+    return IsFinite(v[0]) && IsFinite(v[1]) && IsFinite(v[2]);
+  }
+
   Scalar cutoff_hz_{0};
   Scalar step_dt_s_{0};  // the period alpha_ is for [s]
   Scalar alpha_{0};
