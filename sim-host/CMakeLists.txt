@@ -29,7 +29,8 @@ target_link_libraries(exo_closed_loop PUBLIC exo_host_flags exo_app exo_app_inst
 # comparisons, transparency and the stability analysis.
 add_library(exo_study STATIC study/report.cpp study/tuner.cpp study/paper.cpp study/endurance.cpp
                              study/sweep.cpp study/sweep_merge.cpp study/compare.cpp
-                             study/transparency.cpp study/stability.cpp study/stability_sweep.cpp)
+                             study/transparency.cpp study/feel.cpp study/stability.cpp
+                             study/stability_sweep.cpp)
 # The stability analysis works on dynamic matrices (a closed loop of up to a few hundred states,
 # Eigen's EigenSolver): its two files take the host flavour of Eigen (toolchain/exo_targets.cmake,
 # exo_eigen_host) instead of the firmware's EIGEN_NO_MALLOC that the firmware layers pass on.

@@ -188,4 +188,6 @@ if(NOT EXO_SANITIZE)
   set_source_files_properties(unit/study/stability_test.cpp PROPERTIES
     COMPILE_OPTIONS "-UEIGEN_NO_MALLOC;-DEIGEN_RUNTIME_NO_MALLOC")
   exo_add_unit_test(compare_test SOURCES unit/study/compare_test.cpp LIBRARIES exo_study)
+  exo_add_unit_test(feel_test SOURCES unit/study/feel_test.cpp LIBRARIES exo_study)
+  target_compile_definitions(feel_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 endif()

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "closed_loop.hpp"
+#include "feel.hpp"
 #include "parallel.hpp"
 #include "report.hpp"
 #include "tuner.hpp"
@@ -258,6 +259,10 @@ int RunPaperStudy(const PaperOptions& options) {
     }
     md << " |\n";
   }
+  // 4. What each controller feels like at each scenario's pose (feel.hpp).
+  md << "\n"
+     << RunPaperFeel({scenarios["s1"], scenarios["s2"], scenarios["s3"]}, options.out_dir,
+                     options.threads, options.plots);
   std::ofstream(options.out_dir + "/results.md") << md.str();
   std::printf("paper: wrote %s/results.md and %zu runs under %s/runs\n", options.out_dir.c_str(),
               jobs.size(), options.out_dir.c_str());

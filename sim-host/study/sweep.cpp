@@ -16,6 +16,7 @@
 #include <set>
 
 #include "exo/boards/toml_reader.hpp"
+#include "feel.hpp"
 #include "parallel.hpp"
 #include "stability.hpp"
 
@@ -257,7 +258,9 @@ Sweep LoadSweep(const std::string& path) {
   }
   r.OnlyKeys(root, {"sweep", "parameters"}, "");
   const toml::table& s = r.Table(r.Required(root, "sweep", ""), "sweep");
-  r.OnlyKeys(s, {"name", "description", "scenarios", "controllers", "count", "seed", "duration_s"},
+  r.OnlyKeys(s,
+             {"name", "description", "scenarios", "controllers", "count", "seed", "duration_s",
+              "apparent_mass"},
              "sweep.");
   Sweep sweep;
   sweep.file = path;
@@ -313,6 +316,10 @@ Sweep LoadSweep(const std::string& path) {
   if (const toml::node* n = s.get("duration_s")) {
     sweep.duration_s = r.Positive(*n, "sweep.duration_s");
     if (sweep.duration_s > 86400) r.Fail(n->source(), "'sweep.duration_s' must be at most a day");
+  }
+  if (const toml::node* n = s.get("apparent_mass")) {
+    if (!n->is_boolean()) r.Fail(n->source(), "'sweep.apparent_mass' must be true or false");
+    sweep.apparent_mass = n->value<bool>().value_or(false);
   }
   if (const toml::node* p = root.get("parameters")) {
     const toml::table& parameters = r.Table(*p, "parameters");
@@ -384,7 +391,8 @@ CaseRun RunCase(const Scenario& scenario, ControllerKind controller,
   return run;
 }
 
-std::string CaseJson(const Sweep& sweep, const SweepCase& c, const std::vector<CaseRun>& runs) {
+std::string CaseJson(const Sweep& sweep, const SweepCase& c, const std::vector<CaseRun>& runs,
+                     const std::string& unpowered_mass_json) {
   std::string line = "{\"case\": " + std::to_string(c.index) + ", \"scenario\": " +
                      Quoted(sweep.scenarios[static_cast<std::size_t>(c.base)].name) +
                      ", \"noise_seed\": " + std::to_string(c.scenario.seed) + ", \"parameters\": {";
@@ -424,9 +432,12 @@ std::string CaseJson(const Sweep& sweep, const SweepCase& c, const std::vector<C
       line += ", \"trip\": null, \"limits\": \"device\"";
     }
     if (!r.stability_json.empty()) line += ", \"stability\": " + r.stability_json;
+    if (!r.apparent_mass_json.empty()) line += ", \"apparent_mass\": " + r.apparent_mass_json;
     line += "}";
   }
-  line += "]}";
+  line += "]";
+  if (!unpowered_mass_json.empty()) line += ", \"unpowered_apparent_mass\": " + unpowered_mass_json;
+  line += "}";
   return line;
 }
 
@@ -471,8 +482,16 @@ std::string RunShard(const ShardOptions& options) {
     for (const ControllerKind kind : sweep.controllers) {
       runs.push_back(RunCase(c.scenario, kind));
       runs.back().stability_json = StabilityJson(AnalyseStability(c.scenario, kind), false);
+      if (sweep.apparent_mass) {
+        runs.back().apparent_mass_json = ApparentMassJson(
+            MeasureApparentMass(c.scenario, ParseSubject(control::ControllerName(kind))));
+      }
     }
-    lines[k] = CaseJson(sweep, c, runs);
+    const std::string unpowered =
+        sweep.apparent_mass
+            ? ApparentMassJson(MeasureApparentMass(c.scenario, ParseSubject("unpowered")))
+            : std::string();
+    lines[k] = CaseJson(sweep, c, runs, unpowered);
     const std::lock_guard<std::mutex> lock(progress_mutex);
     ++done;
     if (done % (indices.size() / 10 + 1) == 0 || done == indices.size()) {

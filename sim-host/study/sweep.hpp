@@ -49,6 +49,9 @@ struct Sweep {
   std::uint64_t seed = 0;
   double duration_s = 0;  // > 0: every case lasts this long instead of its scenario
   std::vector<SweepParameter> parameters;  // in SweepParameterNames() order
+  // `apparent_mass = true`: each case's apparent mass at its start pose, every controller and the
+  // unpowered device (feel.hpp's cheap multisine), in its shard line and the summary.
+  bool apparent_mass = false;
 };
 
 // Throws SweepError("FILE:LINE: message"); scenario paths are relative to the sweep file.
@@ -77,14 +80,17 @@ struct CaseRun {
   // The closed loop linearised at the case's start pose (stability.hpp), as its JSON object; a
   // shard's runs have it, the tuner's do not.
   std::string stability_json;
+  // With the sweep's apparent_mass: feel.hpp's ApparentMassJson at the case's start pose.
+  std::string apparent_mass_json;
 };
 
 CaseRun RunCase(const Scenario& scenario, control::ControllerKind controller,
                 const control::ControllerParams<double, 5>& params = {});
 
-// The case's JSON line (no newline): its index, base scenario, parameters and every run.
+// The case's JSON line (no newline): its index, base scenario, parameters and every run; the
+// unpowered device's apparent mass if given (a sweep with apparent_mass).
 std::string CaseJson(const Sweep& sweep, const SweepCase& sweep_case,
-                     const std::vector<CaseRun>& runs);
+                     const std::vector<CaseRun>& runs, const std::string& unpowered_mass_json = {});
 
 struct ShardOptions {
   std::string sweep_path;

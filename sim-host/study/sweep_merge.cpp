@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "feel.hpp"
 #include "stability.hpp"
 #include "sweep.hpp"
 
@@ -489,6 +490,7 @@ void MergeShards(const MergeOptions& options) {
   for (const CaseRecord& c : cases) lines.push_back(c.line);
   AppendStabilitySection(options.out_dir + "/summary.md", options.out_dir, first.sweep, lines,
                          options.plots);
+  AppendApparentMassSection(options.out_dir + "/summary.md", lines);
 }
 
 SweepObjective ParseSweepObjective(const std::string& text) {

@@ -209,6 +209,7 @@ Record RunFirmware(const Scenario& base, const TransparencySubject& subject,
   s.faults = plant::FaultPlan{};
   RunOptions run;
   run.controller = subject.controller;
+  run.params = subject.params;
   run.device = options.device;
   run.end_at_fault = true;
   const RunResult result = RunInProcess(s, run);

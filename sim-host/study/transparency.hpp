@@ -85,8 +85,9 @@ Eigen::Matrix3d CartesianMass(const plant::PlantParams<5>& plant,
 struct TransparencySubject {
   enum class Kind : std::uint8_t { kFirmware, kUnpowered, kHostGravity } kind = Kind::kFirmware;
   control::ControllerKind controller = control::ControllerKind::kAfitsmc;
-  double extra_mass_kg = 0;  // kHostGravity only
-  std::string name;          // as reported
+  double extra_mass_kg = 0;                       // kHostGravity only
+  std::string name;                               // as reported
+  control::ControllerParams<double, 5> params{};  // kFirmware only: the controller's gains
 };
 // "unpowered", "host-gravity" or a firmware controller name; throws std::invalid_argument.
 TransparencySubject ParseSubject(const std::string& name);

@@ -1,0 +1,154 @@
+// SPDX-License-Identifier: MIT
+// The apparent mass where a user compares controllers (feel.hpp): the cheap excitation of
+// `exo-study paper` and `exo-study sweep` agrees with the full transparency benchmark on s1's pose
+// for afitsmc and the unpowered device; a sweep file's apparent_mass key parses and is refused
+// when malformed; a two-case sweep writes the figure in its shard lines and the merge summarises
+// it.
+#include "feel.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sweep.hpp"
+
+namespace fs = std::filesystem;
+using exo::study::ApparentMass;
+using exo::study::SweepError;
+
+namespace {
+
+struct Scratch {
+  fs::path dir;
+  Scratch() {
+    dir = fs::temp_directory_path() /
+          ("exo-feel-test-" + std::to_string(reinterpret_cast<std::uintptr_t>(this)));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~Scratch() { fs::remove_all(dir); }
+  std::string Write(const std::string& name, const std::string& text) const {
+    const fs::path path = dir / name;
+    std::ofstream(path) << text;
+    return path.string();
+  }
+};
+
+std::string Head(const std::string& more, const std::string& count = "2") {
+  return std::string("[sweep]\nname = \"t\"\nscenarios = [\"") + EXO_SCENARIO_DIR +
+         "/s1.toml\", \"" + EXO_SCENARIO_DIR +
+         "/s2.toml\"]\ncontrollers = [\"gravity\"]\ncount = " + count +
+         "\nseed = 5\nduration_s = 0.05\n" + more;
+}
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The full benchmark's figures: its multisine (3 periods after 2 s) at its first amplitude; the
+// linearity check and the breakaway do not enter the fitted mass or |Z| at 1 Hz.
+ApparentMass Full(const exo::study::Scenario& s, const std::string& subject) {
+  exo::study::TransparencyOptions o;
+  o.check_linearity = false;
+  o.breakaway = false;
+  return exo::study::MeasureApparentMass(s, exo::study::ParseSubject(subject), o);
+}
+
+// Tolerance: 5 % of the full figure, per axis, for the mass at 1 Hz and the fitted mass. The cheap
+// record is the full one's first period; what differs is the averaging over the other two, which
+// afitsmc's adaptation and the friction make matter (docs/results.md has the numbers).
+void CheckCheapAgainstFull(const char* subject) {
+  const exo::study::Scenario s1 =
+      exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
+  const ApparentMass full = Full(s1, subject);
+  const ApparentMass cheap = exo::study::MeasureApparentMass(s1, exo::study::ParseSubject(subject));
+  REQUIRE_FALSE(full.faulted);
+  REQUIRE_FALSE(cheap.faulted);
+  for (int a = 0; a < 3; ++a) {
+    std::printf("feel %s axis %d: at 1 Hz full %.4g cheap %.4g kg; fitted full %.4g cheap %.4g kg\n",
+                subject, a, full.at_1hz_kg[a], cheap.at_1hz_kg[a], full.fitted_kg[a],
+                cheap.fitted_kg[a]);
+    INFO(subject << " axis " << a);
+    CHECK(cheap.at_1hz_kg[a] == Approx(full.at_1hz_kg[a]).epsilon(0.05));
+    CHECK(cheap.fitted_kg[a] == Approx(full.fitted_kg[a]).epsilon(0.05));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("feel: the cheap apparent mass of afitsmc agrees with the full benchmark on s1",
+          "[unit][study]") {
+  CheckCheapAgainstFull("afitsmc");
+}
+
+TEST_CASE("feel: the cheap apparent mass of the unpowered device agrees with the full one on s1",
+          "[unit][study]") {
+  CheckCheapAgainstFull("unpowered");
+}
+
+TEST_CASE("feel: a sweep file's apparent_mass key", "[unit][study]") {
+  Scratch scratch;
+  CHECK_FALSE(exo::study::LoadSweep(scratch.Write("off.toml", Head(""))).apparent_mass);
+  CHECK(exo::study::LoadSweep(scratch.Write("on.toml", Head("apparent_mass = true\n")))
+            .apparent_mass);
+  CHECK_FALSE(exo::study::LoadSweep(scratch.Write("no.toml", Head("apparent_mass = false\n")))
+                  .apparent_mass);
+  for (const char* bad : {"apparent_mass = 1\n", "apparent_mass = \"true\"\n",
+                          "apparent_mass = [true]\n"}) {
+    const std::string file = scratch.Write("bad.toml", Head(bad));
+    INFO(bad);
+    CHECK_THROWS_WITH(exo::study::LoadSweep(file),
+                      file + ":8: 'sweep.apparent_mass' must be true or false");
+  }
+}
+
+TEST_CASE("feel: a two-case sweep writes the apparent mass and the merge summarises it",
+          "[unit][study]") {
+  Scratch scratch;
+  const std::string sweep = scratch.Write("s.toml", Head("apparent_mass = true\n"));
+  const std::string out = (scratch.dir / "out").string();
+  const std::string shard = exo::study::RunShard({sweep, out, 0, 1, 1});
+  std::ifstream in(shard);
+  std::string line;
+  std::getline(in, line);  // the header
+  int cases = 0;
+  for (; std::getline(in, line); ++cases) {
+    // The controller's figure in its run, then the unpowered device's after the runs.
+    std::size_t at = 0;
+    for (const char* key : {"\"apparent_mass\": {\"fitted_kg\": [",
+                            "\"unpowered_apparent_mass\": {\"fitted_kg\": ["}) {
+      at = line.find(key, at);
+      INFO(line);
+      REQUIRE(at != std::string::npos);
+      const std::size_t mass = line.find("\"at_1hz_kg\": [", at);
+      REQUIRE(mass != std::string::npos);
+      double x = 0, y = 0, z = 0;
+      REQUIRE(std::sscanf(line.c_str() + mass + 14, "%lf, %lf, %lf", &x, &y, &z) == 3);
+      CHECK(x > 0);
+      CHECK(y > 0);
+      CHECK(z > 0);
+    }
+  }
+  CHECK(cases == 2);
+  exo::study::MergeShards({out, {shard}, false});
+  const std::string summary = Read(out + "/summary.md");
+  CHECK(summary.find("## Apparent mass at the cuff") != std::string::npos);
+  CHECK(summary.find("| gravity | 2 of 2 | ") != std::string::npos);
+  CHECK(summary.find("| unpowered | 2 of 2 | ") != std::string::npos);
+
+  // Without the key: no figure in the lines, no section.
+  const std::string plain = scratch.Write("p.toml", Head(""));
+  const std::string plain_out = (scratch.dir / "plain").string();
+  const std::string plain_shard = exo::study::RunShard({plain, plain_out, 0, 1, 1});
+  CHECK(Read(plain_shard).find("apparent_mass") == std::string::npos);
+  exo::study::MergeShards({plain_out, {plain_shard}, false});
+  CHECK(Read(plain_out + "/summary.md").find("Apparent mass") == std::string::npos);
+}
