@@ -7,7 +7,10 @@
 //       two runs' metrics.json (ise, ce, max_command_nm) and frames.candump side by side; exit 1
 //       if a metric differs by more than the tolerance or a frame differs
 //   exo-study paper --out DIR [--scenarios DIR] [--budget N] [--threads N] [--no-plots]
-//       every controller on s1-s3 with default and tuned gains; DIR/results.md
+//       [--feel-only]
+//       every controller on s1-s3 with default and tuned gains; DIR/results.md, and the apparent
+//       mass at s1-s3's poses (DIR/apparent_mass.json, DIR/bode-s1.png ...; --feel-only: that
+//       alone)
 //   exo-study endurance --out DIR [--scenario FILE] [--threads N] [--csv-every N] [--no-plots]
 //       every controller on a long scenario with the device's limits; DIR/summary.md and plots
 //   exo-study sweep --sweep FILE --out DIR [--shard K/N] [--threads N]
@@ -320,6 +323,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 256));
   bool no_plots = false;
   paper->add_flag("--no-plots", no_plots, "Skip the PNG plots");
+  paper->add_flag("--feel-only", paper_options.feel_only,
+                  "Only the apparent mass at s1-s3's poses and its Bode figures (no tuning, runs)");
   exo::study::EnduranceOptions endurance_options;
   CLI::App* endurance = app.add_subcommand(
       "endurance", "Every controller on a long scenario with the device's limits, summary.md");

@@ -91,6 +91,7 @@ struct FeelJob {
   std::size_t scenario;
   TransparencySubject subject;
   TransparencyResult result;
+  std::string study_limits_after;  // the trip with the device's limits, if it tripped
 };
 
 // Every subject's Bode data of one scenario, and (with gnuplot) one figure: |Z| and phase of the
@@ -104,7 +105,8 @@ bool WriteScenarioBode(const std::string& dir, const std::string& scenario,
          << "phase_z [N s/m, deg]\n";
     for (std::size_t l = 0; l < r.axes[0].f_hz.size(); ++l) {
       data << r.axes[0].f_hz[l];
-      for (int a = 0; a < 3; ++a) data << ' ' << r.axes[a].magnitude[l] << ' ' << r.axes[a].phase_deg[l];
+      for (int a = 0; a < 3; ++a)
+        data << ' ' << r.axes[a].magnitude[l] << ' ' << r.axes[a].phase_deg[l];
       data << '\n';
     }
   }
@@ -114,18 +116,24 @@ bool WriteScenarioBode(const std::string& dir, const std::string& scenario,
     std::ofstream gp = OpenOut(script);
     gp << "set terminal pngcairo size 1800,900 noenhanced\nset output '" << dir << "/bode-"
        << scenario << ".png'\nset multiplot layout 2,3 title 'apparent impedance at the cuff, "
-       << scenario << "\\'s pose'\nset grid\nset logscale x\nset xlabel 'f [Hz]'\n"
-       << "set key left top font ',9'\n";
+       << scenario << " pose'\nset grid\nset logscale x\nset xlabel 'f [Hz]'\n"
+       << "set lmargin 10\nset rmargin 2\n";
     for (int row = 0; row < 2; ++row) {
       for (int a = 0; a < 3; ++a) {
         gp << (row == 0 ? "set logscale y\nset ylabel '|Z| [N s/m]'\n"
                         : "unset logscale y\nset ylabel 'phase [deg]'\nset yrange [-180:180]\n")
+           << (row == 0 && a == 0 ? "set key left top font ',8' opaque box\n" : "unset key\n")
            << "set title '" << (row == 0 ? "|Z| " : "phase ") << kAxes[a] << "'\nplot ";
+        bool first = true;
         for (std::size_t i = 0; i < jobs.size(); ++i) {
           const std::string& name = jobs[i]->subject.name;
-          gp << (i > 0 ? ", " : "") << "'" << dir << "/bode-" << scenario << "-" << name
+          // Its curve lies on afitsmc's wherever the layer does not act (docs/results.md).
+          if (name == "afitsmc-no-port-layer") continue;
+          gp << (first ? "" : ", ") << "'" << dir << "/bode-" << scenario << "-" << name
              << ".dat' using 1:" << 2 + 2 * a + row << " with linespoints pt 7 ps 0.5 lw "
-             << (name == "afitsmc" || name == "unpowered" ? 3 : 1) << " title '" << name << "'";
+             << (name == "afitsmc" || name == "unpowered" ? 3 : 1)
+             << (name == "unpowered" ? " lc rgb 'grey40' dt 2" : "") << " title '" << name << "'";
+          first = false;
         }
         gp << "\n";
       }
@@ -145,18 +153,28 @@ std::string RunPaperFeel(const std::vector<Scenario>& scenarios, const std::stri
   std::vector<FeelJob> jobs;
   for (std::size_t s = 0; s < scenarios.size(); ++s) {
     for (const auto kind : control::kAllControllers) {
-      jobs.push_back({s, ParseSubject(control::ControllerName(kind)), {}});
+      jobs.push_back({s, ParseSubject(control::ControllerName(kind)), {}, {}});
     }
     // What the passivity layer (FeedforwardParams::port, on in afitsmc's defaults) costs in felt
     // mass: the same law with it off.
     TransparencySubject off = ParseSubject("afitsmc");
     off.params.sliding.port.enabled = false;
     off.name = "afitsmc-no-port-layer";
-    jobs.push_back({s, off, {}});
-    jobs.push_back({s, ParseSubject("unpowered"), {}});
+    jobs.push_back({s, off, {}, {}});
+    jobs.push_back({s, ParseSubject("unpowered"), {}, {}});
   }
   Parallel(jobs.size(), threads, [&](std::size_t i) {
-    jobs[i].result = MeasureTransparency(scenarios[jobs[i].scenario], jobs[i].subject, options);
+    FeelJob& job = jobs[i];
+    job.result = MeasureTransparency(scenarios[job.scenario], job.subject, options);
+    if (job.result.faulted) {
+      // As the paper's runs: the paper's gains need the study's limits (StudyDevice()); the trip
+      // with the device's is kept in the name.
+      TransparencyOptions study = options;
+      study.device = StudyDevice();
+      const std::string trip = job.result.fault;
+      job.result = MeasureTransparency(scenarios[job.scenario], job.subject, study);
+      job.study_limits_after = trip;
+    }
   });
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -172,7 +190,7 @@ std::string RunPaperFeel(const std::vector<Scenario>& scenarios, const std::stri
                      {"seed", options.seed},
                      {"fit_band_hz", {options.fit_low_hz, options.fit_high_hz}},
                      {"at_1hz", "|Z(1 Hz)| / (2 pi 1 Hz), diagonal of the 3x3 Z"}};
-  j["limits"] = "device";
+  j["limits"] = "device; per entry, study after a trip";
   j["seconds"] = seconds;
   std::ostringstream md;
   md << "## What the wearer feels: apparent mass at each scenario's pose\n\n"
@@ -181,7 +199,9 @@ std::string RunPaperFeel(const std::vector<Scenario>& scenarios, const std::stri
      << options.amplitude_n << " N a line over " << options.f_low_hz << "-" << options.f_high_hz
      << " Hz, " << options.periods << " period of " << options.period_s << " s after "
      << options.settle_s
-     << " s, one amplitude, no breakaway; the device's limits, default gains. Fitted: the mass of "
+     << " s, one amplitude, no breakaway; default gains, the device's limits (a controller that "
+        "trips with them is measured again with the study's, as the paper's runs are). Fitted: the "
+        "mass of "
         "Z = m jw + b + k / (jw) over 0.5-5 Hz; at 1 Hz: |Z(1 Hz)| / w. % unpowered: the mass at "
         "1 Hz over the unpowered device's. afitsmc-no-port-layer: afitsmc with its passivity "
         "layer off. "
@@ -196,15 +216,22 @@ std::string RunPaperFeel(const std::vector<Scenario>& scenarios, const std::stri
       if (job.subject.kind == TransparencySubject::Kind::kUnpowered) unpowered = &job;
     }
     const ApparentMass reference = ApparentMassOf(unpowered->result);
-    md << "### " << name << "\n\n| controller | fitted x [kg] | fitted y | fitted z | at 1 Hz x [kg] "
+    md << "### " << name
+       << "\n\n| controller | fitted x [kg] | fitted y | fitted z | at 1 Hz x [kg] "
        << "| at 1 Hz y | at 1 Hz z | % unpowered x | % y | % z |\n"
        << "|---|---|---|---|---|---|---|---|---|---|\n";
     for (const FeelJob* job : of) {
       const ApparentMass m = ApparentMassOf(job->result);
       nlohmann::ordered_json entry = nlohmann::ordered_json::parse(ApparentMassJson(m));
       entry["seconds"] = m.seconds;
+      entry["limits"] = job->study_limits_after.empty() ? "device" : "study";
+      if (!job->study_limits_after.empty()) entry["device_trip"] = job->study_limits_after;
       j["scenarios"][name][job->subject.name] = entry;
-      md << "| " << job->subject.name << (m.faulted ? " (tripped: " + m.fault + ")" : "");
+      md << "| " << job->subject.name
+         << (job->study_limits_after.empty()
+                 ? std::string()
+                 : " (study limits; " + job->study_limits_after + " with the device's)")
+         << (m.faulted ? " (tripped: " + m.fault + ")" : "");
       for (int a = 0; a < 3; ++a) md << " | " << Short(m.fitted_kg[a]);
       for (int a = 0; a < 3; ++a) md << " | " << Short(m.at_1hz_kg[a]);
       for (int a = 0; a < 3; ++a) {

@@ -92,6 +92,12 @@ int RunPaperStudy(const PaperOptions& options) {
     scenarios[name] = LoadScenario(options.scenarios_dir + "/" + name + ".toml");
   }
   std::filesystem::create_directories(options.out_dir);
+  if (options.feel_only) {
+    std::ofstream(options.out_dir + "/results.md")
+        << RunPaperFeel({scenarios["s1"], scenarios["s2"], scenarios["s3"]}, options.out_dir,
+                        options.threads, options.plots);
+    return 0;
+  }
   std::mutex print;
 
   // 1. The same search, the same budget, on the tuning scenario only.

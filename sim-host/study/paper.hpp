@@ -13,6 +13,8 @@ struct PaperOptions {
   int tune_budget = 30;  // evaluations per controller
   int threads = 0;       // 0: one per hardware thread
   bool plots = true;
+  // Only the apparent mass at s1-s3's poses (feel.hpp): results.md holds that section alone.
+  bool feel_only = false;
 };
 
 // Returns the process exit status (0 ok, 1 a run failed).

@@ -73,9 +73,9 @@ void CheckCheapAgainstFull(const char* subject) {
   REQUIRE_FALSE(full.faulted);
   REQUIRE_FALSE(cheap.faulted);
   for (int a = 0; a < 3; ++a) {
-    std::printf("feel %s axis %d: at 1 Hz full %.4g cheap %.4g kg; fitted full %.4g cheap %.4g kg\n",
-                subject, a, full.at_1hz_kg[a], cheap.at_1hz_kg[a], full.fitted_kg[a],
-                cheap.fitted_kg[a]);
+    std::printf(
+        "feel %s axis %d: at 1 Hz full %.4g cheap %.4g kg; fitted full %.4g cheap %.4g kg\n",
+        subject, a, full.at_1hz_kg[a], cheap.at_1hz_kg[a], full.fitted_kg[a], cheap.fitted_kg[a]);
     INFO(subject << " axis " << a);
     CHECK(cheap.at_1hz_kg[a] == Approx(full.at_1hz_kg[a]).epsilon(0.05));
     CHECK(cheap.fitted_kg[a] == Approx(full.fitted_kg[a]).epsilon(0.05));
@@ -101,8 +101,8 @@ TEST_CASE("feel: a sweep file's apparent_mass key", "[unit][study]") {
             .apparent_mass);
   CHECK_FALSE(exo::study::LoadSweep(scratch.Write("no.toml", Head("apparent_mass = false\n")))
                   .apparent_mass);
-  for (const char* bad : {"apparent_mass = 1\n", "apparent_mass = \"true\"\n",
-                          "apparent_mass = [true]\n"}) {
+  for (const char* bad :
+       {"apparent_mass = 1\n", "apparent_mass = \"true\"\n", "apparent_mass = [true]\n"}) {
     const std::string file = scratch.Write("bad.toml", Head(bad));
     INFO(bad);
     CHECK_THROWS_WITH(exo::study::LoadSweep(file),
