@@ -24,6 +24,13 @@ target_link_libraries(exo_test_support PUBLIC exo_host_flags)
 target_link_options(exo_test_support INTERFACE
   LINKER:--wrap=malloc LINKER:--wrap=calloc LINKER:--wrap=realloc)
 
+# Catch2's single header, precompiled once and reused by every unit test: parsing it took about
+# 0.8 s of CPU in each of the hundred test files of each host build (docs/performance.md, "The test
+# run"). A test whose flags differ from these gets no PCH from GCC and parses the header itself.
+add_library(exo_test_pch OBJECT support/catch_pch.cpp)
+target_link_libraries(exo_test_pch PRIVATE Catch2::Catch2 exo_host_flags)
+target_precompile_headers(exo_test_pch PRIVATE <catch2/catch.hpp>)
+
 # exo_add_unit_test(NAME SOURCES ... [LIBRARIES ...] [LABELS ...]): a Catch2 executable whose
 # test cases ctest discovers one by one; label unit plus the given labels.
 # Every unit test executable: the sanitizer build builds this target alone (CMakePresets.json).
@@ -33,6 +40,7 @@ function(exo_add_unit_test name)
   add_executable(${name} ${ARG_SOURCES})
   add_dependencies(exo_unit_tests ${name})
   target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain exo_test_support ${ARG_LIBRARIES})
+  target_precompile_headers(${name} REUSE_FROM exo_test_pch)
   # Test cases tagged [long] (seconds to minutes of closed loop or integration) run in host-debug
   # only: under the sanitizers they take 10 s to 6 minutes each, and the code they run is covered
   # there by the shorter cases (CI's time budget, docs/performance.md).
@@ -88,6 +96,8 @@ target_include_directories(chain_structure_test PRIVATE unit/model)
 exo_add_unit_test(force_weighting_test SOURCES unit/model/force_weighting_test.cpp LIBRARIES exo_model exo_core)
 exo_add_bench(bench_model SOURCES bench/bench_model.cpp LIBRARIES exo_model ${EXO_KDL_LIBRARY})
 exo_add_unit_test(port_tank_test SOURCES unit/control/port_tank_test.cpp LIBRARIES exo_control)
+exo_add_unit_test(measurement_filters_test SOURCES unit/control/measurement_filters_test.cpp
+  LIBRARIES exo_control)
 exo_add_unit_test(controllers_test SOURCES unit/control/controllers_test.cpp
   LIBRARIES exo_control exo_control_instances exo_plant)
 exo_add_bench(bench_controllers SOURCES bench/bench_controllers.cpp LIBRARIES exo_control)
@@ -129,6 +139,7 @@ set_tests_properties(fault-vcan PROPERTIES LABELS "fault;hil" TIMEOUT 600 RESOUR
   PASS_REGULAR_EXPRESSION "fault-vcan: 7 passed, 0 failed")
 add_test(NAME hil-vcan COMMAND ${PROJECT_SOURCE_DIR}/scripts/hil ${CMAKE_BINARY_DIR})
 set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RESOURCE_LOCK vcan COST 4000
+  ENVIRONMENT "EXO_HIL_DURATION=2;EXO_HIL_REALTIME_S=2"
   PASS_REGULAR_EXPRESSION "hil: 6 passed, 0 failed")
 # Population sweeps (docs/results.md): the engines (one process, GNU parallel, a Slurm array on a
 # one-node cluster of scripts/slurm-up) give the same bytes; a killed shard is found and resumed.
@@ -172,8 +183,8 @@ add_test(NAME layering-check-fails-on-upward-include
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/layering_check_test ${PROJECT_SOURCE_DIR}/scripts/check-layering)
 set_tests_properties(layering layering-check-fails-on-upward-include PROPERTIES LABELS unit)
 
-# The host's analyses (stability, transparency, sweeps, comparisons): dynamic Eigen, and nothing
-# of them runs on the device. The sanitizer build leaves them out and so does not compile
+# The host's analyses (stability, transparency, the walls, sweeps, comparisons): dynamic Eigen,
+# and nothing of them runs on the device. The sanitizer build leaves them out and so does not compile
 # exo_study (CI's time budget, docs/performance.md); host-debug runs them with the standard
 # library's and Eigen's own checks (_GLIBCXX_ASSERTIONS, eigen_assert).
 if(NOT EXO_SANITIZE)
@@ -188,6 +199,8 @@ if(NOT EXO_SANITIZE)
   set_source_files_properties(unit/study/stability_test.cpp PROPERTIES
     COMPILE_OPTIONS "-UEIGEN_NO_MALLOC;-DEIGEN_RUNTIME_NO_MALLOC")
   exo_add_unit_test(compare_test SOURCES unit/study/compare_test.cpp LIBRARIES exo_study)
+  exo_add_unit_test(walls_test SOURCES unit/study/walls_test.cpp LIBRARIES exo_study)
+  target_compile_definitions(walls_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
   exo_add_unit_test(feel_test SOURCES unit/study/feel_test.cpp LIBRARIES exo_study)
   target_compile_definitions(feel_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
 endif()
