@@ -154,7 +154,8 @@ TransparencySubject ParseSubject(const std::string& name) {
 
 RunResult RunPush(const Scenario& base, control::ControllerKind controller,
                   const std::vector<ForceTerm>& terms, double duration_s,
-                  const app::DeviceDescription& device) {
+                  const app::DeviceDescription& device,
+                  const control::ControllerParams<double, 5>& params) {
   Scenario s = base;
   s.qd0.setZero();
   s.force = terms;
@@ -163,6 +164,7 @@ RunResult RunPush(const Scenario& base, control::ControllerKind controller,
   s.faults = plant::FaultPlan{};
   RunOptions run;
   run.controller = controller;
+  run.params = params;
   run.device = device;
   run.end_at_fault = true;
   return RunInProcess(s, run);
@@ -217,7 +219,8 @@ Record RunHost(const Scenario& scenario, const TransparencySubject& subject,
 Record RunFirmware(const Scenario& base, const TransparencySubject& subject,
                    const std::vector<ForceTerm>& terms, double duration_s,
                    const TransparencyOptions& options) {
-  const RunResult result = RunPush(base, subject.controller, terms, duration_s, options.device);
+  const RunResult result =
+      RunPush(base, subject.controller, terms, duration_s, options.device, subject.params);
   const plant::PlantParams<5> params = MakePlantParams(base);
   Record r;
   for (const Sample& sample : result.samples) {

@@ -85,8 +85,9 @@ Eigen::Matrix3d CartesianMass(const plant::PlantParams<5>& plant,
 struct TransparencySubject {
   enum class Kind : std::uint8_t { kFirmware, kUnpowered, kHostGravity } kind = Kind::kFirmware;
   control::ControllerKind controller = control::ControllerKind::kAfitsmc;
-  double extra_mass_kg = 0;  // kHostGravity only
-  std::string name;          // as reported
+  double extra_mass_kg = 0;                       // kHostGravity only
+  std::string name;                               // as reported
+  control::ControllerParams<double, 5> params{};  // kFirmware only: the controller's gains
 };
 // "unpowered", "host-gravity" or a firmware controller name; throws std::invalid_argument.
 TransparencySubject ParseSubject(const std::string& name);
@@ -96,7 +97,8 @@ TransparencySubject ParseSubject(const std::string& name);
 // (the transparency runs here, the walls in walls.hpp).
 RunResult RunPush(const Scenario& base, control::ControllerKind controller,
                   const std::vector<ForceTerm>& terms, double duration_s,
-                  const app::DeviceDescription& device);
+                  const app::DeviceDescription& device,
+                  const control::ControllerParams<double, 5>& params = {});
 
 struct TransparencyOptions {
   double f_low_hz = 0.2, f_high_hz = 20;
