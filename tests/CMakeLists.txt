@@ -26,7 +26,10 @@ target_link_options(exo_test_support INTERFACE
 
 # Catch2's single header, precompiled once and reused by every unit test: parsing it took about
 # 0.8 s of CPU in each of the hundred test files of each host build (docs/performance.md, "The test
-# run"). A test whose flags differ from these gets no PCH from GCC and parses the header itself.
+# run"). The PCH is forced in first (-include): a test's own first include no longer shows that
+# header compiles alone (firmware headers are compiled alone by every board's build). A test with
+# flags the PCH depends on (another -O, NDEBUG, CATCH_CONFIG_*) fails to build: CMake adds
+# -Winvalid-pch and the warnings are errors.
 add_library(exo_test_pch OBJECT support/catch_pch.cpp)
 target_link_libraries(exo_test_pch PRIVATE Catch2::Catch2 exo_host_flags)
 target_precompile_headers(exo_test_pch PRIVATE <catch2/catch.hpp>)
@@ -139,7 +142,7 @@ set_tests_properties(fault-vcan PROPERTIES LABELS "fault;hil" TIMEOUT 600 RESOUR
   PASS_REGULAR_EXPRESSION "fault-vcan: 7 passed, 0 failed")
 add_test(NAME hil-vcan COMMAND ${PROJECT_SOURCE_DIR}/scripts/hil ${CMAKE_BINARY_DIR})
 set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RESOURCE_LOCK vcan COST 4000
-  ENVIRONMENT "EXO_HIL_DURATION=2;EXO_HIL_REALTIME_S=2"
+  ENVIRONMENT "EXO_HIL_DURATION=3;EXO_HIL_REALTIME_S=3"
   PASS_REGULAR_EXPRESSION "hil: 6 passed, 0 failed")
 # Population sweeps (docs/results.md): the engines (one process, GNU parallel, a Slurm array on a
 # one-node cluster of scripts/slurm-up) give the same bytes; a killed shard is found and resumed.
