@@ -13,27 +13,16 @@
 #include <string>
 #include <vector>
 
+#include "scratch_dir.hpp"
+
 namespace fs = std::filesystem;
 using exo::study::LoadSweep;
 using exo::study::SweepError;
 
 namespace {
 
-// A scratch folder per test case, removed at its end.
-struct Scratch {
-  fs::path dir;
-  Scratch() {
-    dir = fs::temp_directory_path() /
-          ("exo-sweep-test-" + std::to_string(reinterpret_cast<std::uintptr_t>(this)));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Scratch() { fs::remove_all(dir); }
-  std::string Write(const std::string& name, const std::string& text) const {
-    const fs::path path = dir / name;
-    std::ofstream(path) << text;
-    return path.string();
-  }
+struct Scratch : exo::testing::Scratch {
+  Scratch() : exo::testing::Scratch("exo-sweep-test-") {}
 };
 
 std::string Head(const std::string& more = "", const std::string& count = "8") {
