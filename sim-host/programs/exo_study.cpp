@@ -22,9 +22,12 @@
 //       apparent mass, damping, stiffness, breakaway force per axis at the scenario's pose;
 //       DIR/transparency.json, DIR/transparency.md, DIR/bode.png (against unpowered and gravity)
 //   exo-study walls --scenario FILE --out DIR [--controller NAME]... [--joint J]...
-//       the stiffest virtual wall each controller renders on each joint (1-5) without a
-//       sustained oscillation, and whether the device's wall is stable; DIR/walls.json,
-//       DIR/walls.md (default: every controller, every joint); --verbose: every run on stderr
+//       [--device FILE] [--verbose]
+//       the stiffest virtual wall each controller renders on each joint (1-5) without an
+//       oscillation above 0.05 rad/s peak-to-peak on any joint, and whether the device's wall
+//       (its k from --device, default the compiled-in device) is stable; DIR/walls.json,
+//       DIR/walls.md (default: every controller, every joint); --verbose: every run on stderr;
+//       exit 1 if the device's wall oscillates for a shipped controller
 //   exo-study stability (--scenario FILE | --sweep FILE [--case I]) [--controller NAME]...
 //       [--inertia-factor K] --out DIR
 //       the closed loop linearised at the start pose: DIR/stability.json (every eigenvalue)
@@ -232,10 +235,12 @@ int Transparency(const exo::study::Scenario& scenario, const std::string& contro
 // The virtual walls: per controller and joint the bisection, a line each on stdout.
 int Walls(const exo::study::Scenario& scenario,
           const std::vector<exo::control::ControllerKind>& controllers,
-          const std::vector<int>& joints, const std::string& out, bool verbose) {
+          const std::vector<int>& joints, const std::string& out, bool verbose,
+          const std::string& device_path) {
   std::filesystem::create_directories(out);
   exo::study::WallOptions options;
   options.verbose = verbose;
+  if (!device_path.empty()) options.device = exo::boards::LoadDevice(device_path);
   std::vector<exo::study::WallResult> results;
   const auto start = std::chrono::steady_clock::now();
   for (const exo::control::ControllerKind kind : controllers) {
@@ -244,7 +249,7 @@ int Walls(const exo::study::Scenario& scenario,
       const exo::study::WallResult& r = results.back();
       std::printf(
           "walls: %s %s joint %d: k_max %s%.4g N m/rad (%d iterations, %.1f s); device k %.4g: "
-          "%s (p-p %.3g rad/s, ratio %.2f, depth %.3g rad, fault %s)\n",
+          "%s (p-p %.3g rad/s on joint %d, ratio %.2f, depth %.3g rad, fault %s)\n",
           scenario.name.c_str(), r.controller.c_str(), joint,
           r.search.stable_at_high ? ">= " : (r.search.stable_at_low ? "" : "< "),
           r.search.stable_at_low ? r.k_max_nm_rad : options.search.low, r.search.iterations,
@@ -253,7 +258,8 @@ int Walls(const exo::study::Scenario& scenario,
           r.at_device_k.figures.peak_to_peak_rad_s.empty()
               ? 0.0
               : r.at_device_k.figures.peak_to_peak_rad_s.back(),
-          r.at_device_k.figures.ratio, r.at_device_k.depth_rad, r.at_device_k.fault.c_str());
+          r.at_device_k.judged_joint + 1, r.at_device_k.figures.ratio, r.at_device_k.depth_rad,
+          r.at_device_k.fault.c_str());
       std::fflush(stdout);
     }
   }
@@ -263,9 +269,11 @@ int Walls(const exo::study::Scenario& scenario,
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   bool all_stable = true;
   for (const auto& r : results) all_stable = all_stable && r.stable_at_device_k;
-  std::printf("walls: wrote %s/walls.json, %s/walls.md (%.1f s)%s\n", out.c_str(), out.c_str(),
-              seconds, all_stable ? "" : "; the device's wall OSCILLATES somewhere");
-  return 0;
+  const int status = exo::study::WallsExitStatus(results);
+  std::printf("walls: wrote %s/walls.json, %s/walls.md (%.1f s)%s%s\n", out.c_str(), out.c_str(),
+              seconds, all_stable ? "" : "; the device's wall OSCILLATES somewhere",
+              status != 0 ? ", for a shipped controller" : "");
+  return status;
 }
 
 // One case: every controller's analysis, DIR/stability.json and a line each on stdout.
@@ -456,7 +464,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> wall_controllers;
   std::vector<int> wall_joints;
   CLI::App* walls = app.add_subcommand(
-      "walls", "The stiffest virtual wall each controller renders without a sustained oscillation");
+      "walls",
+      "The stiffest virtual wall each controller renders without an oscillation (exit 1 if the "
+      "device's wall oscillates for a shipped controller)");
   walls->add_option("--scenario", scenario, "Scenario file (TOML): its pose")->required();
   walls->add_option("--out", out, "Output directory")->required();
   walls->add_option("--controller", wall_controllers, "Controllers (repeatable; default: all)");
@@ -464,6 +474,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 5));
   bool walls_verbose = false;
   walls->add_flag("--verbose", walls_verbose, "Every run of the bisection on stderr");
+  std::string walls_device;
+  walls->add_option("--device", walls_device,
+                    "Device description (TOML; its walls' k, b, w and limits; default: the "
+                    "compiled-in device)");
   std::string stability_sweep, trips_path;
   std::vector<std::string> stability_controllers, stability_shards;
   long stability_case = -1;
@@ -548,7 +562,8 @@ int main(int argc, char** argv) {
                      std::end(exo::control::kAllControllers));
       }
       if (wall_joints.empty()) wall_joints = {1, 2, 3, 4, 5};
-      return Walls(exo::study::LoadScenario(scenario), kinds, wall_joints, out, walls_verbose);
+      return Walls(exo::study::LoadScenario(scenario), kinds, wall_joints, out, walls_verbose,
+                   walls_device);
     }
     if (transparency->parsed()) {
       transparency_options.check_linearity = !no_linearity;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -16,8 +17,14 @@ namespace exo::study {
 
 OscillationFigures DetectOscillation(const std::vector<double>& signal, double dt_s,
                                      const OscillationCriterion& criterion) {
+  // lround of a non-finite or out-of-range quotient is undefined: refuse it before.
+  const double per_window = criterion.window_s / dt_s;
+  if (!(std::isfinite(dt_s) && dt_s > 0 && std::isfinite(per_window) && per_window > 0 &&
+        per_window < 1e12)) {
+    throw std::invalid_argument("DetectOscillation: needs finite dt_s > 0 and window_s > 0");
+  }
   OscillationFigures out;
-  const auto n = static_cast<std::size_t>(std::max(1L, std::lround(criterion.window_s / dt_s)));
+  const auto n = static_cast<std::size_t>(std::max(1L, std::lround(per_window)));
   const std::size_t available = signal.size() / n;
   const std::size_t windows =
       std::min(available, static_cast<std::size_t>(std::max(criterion.windows, 1)));
@@ -42,6 +49,24 @@ OscillationFigures DetectOscillation(const std::vector<double>& signal, double d
   out.oscillating =
       !finite || (last_p2p > criterion.threshold_rad_s && out.ratio > criterion.decay_ratio);
   return out;
+}
+
+JointsOscillation DetectOscillationAnyJoint(const std::vector<std::vector<double>>& joints,
+                                            double dt_s, const OscillationCriterion& criterion) {
+  JointsOscillation worst;
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    const OscillationFigures f = DetectOscillation(joints[j], dt_s, criterion);
+    const double last = f.peak_to_peak_rad_s.empty() ? 0.0 : f.peak_to_peak_rad_s.back();
+    const double worst_last =
+        worst.figures.peak_to_peak_rad_s.empty() ? -1.0 : worst.figures.peak_to_peak_rad_s.back();
+    const bool worse = worst.joint < 0 || (f.oscillating && !worst.figures.oscillating) ||
+                       (f.oscillating == worst.figures.oscillating && last > worst_last);
+    if (worse) {
+      worst.figures = f;
+      worst.joint = static_cast<int>(j);
+    }
+  }
+  return worst;
 }
 
 BisectionResult BisectLog(const std::function<bool(double)>& stable, const LogBisection& search) {
@@ -151,18 +176,23 @@ WallRun RunWall(const Scenario& scenario, control::ControllerKind controller, in
   const Eigen::Vector3d per_nm =
       pushable ? Eigen::Vector3d(sign * direction / lever2) : Eigen::Vector3d::Zero();
   if (!pushable) {
-    // The hand cannot reach this joint (joint 5: the cuff sits on the pronation axis); it starts
-    // in the wall, as deep at every k (the wall's energy grows with k, as a push's would), and
-    // the wall alone brings it back.
+    // The hand cannot reach this joint (joint 5: the cuff sits on the pronation axis) and the
+    // plant has no joint torque of its own to push with: the joint starts in the wall, as deep at
+    // every k, and is released. The wall pushes it out, so this is a release transient, not a
+    // contact held against a push (its stored energy k d^2 / 2 grows with k; a fixed push's
+    // F^2 / 2k falls).
     s.q0[joint] = edge + sign * options.start_depth_rad;
   }
   const RunResult result =
       RunPush(s, controller, PushTerms(per_nm, options), options.duration_s, device);
   WallRun run;
   run.stiffness_nm_rad = stiffness_nm_rad;
-  std::vector<double> qd;
-  qd.reserve(result.samples.size());
-  const double dt = 1e-3;
+  run.released = !pushable;
+  // The loop's period, from the samples (every tick's: RunPush keeps them all).
+  const double dt =
+      result.samples.size() >= 2 ? result.samples[1].t_s - result.samples[0].t_s : 1e-3;
+  std::vector<std::vector<double>> qd(5);
+  for (auto& x : qd) x.reserve(result.samples.size());
   const double judged_from =
       options.duration_s - options.criterion.windows * options.criterion.window_s;
   double depth_sum = 0;
@@ -170,14 +200,19 @@ WallRun RunWall(const Scenario& scenario, control::ControllerKind controller, in
   for (const Sample& sample : result.samples) {
     const double depth = sign * (sample.q[joint] - edge);
     run.max_depth_rad = std::max(run.max_depth_rad, depth);
+    run.min_depth_rad = std::min(run.min_depth_rad, depth);
+    run.max_torque_nm = std::max(run.max_torque_nm, std::abs(sample.torque[joint]));
     if (sample.t_s > judged_from) {
       depth_sum += depth;
       ++depth_n;
     }
-    qd.push_back(sample.qd[joint]);
+    for (int i = 0; i < 5; ++i) qd[i].push_back(sample.qd[i]);
   }
   run.depth_rad = depth_n > 0 ? depth_sum / depth_n : 0;
-  run.figures = DetectOscillation(qd, dt, options.criterion);
+  // Every joint: the push loads the four held joints' walls at the same k as well.
+  const JointsOscillation judged = DetectOscillationAnyJoint(qd, dt, options.criterion);
+  run.figures = judged.figures;
+  run.judged_joint = judged.joint;
   run.tripped = result.fault_tick >= 0 || !result.finite;
   if (run.tripped) {
     run.fault = result.fault_tick >= 0 ? app::FaultCauseName(result.fault_cause) : "not finite";
@@ -187,7 +222,8 @@ WallRun RunWall(const Scenario& scenario, control::ControllerKind controller, in
   // The hard range reached by the pushed joint on the wall's side is a wall too soft for the
   // push, not an oscillation, while the push's static depth is at least half the way there (a
   // lightly damped contact overshoots up to twice its static depth); a stiffer wall that throws a
-  // joint to its hard range oscillates.
+  // joint to its hard range oscillates. The 50 ms pulse is left out of the depth: TooSoftBelow
+  // states the band it leaves.
   const double margin =
       sign > 0 ? static_cast<double>(options.device.limits.position_high_rad[joint]) - edge
                : edge - static_cast<double>(options.device.limits.position_low_rad[joint]);
@@ -204,9 +240,13 @@ WallResult MeasureWall(const Scenario& scenario, control::ControllerKind control
   const auto start = std::chrono::steady_clock::now();
   WallResult out;
   out.controller = control::ControllerName(controller);
+  out.kind = controller;
   out.joint = joint;
   double sign = 1;
   const Scenario s = AtEdge(scenario, joint, options.device.walls, &out.edge_rad, &sign);
+  out.margin_rad =
+      sign > 0 ? static_cast<double>(options.device.limits.position_high_rad[joint]) - out.edge_rad
+               : out.edge_rad - static_cast<double>(options.device.limits.position_low_rad[joint]);
   out.lever_m = JointDirection(s, joint).norm();
   std::vector<WallRun> runs;
   out.search = BisectLog(
@@ -217,8 +257,8 @@ WallResult MeasureWall(const Scenario& scenario, control::ControllerKind control
           std::fprintf(stderr, "walls:   %s joint %d k %.4g: %s, p-p", out.controller.c_str(),
                        joint + 1, k, r.oscillating ? "oscillating" : "stable");
           for (const double p : r.figures.peak_to_peak_rad_s) std::fprintf(stderr, " %.3g", p);
-          std::fprintf(stderr, " rad/s, ratio %.3g, depth %.3g rad, fault %s\n", r.figures.ratio,
-                       r.depth_rad, r.fault.c_str());
+          std::fprintf(stderr, " rad/s (joint %d), ratio %.3g, depth %.3g rad, fault %s\n",
+                       r.judged_joint + 1, r.figures.ratio, r.depth_rad, r.fault.c_str());
         }
         return !runs.back().oscillating;
       },
@@ -240,6 +280,72 @@ WallResult MeasureWall(const Scenario& scenario, control::ControllerKind control
   return out;
 }
 
+double TooSoftBelow(const WallResult& result, const WallOptions& options) {
+  return result.margin_rad > 0 ? 2 * options.push_nm / result.margin_rad : 0.0;
+}
+
+namespace {
+
+// Out of the wall by more than the margin to the hard range: it crossed the range.
+bool RanAway(const WallRun& run, double margin_rad) {
+  return run.oscillating && !run.tripped && run.min_depth_rad < -margin_rad;
+}
+
+[[gnu::format(printf, 1, 2)]] std::string Format(const char* format, ...) {
+  char text[160];
+  std::va_list args;
+  va_start(args, format);
+  std::vsnprintf(text, sizeof text, format, args);
+  va_end(args);
+  return text;
+}
+
+}  // namespace
+
+std::string WallCell(const WallResult& r, const WallOptions& o) {
+  const WallRun& d = r.at_device_k;
+  if (d.tripped && d.fault_s >= 0 && d.fault_s < o.push_start_s) {
+    return "trips before the push (" + d.fault + Format(", %.3g s)", d.fault_s);
+  }
+  if (r.without_wall.oscillating) {
+    // Not the wall's: the same experiment without any wall oscillates.
+    const auto& p = r.without_wall.figures.peak_to_peak_rad_s;
+    return Format("oscillates without a wall (%.3g rad/s p-p", p.empty() ? 0.0 : p.back()) +
+           Format(", joint %d)", r.without_wall.judged_joint + 1);
+  }
+  std::string cell;
+  if (!r.search.stable_at_low) {
+    cell = Format("< %.4g", o.search.low);
+  } else if (r.k_max_nm_rad <= TooSoftBelow(r, o)) {
+    cell = Format("too soft for the push (k <= %.3g)", TooSoftBelow(r, o));
+  } else {
+    cell = (r.search.stable_at_high ? ">= " : "") + Format("%.4g", r.k_max_nm_rad);
+  }
+  const double device_k = o.device.walls.stiffness_nm_rad;
+  if (!d.oscillating) {
+    cell += Format(" (stable at %.4g, ratio %.2f)", device_k, d.figures.ratio);
+  } else if (RanAway(d, r.margin_rad)) {
+    cell += Format(" (RUNAWAY across the range at %.4g)", device_k);
+  } else {
+    cell += Format(" (OSCILLATES at %.4g, joint %d)", device_k, d.judged_joint + 1);
+  }
+  if (d.released) cell += ", released";
+  return cell;
+}
+
+bool IsShipped(control::ControllerKind controller) {
+  using K = control::ControllerKind;
+  return controller == K::kAfitsmc || controller == K::kPassivity || controller == K::kAdmittance ||
+         controller == K::kGravity;
+}
+
+int WallsExitStatus(const std::vector<WallResult>& results) {
+  for (const WallResult& r : results) {
+    if (IsShipped(r.kind) && !r.stable_at_device_k) return 1;
+  }
+  return 0;
+}
+
 namespace {
 
 nlohmann::ordered_json RunJson(const WallRun& r) {
@@ -248,6 +354,8 @@ nlohmann::ordered_json RunJson(const WallRun& r) {
   j["oscillating"] = r.oscillating;
   j["peak_to_peak_rad_s"] = r.figures.peak_to_peak_rad_s;
   j["ratio_last_previous"] = r.figures.ratio;
+  j["judged_joint"] = r.judged_joint >= 0 ? nlohmann::ordered_json(r.judged_joint + 1)
+                                          : nlohmann::ordered_json(nullptr);
   j["fault"] = r.fault;
   j["fault_s"] =
       r.fault_s >= 0 ? nlohmann::ordered_json(r.fault_s) : nlohmann::ordered_json(nullptr);
@@ -255,6 +363,9 @@ nlohmann::ordered_json RunJson(const WallRun& r) {
                                         : nlohmann::ordered_json(nullptr);
   j["depth_rad"] = r.depth_rad;
   j["max_depth_rad"] = r.max_depth_rad;
+  j["min_depth_rad"] = r.min_depth_rad;
+  j["max_torque_nm"] = r.max_torque_nm;
+  j["released"] = r.released;
   return j;
 }
 
@@ -276,14 +387,20 @@ void WriteWallsJson(const std::string& path, const std::string& scenario,
   j["experiment"] = {{"push_nm", o.push_nm},   {"push_start_s", o.push_start_s},
                      {"pulse_nm", o.pulse_nm}, {"pulse_start_s", o.pulse_start_s},
                      {"pulse_s", o.pulse_s},   {"duration_s", o.duration_s}};
-  j["criterion"] = {{"signal", "the pushed joint's velocity (plant truth)"},
+  j["criterion"] = {{"signal",
+                     "every joint's velocity (plant truth), the worst joint reported: the push "
+                     "loads the pushed joint's wall and the four held joints' walls at the same k"},
                     {"window_s", o.criterion.window_s},
                     {"windows", o.criterion.windows},
                     {"threshold_rad_s", o.criterion.threshold_rad_s},
                     {"decay_ratio", o.criterion.decay_ratio},
                     {"rule",
                      "oscillating: last window's peak-to-peak > threshold and > decay_ratio x the "
-                     "window before it, or a trip on anything but the hard range"}};
+                     "window before it, or a trip on anything but the hard range"},
+                    {"joint_5",
+                     "the hand cannot push it: released from start_depth_rad inside its wall, a "
+                     "release transient, reported apart"},
+                    {"start_depth_rad", o.start_depth_rad}};
   j["search"] = {{"low_nm_rad", o.search.low},
                  {"high_nm_rad", o.search.high},
                  {"tolerance", o.search.tolerance},
@@ -294,7 +411,12 @@ void WriteWallsJson(const std::string& path, const std::string& scenario,
     x["joint"] = r.joint + 1;
     x["edge_rad"] = r.edge_rad;
     x["lever_m"] = r.lever_m;
+    x["margin_rad"] = r.margin_rad;
     x["k_max_nm_rad"] = r.k_max_nm_rad;
+    x["too_soft_for_the_push"] = r.k_max_nm_rad <= TooSoftBelow(r, o);
+    x["too_soft_below_nm_rad"] = TooSoftBelow(r, o);
+    x["oscillates_without_wall"] = r.without_wall.oscillating;
+    x["cell"] = WallCell(r, o);
     x["k_max_is_bracket_top"] = r.search.stable_at_high;
     x["unstable_at_bracket_bottom"] = !r.search.stable_at_low;
     x["stable_at_device_k"] = r.stable_at_device_k;
@@ -319,43 +441,29 @@ void WriteWallsTable(const std::string& path, const std::string& scenario,
     }
   }
   std::ofstream out = OpenOut(path);
-  char line[256];
+  char line[512];
   std::snprintf(line, sizeof line,
-                "Stiffest wall without a sustained oscillation, k_max [N m/rad], on %s; the "
-                "device's k = %.4g N m/rad (b = %.3g N m s/rad, w = %.3g rad). \"stable\"/"
-                "\"OSCILLATES\": the run at the device's k.\n\n",
-                scenario.c_str(), static_cast<double>(o.device.walls.stiffness_nm_rad),
+                "Stiffest wall without an oscillation above %.3g rad/s peak-to-peak on any joint, "
+                "k_max [N m/rad], on %s; the device's k = %.4g N m/rad (b = %.3g N m s/rad, w = "
+                "%.3g rad), and the run there (its last window's ratio to the one before). Every "
+                "run of joints 1-4 is a contact of the pushed joint and of the four others, held "
+                "in walls of +-%.3g rad at the same k. Joint 5 the hand cannot push: it is "
+                "released from %.3g rad inside its wall, a release transient, not a contact.\n\n",
+                o.criterion.threshold_rad_s, scenario.c_str(),
+                static_cast<double>(o.device.walls.stiffness_nm_rad),
                 static_cast<double>(o.device.walls.damping_nms_rad),
-                static_cast<double>(o.device.walls.damping_ramp_rad));
-  out << line << "| controller | joint 1 | joint 2 | joint 3 | joint 4 | joint 5 | device k |\n"
-      << "| --- | --- | --- | --- | --- | --- | --- |\n";
+                static_cast<double>(o.device.walls.damping_ramp_rad), o.pin_rad, o.start_depth_rad);
+  out << line << "| controller | joint 1 | joint 2 | joint 3 | joint 4 | joint 5 (released) |\n"
+      << "| --- | --- | --- | --- | --- | --- |\n";
   for (const std::string& c : controllers) {
     out << "| " << c;
     for (int joint = 0; joint < 5; ++joint) {
       const auto it = std::find_if(results.begin(), results.end(), [&](const WallResult& r) {
         return r.controller == c && r.joint == joint;
       });
-      if (it == results.end()) {
-        out << " | -";
-        continue;
-      }
-      if (it->at_device_k.tripped && it->at_device_k.fault_s >= 0 &&
-          it->at_device_k.fault_s < o.push_start_s) {
-        std::snprintf(line, sizeof line, " | trips before the push (%s, %.3g s)",
-                      it->at_device_k.fault.c_str(), it->at_device_k.fault_s);
-        out << line;
-        continue;
-      }
-      const char* prefix = it->search.stable_at_high ? ">= " : "";
-      if (!it->search.stable_at_low) prefix = "< ";
-      std::snprintf(line, sizeof line, " | %s%.4g (%s)", prefix,
-                    it->search.stable_at_low ? it->k_max_nm_rad : o.search.low,
-                    it->stable_at_device_k ? "stable" : "OSCILLATES");
-      out << line;
+      out << " | " << (it == results.end() ? std::string("-") : WallCell(*it, o));
     }
-    std::snprintf(line, sizeof line, " | %.4g |\n",
-                  static_cast<double>(o.device.walls.stiffness_nm_rad));
-    out << line;
+    out << " |\n";
   }
 }
 

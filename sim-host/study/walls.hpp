@@ -1,14 +1,16 @@
 // SPDX-License-Identifier: MIT
 // The virtual walls each controller renders (issue 32, point 4; docs/results.md "The virtual walls
 // each controller renders"): the stiffest wall k [N m/rad] (the wall's damping b and width w as
-// the device's, soft_limits.hpp) that the closed loop renders without a sustained oscillation,
-// found by bisection on a log scale, beside the device's own k.
+// the device's, soft_limits.hpp) that the closed loop renders without an oscillation above the
+// criterion's threshold, found by bisection on a log scale, beside the device's own k.
 //
-// The experiment: the scenario's pose at rest with one joint at its nearer soft edge; the hand
-// pushes that joint into the wall with a steady push and then a short pulse on top; from 1 s after
-// the pulse the joint's velocity is cut into windows, and the run oscillates when the last
-// window's peak-to-peak is above a threshold and not decaying against the one before, or when the
-// device trips on anything but the hard range (a wall too soft for the push).
+// The experiment: the scenario's pose at rest with one joint at its nearer soft edge and the
+// other four held in narrow walls of their own (the same k); the hand pushes that joint into the
+// wall with a steady push and then a short pulse on top; from 1 s after the pulse every joint's
+// velocity is cut into windows, and the run oscillates when some joint's last window's
+// peak-to-peak is above a threshold and not decaying against the one before, or when the device
+// trips on anything but the hard range (a wall too soft for the push). Joint 5 the hand cannot
+// push: it is released from inside its wall instead, a different experiment reported apart.
 #pragma once
 
 #include <cstdint>
@@ -26,8 +28,9 @@ struct OscillationCriterion {
   double window_s = 0.5;  // each window's length [s]
   int windows = 4;        // the windows at the end of the signal that are judged
   // Above this peak-to-peak in the last window a ringing is felt: 0.05 rad/s is a 1.6 mrad (0.5
-  // mm at a 0.3 m lever) oscillation at 5 Hz; the plant's truth at rest in the wall sits far
-  // below it, a sensor's noise on a joint velocity too (test) [rad/s].
+  // mm at a 0.3 m lever) oscillation at 5 Hz. It is a threshold on the plant's truth: the motor's
+  // velocity reply (MIT, 12 bits over +-50 rad/s, 0.0244 rad/s a step) toggling by +-2 steps is
+  // 0.098 rad/s peak-to-peak, above it (test). A limit cycle below it passes [rad/s].
   double threshold_rad_s = 0.05;
   // Not decaying: the last window keeps more than this share of the peak-to-peak of the window
   // before it. A ringing that loses 10 % or more per half second (a damping ratio of 0.0067 or
@@ -45,9 +48,19 @@ struct OscillationFigures {
 };
 
 // Judges the last `windows` windows of `signal`; a signal shorter than that is judged on what it
-// has (a single window cannot decay: its ratio is 1). A non-finite sample oscillates.
+// has (a single window cannot decay: its ratio is 1). A non-finite sample oscillates. Throws
+// std::invalid_argument unless dt_s and the window are finite and positive.
 OscillationFigures DetectOscillation(const std::vector<double>& signal, double dt_s,
                                      const OscillationCriterion& criterion);
+
+// Every joint's velocity judged, the worst reported: an oscillating joint before a quiet one,
+// then the larger last window's peak-to-peak. joints[j] is joint j's velocity every dt [rad/s].
+struct JointsOscillation {
+  OscillationFigures figures;  // the worst joint's
+  int joint = -1;              // 0-based; -1 with no joints
+};
+JointsOscillation DetectOscillationAnyJoint(const std::vector<std::vector<double>>& joints,
+                                            double dt_s, const OscillationCriterion& criterion);
 
 // The largest x in [low, high] with stable(x), by bisection on log x until high / low <= 1 +
 // tolerance, assuming stable(x) holds below some threshold and fails above it.
@@ -77,8 +90,9 @@ struct WallOptions {
   double duration_s = 4.5;  // the criterion's windows end here
   // The other joints' soft range during the run: their start +- pin_rad [rad].
   double pin_rad = 0.005;
-  // A joint the hand cannot push starts this deep in its wall, at rest: the wall's width w, where
-  // its damping is full [rad].
+  // A joint the hand cannot push (joint 5) starts this deep in its wall, at rest, and is released:
+  // the wall's width w, where its damping is full. Its wall holds k * 0.05 rad, which passes an
+  // AK60-6's 15 N m above k = 300 N m/rad, so its stiff runs are saturated releases [rad].
   double start_depth_rad = 0.05;
   OscillationCriterion criterion{};
   LogBisection search{};
@@ -89,13 +103,19 @@ struct WallOptions {
 // One run at one wall stiffness.
 struct WallRun {
   double stiffness_nm_rad = 0;
-  OscillationFigures figures;
+  OscillationFigures figures;  // the worst joint's (DetectOscillationAnyJoint)
+  int judged_joint = -1;       // that joint, 0-based
   bool tripped = false;
   std::string fault = "none";  // the cause of a trip
   int fault_joint = -1;
   double fault_s = -1;       // when it tripped [s]
   double depth_rad = 0;      // the pushed joint's mean depth in the wall over the judged windows
   double max_depth_rad = 0;  // its deepest point over the run
+  // Its farthest point outside the wall (negative depth) over the run [rad]: past the wall's
+  // margin to the hard range on the other side, a runaway across the range, not a ringing.
+  double min_depth_rad = 0;
+  double max_torque_nm = 0;  // the largest |torque| the pushed joint's actuator applied
+  bool released = false;     // the hand could not push: the joint was released inside its wall
   bool oscillating = false;  // figures.oscillating, or a trip on anything but the hard range
 };
 
@@ -104,10 +124,12 @@ WallRun RunWall(const Scenario& scenario, control::ControllerKind controller, in
 
 struct WallResult {
   std::string controller;
+  control::ControllerKind kind = control::ControllerKind::kAfitsmc;
   int joint = 0;            // 0-based
   double edge_rad = 0;      // the soft edge pushed into
+  double margin_rad = 0;    // from the edge to the hard range beyond it
   double lever_m = 0;       // |J_j| at the pose: the cuff's speed per joint speed [m/rad]
-  double k_max_nm_rad = 0;  // the stiffest wall without a sustained oscillation
+  double k_max_nm_rad = 0;  // the stiffest wall without an oscillation over the threshold
   BisectionResult search;
   WallRun at_device_k;  // the run at the device's k
   WallRun at_k_max;     // the run at k_max (its figures)
@@ -120,6 +142,21 @@ struct WallResult {
 
 WallResult MeasureWall(const Scenario& scenario, control::ControllerKind controller, int joint,
                        const WallOptions& options);
+
+// Below this k the push's static depth reaches half the way to the hard range, where the search
+// counts the hard range as a wall too soft for the push: 2 push / margin [N m/rad] (16 at the
+// device's 0.25 rad margin and a 2 N m push). The pulse doubles the push for 50 ms, so hard-range
+// trips between this and twice it may be the pulse's overshoot: they count as oscillations.
+double TooSoftBelow(const WallResult& result, const WallOptions& options);
+
+// One cell of walls.md: k_max with its qualifiers ("too soft for the push", "oscillates without
+// a wall", "runaway", "released"), and the run at the device's k with its last-window ratio.
+std::string WallCell(const WallResult& result, const WallOptions& options);
+
+// The controllers the device ships with (afitsmc, passivity, admittance, gravity).
+bool IsShipped(control::ControllerKind controller);
+// Exit status of `exo-study walls`: 1 if the device's wall oscillates for a shipped controller.
+int WallsExitStatus(const std::vector<WallResult>& results);
 
 void WriteWallsJson(const std::string& path, const std::string& scenario,
                     const std::vector<WallResult>& results, const WallOptions& options);

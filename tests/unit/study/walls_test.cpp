@@ -1,14 +1,16 @@
 // SPDX-License-Identifier: MIT
 // The virtual walls each controller renders (sim-host/study/walls.hpp, issue 32 point 4): the
-// oscillation detector on synthetic signals, the log bisection on a 1-DOF toy with a closed-form
-// threshold, and the closed loop: a wall far stiffer than the measured limit is detected as
-// oscillating, and the shipped controllers render the device's wall on every joint.
+// oscillation detector on synthetic signals and on every joint, the log bisection on a 1-DOF toy
+// with a closed-form threshold, the closed loop (a wall far stiffer than the measured limit is
+// detected as oscillating, and the shipped controllers render the device's wall on every joint),
+// and the table's cells and the exit status.
 #include "walls.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <stdexcept>
 #include <string>
 
 #include "exo/scenario/scenario.hpp"
@@ -75,19 +77,54 @@ TEST_CASE(
       criterion);
   CHECK(growing.peak_to_peak_rad_s.front() < criterion.threshold_rad_s);
   CHECK(growing.oscillating);
-  // A steady push: a slow creep with the velocity reply's quantisation noise (+-2 steps of 12 bits
-  // over +-8 rad/s, 0.0039 rad/s each): noise keeps its level window after window, so only the
-  // threshold clears it.
+  // A steady push on the plant's truth: a slow creep with a level residue of 0.02 rad/s
+  // peak-to-peak (what the shipped controllers' last windows hold at the device's k): it keeps its
+  // level window after window, so only the threshold clears it.
   std::mt19937_64 random(7);
+  std::uniform_real_distribution<double> residue(-0.01, 0.01);
+  const auto creep = exo::study::DetectOscillation(
+      Signal([&](double t) { return 0.002 * t + residue(random); }), kDt, criterion);
+  CHECK(creep.ratio > criterion.decay_ratio);
+  CHECK_FALSE(creep.oscillating);
+  // The criterion is for the plant's truth, not a motor's reply: the MIT velocity field (12 bits
+  // over +-50 rad/s, drivers' mit_motor.hpp: 0.0244 rad/s a step) toggling by +-2 steps on the
+  // same creep is 0.098 rad/s peak-to-peak, above the threshold.
+  const double lsb = 100.0 / 4095.0;
   std::uniform_int_distribution<int> steps(-2, 2);
-  const auto noisy = exo::study::DetectOscillation(
-      Signal([&](double t) { return 0.002 * t + steps(random) * 16.0 / 4095.0; }), kDt, criterion);
-  CHECK(noisy.ratio > criterion.decay_ratio);
-  CHECK_FALSE(noisy.oscillating);
+  const auto quantised = exo::study::DetectOscillation(
+      Signal([&](double t) { return 0.002 * t + steps(random) * lsb; }), kDt, criterion);
+  CHECK(quantised.peak_to_peak_rad_s.back() > criterion.threshold_rad_s);
+  CHECK(quantised.oscillating);
   // A non-finite signal (a run that diverged) oscillates.
   std::vector<double> diverged = Signal([](double) { return 0.0; });
   diverged.back() = std::nan("");
   CHECK(exo::study::DetectOscillation(diverged, kDt, criterion).oscillating);
+  // A window of a non-positive or non-finite period is refused (its sample count is undefined).
+  CHECK_THROWS_AS(exo::study::DetectOscillation(diverged, 0.0, criterion), std::invalid_argument);
+  CHECK_THROWS_AS(exo::study::DetectOscillation(diverged, -1e-3, criterion), std::invalid_argument);
+  CHECK_THROWS_AS(exo::study::DetectOscillation(diverged, std::nan(""), criterion),
+                  std::invalid_argument);
+}
+
+TEST_CASE("walls: every joint is judged, and a held joint's oscillation counts",
+          "[unit][study][walls]") {
+  const exo::study::OscillationCriterion criterion;
+  const double w = 2 * kPi * 5;
+  // The pushed joint (1) rings out; held joint 3 keeps a limit cycle in its own wall; the others
+  // are still.
+  std::vector<std::vector<double>> joints(5, Signal([](double) { return 0.0; }));
+  joints[0] = Signal([&](double t) { return 2.0 * std::exp(-0.1 * w * t) * std::sin(w * t); });
+  joints[2] = Signal([](double t) { return 0.1 * std::sin(2 * kPi * 9 * t); });
+  const auto judged = exo::study::DetectOscillationAnyJoint(joints, kDt, criterion);
+  CHECK_FALSE(exo::study::DetectOscillation(joints[0], kDt, criterion).oscillating);
+  CHECK(judged.figures.oscillating);
+  CHECK(judged.joint == 2);
+  // None oscillating: the largest last window is reported, still not oscillating.
+  joints[2] = Signal([](double t) { return 0.02 * std::sin(2 * kPi * 9 * t); });
+  const auto quiet = exo::study::DetectOscillationAnyJoint(joints, kDt, criterion);
+  CHECK_FALSE(quiet.figures.oscillating);
+  CHECK(quiet.joint == 2);
+  CHECK(quiet.figures.peak_to_peak_rad_s.back() == Approx(0.04).margin(1e-3));
 }
 
 TEST_CASE("walls: the log bisection finds a 1-DOF toy's closed-form stability limit within 5 %",
@@ -139,14 +176,32 @@ TEST_CASE("walls: a wall far stiffer than its measured limit is detected as osci
       exo::study::RunWall(s1, exo::control::ControllerKind::kAdmittance, 1, 3200, options);
   Print("gravity joint 1", gravity);
   Print("admittance joint 2", admittance);
-  CHECK((gravity.oscillating || admittance.oscillating));
   CHECK(gravity.oscillating);
   CHECK(admittance.oscillating);
+  // Both end on the speed limit within 0.1 s: at this k the walls (the pushed joint's and the four
+  // held ones' +-5 mrad) ring up from the first ticks, and the device's velocity check is how a
+  // growing oscillation ends on the device before any window of it is complete, so the trip
+  // cannot be asked to be another. What can be asked: it is the wall's. The same runs without a
+  // wall neither trip nor oscillate.
+  for (const auto* r : {&gravity, &admittance}) {
+    CHECK(r->tripped);
+    CHECK(r->fault == "velocity-limit");
+  }
+  const exo::study::WallRun gravity_free =
+      exo::study::RunWall(s1, exo::control::ControllerKind::kGravity, 0, 0, options);
+  const exo::study::WallRun admittance_free =
+      exo::study::RunWall(s1, exo::control::ControllerKind::kAdmittance, 1, 0, options);
+  Print("gravity joint 1, no wall", gravity_free);
+  Print("admittance joint 2, no wall", admittance_free);
+  CHECK_FALSE(gravity_free.tripped);
+  CHECK_FALSE(gravity_free.oscillating);
+  CHECK_FALSE(admittance_free.tripped);
+  CHECK_FALSE(admittance_free.oscillating);
 }
 
 TEST_CASE(
-    "walls: the shipped controllers render the device's wall on every joint without a "
-    "sustained oscillation",
+    "walls: the shipped controllers render the device's wall on every joint without an "
+    "oscillation on any joint",
     "[unit][study][walls]") {
   const exo::study::WallOptions options;
   const double k = options.device.walls.stiffness_nm_rad;
@@ -165,6 +220,54 @@ TEST_CASE(
       // The push did load the wall (joint 5 the hand cannot push: it starts in the wall).
       CHECK(r.max_depth_rad > 0.02);
       if (joint < 4) CHECK(r.depth_rad > 0.01);
+      CHECK(r.released == (joint == 4));
+      CHECK(r.judged_joint >= 0);
     }
   }
+}
+
+TEST_CASE(
+    "walls: the table says too soft, oscillating without a wall, runaway and the device's ratio, "
+    "and the exit status fails a shipped controller's wall",
+    "[unit][study][walls]") {
+  const exo::study::WallOptions options;
+  exo::study::WallResult r;
+  r.kind = exo::control::ControllerKind::kAfitsmc;
+  r.margin_rad = 0.25;
+  r.search.stable_at_low = true;
+  r.k_max_nm_rad = 237;
+  r.stable_at_device_k = true;
+  r.at_device_k.figures.ratio = 0.834;
+  r.at_device_k.figures.peak_to_peak_rad_s = {0.1, 0.02};
+  const std::string plain = exo::study::WallCell(r, options);
+  INFO(plain);
+  CHECK(plain.find("237") != std::string::npos);
+  CHECK(plain.find("ratio 0.83") != std::string::npos);
+  // 2 N m over half the 0.25 rad margin: 16 N m/rad and below the hard range is the push's.
+  CHECK(exo::study::TooSoftBelow(r, options) == Approx(16));
+  exo::study::WallResult soft = r;
+  soft.k_max_nm_rad = 12;
+  CHECK(exo::study::WallCell(soft, options).find("too soft for the push") != std::string::npos);
+  exo::study::WallResult unwalled = r;
+  unwalled.without_wall.oscillating = true;
+  unwalled.without_wall.figures.peak_to_peak_rad_s = {2.0, 2.3};
+  CHECK(exo::study::WallCell(unwalled, options).find("oscillates without a wall") !=
+        std::string::npos);
+  exo::study::WallResult runaway = r;
+  runaway.stable_at_device_k = false;
+  runaway.at_device_k.oscillating = true;
+  runaway.at_device_k.min_depth_rad = -1.0;
+  CHECK(exo::study::WallCell(runaway, options).find("RUNAWAY") != std::string::npos);
+  exo::study::WallResult ringing = runaway;
+  ringing.at_device_k.min_depth_rad = -0.01;
+  ringing.at_device_k.judged_joint = 2;
+  CHECK(exo::study::WallCell(ringing, options).find("OSCILLATES at 20, joint 3") !=
+        std::string::npos);
+  // The exit status: a shipped controller's wall that oscillates at the device's k fails; AFSMC's
+  // (not shipped) does not.
+  CHECK(exo::study::WallsExitStatus({r}) == 0);
+  CHECK(exo::study::WallsExitStatus({r, runaway}) == 1);
+  exo::study::WallResult afsmc = runaway;
+  afsmc.kind = exo::control::ControllerKind::kAfsmc;
+  CHECK(exo::study::WallsExitStatus({r, afsmc}) == 0);
 }
