@@ -91,8 +91,10 @@ struct WallOptions {
   // The other joints' soft range during the run: their start +- pin_rad [rad].
   double pin_rad = 0.005;
   // A joint the hand cannot push (joint 5) starts this deep in its wall, at rest, and is released:
-  // the wall's width w, where its damping is full. Its wall holds k * 0.05 rad, which passes an
-  // AK60-6's 15 N m above k = 300 N m/rad, so its stiff runs are saturated releases [rad].
+  // the wall's width w, where its damping is full. Its wall asks k * 0.05 rad of the interaction
+  // (15 N m, an AK60-6's peak, at k = 300 N m/rad); the force-feedback laws track that through
+  // the cuff force's error rather than command it: WallRun::max_torque_nm says what the actuator
+  // applied (3.2-5.3 N m at k_max on s1-s3, docs/results.md) [rad].
   double start_depth_rad = 0.05;
   OscillationCriterion criterion{};
   LogBisection search{};
