@@ -254,7 +254,9 @@ int Walls(const exo::study::Scenario& scenario,
           r.search.stable_at_high ? ">= " : (r.search.stable_at_low ? "" : "< "),
           r.search.stable_at_low ? r.k_max_nm_rad : options.search.low, r.search.iterations,
           r.seconds, static_cast<double>(options.device.walls.stiffness_nm_rad),
-          r.stable_at_device_k ? "stable" : "OSCILLATES",
+          r.stable_at_device_k                                                    ? "stable"
+          : exo::study::WallCell(r, options).find("RUNAWAY") != std::string::npos ? "RUNAWAY"
+                                                                                  : "OSCILLATES",
           r.at_device_k.figures.peak_to_peak_rad_s.empty()
               ? 0.0
               : r.at_device_k.figures.peak_to_peak_rad_s.back(),
