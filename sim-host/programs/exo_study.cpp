@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // exo-study: closed-loop runs of the firmware against the plant, in process.
 //   exo-study run --scenario FILE --controller NAME --out DIR [--scalar double|float|fixed]
-//       [--duration S] [--candump FILE]
+//       [--duration S] [--candump FILE] [--force-cutoff-hz HZ]
 //       timeseries.csv, metrics.json and plots (PNG, via gnuplot) in DIR
 //   exo-study compare A B [--tolerance 0.01] [--frame-ticks 1000]
 //       two runs' metrics.json (ise, ce, max_command_nm) and frames.candump side by side; exit 1
@@ -32,7 +32,7 @@
 //       DIR/walls.md (default: every controller, every joint); --verbose: every run on stderr;
 //       exit 1 if the device's wall oscillates for a shipped controller
 //   exo-study stability (--scenario FILE | --sweep FILE [--case I]) [--controller NAME]...
-//       [--inertia-factor K] --out DIR
+//       [--inertia-factor K] [--force-cutoff-hz HZ] --out DIR
 //       the closed loop linearised at the start pose: DIR/stability.json (every eigenvalue)
 //   exo-study stability --sweep FILE --out DIR [--shard K/N] [--controller NAME]...
 //       the same for cases K, K+N, ...: DIR/stability-shard-K-of-N.jsonl
