@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // The apparent mass where a user compares controllers (feel.hpp): the cheap excitation of
-// `exo-study paper` and `exo-study sweep` agrees with the full transparency benchmark on s1's pose
-// for afitsmc and the unpowered device; a sweep file's apparent_mass key parses and is refused
+// `exo-study paper` and `exo-study sweep` agrees with the full transparency benchmark measured on a
+// record of its own (afitsmc, admittance and the unpowered device on s1's pose, afitsmc on s3's);
+// the paper's section and apparent_mass.json, with the retry under the study's limits; a sweep
+// file's apparent_mass key parses and is refused
 // when malformed; a two-case sweep writes the figure in its shard lines and the merge summarises
 // it.
 #include "feel.hpp"
@@ -42,32 +44,54 @@ std::string Read(const std::string& path) {
   return text.str();
 }
 
-// The full benchmark's figures: its multisine (3 periods after 2 s) at its first amplitude; the
-// linearity check and the breakaway do not enter the fitted mass or |Z| at 1 Hz.
-ApparentMass Full(const exo::study::Scenario& s, const std::string& subject) {
+// The reference: the full benchmark (3 periods averaged) on a record that shares no sample with
+// the cheap one. Its periods start after 7 s of settling, where the cheap period ends; the
+// multisine is the same (seed 32). Not another seed: at 0.1 N a line the laws and the gearbox
+// friction are not linear, so the figures belong to the excitation's phases, and another seed
+// moves them by far more than 5 % while the cheap and full figures of one seed agree
+// (docs/results.md has both). The linearity check and the breakaway do not enter the fitted mass
+// or |Z| at 1 Hz.
+exo::study::TransparencyOptions Reference() {
   exo::study::TransparencyOptions o;
   o.check_linearity = false;
   o.breakaway = false;
-  return exo::study::MeasureApparentMass(s, exo::study::ParseSubject(subject), o);
+  o.settle_s = 7;
+  return o;
 }
 
-// Tolerance: 5 % of the full figure, per axis, for the mass at 1 Hz and the fitted mass. The cheap
-// record is the full one's first period; what differs is the averaging over the other two, which
-// afitsmc's adaptation and the friction make matter (docs/results.md has the numbers).
-void CheckCheapAgainstFull(const char* subject) {
-  const exo::study::Scenario s1 =
-      exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml");
-  const ApparentMass full = Full(s1, subject);
-  const ApparentMass cheap = exo::study::MeasureApparentMass(s1, exo::study::ParseSubject(subject));
+// A figure the test knows to miss 5 %, with why (docs/results.md has the numbers).
+struct KnownMiss {
+  int axis;
+  bool at_1hz;  // else the fitted mass
+  double tolerance;
+};
+
+// Tolerance: 5 % of the reference, per axis, for the mass at 1 Hz and the fitted mass.
+void CheckCheapAgainstFull(const char* scenario, const char* subject,
+                           const std::vector<KnownMiss>& misses = {}) {
+  const exo::study::Scenario s =
+      exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/" + scenario + ".toml");
+  const exo::study::TransparencySubject who = exo::study::ParseSubject(subject);
+  const ApparentMass full = exo::study::MeasureApparentMass(s, who, Reference());
+  const ApparentMass cheap = exo::study::MeasureApparentMass(s, who);
   REQUIRE_FALSE(full.faulted);
   REQUIRE_FALSE(cheap.faulted);
+  const auto tolerance = [&](int axis, bool at_1hz) {
+    for (const KnownMiss& m : misses) {
+      if (m.axis == axis && m.at_1hz == at_1hz) return m.tolerance;
+    }
+    return 0.05;
+  };
   for (int a = 0; a < 3; ++a) {
     std::printf(
-        "feel %s axis %d: at 1 Hz full %.4g cheap %.4g kg; fitted full %.4g cheap %.4g kg\n",
-        subject, a, full.at_1hz_kg[a], cheap.at_1hz_kg[a], full.fitted_kg[a], cheap.fitted_kg[a]);
-    INFO(subject << " axis " << a);
-    CHECK(cheap.at_1hz_kg[a] == Approx(full.at_1hz_kg[a]).epsilon(0.05));
-    CHECK(cheap.fitted_kg[a] == Approx(full.fitted_kg[a]).epsilon(0.05));
+        "feel %s %s axis %d: at 1 Hz full %.4g cheap %.4g kg (%+.1f %%); fitted full %.4g cheap "
+        "%.4g kg (%+.1f %%)\n",
+        scenario, subject, a, full.at_1hz_kg[a], cheap.at_1hz_kg[a],
+        100 * (cheap.at_1hz_kg[a] / full.at_1hz_kg[a] - 1), full.fitted_kg[a], cheap.fitted_kg[a],
+        100 * (cheap.fitted_kg[a] / full.fitted_kg[a] - 1));
+    INFO(scenario << " " << subject << " axis " << a);
+    CHECK(cheap.at_1hz_kg[a] == Approx(full.at_1hz_kg[a]).epsilon(tolerance(a, true)));
+    CHECK(cheap.fitted_kg[a] == Approx(full.fitted_kg[a]).epsilon(tolerance(a, false)));
   }
 }
 
@@ -75,12 +99,25 @@ void CheckCheapAgainstFull(const char* subject) {
 
 TEST_CASE("feel: the cheap apparent mass of afitsmc agrees with the full benchmark on s1",
           "[unit][study]") {
-  CheckCheapAgainstFull("afitsmc");
+  CheckCheapAgainstFull("s1", "afitsmc");
+}
+
+// s3's y is the axis docs/results.md reports as missing the 25 % target. Its z at 1 Hz is the one
+// known miss: 2 s of settling leave afitsmc's state short of where it stays from 7 s on, and the
+// cheap period reads 7 % high (4.25 kg against 3.96-3.98 kg in each later period).
+TEST_CASE("feel: the cheap apparent mass of afitsmc agrees with the full benchmark on s3",
+          "[unit][study]") {
+  CheckCheapAgainstFull("s3", "afitsmc", {{2, true, 0.10}});
+}
+
+TEST_CASE("feel: the cheap apparent mass of admittance agrees with the full benchmark on s1",
+          "[unit][study]") {
+  CheckCheapAgainstFull("s1", "admittance");
 }
 
 TEST_CASE("feel: the cheap apparent mass of the unpowered device agrees with the full one on s1",
           "[unit][study]") {
-  CheckCheapAgainstFull("unpowered");
+  CheckCheapAgainstFull("s1", "unpowered");
 }
 
 TEST_CASE("feel: a sweep file's apparent_mass key", "[unit][study]") {
