@@ -146,22 +146,39 @@ bool WriteScenarioBode(const std::string& dir, const std::string& scenario,
 
 }  // namespace
 
+std::vector<TransparencySubject> PaperFeelSubjects() {
+  std::vector<TransparencySubject> subjects;
+  for (const auto kind : control::kAllControllers) {
+    subjects.push_back(ParseSubject(control::ControllerName(kind)));
+  }
+  // What the passivity layer (FeedforwardParams::port, on in afitsmc's defaults) costs in felt
+  // mass: the same law with it off.
+  TransparencySubject off = ParseSubject("afitsmc");
+  off.params.sliding.port.enabled = false;
+  off.name = "afitsmc-no-port-layer";
+  subjects.push_back(off);
+  subjects.push_back(ParseSubject("unpowered"));
+  return subjects;
+}
+
 std::string RunPaperFeel(const std::vector<Scenario>& scenarios, const std::string& out_dir,
                          int threads, bool plots) {
+  return RunPaperFeel(scenarios, PaperFeelSubjects(), out_dir, threads, plots);
+}
+
+std::string RunPaperFeel(const std::vector<Scenario>& scenarios,
+                         const std::vector<TransparencySubject>& subjects,
+                         const std::string& out_dir, int threads, bool plots) {
+  if (std::none_of(subjects.begin(), subjects.end(), [](const TransparencySubject& s) {
+        return s.kind == TransparencySubject::Kind::kUnpowered;
+      })) {
+    throw std::invalid_argument("RunPaperFeel: the subjects need the unpowered device");
+  }
   const auto start = std::chrono::steady_clock::now();
   const TransparencyOptions options = QuickFeelOptions();
   std::vector<FeelJob> jobs;
   for (std::size_t s = 0; s < scenarios.size(); ++s) {
-    for (const auto kind : control::kAllControllers) {
-      jobs.push_back({s, ParseSubject(control::ControllerName(kind)), {}, {}});
-    }
-    // What the passivity layer (FeedforwardParams::port, on in afitsmc's defaults) costs in felt
-    // mass: the same law with it off.
-    TransparencySubject off = ParseSubject("afitsmc");
-    off.params.sliding.port.enabled = false;
-    off.name = "afitsmc-no-port-layer";
-    jobs.push_back({s, off, {}, {}});
-    jobs.push_back({s, ParseSubject("unpowered"), {}, {}});
+    for (const TransparencySubject& subject : subjects) jobs.push_back({s, subject, {}, {}});
   }
   Parallel(jobs.size(), threads, [&](std::size_t i) {
     FeelJob& job = jobs[i];
@@ -243,8 +260,8 @@ std::string RunPaperFeel(const std::vector<Scenario>& scenarios, const std::stri
     md << "\nBode plot: bode-" << name << (drawn ? ".png" : ".dat files (no gnuplot)") << ".\n\n";
   }
   OpenOut(out_dir + "/apparent_mass.json") << j.dump(2) << "\n";
-  std::printf("paper: apparent mass of %zu subjects on %zu scenarios, %.1f s\n",
-              jobs.size() / scenarios.size(), scenarios.size(), seconds);
+  std::printf("paper: apparent mass of %zu subjects on %zu scenarios, %.1f s\n", subjects.size(),
+              scenarios.size(), seconds);
   return md.str();
 }
 

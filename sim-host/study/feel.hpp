@@ -38,9 +38,19 @@ ApparentMass MeasureApparentMass(const Scenario& scenario, const TransparencySub
 // {"fitted_kg": [x, y, z], "at_1hz_kg": [x, y, z]} (null entries, and "fault", if it tripped).
 std::string ApparentMassJson(const ApparentMass& mass);
 
-// exo-study paper: every controller with its default gains and the unpowered device at s1-s3's
-// poses. Writes OUT/apparent_mass.json, OUT/bode-SCENARIO.{dat,png} (gnuplot if present) and
-// returns the results.md section. threads as Parallel's.
+// exo-study paper's subjects: every controller with its default gains, afitsmc with its
+// passivity layer off (afitsmc-no-port-layer) and the unpowered device.
+std::vector<TransparencySubject> PaperFeelSubjects();
+
+// Each subject at each scenario's pose. Writes OUT/apparent_mass.json, OUT/bode-SCENARIO.{dat,png}
+// (gnuplot if present and plots) and returns the results.md section. threads as Parallel's.
+// `subjects` must hold the unpowered device (the "% unpowered" reference); throws
+// std::invalid_argument if not.
+std::string RunPaperFeel(const std::vector<Scenario>& scenarios,
+                         const std::vector<TransparencySubject>& subjects,
+                         const std::string& out_dir, int threads, bool plots);
+
+// exo-study paper: PaperFeelSubjects() at the scenarios (s1-s3) poses.
 std::string RunPaperFeel(const std::vector<Scenario>& scenarios, const std::string& out_dir,
                          int threads, bool plots);
 

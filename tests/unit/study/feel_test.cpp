@@ -13,7 +13,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -118,6 +120,94 @@ TEST_CASE("feel: the cheap apparent mass of admittance agrees with the full benc
 TEST_CASE("feel: the cheap apparent mass of the unpowered device agrees with the full one on s1",
           "[unit][study]") {
   CheckCheapAgainstFull("s1", "unpowered");
+}
+
+// The cells of the markdown table's row of `subject` (its name cell cut at the first space).
+std::vector<std::string> RowOf(const std::string& md, const std::string& subject) {
+  std::istringstream lines(md);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("| " + subject + " ", 0) != 0) continue;
+    std::vector<std::string> cells;
+    for (std::size_t at = 2; at < line.size();) {
+      const std::size_t end = line.find(" |", at);
+      if (end == std::string::npos) break;
+      cells.push_back(line.substr(at, end - at));
+      at = end + 3;
+    }
+    return cells;
+  }
+  return {};
+}
+
+// exo-study paper's section on s1 with three of its subjects: smc, whose default gains trip on the
+// velocity limit with the device's limits at this excitation and are measured again with the
+// study's (so do fitsmc's and afitsmc-paper's), gravity, which does not trip, and the unpowered
+// device every row is a share of.
+TEST_CASE("feel: the paper's apparent-mass section and apparent_mass.json", "[unit][study]") {
+  using nlohmann::json;
+  Scratch scratch;
+  const std::vector<exo::study::Scenario> s1 = {
+      exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s1.toml")};
+  const std::vector<std::string> names = {"smc", "gravity", "unpowered"};
+  std::vector<exo::study::TransparencySubject> subjects;
+  for (const std::string& name : names) subjects.push_back(exo::study::ParseSubject(name));
+  const std::string out = scratch.dir.string();
+  const std::string md = exo::study::RunPaperFeel(s1, subjects, out, 1, false);
+  INFO(md);
+
+  const json j = json::parse(Read(out + "/apparent_mass.json"));
+  CHECK(j["excitation"]["periods"] == 1);
+  CHECK(j["excitation"]["settle_s"] == 2.0);
+  REQUIRE(j["scenarios"]["s1"].size() == names.size());
+  const json& unpowered = j["scenarios"]["s1"]["unpowered"];
+  REQUIRE(unpowered["at_1hz_kg"].size() == 3);
+  CHECK(md.find("### s1\n\n| controller | fitted x [kg] |") != std::string::npos);
+  for (const std::string& name : names) {
+    INFO(name);
+    REQUIRE(j["scenarios"]["s1"].contains(name));
+    const json& entry = j["scenarios"]["s1"][name];
+    CHECK_FALSE(entry.contains("fault"));
+    const bool retried = name == "smc";
+    CHECK(entry["limits"] == (retried ? "study" : "device"));
+    CHECK(entry.contains("device_trip") == retried);
+    const std::vector<std::string> row = RowOf(md, name);
+    REQUIRE(row.size() == 10);
+    if (retried) {
+      REQUIRE(entry.contains("device_trip"));
+      REQUIRE(entry["device_trip"].is_string());
+      CHECK_FALSE(entry["device_trip"].get<std::string>().empty());
+      CHECK(row[0] == name + " (study limits; " + entry["device_trip"].get<std::string>() +
+                          " with the device's)");
+    } else {
+      CHECK(row[0] == name);
+    }
+    for (int a = 0; a < 3; ++a) {
+      INFO("axis " << a);
+      for (const char* key : {"fitted_kg", "at_1hz_kg"}) {
+        REQUIRE(entry.contains(key));
+        REQUIRE(entry[key][a].is_number());
+        const double kg = entry[key][a].get<double>();
+        CHECK(std::isfinite(kg));
+        CHECK(kg > 0);
+      }
+      // The table's 3 significant digits against the JSON's 6.
+      const double fitted = entry["fitted_kg"][a].get<double>();
+      const double at_1hz = entry["at_1hz_kg"][a].get<double>();
+      CHECK(std::stod(row[1 + a]) == Approx(fitted).epsilon(0.006));
+      CHECK(std::stod(row[4 + a]) == Approx(at_1hz).epsilon(0.006));
+      const std::string& share = row[7 + a];
+      REQUIRE(share.size() > 2);
+      CHECK(share.substr(share.size() - 2) == " %");
+      CHECK(std::stod(share) ==
+            Approx(100 * at_1hz / unpowered["at_1hz_kg"][a].get<double>()).epsilon(0.006));
+    }
+    CHECK(fs::exists(out + "/bode-s1-" + name + ".dat"));
+  }
+  CHECK_FALSE(fs::exists(out + "/bode-s1.png"));
+
+  // Without the unpowered device there is nothing to take the share of.
+  CHECK_THROWS_AS(exo::study::RunPaperFeel(s1, {subjects[1]}, out, 1, false),
+                  std::invalid_argument);
 }
 
 TEST_CASE("feel: a sweep file's apparent_mass key", "[unit][study]") {
