@@ -258,7 +258,7 @@ int Walls(const exo::study::Scenario& scenario,
       const exo::study::WallResult& r = results.back();
       std::printf(
           "walls: %s %s joint %d: k_max %s%.4g N m/rad (%d iterations, %.1f s); device k %.4g: "
-          "%s (p-p %.3g rad/s on joint %d, ratio %.2f, depth %.3g rad, fault %s)\n",
+          "%s (p-p %.3g rad/s on joint %d, ratio %.2f, depth %.3g rad, fault %s)%s%s\n",
           scenario.name.c_str(), r.controller.c_str(), joint,
           r.search.stable_at_high ? ">= " : (r.search.stable_at_low ? "" : "< "),
           r.search.stable_at_low ? r.k_max_nm_rad : options.search.low, r.search.iterations,
@@ -270,7 +270,9 @@ int Walls(const exo::study::Scenario& scenario,
               ? 0.0
               : r.at_device_k.figures.peak_to_peak_rad_s.back(),
           r.at_device_k.judged_joint + 1, r.at_device_k.figures.ratio, r.at_device_k.depth_rad,
-          r.at_device_k.fault.c_str());
+          r.at_device_k.fault.c_str(),
+          r.device_trip.empty() ? "" : "; study limits after the device's trip: ",
+          r.device_trip.c_str());
       std::fflush(stdout);
     }
   }

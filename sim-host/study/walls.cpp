@@ -147,6 +147,19 @@ Scenario AtEdge(const Scenario& scenario, int joint, const app::SoftLimits& wall
   return s;
 }
 
+[[gnu::format(printf, 1, 2)]] std::string Format(const char* format, ...) {
+  char text[160];
+  std::va_list args;
+  va_start(args, format);
+  std::vsnprintf(text, sizeof text, format, args);
+  va_end(args);
+  return text;
+}
+
+bool TripsBeforePush(const WallRun& run, const WallOptions& options) {
+  return run.tripped && run.fault_s >= 0 && run.fault_s < options.push_start_s;
+}
+
 }  // namespace
 
 WallRun RunWall(const Scenario& scenario, control::ControllerKind controller, int joint,
@@ -235,9 +248,17 @@ WallRun RunWall(const Scenario& scenario, control::ControllerKind controller, in
   return run;
 }
 
-WallResult MeasureWall(const Scenario& scenario, control::ControllerKind controller, int joint,
-                       const WallOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+app::DeviceDescription WallsStudyDevice(const app::DeviceDescription& device) {
+  app::DeviceDescription study = StudyDevice(device);
+  study.walls = device.walls;
+  return study;
+}
+
+namespace {
+
+// at_device_k: the run at the device's k if already made with these options, else null.
+WallResult MeasureWallWith(const Scenario& scenario, control::ControllerKind controller, int joint,
+                           const WallOptions& options, const WallRun* at_device_k) {
   WallResult out;
   out.controller = control::ControllerName(controller);
   out.kind = controller;
@@ -265,7 +286,9 @@ WallResult MeasureWall(const Scenario& scenario, control::ControllerKind control
       options.search);
   out.k_max_nm_rad = out.search.value;
   const double device_k = options.device.walls.stiffness_nm_rad;
-  out.at_device_k = RunWall(scenario, controller, joint, device_k, options);
+  out.at_device_k = at_device_k != nullptr
+                        ? *at_device_k
+                        : RunWall(scenario, controller, joint, device_k, options);
   out.stable_at_device_k = !out.at_device_k.oscillating;
   out.without_wall = RunWall(scenario, controller, joint, 0, options);
   for (const WallRun& r : runs) {
@@ -276,6 +299,28 @@ WallResult MeasureWall(const Scenario& scenario, control::ControllerKind control
       out.above_k_max = r;
     }
   }
+  return out;
+}
+
+}  // namespace
+
+WallResult MeasureWall(const Scenario& scenario, control::ControllerKind controller, int joint,
+                       const WallOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const WallRun at_device_k =
+      RunWall(scenario, controller, joint, options.device.walls.stiffness_nm_rad, options);
+  if (!TripsBeforePush(at_device_k, options)) {
+    WallResult out = MeasureWallWith(scenario, controller, joint, options, &at_device_k);
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;
+  }
+  // As the paper's runs (StudyDevice()): the gains cannot run on the device's limits at all, so
+  // the wall is what is left to measure with the motion checks off.
+  WallOptions study = options;
+  study.device = WallsStudyDevice(options.device);
+  WallResult out = MeasureWallWith(scenario, controller, joint, study, nullptr);
+  out.device_trip = at_device_k.fault + Format(", joint %d, at %.3g s", at_device_k.fault_joint + 1,
+                                               at_device_k.fault_s);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
@@ -291,27 +336,20 @@ bool RanAway(const WallRun& run, double margin_rad) {
   return run.oscillating && !run.tripped && run.min_depth_rad < -margin_rad;
 }
 
-[[gnu::format(printf, 1, 2)]] std::string Format(const char* format, ...) {
-  char text[160];
-  std::va_list args;
-  va_start(args, format);
-  std::vsnprintf(text, sizeof text, format, args);
-  va_end(args);
-  return text;
-}
-
 }  // namespace
 
 std::string WallCell(const WallResult& r, const WallOptions& o) {
   const WallRun& d = r.at_device_k;
-  if (d.tripped && d.fault_s >= 0 && d.fault_s < o.push_start_s) {
-    return "trips before the push (" + d.fault + Format(", %.3g s)", d.fault_s);
+  const std::string limits = r.device_trip.empty() ? "" : " [study limits]";
+  if (TripsBeforePush(d, o)) {
+    // With the study's limits too, it trips on what they keep (the cuff force, the hard range).
+    return "trips before the push (" + d.fault + Format(", %.3g s)", d.fault_s) + limits;
   }
   if (r.without_wall.oscillating) {
     // Not the wall's: the same experiment without any wall oscillates.
     const auto& p = r.without_wall.figures.peak_to_peak_rad_s;
     return Format("oscillates without a wall (%.3g rad/s p-p", p.empty() ? 0.0 : p.back()) +
-           Format(", joint %d)", r.without_wall.judged_joint + 1);
+           Format(", joint %d)", r.without_wall.judged_joint + 1) + limits;
   }
   std::string cell;
   if (!r.search.stable_at_low) {
@@ -330,7 +368,7 @@ std::string WallCell(const WallResult& r, const WallOptions& o) {
     cell += Format(" (OSCILLATES at %.4g, joint %d)", device_k, d.judged_joint + 1);
   }
   if (d.released) cell += ", released";
-  return cell;
+  return cell + limits;
 }
 
 bool IsShipped(control::ControllerKind controller) {
@@ -341,7 +379,8 @@ bool IsShipped(control::ControllerKind controller) {
 
 int WallsExitStatus(const std::vector<WallResult>& results) {
   for (const WallResult& r : results) {
-    if (IsShipped(r.kind) && !r.stable_at_device_k) return 1;
+    // A shipped controller measured with the study's limits could not run on the device's.
+    if (IsShipped(r.kind) && (!r.stable_at_device_k || !r.device_trip.empty())) return 1;
   }
   return 0;
 }
@@ -420,6 +459,8 @@ void WriteWallsJson(const std::string& path, const std::string& scenario,
     x["k_max_is_bracket_top"] = r.search.stable_at_high;
     x["unstable_at_bracket_bottom"] = !r.search.stable_at_low;
     x["stable_at_device_k"] = r.stable_at_device_k;
+    x["limits"] = r.device_trip.empty() ? "device" : "study";
+    if (!r.device_trip.empty()) x["device_trip"] = r.device_trip;
     x["iterations"] = r.search.iterations;
     x["evaluations"] = r.search.evaluations;
     x["at_device_k"] = RunJson(r.at_device_k);

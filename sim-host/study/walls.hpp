@@ -139,8 +139,15 @@ struct WallResult {
   // The same experiment with the wall off (k = 0): an oscillation here is not the wall's.
   WallRun without_wall;
   bool stable_at_device_k = false;
+  // The paper's sliding-mode gains trip the device's speed limit before any push, wall or not:
+  // then every run is made again with WallsStudyDevice(), and this names the device's trip.
+  std::string device_trip;
   double seconds = 0;  // wall time of this controller and joint
 };
+
+// The device with its motion checks off (speed, saturation and torque rate, as StudyDevice()) and
+// its position range and walls kept: where the paper's gains get a wall figure at all.
+app::DeviceDescription WallsStudyDevice(const app::DeviceDescription& device);
 
 WallResult MeasureWall(const Scenario& scenario, control::ControllerKind controller, int joint,
                        const WallOptions& options);
@@ -157,7 +164,8 @@ std::string WallCell(const WallResult& result, const WallOptions& options);
 
 // The controllers the device ships with (afitsmc, passivity, admittance, gravity).
 bool IsShipped(control::ControllerKind controller);
-// Exit status of `exo-study walls`: 1 if the device's wall oscillates for a shipped controller.
+// Exit status of `exo-study walls`: 1 if the device's wall oscillates for a shipped controller, or
+// one trips before the push with the device's limits.
 int WallsExitStatus(const std::vector<WallResult>& results);
 
 void WriteWallsJson(const std::string& path, const std::string& scenario,

@@ -128,6 +128,45 @@ TEST_CASE("windup: the admittance reference leads a blocked arm by its bound at 
   CHECK((bounded.position() - q).cwiseAbs().maxCoeff() <= 0.1 + 1e-12);
 }
 
+// Joint 5 after a wall contact: its column of J is zero, so its error is -tau_d, and 0 once the
+// wall lets go, whatever the joint does. AFSMC's leaks let go of what the contact left in its
+// integral and adaptation; without them the held torque stays and grows (it ran the joint across
+// its range: docs/results.md, the virtual walls).
+TEST_CASE("AFSMC lets go of an error that stops answering the joint", "[unit][controllers]") {
+  const auto chain = exo::model::MakeExoChain<double>();
+  exo::control::Measurements<double, 5> m;
+  m.q << 0.4, 0.4, -0.1, -0.1, 0.1;
+  const double gravity = exo::model::EvaluateModel(chain, m.q, m.qd).gravity[4];
+  const auto held_after = [&](const exo::control::AfsmcParams<double>& afsmc, double* at_release) {
+    exo::control::ControllerParams<double, 5> p;
+    p.afsmc = afsmc;
+    exo::control::Controller<double, 5> controller;
+    REQUIRE(controller.Configure(ControllerKind::kAfsmc, chain, p) == Status::kOk);
+    double torque = 0;
+    for (int k = 0; k < 100000; ++k) {  // 0.5 s in a wall pushing 1 N m, then 99.5 s free
+      m.desired_interaction_nm[4] = k < 500 ? 1.0 : 0.0;
+      const auto out = controller.Step(m, 1e-3);
+      REQUIRE(out.status == Status::kOk);
+      torque = out.torque[4] - gravity;
+      if (k == 500) *at_release = std::fabs(torque);
+    }
+    return std::fabs(torque);
+  };
+  double released = 0, released_unleaky = 0;
+  const double leaky = held_after({}, &released);
+  exo::control::AfsmcParams<double> unleaky;
+  unleaky.integral_leak_rad_s = 0;
+  unleaky.adaptation_leak_per_s = 0;
+  const double held = held_after(unleaky, &released_unleaky);
+  std::printf(
+      "AFSMC joint 5 after a wall: %.3g N m at the release, %.3g 99.5 s later (%.3g and "
+      "%.3g without the leaks)\n",
+      released, leaky, released_unleaky, held);
+  CHECK(released > 0.1);
+  CHECK(leaky < 0.02);
+  CHECK(held >= released_unleaky);  // what the leaks are for
+}
+
 TEST_CASE("sliding variables reach a band around zero", "[unit][controllers][long]") {
   for (const auto kind : {ControllerKind::kSmc, ControllerKind::kFitsmc, ControllerKind::kAfitsmc,
                           ControllerKind::kAfsmc, ControllerKind::kPassivity}) {

@@ -271,3 +271,35 @@ TEST_CASE(
   afsmc.kind = exo::control::ControllerKind::kAfsmc;
   CHECK(exo::study::WallsExitStatus({r, afsmc}) == 0);
 }
+
+// smc's paper gains trip the device's speed limit within 10 ms, before any push: the measurement
+// is made again with the study's limits (the device's walls kept) and says so; a shipped
+// controller that needed that would fail the exit status, whatever its wall did.
+TEST_CASE("walls: the paper's gains are measured with the study's limits and say so",
+          "[unit][study][walls]") {
+  exo::study::WallOptions options;
+  options.search.low = 10;  // a short search: the retry, not k_max, is under test
+  options.search.high = 40;
+  options.search.tolerance = 1;
+  const exo::study::WallResult smc =
+      exo::study::MeasureWall(S1(), exo::control::ControllerKind::kSmc, 1, options);
+  const std::string cell = exo::study::WallCell(smc, options);
+  INFO(smc.device_trip << " | " << cell);
+  CHECK(smc.device_trip.find("velocity-limit") != std::string::npos);
+  CHECK(cell.find("[study limits]") != std::string::npos);
+  // Every run after the retry had the study's limits: no speed trip, whatever else the paper's
+  // switching does (it oscillates or trips on the cuff force, depending on rounding).
+  CHECK(smc.at_device_k.fault != "velocity-limit");
+  CHECK(smc.without_wall.fault != "velocity-limit");
+  // The study device keeps the device's walls and drops its motion checks only.
+  const auto study = exo::study::WallsStudyDevice(options.device);
+  CHECK(study.walls.stiffness_nm_rad == options.device.walls.stiffness_nm_rad);
+  CHECK(study.walls.low_rad == options.device.walls.low_rad);
+  CHECK(std::isinf(study.limits.velocity_limit_rad_s[4]));
+  exo::study::WallResult shipped = smc;
+  shipped.kind = exo::control::ControllerKind::kAfitsmc;
+  shipped.stable_at_device_k = true;
+  CHECK(exo::study::WallsExitStatus({shipped}) == 1);
+  shipped.device_trip.clear();
+  CHECK(exo::study::WallsExitStatus({shipped}) == 0);
+}

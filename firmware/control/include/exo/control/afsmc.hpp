@@ -2,11 +2,15 @@
 // Adaptive fuzzy sliding mode control, per joint. RECONSTRUCTION: the law of Esmaeili et al. 2018,
 // the paper's baseline, was not available; this is the textbook structure the title names
 // (docs/control.md):
-//   s = e + lambda I[e]                                    (integral sliding surface on e)
+//   s = e + lambda I[e],  I' = e - w_I I                   (integral sliding surface on e, leaky)
 //   u = M q''^ + C q' + G + lambda I[e] + f^(q') + K^ sat(s / phi)
 //   f^ = theta^T xi(q')      type-1 fuzzy approximator of the unmodelled joint torque (friction,
 //                            model error): 5 Gaussian sets on the joint rate, normalised firing xi
-//   theta' = gamma s xi,  K^' = gamma_k |s|                 (both projected onto bounds)
+//   theta' = gamma s xi - sigma theta,  K^' = gamma_k |s| - sigma (K^ - K^0)   (projected)
+// The leaks (sigma-modification) are ours: without them a joint whose error stops responding to
+// its own motion keeps what I, theta and K^ hold and drives on. Joint 5 does after a wall contact
+// (its column of J is zero, so e_5 = -tau_d, zero outside the wall): the held torque ran it across
+// its range; and K^ drifted to its limit over the endurance scenario (docs/control.md).
 #pragma once
 
 #include <array>
@@ -28,6 +32,12 @@ struct AfsmcParams {
   Scalar gain_max{10};            // [N m]
   Scalar approximator_max_nm{5};  // |theta_j| bound
   Scalar rate_scale_rad_s{1};     // sets centred at -2..2 times this, width 0.5 times it
+  // w_I: I forgets a steady error over 1 / w_I = 5 s, below the scenarios' motion (0.2 Hz and
+  // up): a steady error still meets a DC gain of lambda / w_I = 3.75 in I alone. Slower (0.05)
+  // left joint 5 running from a soft wall (k = 1 N m/rad) after 4.5 s (docs/control.md) [rad/s].
+  Scalar integral_leak_rad_s{0.2};
+  // sigma: theta decays to 0 and K^ to its initial value over 1 / sigma = 10 s once s is 0 [1/s].
+  Scalar adaptation_leak_per_s{0.1};
 };
 
 template <typename Scalar, int N>
@@ -46,7 +56,9 @@ class AfsmcController
            p.rate_approximator >= Scalar(0) && p.rate_gain >= Scalar(0) &&
            p.gain_initial >= Scalar(0) && p.gain_max >= p.gain_initial &&
            p.approximator_max_nm >= Scalar(0) && p.rate_scale_rad_s > Scalar(0) &&
-           p.integral_limit_nms > Scalar(0);
+           p.integral_limit_nms > Scalar(0) && p.integral_leak_rad_s >= Scalar(0) &&
+           p.adaptation_leak_per_s >= Scalar(0) && p.integral_leak_rad_s <= Scalar(100) &&
+           p.adaptation_leak_per_s <= Scalar(100);  // leak dt < 1 at periods up to 10 ms
   }
 
   void ResetLaw() {
@@ -62,8 +74,8 @@ class AfsmcController
     JointVector<Scalar, N> u = f.model_torque;
     for (int i = 0; i < N; ++i) {
       const Scalar e = f.error[i];
-      integral_[i] =
-          Clamp(integral_[i] + e * dt_s, -params_.integral_limit_nms, params_.integral_limit_nms);
+      integral_[i] = Clamp(integral_[i] + (e - params_.integral_leak_rad_s * integral_[i]) * dt_s,
+                           -params_.integral_limit_nms, params_.integral_limit_nms);
       const Scalar s = e + params_.lambda * integral_[i];
       const std::array<Scalar, kSets> xi = Firing(m.qd[i]);
       Scalar approximation(0);
@@ -73,10 +85,14 @@ class AfsmcController
       const Scalar saturation = Clamp(s / params_.boundary_layer_nm, Scalar(-1), Scalar(1));
       u[i] += params_.lambda * integral_[i] + approximation + gain_[i] * saturation;
       for (int j = 0; j < kSets; ++j) {
-        theta_[i][j] = Clamp(theta_[i][j] + dt_s * params_.rate_approximator * s * xi[j],
+        theta_[i][j] = Clamp(theta_[i][j] + dt_s * (params_.rate_approximator * s * xi[j] -
+                                                    params_.adaptation_leak_per_s * theta_[i][j]),
                              -params_.approximator_max_nm, params_.approximator_max_nm);
       }
-      gain_[i] = Clamp(gain_[i] + dt_s * params_.rate_gain * Abs(s), Scalar(0), params_.gain_max);
+      gain_[i] = Clamp(
+          gain_[i] + dt_s * (params_.rate_gain * Abs(s) -
+                             params_.adaptation_leak_per_s * (gain_[i] - params_.gain_initial)),
+          Scalar(0), params_.gain_max);
       out->surface[i] = s;
       out->gain1[i] = gain_[i];
       out->gain2[i] = approximation;
