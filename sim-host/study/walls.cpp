@@ -46,8 +46,13 @@ OscillationFigures DetectOscillation(const std::vector<double>& signal, double d
   // A non-finite signal is the worst oscillation there is.
   const bool finite = std::all_of(signal.begin() + static_cast<std::ptrdiff_t>(first), signal.end(),
                                   [](double x) { return std::isfinite(x); });
+  const double first_p2p = out.peak_to_peak_rad_s.front();
+  out.mean_ratio = windows >= 2 && first_p2p > 0
+                       ? std::pow(last_p2p / first_p2p, 1.0 / static_cast<double>(windows - 1))
+                       : 1.0;
   out.oscillating =
-      !finite || (last_p2p > criterion.threshold_rad_s && out.ratio > criterion.decay_ratio);
+      !finite || (last_p2p > criterion.threshold_rad_s &&
+                  (out.ratio > criterion.decay_ratio || out.mean_ratio > criterion.decay_ratio));
   return out;
 }
 
@@ -244,7 +249,13 @@ WallRun RunWall(const Scenario& scenario, control::ControllerKind controller, in
                         result.fault_cause == app::FaultCause::kPositionLimit &&
                         result.fault_joint == joint && run.max_depth_rad > 0 &&
                         options.push_nm >= 0.5 * margin * stiffness_nm_rad;
-  run.oscillating = run.tripped ? !too_soft : run.figures.oscillating;
+  if (run.released) {
+    // The farthest point on the other side: past the opposite soft edge is across the range.
+    const double opposite = sign > 0 ? static_cast<double>(device.walls.low_rad[joint])
+                                     : static_cast<double>(device.walls.high_rad[joint]);
+    run.crossed_range = run.min_depth_rad < -std::abs(edge - opposite);
+  }
+  run.oscillating = run.tripped ? !too_soft : (run.figures.oscillating || run.crossed_range);
   return run;
 }
 
@@ -319,8 +330,12 @@ WallResult MeasureWall(const Scenario& scenario, control::ControllerKind control
   WallOptions study = options;
   study.device = WallsStudyDevice(options.device);
   WallResult out = MeasureWallWith(scenario, controller, joint, study, nullptr);
-  out.device_trip = at_device_k.fault + Format(", joint %d, at %.3g s", at_device_k.fault_joint + 1,
-                                               at_device_k.fault_s);
+  out.device_trip =
+      at_device_k.fault +
+      (at_device_k.fault_joint >= 0 ? Format(", joint %d", at_device_k.fault_joint + 1)
+                                    : std::string()) +
+      Format(", at %.3g s", at_device_k.fault_s);
+  out.stable_at_device_k = false;  // on the device it tripped
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
@@ -362,7 +377,7 @@ std::string WallCell(const WallResult& r, const WallOptions& o) {
   const double device_k = o.device.walls.stiffness_nm_rad;
   if (!d.oscillating) {
     cell += Format(" (stable at %.4g, ratio %.2f)", device_k, d.figures.ratio);
-  } else if (RanAway(d, r.margin_rad)) {
+  } else if (RanAway(d, r.margin_rad) || d.crossed_range) {
     cell += Format(" (RUNAWAY across the range at %.4g)", device_k);
   } else {
     cell += Format(" (OSCILLATES at %.4g, joint %d)", device_k, d.judged_joint + 1);
@@ -393,6 +408,7 @@ nlohmann::ordered_json RunJson(const WallRun& r) {
   j["oscillating"] = r.oscillating;
   j["peak_to_peak_rad_s"] = r.figures.peak_to_peak_rad_s;
   j["ratio_last_previous"] = r.figures.ratio;
+  j["mean_ratio"] = r.figures.mean_ratio;
   j["judged_joint"] = r.judged_joint >= 0 ? nlohmann::ordered_json(r.judged_joint + 1)
                                           : nlohmann::ordered_json(nullptr);
   j["fault"] = r.fault;
@@ -405,6 +421,7 @@ nlohmann::ordered_json RunJson(const WallRun& r) {
   j["min_depth_rad"] = r.min_depth_rad;
   j["max_torque_nm"] = r.max_torque_nm;
   j["released"] = r.released;
+  j["crossed_range"] = r.crossed_range;
   return j;
 }
 
@@ -434,8 +451,10 @@ void WriteWallsJson(const std::string& path, const std::string& scenario,
                     {"threshold_rad_s", o.criterion.threshold_rad_s},
                     {"decay_ratio", o.criterion.decay_ratio},
                     {"rule",
-                     "oscillating: last window's peak-to-peak > threshold and > decay_ratio x the "
-                     "window before it, or a trip on anything but the hard range"},
+                     "oscillating: last window's peak-to-peak > threshold and, against the "
+                     "window before it or on the windows' mean ratio, > decay_ratio; a trip on "
+                     "anything but the hard range; a released joint past the soft edge opposite "
+                     "its wall"},
                     {"joint_5",
                      "the hand cannot push it: released from start_depth_rad inside its wall, a "
                      "release transient, reported apart"},

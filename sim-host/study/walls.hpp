@@ -38,12 +38,17 @@ struct OscillationCriterion {
   // oscillation more. Against the first window instead, a limit cycle that outlives a larger
   // transient passed (measured: admittance, joint 1 on s1 at 1 000 N m/rad, 5.05, 1.25, 0.92,
   // 0.89 rad/s).
+  // The same share is asked of the windows' mean ratio, (last / first)^(1 / (windows - 1)): a
+  // ringing decays from every window to the next, a limit cycle only now and then. With the last
+  // pair alone AFSMC's limit cycle on s2, joint 3 passed (1.69, 1.55, 1.58, 1.35 rad/s: 0.85 at
+  // the end, 0.93 on average).
   double decay_ratio = 0.9;
 };
 
 struct OscillationFigures {
   std::vector<double> peak_to_peak_rad_s;  // per window, oldest first
   double ratio = 0;                        // last / the window before it
+  double mean_ratio = 0;                   // (last / first)^(1 / (windows - 1)); 1 with one
   bool oscillating = false;
 };
 
@@ -118,7 +123,10 @@ struct WallRun {
   double min_depth_rad = 0;
   double max_torque_nm = 0;  // the largest |torque| the pushed joint's actuator applied
   bool released = false;     // the hand could not push: the joint was released inside its wall
-  bool oscillating = false;  // figures.oscillating, or a trip on anything but the hard range
+  // Released, it crossed its range: past the soft edge opposite the wall it was released from.
+  bool crossed_range = false;
+  // figures.oscillating, a trip on anything but the hard range, or a release that crossed the range
+  bool oscillating = false;
 };
 
 WallRun RunWall(const Scenario& scenario, control::ControllerKind controller, int joint,
@@ -138,6 +146,7 @@ struct WallResult {
   WallRun above_k_max;  // the first unstable run above k_max (if the search found one)
   // The same experiment with the wall off (k = 0): an oscillation here is not the wall's.
   WallRun without_wall;
+  // Stable at the device's k with the device's limits: false when device_trip is set.
   bool stable_at_device_k = false;
   // The paper's sliding-mode gains trip the device's speed limit before any push, wall or not:
   // then every run is made again with WallsStudyDevice(), and this names the device's trip.
@@ -145,8 +154,10 @@ struct WallResult {
   double seconds = 0;  // wall time of this controller and joint
 };
 
-// The device with its motion checks off (speed, saturation and torque rate, as StudyDevice()) and
-// its position range and walls kept: where the paper's gains get a wall figure at all.
+// StudyDevice() (no speed, saturation or torque-rate check, the range out to what the replies
+// encode) with the device's walls: where the paper's gains get a wall figure at all. With the
+// device's range they trip the hard range on joint 5 before the push instead. Their margin to the
+// hard range, and so "too soft" and "runaway", are against the encodable range.
 app::DeviceDescription WallsStudyDevice(const app::DeviceDescription& device);
 
 WallResult MeasureWall(const Scenario& scenario, control::ControllerKind controller, int joint,

@@ -131,40 +131,61 @@ TEST_CASE("windup: the admittance reference leads a blocked arm by its bound at 
 // Joint 5 after a wall contact: its column of J is zero, so its error is -tau_d, and 0 once the
 // wall lets go, whatever the joint does. AFSMC's leaks let go of what the contact left in its
 // integral and adaptation; without them the held torque stays and grows (it ran the joint across
-// its range: docs/results.md, the virtual walls).
-TEST_CASE("AFSMC lets go of an error that stops answering the joint", "[unit][controllers]") {
+// its range: docs/results.md, the virtual walls). In Q11.20 too, where a decrement under half an
+// LSB rounds to nothing (without the one-LSB floor the torque stalled at 0.069 N m).
+namespace {
+
+struct AfsmcRelease {
+  double at_release_nm = 0, after_nm = 0;  // |u_5 - G_5| at the release and 99.5 s later
+};
+
+template <typename Scalar>
+AfsmcRelease ReleaseJoint5(const exo::control::AfsmcParams<Scalar>& afsmc) {
   const auto chain = exo::model::MakeExoChain<double>();
-  exo::control::Measurements<double, 5> m;
-  m.q << 0.4, 0.4, -0.1, -0.1, 0.1;
-  const double gravity = exo::model::EvaluateModel(chain, m.q, m.qd).gravity[4];
-  const auto held_after = [&](const exo::control::AfsmcParams<double>& afsmc, double* at_release) {
-    exo::control::ControllerParams<double, 5> p;
-    p.afsmc = afsmc;
-    exo::control::Controller<double, 5> controller;
-    REQUIRE(controller.Configure(ControllerKind::kAfsmc, chain, p) == Status::kOk);
-    double torque = 0;
-    for (int k = 0; k < 100000; ++k) {  // 0.5 s in a wall pushing 1 N m, then 99.5 s free
-      m.desired_interaction_nm[4] = k < 500 ? 1.0 : 0.0;
-      const auto out = controller.Step(m, 1e-3);
-      REQUIRE(out.status == Status::kOk);
-      torque = out.torque[4] - gravity;
-      if (k == 500) *at_release = std::fabs(torque);
-    }
-    return std::fabs(torque);
-  };
-  double released = 0, released_unleaky = 0;
-  const double leaky = held_after({}, &released);
-  exo::control::AfsmcParams<double> unleaky;
-  unleaky.integral_leak_rad_s = 0;
-  unleaky.adaptation_leak_per_s = 0;
-  const double held = held_after(unleaky, &released_unleaky);
+  exo::control::Measurements<Scalar, 5> m;
+  m.q << Scalar(0.4), Scalar(0.4), Scalar(-0.1), Scalar(-0.1), Scalar(0.1);
+  Eigen::Matrix<double, 5, 1> q, still = Eigen::Matrix<double, 5, 1>::Zero();
+  q << 0.4, 0.4, -0.1, -0.1, 0.1;
+  const double gravity = exo::model::EvaluateModel(chain, q, still).gravity[4];
+  exo::control::ControllerParams<Scalar, 5> p;
+  p.afsmc = afsmc;
+  static exo::control::Controller<Scalar, 5> controller;  // large: off the stack
+  REQUIRE(controller.Configure(ControllerKind::kAfsmc, chain.Cast<Scalar>(), p) == Status::kOk);
+  AfsmcRelease r;
+  for (int k = 0; k < 100000; ++k) {  // 0.5 s in a wall pushing 1 N m, then 99.5 s free
+    m.desired_interaction_nm[4] = Scalar(k < 500 ? 1.0 : 0.0);
+    const auto out = controller.Step(m, Scalar(1e-3));
+    REQUIRE(out.status == Status::kOk);
+    const double held = std::fabs(static_cast<double>(out.torque[4]) - gravity);
+    if (k == 500) r.at_release_nm = held;
+    r.after_nm = held;
+  }
+  return r;
+}
+
+template <typename Scalar>
+void CheckAfsmcLetsGo(const char* scalar, double residue_nm) {
+  const AfsmcRelease leaky = ReleaseJoint5<Scalar>({});
+  exo::control::AfsmcParams<Scalar> unleaky;
+  unleaky.integral_leak_per_s = Scalar(0);
+  unleaky.adaptation_leak_per_s = Scalar(0);
+  const AfsmcRelease held = ReleaseJoint5<Scalar>(unleaky);
   std::printf(
-      "AFSMC joint 5 after a wall: %.3g N m at the release, %.3g 99.5 s later (%.3g and "
-      "%.3g without the leaks)\n",
-      released, leaky, released_unleaky, held);
-  CHECK(released > 0.1);
-  CHECK(leaky < 0.02);
-  CHECK(held >= released_unleaky);  // what the leaks are for
+      "AFSMC joint 5 after a wall, %s: %.3g N m at the release, %.3g 99.5 s later (%.3g "
+      "and %.3g without the leaks)\n",
+      scalar, leaky.at_release_nm, leaky.after_nm, held.at_release_nm, held.after_nm);
+  INFO(scalar);
+  CHECK(leaky.at_release_nm > 0.1);
+  CHECK(leaky.after_nm < residue_nm);
+  CHECK(held.after_nm >= held.at_release_nm);  // what the leaks are for
+}
+
+}  // namespace
+
+TEST_CASE("AFSMC lets go of an error that stops answering the joint", "[unit][controllers]") {
+  CheckAfsmcLetsGo<double>("double", 0.002);
+  // Q11.20: the model's gravity is rounded once; its residue is the rounding's, not a held torque.
+  CheckAfsmcLetsGo<exo::Q20>("Q11.20", 0.002);
 }
 
 TEST_CASE("sliding variables reach a band around zero", "[unit][controllers][long]") {

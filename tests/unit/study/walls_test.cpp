@@ -291,10 +291,15 @@ TEST_CASE("walls: the paper's gains are measured with the study's limits and say
   // switching does (it oscillates or trips on the cuff force, depending on rounding).
   CHECK(smc.at_device_k.fault != "velocity-limit");
   CHECK(smc.without_wall.fault != "velocity-limit");
-  // The study device keeps the device's walls and drops its motion checks only.
+  CHECK_FALSE(smc.stable_at_device_k);  // on the device it tripped
+  // The study device: StudyDevice()'s checks and range, the device's walls.
   const auto study = exo::study::WallsStudyDevice(options.device);
+  const auto plain_study = exo::study::StudyDevice(options.device);
   CHECK(study.walls.stiffness_nm_rad == options.device.walls.stiffness_nm_rad);
   CHECK(study.walls.low_rad == options.device.walls.low_rad);
+  CHECK(study.walls.high_rad == options.device.walls.high_rad);
+  CHECK(study.limits.position_low_rad == plain_study.limits.position_low_rad);
+  CHECK(study.limits.position_high_rad == plain_study.limits.position_high_rad);
   CHECK(std::isinf(study.limits.velocity_limit_rad_s[4]));
   exo::study::WallResult shipped = smc;
   shipped.kind = exo::control::ControllerKind::kAfitsmc;
@@ -302,4 +307,38 @@ TEST_CASE("walls: the paper's gains are measured with the study's limits and say
   CHECK(exo::study::WallsExitStatus({shipped}) == 1);
   shipped.device_trip.clear();
   CHECK(exo::study::WallsExitStatus({shipped}) == 0);
+}
+
+// A limit cycle that happens to shrink from one window to the last (AFSMC on s2, joint 3: 1.69,
+// 1.55, 1.58, 1.35 rad/s) does not decay on average; a ringing decays from every window to the
+// next.
+TEST_CASE("walls: a limit cycle that shrinks at its last window still oscillates",
+          "[unit][study][walls]") {
+  const exo::study::OscillationCriterion criterion;
+  const double windows[] = {1.69, 1.55, 1.58, 1.35};  // peak-to-peak per 0.5 s window [rad/s]
+  const auto signal = Signal([&](double t) {
+    const int w = std::min(3, static_cast<int>(t / 0.5));
+    return 0.5 * windows[w] * std::sin(2 * kPi * 7.0 * t);
+  });
+  const auto cycle = exo::study::DetectOscillation(signal, kDt, criterion);
+  INFO("ratio " << cycle.ratio << ", mean ratio " << cycle.mean_ratio);
+  CHECK(cycle.ratio < criterion.decay_ratio);  // the last pair alone would pass it
+  CHECK(cycle.mean_ratio > criterion.decay_ratio);
+  CHECK(cycle.oscillating);
+}
+
+// Joint 5 released from a stiff wall (gravity compensation at 67 N m/rad on s1, where its speed
+// decays) is thrown across its range, past the other soft edge: a runaway all the same.
+TEST_CASE("walls: a release that crosses the range is not stable", "[unit][study][walls]") {
+  const exo::study::WallOptions options;
+  const exo::study::WallRun thrown =
+      exo::study::RunWall(S1(), exo::control::ControllerKind::kGravity, 4, 67, options);
+  Print("gravity joint 5 at 67", thrown);
+  INFO("min depth " << thrown.min_depth_rad);
+  CHECK(thrown.released);
+  CHECK(thrown.crossed_range);
+  CHECK(thrown.oscillating);
+  const exo::study::WallRun held =
+      exo::study::RunWall(S1(), exo::control::ControllerKind::kGravity, 4, 20, options);
+  CHECK_FALSE(held.crossed_range);
 }

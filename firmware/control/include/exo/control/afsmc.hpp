@@ -34,8 +34,8 @@ struct AfsmcParams {
   Scalar rate_scale_rad_s{1};     // sets centred at -2..2 times this, width 0.5 times it
   // w_I: I forgets a steady error over 1 / w_I = 5 s, below the scenarios' motion (0.2 Hz and
   // up): a steady error still meets a DC gain of lambda / w_I = 3.75 in I alone. Slower (0.05)
-  // left joint 5 running from a soft wall (k = 1 N m/rad) after 4.5 s (docs/control.md) [rad/s].
-  Scalar integral_leak_rad_s{0.2};
+  // left joint 5 running from a soft wall (k = 1 N m/rad) after 4.5 s (docs/control.md) [1/s].
+  Scalar integral_leak_per_s{0.2};
   // sigma: theta decays to 0 and K^ to its initial value over 1 / sigma = 10 s once s is 0 [1/s].
   Scalar adaptation_leak_per_s{0.1};
 };
@@ -56,9 +56,12 @@ class AfsmcController
            p.rate_approximator >= Scalar(0) && p.rate_gain >= Scalar(0) &&
            p.gain_initial >= Scalar(0) && p.gain_max >= p.gain_initial &&
            p.approximator_max_nm >= Scalar(0) && p.rate_scale_rad_s > Scalar(0) &&
-           p.integral_limit_nms > Scalar(0) && p.integral_leak_rad_s >= Scalar(0) &&
-           p.adaptation_leak_per_s >= Scalar(0) && p.integral_leak_rad_s <= Scalar(100) &&
-           p.adaptation_leak_per_s <= Scalar(100);  // leak dt < 1 at periods up to 10 ms
+           p.integral_limit_nms > Scalar(0) && p.integral_leak_per_s >= Scalar(0) &&
+           p.adaptation_leak_per_s >= Scalar(0) &&
+           // leak dt <= 1 at periods up to 10 ms: each step decays, none overshoots past 0
+           p.integral_leak_per_s <= Scalar(100) && p.adaptation_leak_per_s <= Scalar(100) &&
+           // w_I I stays inside Q11.20's +-2048 (a product out of range saturates, not wraps)
+           p.integral_leak_per_s * p.integral_limit_nms <= Scalar(1000);
   }
 
   void ResetLaw() {
@@ -74,8 +77,10 @@ class AfsmcController
     JointVector<Scalar, N> u = f.model_torque;
     for (int i = 0; i < N; ++i) {
       const Scalar e = f.error[i];
-      integral_[i] = Clamp(integral_[i] + (e - params_.integral_leak_rad_s * integral_[i]) * dt_s,
-                           -params_.integral_limit_nms, params_.integral_limit_nms);
+      integral_[i] =
+          Clamp(integral_[i] + (e - params_.integral_leak_per_s * integral_[i]) * dt_s -
+                    LeakFloor(integral_[i], params_.integral_leak_per_s * integral_[i] * dt_s),
+                -params_.integral_limit_nms, params_.integral_limit_nms);
       const Scalar s = e + params_.lambda * integral_[i];
       const std::array<Scalar, kSets> xi = Firing(m.qd[i]);
       Scalar approximation(0);
@@ -85,19 +90,37 @@ class AfsmcController
       const Scalar saturation = Clamp(s / params_.boundary_layer_nm, Scalar(-1), Scalar(1));
       u[i] += params_.lambda * integral_[i] + approximation + gain_[i] * saturation;
       for (int j = 0; j < kSets; ++j) {
-        theta_[i][j] = Clamp(theta_[i][j] + dt_s * (params_.rate_approximator * s * xi[j] -
-                                                    params_.adaptation_leak_per_s * theta_[i][j]),
-                             -params_.approximator_max_nm, params_.approximator_max_nm);
+        const Scalar theta_leak = params_.adaptation_leak_per_s * theta_[i][j];
+        theta_[i][j] =
+            Clamp(theta_[i][j] + dt_s * (params_.rate_approximator * s * xi[j] - theta_leak) -
+                      LeakFloor(theta_[i][j], dt_s * theta_leak),
+                  -params_.approximator_max_nm, params_.approximator_max_nm);
       }
-      gain_[i] = Clamp(
-          gain_[i] + dt_s * (params_.rate_gain * Abs(s) -
-                             params_.adaptation_leak_per_s * (gain_[i] - params_.gain_initial)),
-          Scalar(0), params_.gain_max);
+      const Scalar gain_leak = params_.adaptation_leak_per_s * (gain_[i] - params_.gain_initial);
+      gain_[i] = Clamp(gain_[i] + dt_s * (params_.rate_gain * Abs(s) - gain_leak) -
+                           LeakFloor(gain_[i] - params_.gain_initial, dt_s * gain_leak),
+                       Scalar(0), params_.gain_max);
       out->surface[i] = s;
       out->gain1[i] = gain_[i];
       out->gain2[i] = approximation;
     }
     return u;
+  }
+
+  // The leaks' last step toward 0 in fixed point: a decrement under half an LSB rounds to nothing
+  // there and the decay would stop short of 0 (in Q11.20, I stalled at -0.0024 N m s, and s =
+  // lambda I then kept theta and K^ up: a held -0.069 N m on joint 5, in the runaway's direction).
+  // One LSB toward 0 instead. Nothing in floating point, where the decrement itself reaches 0
+  // [units of x].
+  static Scalar LeakFloor(Scalar x, Scalar decrement) {
+    if constexpr (kIsFloatingPoint<Scalar>) {
+      (void)x;
+      (void)decrement;
+      return Scalar(0);
+    } else {
+      if (decrement != Scalar(0) || x == Scalar(0)) return Scalar(0);
+      return x > Scalar(0) ? Scalar::Epsilon() : -Scalar::Epsilon();
+    }
   }
 
   // Normalised Gaussian firing on the joint rate; at least one set always fires (the outer sets
