@@ -264,6 +264,7 @@ int Walls(const exo::study::Scenario& scenario,
           r.search.stable_at_low ? r.k_max_nm_rad : options.search.low, r.search.iterations,
           r.seconds, static_cast<double>(options.device.walls.stiffness_nm_rad),
           r.stable_at_device_k                                                    ? "stable"
+          : !r.device_trip.empty()                                                ? "TRIPS"
           : exo::study::WallCell(r, options).find("RUNAWAY") != std::string::npos ? "RUNAWAY"
                                                                                   : "OSCILLATES",
           r.at_device_k.figures.peak_to_peak_rad_s.empty()
@@ -271,7 +272,9 @@ int Walls(const exo::study::Scenario& scenario,
               : r.at_device_k.figures.peak_to_peak_rad_s.back(),
           r.at_device_k.judged_joint + 1, r.at_device_k.figures.ratio, r.at_device_k.depth_rad,
           r.at_device_k.fault.c_str(),
-          r.device_trip.empty() ? "" : "; study limits after the device's trip: ",
+          r.device_trip.empty() ? ""
+                                : "; measured again with the study's limits, the device's "
+                                  "trip: ",
           r.device_trip.c_str());
       std::fflush(stdout);
     }
