@@ -3,6 +3,7 @@
 // sliding variables in a band, adapted gains in their bounds, finite output at e = s = 0, no NaN
 // torque from a NaN measurement, zero allocations.
 #include <algorithm>
+#include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
@@ -132,52 +133,60 @@ TEST_CASE("windup: the admittance reference leads a blocked arm by its bound at 
 // wall lets go, whatever the joint does. AFSMC's leaks let go of what the contact left in its
 // integral and adaptation; without them the held torque stays and grows (it ran the joint across
 // its range: docs/results.md, the virtual walls). In Q11.20 too, where a decrement under half an
-// LSB rounds to nothing (without the one-LSB floor the torque stalled at 0.069 N m).
+// LSB rounds to nothing (without the one-LSB floor the torque stalled at 0.069 N m). The walls
+// are on every joint at once (here, with no cuff force, every joint's error is -tau_d): each
+// joint's law is its own, so one run checks all five.
 namespace {
 
 struct AfsmcRelease {
-  double at_release_nm = 0, after_nm = 0;  // |u_5 - G_5| at the release and 99.5 s later
+  // |u_j - G_j| per joint at the release and 99.5 s later [N m]
+  std::array<double, 5> at_release_nm{}, after_nm{};
 };
 
 template <typename Scalar>
-AfsmcRelease ReleaseJoint5(const exo::control::AfsmcParams<Scalar>& afsmc) {
+AfsmcRelease ReleaseEveryJoint(const exo::control::AfsmcParams<Scalar>& afsmc) {
   const auto chain = exo::model::MakeExoChain<double>();
   exo::control::Measurements<Scalar, 5> m;
   m.q << Scalar(0.4), Scalar(0.4), Scalar(-0.1), Scalar(-0.1), Scalar(0.1);
   Eigen::Matrix<double, 5, 1> q, still = Eigen::Matrix<double, 5, 1>::Zero();
   q << 0.4, 0.4, -0.1, -0.1, 0.1;
-  const double gravity = exo::model::EvaluateModel(chain, q, still).gravity[4];
+  const Eigen::Matrix<double, 5, 1> gravity = exo::model::EvaluateModel(chain, q, still).gravity;
   exo::control::ControllerParams<Scalar, 5> p;
   p.afsmc = afsmc;
   static exo::control::Controller<Scalar, 5> controller;  // large: off the stack
   REQUIRE(controller.Configure(ControllerKind::kAfsmc, chain.Cast<Scalar>(), p) == Status::kOk);
   AfsmcRelease r;
-  for (int k = 0; k < 100000; ++k) {  // 0.5 s in a wall pushing 1 N m, then 99.5 s free
-    m.desired_interaction_nm[4] = Scalar(k < 500 ? 1.0 : 0.0);
+  for (int k = 0; k < 100000; ++k) {  // 0.5 s in walls pushing 1 N m, then 99.5 s free
+    m.desired_interaction_nm.setConstant(Scalar(k < 500 ? 1.0 : 0.0));
     const auto out = controller.Step(m, Scalar(1e-3));
     REQUIRE(out.status == Status::kOk);
-    const double held = std::fabs(static_cast<double>(out.torque[4]) - gravity);
-    if (k == 500) r.at_release_nm = held;
-    r.after_nm = held;
+    for (int j = 0; j < 5; ++j) {
+      const double held = std::fabs(static_cast<double>(out.torque[j]) - gravity[j]);
+      if (k == 500) r.at_release_nm[j] = held;
+      r.after_nm[j] = held;
+    }
   }
   return r;
 }
 
 template <typename Scalar>
 void CheckAfsmcLetsGo(const char* scalar, double residue_nm) {
-  const AfsmcRelease leaky = ReleaseJoint5<Scalar>({});
+  const AfsmcRelease leaky = ReleaseEveryJoint<Scalar>({});
   exo::control::AfsmcParams<Scalar> unleaky;
   unleaky.integral_leak_per_s = Scalar(0);
   unleaky.adaptation_leak_per_s = Scalar(0);
-  const AfsmcRelease held = ReleaseJoint5<Scalar>(unleaky);
-  std::printf(
-      "AFSMC joint 5 after a wall, %s: %.3g N m at the release, %.3g 99.5 s later (%.3g "
-      "and %.3g without the leaks)\n",
-      scalar, leaky.at_release_nm, leaky.after_nm, held.at_release_nm, held.after_nm);
-  INFO(scalar);
-  CHECK(leaky.at_release_nm > 0.1);
-  CHECK(leaky.after_nm < residue_nm);
-  CHECK(held.after_nm >= held.at_release_nm);  // what the leaks are for
+  const AfsmcRelease held = ReleaseEveryJoint<Scalar>(unleaky);
+  for (int j = 0; j < 5; ++j) {
+    std::printf(
+        "AFSMC joint %d after a wall, %s: %.3g N m at the release, %.3g 99.5 s later (%.3g "
+        "and %.3g without the leaks)\n",
+        j + 1, scalar, leaky.at_release_nm[j], leaky.after_nm[j], held.at_release_nm[j],
+        held.after_nm[j]);
+    INFO(scalar << ", joint " << j + 1);
+    CHECK(leaky.at_release_nm[j] > 0.1);
+    CHECK(leaky.after_nm[j] < residue_nm);
+    CHECK(held.after_nm[j] >= held.at_release_nm[j]);  // what the leaks are for
+  }
 }
 
 }  // namespace
