@@ -109,11 +109,12 @@ TEST_CASE("cuff force filter: a reset, a new period, a bad period or a non-finit
   CHECK(std::isnan(filter.Update(Force<double>(nan, 0, 0), kDt)[0]));
   CHECK(filter.Update(Force<double>(5, 5, 5), kDt)[0] == 5.0);
   CHECK(filter.Update(Force<double>(6, 5, 5), kDt)[0] == Approx(5.0 + StepResponse(60, 1)));
-  const float inf = std::numeric_limits<float>::infinity();
+  const double inf = std::numeric_limits<double>::infinity();  // Force() takes doubles
   CuffForceFilter<float> single;
   single.Configure(60.0F);
   (void)single.Update(Force<float>(1, 1, 1), 1e-3F);
-  CHECK(std::isinf(single.Update(Force<float>(1, inf, 1), 1e-3F)[1]));
+  const float y_after_inf = single.Update(Force<float>(1, inf, 1), 1e-3F)[1];
+  CHECK(std::isinf(y_after_inf));
   CHECK(single.Update(Force<float>(2, 2, 2), 1e-3F)[1] == 2.0F);
 }
 

@@ -20,18 +20,18 @@ namespace exo::test {
 template <int kMax>
 double ContinuousStepResponse(const exo::control::OustaloupDesign<kMax>& design, double t) {
   using Long = long double;
-  Long dc = design.gain;
+  Long dc = static_cast<Long>(design.gain);
   for (int j = 0; j < design.sections; ++j) {
-    dc *= static_cast<Long>(design.zeros_rad_s[j]) / design.poles_rad_s[j];
+    dc *= static_cast<Long>(design.zeros_rad_s[j]) / static_cast<Long>(design.poles_rad_s[j]);
   }
   Long y = dc;
   for (int k = 0; k < design.sections; ++k) {
-    const Long pk = design.poles_rad_s[k];
+    const Long pk = static_cast<Long>(design.poles_rad_s[k]);
     Long residue = static_cast<Long>(design.gain) / -pk;
     for (int j = 0; j < design.sections; ++j) {
-      residue *= (design.zeros_rad_s[j] - pk);
+      residue *= (static_cast<Long>(design.zeros_rad_s[j]) - pk);
       if (j != k) {
-        residue /= (design.poles_rad_s[j] - pk);
+        residue /= (static_cast<Long>(design.poles_rad_s[j]) - pk);
       }
     }
     y += residue * std::exp(-pk * static_cast<Long>(t));
@@ -108,8 +108,8 @@ class ExpandedDirectForm {
     for (int k = 0; k < design.sections; ++k) {
       const auto c = exo::control::DiscretizeSection(design.zeros_rad_s[k], design.poles_rad_s[k],
                                                      spec.sample_time_s, spec.discretization);
-      num = Multiply(num, {c.b0, c.b1});
-      den = Multiply(den, {1.0L, c.a1});
+      num = Multiply(num, {static_cast<long double>(c.b0), static_cast<long double>(c.b1)});
+      den = Multiply(den, {1.0L, static_cast<long double>(c.a1)});
     }
     b_.assign(num.begin(), num.end());
     a_.assign(den.begin(), den.end());

@@ -133,8 +133,7 @@ TEST_CASE("SLCAN: a malformed line is counted and dropped, the next one decodes"
       "t1239",         // length 9
       "t12311",        // length 3, one byte
       "t12311223344",  // length 3, four bytes
-      "t800"
-      "0",                                  // an 11-bit ID beyond 0x7FF
+      "t8000",                              // an 11-bit ID beyond 0x7FF
       "T200000000",                         // a 29-bit ID beyond 0x1FFFFFFF
       "t12",                                // cut short
       "r12300",                             // a remote frame with data digits
