@@ -128,11 +128,11 @@ TEST_CASE("SLCAN: invalid frames do not encode, lines that do not fit are refuse
 TEST_CASE("SLCAN: a malformed line is counted and dropped, the next one decodes",
           "[unit][can][hal]") {
   const char* bad[] = {
-      "x1230",         // no such kind
-      "t12G1FF",       // not hex
-      "t1239",         // length 9
-      "t12311",        // length 3, one byte
-      "t12311223344",  // length 3, four bytes
+      "x1230",                              // no such kind
+      "t12G1FF",                            // not hex
+      "t1239",                              // length 9
+      "t12311",                             // length 3, one byte
+      "t12311223344",                       // length 3, four bytes
       "t8000",                              // an 11-bit ID beyond 0x7FF
       "T200000000",                         // a 29-bit ID beyond 0x1FFFFFFF
       "t12",                                // cut short
