@@ -196,6 +196,8 @@ if(NOT EXO_SANITIZE)
   exo_add_unit_test(sweep_test SOURCES unit/study/sweep_test.cpp LIBRARIES exo_study)
   target_compile_definitions(sweep_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios"
     EXO_SWEEP_DIR="${PROJECT_SOURCE_DIR}/sim-host/sweeps")
+  exo_add_unit_test(population_tail_test SOURCES unit/study/population_tail_test.cpp LIBRARIES exo_study)
+  target_compile_definitions(population_tail_test PRIVATE EXO_SWEEP_DIR="${PROJECT_SOURCE_DIR}/sim-host/sweeps")
   exo_add_unit_test(stability_test SOURCES unit/study/stability_test.cpp LIBRARIES exo_study)
   target_compile_definitions(stability_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
   # Dynamic matrices, as the analysis itself (sim-host/CMakeLists.txt).
