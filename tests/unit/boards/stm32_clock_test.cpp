@@ -21,7 +21,10 @@ struct FakeRcc {
   bool crystal = true;
   bool pll_locks = true;
   int hse_delay_reads = 50;  // reads of RCC_CR before HSERDY follows HSEON
-  std::map<std::uintptr_t, std::uint32_t> reg{{rcc::kCr, 0x00000083}};  // HSION, HSIRDY
+  std::map<std::uintptr_t, std::uint32_t> reg;
+  // Filled here, not from an initializer list: GCC 12 at -O3 (host-release) warns that the list's
+  // temporary may be used uninitialized, and -Werror makes that an error.
+  FakeRcc() { reg[rcc::kCr] = 0x00000083; }  // HSION, HSIRDY
   std::vector<std::uintptr_t> writes;
   long reads = 0;
 
