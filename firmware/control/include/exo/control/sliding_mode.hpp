@@ -118,12 +118,15 @@ class SlidingModeController
                               ? wearable_bound
                               : params_.integral_limit_nms;
     // Constants of the exponential term: K3^|s| = exp(|s| ln K3), |s| capped where the term alone
-    // reaches the joint's torque limit (the wearable law's: its exponential limit).
+    // reaches the joint's torque limit (the wearable law's: its exponential limit, scaled per
+    // joint as the baselines' joint-space gains: joint 5 has a tenth of the others' inertia).
     log_k3_ = params_.k3 > Scalar(1) ? Log(params_.k3) : Scalar(0);
+    const JointVector<Scalar, N> joint_scale = JointGainScale<Scalar, N>();
     for (int i = 0; i < N; ++i) {
       Scalar ceiling = feedforward_.params().torque_limit_nm[i];
-      if (Wearable() && params_.exponential_limit_nm < ceiling) {
-        ceiling = params_.exponential_limit_nm;
+      const Scalar wearable_ceiling = params_.exponential_limit_nm * joint_scale[i];
+      if (Wearable() && wearable_ceiling < ceiling) {
+        ceiling = wearable_ceiling;
       }
       // The exponent |s| ln K3 then stays within [0, 80]: Switching needs no range checks of Exp
       // (80 binds only for a ceiling above e^80 N m).

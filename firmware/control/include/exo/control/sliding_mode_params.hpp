@@ -73,10 +73,11 @@ struct SlidingModeParams {
   //     singularity at the joints' speed limit;
   //   force gain limit [1]: inside the boundary layer the switching is a proportional gain
   //     K1 / phi on s; the layer widens as K1 adapts so that this gain never exceeds the limit;
-  //   exponential limit [N m]: the term (K3^|s| - 1) never exceeds it (alone it would saturate a
-  //     motor at |s| = 4.25 N m); it acts outside the boundary layer only, where the switching is
-  //     otherwise the bounded K1 + K2 |s|^0.5, so it sets the law's answer to a large error (the
-  //     start of a motion) and nothing of its small-signal gain;
+  //   exponential limit [N m]: the term (K3^|s| - 1) never exceeds it on joints 1-4, nor a fifth
+  //     of it on joint 5 (JointGainScale; alone the term would saturate a motor at |s| = 4.25 N m).
+  //     The cap binds only where |s| >= ln(1 + cap) / ln K3 (2.8 N m at 6, 1.4 on joint 5), far
+  //     outside the boundary layer, so it sets the law's answer to a large error (the start of a
+  //     motion) and nothing of its small-signal gain;
   //   force cutoff [Hz]: the low-pass on the cuff force (FeedforwardParams::force_cutoff_hz) for
   //     this law: the sensor's noise through K1 / phi is what the motors buzz with;
   //   port: the passivity layer on the interaction port (port_tank.hpp).
@@ -85,7 +86,7 @@ struct SlidingModeParams {
   Scalar joint_damping_nms{0.02};
   Scalar null_space_damping_nms{0.5};
   Scalar force_gain_limit{60};
-  Scalar exponential_limit_nm{6};  // the feedback limit; a third of the AK80-9's torque
+  Scalar exponential_limit_nm{6};  // the feedback limit, a third of an AK80-9's torque
   PortTankParams<Scalar> port{true, Scalar(0.5), Scalar(0.1), Scalar(0.5)};
   // AFITSMC: the FIS and the adaptation run every `gain_update_divider` ticks (integrating the
   // time since their last run) and the gains are held in between; 1 = every tick (the paper). A
