@@ -74,11 +74,22 @@ ForceTerm ParseForce(const Reader& r, const toml::table& t, int index) {
   return f;
 }
 
-const std::set<std::string> kFaultKeys = {"start_s",          "loss_bus0",     "loss_bus1",
-                                          "late_motor",       "silent_motor",  "out_of_range_motor",
-                                          "sensor_stuck",     "sensor_silent", "sensor_overload",
-                                          "garbage_per_tick", "seed",          "error_motor",
-                                          "hot_motor"};
+const std::set<std::string> kFaultKeys = {"start_s",
+                                          "loss_bus0",
+                                          "loss_bus1",
+                                          "late_motor",
+                                          "silent_motor",
+                                          "out_of_range_motor",
+                                          "sensor_stuck",
+                                          "sensor_silent",
+                                          "sensor_overload",
+                                          "garbage_per_tick",
+                                          "seed",
+                                          "error_motor",
+                                          "hot_motor",
+                                          "sensor_offset_x_n",
+                                          "sensor_offset_y_n",
+                                          "sensor_offset_z_n"};
 
 void ParseFaults(const Reader& r, const toml::table& t, plant::FaultPlan* f) {
   r.OnlyKeys(t, kFaultKeys, "faults.");
@@ -115,6 +126,17 @@ void ParseFaults(const Reader& r, const toml::table& t, plant::FaultPlan* f) {
   flag("sensor_stuck", &f->sensor_stuck);
   flag("sensor_silent", &f->sensor_silent);
   flag("sensor_overload", &f->sensor_overload);
+  const char* const offset_keys[] = {"sensor_offset_x_n", "sensor_offset_y_n", "sensor_offset_z_n"};
+  for (int axis = 0; axis < 3; ++axis) {
+    if (const toml::node* v = t.get(offset_keys[axis])) {
+      const double offset_n = r.Number(*v, std::string("faults.") + offset_keys[axis]);
+      // Inside what a sample carries: int16 at 50 counts a newton (drivers/rft_sensor.hpp).
+      if (offset_n < -500 || offset_n > 500)
+        r.Fail(v->source(),
+               std::string("'faults.") + offset_keys[axis] + "' must be in [-500, 500] N");
+      f->sensor_offset_n[static_cast<std::size_t>(axis)] = offset_n;
+    }
+  }
   if (const toml::node* v = t.get("garbage_per_tick")) {
     const auto n = Reader::Integer(*v);
     if (!n || *n < 0 || *n > 50)

@@ -556,6 +556,36 @@ TEST_CASE("fault matrix: a stuck sensor is a safe torque off once its noise has 
                       exo::app::SupervisorLimits{}.sensor_repeats);
 }
 
+// A knocked or drifting sensor below its overload range reads as a push, and nothing in the
+// sensor's own checks can tell the two apart: the law answers it as it would the wearer's push.
+// Measured with +-20 N on each axis from 0.5 s of s1: half the offsets move the arm until the
+// device's speed limit trips (0.11-0.76 s after), the others press the arm with the offset's force
+// for as long as it lasts, below the 50 N cuff limit (docs/safety.md, "Not built yet"). Without
+// the offset in the samples neither happens: the run stays near s1's 0.8 N.
+TEST_CASE("fault matrix: a force-sensor offset on every axis is answered as a push", "[fault]") {
+  constexpr double kOffsetN = 20.0;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const double sign : {1.0, -1.0}) {
+      exo::plant::FaultPlan plan;
+      plan.sensor_offset_n[static_cast<std::size_t>(axis)] = sign * kOffsetN;
+      const Observed o = RunWithFault("sensor offset", plan);
+      INFO("axis " << axis << ", offset " << sign * kOffsetN << " N: fault tick "
+                   << o.first_fault_tick << " (" << exo::app::FaultCauseName(o.result.fault_cause)
+                   << "), peak |f_c| " << o.result.metrics.peak_force << " N");
+      CHECK(o.commands_in_range);
+      if (o.first_fault_tick >= 0) {
+        CHECK(o.result.fault_cause == FaultCause::kVelocityLimit);
+        CHECK(o.first_fault_tick - o.onset_tick < 1000);
+      } else {
+        // The true cuff force balances the offset: the device presses the arm with it.
+        CHECK(o.result.metrics.peak_force > 0.75 * kOffsetN);
+        CHECK(o.result.metrics.peak_force <
+              static_cast<double>(exo::app::SupervisorLimits{}.cuff_force_limit_n));
+      }
+    }
+  }
+}
+
 TEST_CASE("fault matrix: garbage frames are counted and dropped", "[fault]") {
   exo::plant::FaultPlan plan;
   plan.garbage_per_tick = 5;

@@ -47,13 +47,17 @@ struct FaultPlan {
   bool sensor_stuck = false;     // repeats the last sample it sent, whatever the force
   bool sensor_silent = false;    // stops sending samples
   bool sensor_overload = false;  // sets the overload flag in its samples
-  int garbage_per_tick = 0;      // random frames (ID, DLC, payload) per tick on each bus
+  // Added to every sample it sends, in the sensor's frame [N]: a knocked or drifting sensor,
+  // below its overload range, which no check of the sensor itself can tell from a push.
+  std::array<double, 3> sensor_offset_n{};
+  int garbage_per_tick = 0;  // random frames (ID, DLC, payload) per tick on each bus
   std::uint64_t seed = 7;
 
   bool any() const {
     return loss_probability[0] > 0 || loss_probability[1] > 0 || late_motor >= 0 ||
            silent_motor >= 0 || out_of_range_motor >= 0 || sensor_stuck || sensor_silent ||
-           sensor_overload || garbage_per_tick > 0 || error_motor >= 0 || hot_motor >= 0;
+           sensor_overload || garbage_per_tick > 0 || error_motor >= 0 || hot_motor >= 0 ||
+           sensor_offset_n[0] != 0 || sensor_offset_n[1] != 0 || sensor_offset_n[2] != 0;
   }
 };
 
@@ -298,7 +302,10 @@ class PlantPeer {
   }
 
   void EmitSensorSample() {
-    const Vec3 f = SensorReading(true) - tare_;
+    Vec3 f = SensorReading(true) - tare_;
+    if (FaultsActive()) {
+      f += Vec3(faults_.sensor_offset_n[0], faults_.sensor_offset_n[1], faults_.sensor_offset_n[2]);
+    }
     drivers::RftCounts counts;
     for (int i = 0; i < 3; ++i) {
       counts.force[i] =
