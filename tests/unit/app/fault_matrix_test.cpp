@@ -332,8 +332,10 @@ void ExpectOnEveryJoint(const ActuatorFault& fault) {
   }
 }
 
+// [long]: under the sanitizers the late and silent replies' code runs in the mean-bus cases below
+// and in "a silent actuator is sent its safety frames"; every joint of both runs in host-debug.
 TEST_CASE("fault matrix: late replies on every joint are dropped, then a safe torque off",
-          "[fault]") {
+          "[fault][long]") {
   ExpectOnEveryJoint({"late replies", &exo::plant::FaultPlan::late_motor, FaultCause::kReplyMissing,
                       kMaxReactionTicks, false});
 }
@@ -510,7 +512,7 @@ TEST_CASE("fault matrix: one lost reply costs two ticks and trips nothing, on ev
   }
 }
 
-TEST_CASE("fault matrix: a silent actuator on every joint is a safe torque off", "[fault]") {
+TEST_CASE("fault matrix: a silent actuator on every joint is a safe torque off", "[fault][long]") {
   ExpectOnEveryJoint({"silent", &exo::plant::FaultPlan::silent_motor, FaultCause::kReplyMissing,
                       kMaxReactionTicks, false});
 }
