@@ -75,7 +75,7 @@ struct SlidingModeParams {
   //     K1 / phi on s; the layer widens as K1 adapts so that this gain never exceeds the limit;
   //   exponential limit [N m]: the term (K3^|s| - 1) never exceeds it on joints 1-4, nor a fifth
   //     of it on joint 5 (JointGainScale; alone the term would saturate a motor at |s| = 4.25 N m).
-  //     The cap binds only where |s| >= ln(1 + cap) / ln K3 (2.8 N m at 6, 1.4 on joint 5), far
+  //     The cap binds only where |s| >= ln(1 + cap) / ln K3 (2.8 N m at 6, 1.1 on joint 5), far
   //     outside the boundary layer, so it sets the law's answer to a large error (the start of a
   //     motion) and nothing of its small-signal gain;
   //   force cutoff [Hz]: the low-pass on the cuff force (FeedforwardParams::force_cutoff_hz) for
