@@ -13,7 +13,8 @@
 //       alone)
 //   exo-study endurance --out DIR [--scenario FILE] [--threads N] [--csv-every N] [--no-plots]
 //       every controller on a long scenario with the device's limits; DIR/summary.md and plots
-//   exo-study sweep --sweep FILE --out DIR [--shard K/N] [--threads N]
+//   exo-study sweep --sweep FILE --out DIR [--shard K/N] [--threads N] [--inertia-factor K]
+//       [--no-passivity-layer]
 //       cases K, K+N, ... of a population sweep; DIR/shard-K-of-N.jsonl
 //   exo-study sweep --sweep FILE --case I --controller NAME --out DIR
 //       case I of a sweep in full, as `run` writes it
@@ -426,6 +427,17 @@ int main(int argc, char** argv) {
       sweep->add_option("--case", case_index, "Run only this case, with --controller, in full")
           ->check(CLI::Range(0L, 9999999L));
   sweep->add_option("--controller", controller, "The controller of --case")->needs(case_option);
+  sweep
+      ->add_option("--inertia-factor", shard_options.inertia_factor,
+                   "Every law's feed-forward inertia_factor, the wearable afitsmc's too (default: "
+                   "the parameters' own)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->excludes(case_option);
+  bool no_passivity_layer = false;
+  sweep
+      ->add_flag("--no-passivity-layer", no_passivity_layer,
+                 "afitsmc without its passivity layer: the law the stability analysis linearises")
+      ->excludes(case_option);
   bool case_study_limits = false;
   sweep
       ->add_flag("--study-limits", case_study_limits,
@@ -645,6 +657,7 @@ int main(int argc, char** argv) {
                    controller, shard_options.out_dir, "", "double", 1, case_study_limits, "");
       }
       ParseShard(shard_text, &shard_options.shard, &shard_options.shards);
+      shard_options.passivity_layer = !no_passivity_layer;
       const std::string path = exo::study::RunShard(shard_options);
       std::printf("sweep: wrote %s\n", path.c_str());
       return 0;

@@ -26,9 +26,10 @@
 
 namespace exo::study {
 
-// x(k+1) = a x(k) + b u(k), y(k) = c x(k).
+// x(k+1) = a x(k) + b u(k), y(k) = c x(k); LinearisePlant's also `b_force`, the input of the
+// hand's voluntary force [per N, base frame], held over the tick as the torques are.
 struct DiscretePlant {
-  Eigen::MatrixXd a, b, c;
+  Eigen::MatrixXd a, b, c, b_force;
 };
 
 // x(k+1) = a x(k) + b y(k), u(k) = c x(k) + d y(k).
@@ -74,6 +75,16 @@ struct StabilityResult {
   // The least damped mode's shape: |dq_j| of its eigenvector, scaled to the largest 1 (the first
   // five states of the closed loop are the joint positions).
   std::vector<double> mode_q;
+  // Of the least damped oscillatory mode, if it is unstable: its growth rate ln|z| / T [1/s], and
+  // the Coulomb friction the linearisation leaves out, as a describing function (below): the
+  // amplitude of the mode's fastest joint velocity below which the friction holds it [rad/s]
+  // (0: it grows from rest; -1: no unstable oscillation).
+  double growth_per_s = 0;
+  double friction_threshold_rad_s = -1;
+  double initial_amplitude_rad_s = 0;  // that amplitude in the case's start (speeds and push)
+  // That mode's eigenvalue and right eigenvector (closed-loop state), for the above.
+  std::complex<double> oscillation_z;
+  Eigen::VectorXcd oscillation_vector;
 };
 
 inline constexpr double kNeutral = 1e-9;
@@ -83,6 +94,36 @@ StabilityResult Analyse(const Eigen::MatrixXd& closed_loop, double period_s);
 
 // The plant of a scenario linearised at its start pose (Coulomb friction left out).
 DiscretePlant LinearisePlant(const Scenario& scenario, double period_s, int substeps = 10);
+
+// The equivalent viscous damping of tau = F tanh(q' / w) for q' = V sin(wt), its describing
+// function [N m s/rad]: F / w for V << w, 4 F / (pi V) for V >> w.
+double CoulombEquivalentDamping(double coulomb_nm, double width_rad_s, double amplitude_rad_s);
+
+// Coulomb friction against an unstable oscillation (docs/results.md, "Stability of the coupled
+// system"): the net friction of each joint (the plant's less a law's compensation, each
+// F_j tanh(q'_j / w_j)), as the viscous damping of its describing function at the mode's joint
+// velocities, moves ln|z| by its first-order sensitivity to each joint's damping (left and right
+// eigenvectors; the damping acts on the plant's input, as the friction does). `threshold_rad_s`:
+// the amplitude of the mode's fastest joint velocity at which the friction just holds it [rad/s];
+// smaller oscillations decay, larger ones grow (an unstable limit cycle: the friction's damping
+// falls as 1/V); 0 if the friction cannot hold it at any amplitude, kHeldEverywhere if it holds
+// it up to that. `initial_rad_s`: the same amplitude of the mode in the case's start: the
+// projection of `initial_state` (closed-loop state) on it, and of a step input that adds
+// `step_per_tick` to the state in every tick from the start (the hand's push at t = 0).
+struct JointFriction {
+  double coulomb_nm = 0, width_rad_s = 0.02;
+};
+struct FrictionVerdict {
+  double threshold_rad_s = -1, initial_rad_s = 0;
+};
+inline constexpr double kHeldEverywhere = 100;
+FrictionVerdict FrictionAgainstOscillation(const Eigen::MatrixXd& closed_loop,
+                                           const Eigen::MatrixXd& plant_b, std::complex<double> z,
+                                           const Eigen::VectorXcd& right,
+                                           const std::vector<JointFriction>& plant_friction,
+                                           const std::vector<JointFriction>& compensation,
+                                           const Eigen::VectorXd& initial_state,
+                                           const Eigen::VectorXd& step_per_tick);
 
 // The controller's linear part (empty matrices and `note` if it has none). `linearised` gets
 // "full", "partial" or "none".

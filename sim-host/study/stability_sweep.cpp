@@ -21,10 +21,11 @@ namespace {
 using nlohmann::json;
 
 // An oscillatory mode this far inside the unstable side grows into a trip; nearer the boundary
-// the nonlinearities the linearisation leaves out (Coulomb friction above all) hold most cases
-// to a limit cycle. Chosen on half of the population's cases and checked on the other half
-// (docs/results.md, "Stability of the coupled system").
-constexpr double kTripMargin = -0.1;
+// the nonlinearities the linearisation leaves out (Coulomb friction, the boundary layer) hold
+// most cases to a limit cycle. Chosen on the even cases of the population (afitsmc with
+// inertia_factor 1, no passivity layer: the law as linearised) as the margin whose worse class
+// is best, and checked on the odd ones (docs/results.md, "Stability of the coupled system").
+constexpr double kTripMargin = -0.08;
 
 std::string Format(double v) {
   char text[32];
@@ -263,15 +264,21 @@ void AppendStabilitySection(const std::string& summary_path, const std::string& 
        << Format(Quantile(frequency, 0.5)) << " |\n";
     if (joined == 0) continue;
     any_trips = true;
-    const auto line = [&](const char* what, const std::size_t(&m)[2][2]) {
-      const double agree =
-          100.0 * static_cast<double>(m[1][1] + m[0][0]) / static_cast<double>(joined);
+    // Agreement over all cases, and per class: the trips predicted, the runs without one.
+    const auto line = [&](const std::string& what, const std::size_t(&m)[2][2]) {
+      const auto percent = [](std::size_t part, std::size_t whole) {
+        return whole > 0
+                   ? Format(100.0 * static_cast<double>(part) / static_cast<double>(whole)) + " %"
+                   : std::string("-");
+      };
       return "| " + controllers[k] + " | " + what + " | " + std::to_string(m[1][1]) + " | " +
              std::to_string(m[1][0]) + " | " + std::to_string(m[0][1]) + " | " +
-             std::to_string(m[0][0]) + " | " + Format(agree) + " % |\n";
+             std::to_string(m[0][0]) + " | " + percent(m[1][1] + m[0][0], joined) + " | " +
+             percent(m[1][1], m[1][1] + m[0][1]) + " | " + percent(m[0][0], m[0][0] + m[1][0]) +
+             " |\n";
     };
     agreement += line("unstable", any) + line("oscillating", osc) +
-                 line("oscillating, damping ratio < -0.1", margin);
+                 line("oscillating, damping ratio < " + Format(kTripMargin), margin);
     for (int v = 1; v >= 0; --v) {
       notes +=
           std::string(v == 1 ? "- Trips of oscillating cases (" : "- Trips of the other cases (") +
@@ -284,8 +291,8 @@ void AppendStabilitySection(const std::string& summary_path, const std::string& 
   if (any_trips) {
     md << "\nAgainst the trips with the device's limits:\n\n"
        << "| controller | verdict | unstable & trip | unstable & no trip | stable & trip | stable "
-          "& "
-          "no trip | agreement |\n|---|---|---|---|---|---|---|\n"
+          "& no trip | agreement | of the trips | of the runs without |\n"
+          "|---|---|---|---|---|---|---|---|---|\n"
        << agreement << "\n"
        << notes;
   }

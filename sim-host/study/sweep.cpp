@@ -473,6 +473,12 @@ std::string RunShard(const ShardOptions& options) {
   std::vector<std::size_t> indices;
   for (std::size_t i = options.shard; i < sweep.count; i += options.shards) indices.push_back(i);
   std::vector<std::string> lines(indices.size());
+  control::ControllerParams<double, 5> params;
+  if (options.inertia_factor >= 0) {
+    params.feedforward.inertia_factor = options.inertia_factor;
+    params.sliding.wearable_inertia_factor = options.inertia_factor;
+  }
+  params.sliding.port.enabled = params.sliding.port.enabled && options.passivity_layer;
   std::mutex progress_mutex;
   std::size_t done = 0;
   const auto start = std::chrono::steady_clock::now();
@@ -480,8 +486,8 @@ std::string RunShard(const ShardOptions& options) {
     const SweepCase c = MakeCase(sweep, indices[k]);
     std::vector<CaseRun> runs;
     for (const ControllerKind kind : sweep.controllers) {
-      runs.push_back(RunCase(c.scenario, kind));
-      runs.back().stability_json = StabilityJson(AnalyseStability(c.scenario, kind), false);
+      runs.push_back(RunCase(c.scenario, kind, params));
+      runs.back().stability_json = StabilityJson(AnalyseStability(c.scenario, kind, params), false);
       if (sweep.apparent_mass) {
         runs.back().apparent_mass_json = ApparentMassJson(
             MeasureApparentMass(c.scenario, ParseSubject(control::ControllerName(kind))));
@@ -509,7 +515,12 @@ std::string RunShard(const ShardOptions& options) {
     if (!out) throw SweepError(partial + ": cannot write");
     out << "{\"sweep\": " << Quoted(sweep.name) << ", \"fingerprint\": \"" << sweep.fingerprint
         << "\", \"count\": " << sweep.count << ", \"shard\": " << options.shard
-        << ", \"shards\": " << options.shards << ", \"controllers\": [";
+        << ", \"shards\": " << options.shards;
+    if (options.inertia_factor >= 0) {
+      out << ", \"inertia_factor\": " << Number(options.inertia_factor);
+    }
+    if (!options.passivity_layer) out << ", \"passivity_layer\": false";
+    out << ", \"controllers\": [";
     for (std::size_t i = 0; i < sweep.controllers.size(); ++i) {
       out << (i > 0 ? ", \"" : "\"") << control::ControllerName(sweep.controllers[i]) << "\"";
     }

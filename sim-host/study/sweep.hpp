@@ -97,6 +97,13 @@ struct ShardOptions {
   std::string out_dir;
   std::size_t shard = 0, shards = 1;  // cases shard, shard + shards, ...
   int threads = 1;
+  // The feed-forward's inertia_factor for every law (the wearable afitsmc's own too), as
+  // `exo-study stability --inertia-factor`; below 0: the parameters' own. Written in the header,
+  // so that shards of different factors do not merge.
+  double inertia_factor = -1;
+  // False: the wearable afitsmc without its passivity layer (port_tank.hpp), the law as the
+  // stability analysis linearises it (the layer acts only once its tank drains).
+  bool passivity_layer = true;
 };
 
 // Writes OUT/shard-K-of-N.jsonl (a header line, then one line per case in index order) through a

@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -198,6 +199,18 @@ TEST_CASE("a sweep's analysis: shards merge into every case once, counted agains
                                std::to_string(counts[1][0]) + " | " + std::to_string(counts[0][1]) +
                                " | " + std::to_string(counts[0][0]) + " |";
   CHECK(summary.str().find(expected) != std::string::npos);
+  // Then the agreement, the trips predicted and the runs without a trip predicted, in percent.
+  const auto percent = [](std::size_t part, std::size_t whole) {
+    if (whole == 0) return std::string("-");
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g %%",
+                  100.0 * static_cast<double>(part) / static_cast<double>(whole));
+    return std::string(text);
+  };
+  const std::string shares = expected + " " + percent(counts[1][1] + counts[0][0], 4) + " | " +
+                             percent(counts[1][1], counts[1][1] + counts[0][1]) + " | " +
+                             percent(counts[0][0], counts[0][0] + counts[1][0]) + " |\n";
+  CHECK(summary.str().find(shares) != std::string::npos);
   CHECK(summary.str().find("| afsmc | none | not linearised") != std::string::npos);
   fs::remove_all(dir);
 }

@@ -227,6 +227,27 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   const std::string foreign =
       exo::study::RunShard({other_sweep, (scratch.dir / "other").string(), 1, 2, 1});
   CHECK(MergeError(out, {first, foreign}).rfind(foreign + ":1: the fingerprint", 0) == 0);
+  // Shards of another law: a changed inertia_factor or the passivity layer off.
+  exo::study::ShardOptions inertia{sweep_path, (scratch.dir / "inertia").string(), 1, 2, 1};
+  inertia.inertia_factor = 1;
+  const std::string inertia_shard = exo::study::RunShard(inertia);
+  CHECK(
+      MergeError(out, {first, inertia_shard}).rfind(inertia_shard + ":1: the inertia_factor", 0) ==
+      0);
+  exo::study::ShardOptions layer{sweep_path, (scratch.dir / "layer").string(), 1, 2, 1};
+  layer.passivity_layer = false;
+  const std::string layer_shard = exo::study::RunShard(layer);
+  CHECK(MergeError(out, {first, layer_shard}).rfind(layer_shard + ":1: the passivity layer", 0) ==
+        0);
+  inertia.shard = 0;
+  inertia.passivity_layer = false;
+  const std::string both_first = exo::study::RunShard(inertia);
+  inertia.shard = 1;
+  const std::string both_second = exo::study::RunShard(inertia);
+  REQUIRE(MergeError((scratch.dir / "both").string(), {both_first, both_second}).empty());
+  CHECK(Read((scratch.dir / "both/summary.md").string())
+            .find(", every law's inertia_factor 1 by `--inertia-factor`, afitsmc without its "
+                  "passivity layer).") != std::string::npos);
   // Names come from files: a quote in the sweep's name is escaped in the shard's JSON.
   std::string quoted_text = Head("", "2");
   quoted_text.replace(quoted_text.find("\"t\""), 3, "'a \"quoted\" \\ name'");
