@@ -577,27 +577,27 @@ StabilityResult AnalyseStability(const Scenario& scenario, ControllerKind kind,
       const bool compensated = kind == ControllerKind::kGravity ||
                                kind == ControllerKind::kPassivity ||
                                kind == ControllerKind::kAdmittance;
-      std::vector<JointFriction> friction(kJoints), compensation(kJoints);
+      FrictionInputs inputs;
+      inputs.plant.resize(kJoints);
+      inputs.compensation.resize(kJoints);
       for (int j = 0; j < kJoints; ++j) {
-        friction[j] = {truth.coulomb_nm[j], truth.coulomb_width_rad_s};
+        inputs.plant[j] = {truth.coulomb_nm[j], truth.coulomb_width_rad_s};
         if (compensated) {
-          compensation[j] = {params.feedforward.coulomb_nm[j],
-                             params.feedforward.coulomb_width_rad_s};
+          inputs.compensation[j] = {params.feedforward.coulomb_nm[j],
+                                    params.feedforward.coulomb_width_rad_s};
         }
       }
       // The start's departure from the linearisation's rest: the initial speeds, the hand
       // moving with the cuff point (plant.hpp, Reset).
-      Eigen::VectorXd start = Eigen::VectorXd::Zero(closed_loop.rows());
-      start.segment<kJoints>(kJoints) = scenario.qd0;
-      start.segment<3>(2 * kJoints + 3) =
+      inputs.initial_state = Eigen::VectorXd::Zero(closed_loop.rows());
+      inputs.initial_state.segment<kJoints>(kJoints) = scenario.qd0;
+      inputs.initial_state.segment<3>(2 * kJoints + 3) =
           model::ToolJacobian(model::ComputeKinematics(truth.chain, scenario.q0)) * scenario.qd0;
       // The hand's push at t = 0 (s3's constant force; a sine starts from zero).
-      Eigen::VectorXd push = Eigen::VectorXd::Zero(closed_loop.rows());
-      push.head(plant.b_force.rows()) = plant.b_force * scenario.VoluntaryForce(0);
+      inputs.step_per_tick = Eigen::VectorXd::Zero(closed_loop.rows());
+      inputs.step_per_tick.head(plant.b_force.rows()) = plant.b_force * scenario.VoluntaryForce(0);
       r.growth_per_s = std::log(std::abs(r.oscillation_z)) / period_s;
-      const FrictionVerdict verdict =
-          FrictionAgainstOscillation(closed_loop, plant.b, r.oscillation_z, r.oscillation_vector,
-                                     friction, compensation, start, push);
+      const FrictionVerdict verdict = FrictionAgainstOscillation(closed_loop, plant.b, r, inputs);
       r.friction_threshold_rad_s = verdict.threshold_rad_s;
       r.initial_amplitude_rad_s = verdict.initial_rad_s;
     }

@@ -113,17 +113,19 @@ double CoulombEquivalentDamping(double coulomb_nm, double width_rad_s, double am
 struct JointFriction {
   double coulomb_nm = 0, width_rad_s = 0.02;
 };
+struct FrictionInputs {
+  std::vector<JointFriction> plant, compensation;  // per joint
+  Eigen::VectorXd initial_state, step_per_tick;    // closed-loop state
+};
 struct FrictionVerdict {
   double threshold_rad_s = -1, initial_rad_s = 0;
 };
 inline constexpr double kHeldEverywhere = 100;
+// `modes`: Analyse's result for `closed_loop`, with an unstable oscillation_z.
 FrictionVerdict FrictionAgainstOscillation(const Eigen::MatrixXd& closed_loop,
-                                           const Eigen::MatrixXd& plant_b, std::complex<double> z,
-                                           const Eigen::VectorXcd& right,
-                                           const std::vector<JointFriction>& plant_friction,
-                                           const std::vector<JointFriction>& compensation,
-                                           const Eigen::VectorXd& initial_state,
-                                           const Eigen::VectorXd& step_per_tick);
+                                           const Eigen::MatrixXd& plant_b,
+                                           const StabilityResult& modes,
+                                           const FrictionInputs& inputs);
 
 // The controller's linear part (empty matrices and `note` if it has none). `linearised` gets
 // "full", "partial" or "none".

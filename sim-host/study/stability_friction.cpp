@@ -2,6 +2,7 @@
 // Coulomb friction against an unstable oscillation of the linearised closed loop, as a describing
 // function (stability.hpp, FrictionAgainstOscillation).
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 
 #include "stability.hpp"
@@ -46,12 +47,11 @@ double CoulombEquivalentDamping(double coulomb_nm, double width_rad_s, double am
 }
 
 FrictionVerdict FrictionAgainstOscillation(const Eigen::MatrixXd& closed_loop,
-                                           const Eigen::MatrixXd& plant_b, std::complex<double> z,
-                                           const Eigen::VectorXcd& right,
-                                           const std::vector<JointFriction>& plant_friction,
-                                           const std::vector<JointFriction>& compensation,
-                                           const Eigen::VectorXd& initial_state,
-                                           const Eigen::VectorXd& step_per_tick) {
+                                           const Eigen::MatrixXd& plant_b,
+                                           const StabilityResult& modes,
+                                           const FrictionInputs& inputs) {
+  const std::complex<double> z = modes.oscillation_z;
+  const Eigen::VectorXcd& right = modes.oscillation_vector;
   FrictionVerdict verdict;
   const Eigen::VectorXcd w = LeftEigenvector(closed_loop, z);
   const std::complex<double> projection = w.transpose() * right;
@@ -69,9 +69,9 @@ FrictionVerdict FrictionAgainstOscillation(const Eigen::MatrixXd& closed_loop,
   // per tick adds c(k) = d (1 - z^k) / (1 - z): an offset and an oscillation of -d / (1 - z) at
   // the start. The fastest joint's speed amplitude, a complex pair's two conjugate parts together.
   const std::complex<double> step =
-      (w.transpose() * step_per_tick.cast<std::complex<double>>())(0) / projection;
+      (w.transpose() * inputs.step_per_tick.cast<std::complex<double>>())(0) / projection;
   const std::complex<double> start =
-      (w.transpose() * initial_state.cast<std::complex<double>>())(0) / projection -
+      (w.transpose() * inputs.initial_state.cast<std::complex<double>>())(0) / projection -
       step / (1.0 - z);
   verdict.initial_rad_s = 2 * std::abs(start) * fastest;
   // d ln|z| / d b_j: damping b_j adds -b_j q'_j to joint j's torque over the tick.
@@ -89,10 +89,10 @@ FrictionVerdict FrictionAgainstOscillation(const Eigen::MatrixXd& closed_loop,
     double g = growth;
     for (int j = 0; j < kJoints; ++j) {
       const double v = amplitude_rad_s * speed[j];
-      const double b = CoulombEquivalentDamping(plant_friction[j].coulomb_nm,
-                                                plant_friction[j].width_rad_s, v) -
-                       CoulombEquivalentDamping(compensation[j].coulomb_nm,
-                                                compensation[j].width_rad_s, v);
+      const JointFriction& plant = inputs.plant[j];
+      const JointFriction& law = inputs.compensation[j];
+      const double b = CoulombEquivalentDamping(plant.coulomb_nm, plant.width_rad_s, v) -
+                       CoulombEquivalentDamping(law.coulomb_nm, law.width_rad_s, v);
       g += sensitivity[j] * b;
     }
     return g;

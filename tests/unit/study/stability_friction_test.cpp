@@ -42,15 +42,15 @@ Case Evaluate(double damping1, double coulomb1, double compensation1, double sta
   const exo::study::DiscretePlant plant = FiveMasses(damping1);
   Case c;
   c.modes = exo::study::Analyse(plant.a, kT);
-  std::vector<JointFriction> friction(5), compensation(5);
-  friction[0] = {coulomb1, 1e-4};  // nearly a relay
-  compensation[0] = {compensation1, 1e-4};
-  Eigen::VectorXd start = Eigen::VectorXd::Zero(10);
-  start[5] = start_speed1;
-  const Eigen::VectorXd start_push = plant.b.col(0) * push1_nm;  // a torque step on joint 1
-  c.verdict = exo::study::FrictionAgainstOscillation(plant.a, plant.b, c.modes.oscillation_z,
-                                                     c.modes.oscillation_vector, friction,
-                                                     compensation, start, start_push);
+  exo::study::FrictionInputs inputs;
+  inputs.plant.resize(5);
+  inputs.compensation.resize(5);
+  inputs.plant[0] = {coulomb1, 1e-4};  // nearly a relay
+  inputs.compensation[0] = {compensation1, 1e-4};
+  inputs.initial_state = Eigen::VectorXd::Zero(10);
+  inputs.initial_state[5] = start_speed1;
+  inputs.step_per_tick = plant.b.col(0) * push1_nm;  // a torque step on joint 1
+  c.verdict = exo::study::FrictionAgainstOscillation(plant.a, plant.b, c.modes, inputs);
   return c;
 }
 
@@ -76,14 +76,15 @@ TEST_CASE("Coulomb friction's describing function: F / w at rest, 4 F / (pi V) f
   CHECK(exo::study::CoulombEquivalentDamping(0, w, v) == 0);
 }
 
-TEST_CASE("negative damping against Coulomb friction: the threshold is harmonic balance's "
-          "4 F / (pi c)",
-          "[stability]") {
+TEST_CASE(
+    "negative damping against Coulomb friction: the threshold is harmonic balance's "
+    "4 F / (pi c)",
+    "[stability]") {
   const double c = 0.05, f = 0.2;  // negative damping [N m s/rad], friction [N m]
   const Case held = Evaluate(-c, f, 0, 3.0);
   REQUIRE(held.modes.oscillation);
-  REQUIRE(held.modes.oscillation_frequency_hz == Approx(std::sqrt(200 / 0.5) / (2 * kPi))
-                                                     .epsilon(1e-3));
+  REQUIRE(held.modes.oscillation_frequency_hz ==
+          Approx(std::sqrt(200 / 0.5) / (2 * kPi)).epsilon(1e-3));
   CHECK(held.verdict.threshold_rad_s == Approx(4 * f / (kPi * c)).epsilon(0.02));
   // The start's 3 rad/s on joint 1 is the mode's amplitude (its damping is nearly zero).
   CHECK(held.verdict.initial_rad_s == Approx(3.0).epsilon(0.02));
@@ -91,10 +92,8 @@ TEST_CASE("negative damping against Coulomb friction: the threshold is harmonic 
   // omega P / k: 2 N m on 200 N m/rad at 20 rad/s is 0.2 rad/s.
   CHECK(Evaluate(-c, f, 0, 0, 2.0).verdict.initial_rad_s == Approx(0.2).epsilon(0.02));
   // Twice the friction, twice the threshold; twice the negative damping, half.
-  CHECK(Evaluate(-c, 2 * f, 0).verdict.threshold_rad_s ==
-        Approx(8 * f / (kPi * c)).epsilon(0.02));
-  CHECK(Evaluate(-2 * c, f, 0).verdict.threshold_rad_s ==
-        Approx(2 * f / (kPi * c)).epsilon(0.02));
+  CHECK(Evaluate(-c, 2 * f, 0).verdict.threshold_rad_s == Approx(8 * f / (kPi * c)).epsilon(0.02));
+  CHECK(Evaluate(-2 * c, f, 0).verdict.threshold_rad_s == Approx(2 * f / (kPi * c)).epsilon(0.02));
   // A law's compensation of that friction is taken from it: 0.15 of 0.2 N m leaves a quarter.
   CHECK(Evaluate(-c, f, 0.15).verdict.threshold_rad_s == Approx(f / (kPi * c)).epsilon(0.02));
 }
