@@ -30,13 +30,11 @@ target_link_libraries(exo_closed_loop PUBLIC exo_host_flags exo_app exo_app_inst
 add_library(exo_study STATIC study/report.cpp study/tuner.cpp study/paper.cpp study/endurance.cpp
                              study/sweep.cpp study/sweep_merge.cpp study/compare.cpp
                              study/transparency.cpp study/feel.cpp study/walls.cpp
-                             study/stability.cpp study/stability_sweep.cpp
-                             study/stability_friction.cpp)
+                             study/stability.cpp study/stability_sweep.cpp)
 # The stability analysis works on dynamic matrices (a closed loop of up to a few hundred states,
-# Eigen's EigenSolver): its three files take the host flavour of Eigen (toolchain/exo_targets.cmake,
+# Eigen's EigenSolver): its two files take the host flavour of Eigen (toolchain/exo_targets.cmake,
 # exo_eigen_host) instead of the firmware's EIGEN_NO_MALLOC that the firmware layers pass on.
-set_source_files_properties(study/stability.cpp study/stability_sweep.cpp
-  study/stability_friction.cpp PROPERTIES
+set_source_files_properties(study/stability.cpp study/stability_sweep.cpp PROPERTIES
   COMPILE_OPTIONS "-UEIGEN_NO_MALLOC;-DEIGEN_RUNTIME_NO_MALLOC")
 target_link_libraries(exo_study PUBLIC exo_closed_loop PRIVATE exo_toml_reader nlohmann_json::nlohmann_json)
 

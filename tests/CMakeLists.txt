@@ -201,10 +201,8 @@ if(NOT EXO_SANITIZE)
   exo_add_unit_test(stability_test SOURCES unit/study/stability_test.cpp LIBRARIES exo_study)
   target_compile_definitions(stability_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")
   # Dynamic matrices, as the analysis itself (sim-host/CMakeLists.txt).
-  exo_add_unit_test(stability_friction_test SOURCES unit/study/stability_friction_test.cpp
-    LIBRARIES exo_study)
-  set_source_files_properties(unit/study/stability_test.cpp unit/study/stability_friction_test.cpp
-    PROPERTIES COMPILE_OPTIONS "-UEIGEN_NO_MALLOC;-DEIGEN_RUNTIME_NO_MALLOC")
+  set_source_files_properties(unit/study/stability_test.cpp PROPERTIES
+    COMPILE_OPTIONS "-UEIGEN_NO_MALLOC;-DEIGEN_RUNTIME_NO_MALLOC")
   exo_add_unit_test(compare_test SOURCES unit/study/compare_test.cpp LIBRARIES exo_study)
   exo_add_unit_test(walls_test SOURCES unit/study/walls_test.cpp LIBRARIES exo_study)
   target_compile_definitions(walls_test PRIVATE EXO_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim-host/scenarios")

@@ -405,7 +405,7 @@ DiscretePlant DiscretiseZoh(const MatrixXd& a, const MatrixXd& b, const MatrixXd
   augmented.topLeftCorner(n, n) = a * period_s;
   augmented.topRightCorner(n, m) = b * period_s;
   const MatrixXd e = augmented.exp();
-  return {e.topLeftCorner(n, n), e.topRightCorner(n, m), c, MatrixXd()};
+  return {e.topLeftCorner(n, n), e.topRightCorner(n, m), c};
 }
 
 Mode ModeOf(std::complex<double> z, double period_s) {
@@ -443,8 +443,6 @@ StabilityResult Analyse(const MatrixXd& closed_loop, double period_s) {
     if (complex && m.damping_ratio < r.oscillation_damping_ratio) {
       r.oscillation_damping_ratio = m.damping_ratio;
       r.oscillation_frequency_hz = m.frequency_hz;
-      r.oscillation_z = m.z;
-      r.oscillation_vector = solver.eigenvectors().col(i);
     }
     if (!any || m.damping_ratio < r.min_damping_ratio) {
       r.min_damping_ratio = m.damping_ratio;
@@ -485,11 +483,9 @@ DiscretePlant LinearisePlant(const Scenario& scenario, double period_s, int subs
     s.hand_velocity = x.segment<3>(13);
     return s;
   };
-  const auto step = [&](const Eigen::Matrix<double, kStates, 1>& x, const Vec5& tau,
-                        const Eigen::Vector3d& push = Eigen::Vector3d::Zero()) {
+  const auto step = [&](const Eigen::Matrix<double, kStates, 1>& x, const Vec5& tau) {
     plant.set_state(unpack(x));
-    plant.Advance(
-        tau, [&push](double) { return push; }, period_s, substeps);
+    plant.Advance(tau, {}, period_s, substeps);
     return pack(plant.state());
   };
   const auto measure = [&](const Eigen::Matrix<double, kStates, 1>& x) {
@@ -516,12 +512,6 @@ DiscretePlant LinearisePlant(const Scenario& scenario, double period_s, int subs
     up[i] += h;
     down[i] -= h;
     d.b.col(i) = (step(x0, up) - step(x0, down)) / (2 * h);
-  }
-  d.b_force = MatrixXd::Zero(kStates, 3);
-  for (int i = 0; i < 3; ++i) {
-    Eigen::Vector3d push = Eigen::Vector3d::Zero();
-    push[i] = h;
-    d.b_force.col(i) = (step(x0, hold, push) - step(x0, hold, -push)) / (2 * h);
   }
   return d;
 }
@@ -568,39 +558,7 @@ StabilityResult AnalyseStability(const Scenario& scenario, ControllerKind kind,
   StabilityResult r;
   if (linearised != "none") {
     // One tick of pure delay: tick k's command is sent in tick k+1 and held to t(k+2).
-    const DiscretePlant plant = LinearisePlant(scenario, period_s);
-    const MatrixXd closed_loop = ClosedLoopMatrix(plant, controller, 1);
-    r = Analyse(closed_loop, period_s);
-    if (std::abs(r.oscillation_z) >= 1) {
-      const plant::PlantParams<5> truth = MakePlantParams(scenario);
-      // The reference laws compensate the nominal friction (reference_controllers.hpp).
-      const bool compensated = kind == ControllerKind::kGravity ||
-                               kind == ControllerKind::kPassivity ||
-                               kind == ControllerKind::kAdmittance;
-      FrictionInputs inputs;
-      inputs.plant.resize(kJoints);
-      inputs.compensation.resize(kJoints);
-      for (int j = 0; j < kJoints; ++j) {
-        inputs.plant[j] = {truth.coulomb_nm[j], truth.coulomb_width_rad_s};
-        if (compensated) {
-          inputs.compensation[j] = {params.feedforward.coulomb_nm[j],
-                                    params.feedforward.coulomb_width_rad_s};
-        }
-      }
-      // The start's departure from the linearisation's rest: the initial speeds, the hand
-      // moving with the cuff point (plant.hpp, Reset).
-      inputs.initial_state = Eigen::VectorXd::Zero(closed_loop.rows());
-      inputs.initial_state.segment<kJoints>(kJoints) = scenario.qd0;
-      inputs.initial_state.segment<3>(2 * kJoints + 3) =
-          model::ToolJacobian(model::ComputeKinematics(truth.chain, scenario.q0)) * scenario.qd0;
-      // The hand's push at t = 0 (s3's constant force; a sine starts from zero).
-      inputs.step_per_tick = Eigen::VectorXd::Zero(closed_loop.rows());
-      inputs.step_per_tick.head(plant.b_force.rows()) = plant.b_force * scenario.VoluntaryForce(0);
-      r.growth_per_s = std::log(std::abs(r.oscillation_z)) / period_s;
-      const FrictionVerdict verdict = FrictionAgainstOscillation(closed_loop, plant.b, r, inputs);
-      r.friction_threshold_rad_s = verdict.threshold_rad_s;
-      r.initial_amplitude_rad_s = verdict.initial_rad_s;
-    }
+    r = Analyse(ClosedLoopMatrix(LinearisePlant(scenario, period_s), controller, 1), period_s);
   }
   r.controller = control::ControllerName(kind);
   r.linearised = linearised;
@@ -621,9 +579,6 @@ std::string StabilityJson(const StabilityResult& r, bool modes) {
                     ", \"oscillation\": " + (r.oscillation ? "true" : "false") +
                     ", \"oscillation_damping_ratio\": " + Number(r.oscillation_damping_ratio) +
                     ", \"oscillation_frequency_hz\": " + Number(r.oscillation_frequency_hz) +
-                    ", \"growth_per_s\": " + Number(r.growth_per_s) +
-                    ", \"friction_threshold_rad_s\": " + Number(r.friction_threshold_rad_s) +
-                    ", \"initial_amplitude_rad_s\": " + Number(r.initial_amplitude_rad_s) +
                     ", \"linearised\": " + Quoted(r.linearised);
   if (modes) {
     out += ", \"mode_q\": [";

@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 #include <complex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "exo/control/controller.hpp"
@@ -26,10 +27,9 @@
 
 namespace exo::study {
 
-// x(k+1) = a x(k) + b u(k), y(k) = c x(k); LinearisePlant's also `b_force`, the input of the
-// hand's voluntary force [per N, base frame], held over the tick as the torques are.
+// x(k+1) = a x(k) + b u(k), y(k) = c x(k).
 struct DiscretePlant {
-  Eigen::MatrixXd a, b, c, b_force;
+  Eigen::MatrixXd a, b, c;
 };
 
 // x(k+1) = a x(k) + b y(k), u(k) = c x(k) + d y(k).
@@ -75,16 +75,6 @@ struct StabilityResult {
   // The least damped mode's shape: |dq_j| of its eigenvector, scaled to the largest 1 (the first
   // five states of the closed loop are the joint positions).
   std::vector<double> mode_q;
-  // Of the least damped oscillatory mode, if it is unstable: its growth rate ln|z| / T [1/s], and
-  // the Coulomb friction the linearisation leaves out, as a describing function (below): the
-  // amplitude of the mode's fastest joint velocity below which the friction holds it [rad/s]
-  // (0: it grows from rest; -1: no unstable oscillation).
-  double growth_per_s = 0;
-  double friction_threshold_rad_s = -1;
-  double initial_amplitude_rad_s = 0;  // that amplitude in the case's start (speeds and push)
-  // That mode's eigenvalue and right eigenvector (closed-loop state), for the above.
-  std::complex<double> oscillation_z;
-  Eigen::VectorXcd oscillation_vector;
 };
 
 inline constexpr double kNeutral = 1e-9;
@@ -94,38 +84,6 @@ StabilityResult Analyse(const Eigen::MatrixXd& closed_loop, double period_s);
 
 // The plant of a scenario linearised at its start pose (Coulomb friction left out).
 DiscretePlant LinearisePlant(const Scenario& scenario, double period_s, int substeps = 10);
-
-// The equivalent viscous damping of tau = F tanh(q' / w) for q' = V sin(wt), its describing
-// function [N m s/rad]: F / w for V << w, 4 F / (pi V) for V >> w.
-double CoulombEquivalentDamping(double coulomb_nm, double width_rad_s, double amplitude_rad_s);
-
-// Coulomb friction against an unstable oscillation (docs/results.md, "Stability of the coupled
-// system"): the net friction of each joint (the plant's less a law's compensation, each
-// F_j tanh(q'_j / w_j)), as the viscous damping of its describing function at the mode's joint
-// velocities, moves ln|z| by its first-order sensitivity to each joint's damping (left and right
-// eigenvectors; the damping acts on the plant's input, as the friction does). `threshold_rad_s`:
-// the amplitude of the mode's fastest joint velocity at which the friction just holds it [rad/s];
-// smaller oscillations decay, larger ones grow (an unstable limit cycle: the friction's damping
-// falls as 1/V); 0 if the friction cannot hold it at any amplitude, kHeldEverywhere if it holds
-// it up to that. `initial_rad_s`: the same amplitude of the mode in the case's start: the
-// projection of `initial_state` (closed-loop state) on it, and of a step input that adds
-// `step_per_tick` to the state in every tick from the start (the hand's push at t = 0).
-struct JointFriction {
-  double coulomb_nm = 0, width_rad_s = 0.02;
-};
-struct FrictionInputs {
-  std::vector<JointFriction> plant, compensation;  // per joint
-  Eigen::VectorXd initial_state, step_per_tick;    // closed-loop state
-};
-struct FrictionVerdict {
-  double threshold_rad_s = -1, initial_rad_s = 0;
-};
-inline constexpr double kHeldEverywhere = 100;
-// `modes`: Analyse's result for `closed_loop`, with an unstable oscillation_z.
-FrictionVerdict FrictionAgainstOscillation(const Eigen::MatrixXd& closed_loop,
-                                           const Eigen::MatrixXd& plant_b,
-                                           const StabilityResult& modes,
-                                           const FrictionInputs& inputs);
 
 // The controller's linear part (empty matrices and `note` if it has none). `linearised` gets
 // "full", "partial" or "none".
@@ -170,5 +128,29 @@ void MergeStability(const StabilityMergeOptions& options);
 void AppendStabilitySection(const std::string& summary_path, const std::string& out_dir,
                             const std::string& sweep, const std::vector<std::string>& case_lines,
                             bool plots);
+
+// The trip margin read from a population, out of sample: the margin on the least oscillatory
+// damping ratio ("oscillating with zeta < margin" predicts a trip) chosen on one half of the cases
+// (even or odd index) and judged on the other. The choice: over -0.30 to 0 in steps of 0.01, the
+// margin whose worse class (the share of the trips predicted, of the runs without one predicted)
+// is best, the margin nearest zero among equals.
+struct MarginSample {
+  std::size_t index = 0;     // the case's
+  double damping_ratio = 1;  // the least damped oscillatory mode's (1: none)
+  bool tripped = false;
+};
+struct ClassShares {
+  std::size_t trips_predicted = 0, trips = 0, quiet_predicted = 0, quiet = 0;
+};
+struct MarginChoice {
+  double margin = 0;     // chosen on this half
+  ClassShares chosen;    // on the half it was chosen on
+  ClassShares held_out;  // on the other half
+};
+ClassShares SharesAt(const std::vector<MarginSample>& samples, double margin, int parity);
+MarginChoice ChooseTripMargin(const std::vector<MarginSample>& samples, int parity);
+
+// The Wilson score interval of a binomial share k / n at 95 % (z = 1.96): [low, high].
+std::pair<double, double> WilsonInterval(std::size_t k, std::size_t n);
 
 }  // namespace exo::study

@@ -33,6 +33,15 @@ std::string Format(double v) {
   return text;
 }
 
+// A share in percent to 0.1 (so that 99.96 % does not read as 100 %); "-" of nothing.
+std::string Percent(std::size_t part, std::size_t whole) {
+  if (whole == 0) return "-";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f %%",
+                100.0 * static_cast<double>(part) / static_cast<double>(whole));
+  return text;
+}
+
 json ReadLine(const std::string& where, const std::string& text) {
   try {
     json v = json::parse(text);
@@ -42,7 +51,66 @@ json ReadLine(const std::string& where, const std::string& text) {
   throw SweepError(where + ": not a JSON object");
 }
 
+// Two cases' parameter objects, the sweep's (printed to 9 digits) and the analysis's (to 17).
+bool SameParameters(const json& a, const json& b) {
+  if (!a.is_object() || !b.is_object() || a.size() != b.size()) return false;
+  for (auto it = a.begin(); it != a.end(); ++it) {
+    if (!b.contains(it.key()) || !it.value().is_number() || !b[it.key()].is_number()) return false;
+    const double x = it.value().get<double>(), y = b[it.key()].get<double>();
+    if (std::abs(x - y) > 1e-7 * std::max(1.0, std::abs(x))) return false;
+  }
+  return true;
+}
+
 }  // namespace
+
+ClassShares SharesAt(const std::vector<MarginSample>& samples, double margin, int parity) {
+  ClassShares shares;
+  for (const MarginSample& sample : samples) {
+    if (static_cast<int>(sample.index % 2) != parity) continue;
+    const bool predicted = sample.damping_ratio < margin;
+    if (sample.tripped) {
+      ++shares.trips;
+      shares.trips_predicted += predicted ? 1 : 0;
+    } else {
+      ++shares.quiet;
+      shares.quiet_predicted += predicted ? 0 : 1;
+    }
+  }
+  return shares;
+}
+
+MarginChoice ChooseTripMargin(const std::vector<MarginSample>& samples, int parity) {
+  const auto worse = [](const ClassShares& s) {
+    const double trips = s.trips > 0 ? static_cast<double>(s.trips_predicted) / s.trips : 1.0;
+    const double quiet = s.quiet > 0 ? static_cast<double>(s.quiet_predicted) / s.quiet : 1.0;
+    return std::min(trips, quiet);
+  };
+  MarginChoice best;
+  double best_worse = -1;
+  for (int step = 0; step <= 30; ++step) {  // from 0 down: the nearest zero wins a tie
+    const double margin = -static_cast<double>(step) / 100;  // the decimal, as a literal reads
+    const ClassShares shares = SharesAt(samples, margin, parity);
+    if (worse(shares) > best_worse) {
+      best_worse = worse(shares);
+      best.margin = margin;
+      best.chosen = shares;
+    }
+  }
+  best.held_out = SharesAt(samples, best.margin, 1 - parity);
+  return best;
+}
+
+std::pair<double, double> WilsonInterval(std::size_t k, std::size_t n) {
+  if (n == 0) return {0.0, 1.0};
+  constexpr double kZ = 1.96;
+  const double count = static_cast<double>(n);
+  const double p = static_cast<double>(k) / count;
+  const double scale = 1 + kZ * kZ / count;
+  const double centre = (p + kZ * kZ / (2 * count)) / scale;
+  const double half = kZ * std::sqrt(p * (1 - p) / count + kZ * kZ / (4 * count * count)) / scale;
+  return {centre - half, centre + half};
+}
 
 std::string RunStabilityShard(const StabilityShardOptions& options) {
   if (options.shards < 1 || options.shard >= options.shards) {
@@ -145,22 +213,52 @@ void MergeStability(const StabilityMergeOptions& options) {
   }
   // The sweep's trips, by case and controller, into the cases' runs.
   if (!options.trips_path.empty()) {
-    std::map<std::pair<std::size_t, std::string>, json> trips;
+    // Per case and controller: the trip, and the sweep's own analysis of the run, by which a
+    // join of another law's trips (another inertia_factor, another sweep) is refused. The
+    // passivity layer has no linear part: that it matches is the user's to say.
+    struct SweptRun {
+      json trip, stability;
+      std::string where;
+    };
+    std::map<std::pair<std::size_t, std::string>, SweptRun> trips;
+    std::map<std::size_t, json> swept_parameters;
     std::ifstream in(options.trips_path);
     if (!in) throw SweepError(options.trips_path + ": cannot open");
     std::string text;
     for (std::size_t number = 1; std::getline(in, text); ++number) {
-      const json c = ReadLine(options.trips_path + ":" + std::to_string(number), text);
+      const std::string where = options.trips_path + ":" + std::to_string(number);
+      const json c = ReadLine(where, text);
       if (!c.contains("case")) continue;
+      if (c.contains("parameters"))
+        swept_parameters[c["case"].get<std::size_t>()] = c["parameters"];
       for (const json& run : c["runs"]) {
-        trips[{c["case"].get<std::size_t>(), run["controller"].get<std::string>()}] = run["trip"];
+        trips[{c["case"].get<std::size_t>(), run["controller"].get<std::string>()}] = {
+            run["trip"], run.value("stability", json()), where};
       }
     }
     for (json& c : cases) {
+      const auto index = c["case"].get<std::size_t>();
+      const auto parameters = swept_parameters.find(index);
+      if (parameters != swept_parameters.end() &&
+          !SameParameters(parameters->second, c["parameters"])) {
+        throw SweepError(options.trips_path + ": case " + std::to_string(index) +
+                         "'s parameters differ from the analysis's: the trips are of another "
+                         "sweep");
+      }
       for (json& run : c["runs"]) {
-        const auto it =
-            trips.find({c["case"].get<std::size_t>(), run["controller"].get<std::string>()});
-        if (it != trips.end()) run["trip"] = it->second;
+        const auto it = trips.find({index, run["controller"].get<std::string>()});
+        if (it == trips.end()) continue;
+        const json& swept = it->second.stability;
+        const char* key = "oscillation_damping_ratio";
+        if (swept.contains(key) && run["stability"].contains(key) &&
+            std::abs(swept[key].get<double>() - run["stability"][key].get<double>()) > 1e-6) {
+          throw SweepError(it->second.where + ": " + run["controller"].get<std::string>() +
+                           "'s oscillation damping ratio in the sweep, " +
+                           Format(swept[key].get<double>()) + ", is not the analysis's " +
+                           Format(run["stability"][key].get<double>()) +
+                           ": the trips are of another law (its inertia_factor?)");
+        }
+        run["trip"] = it->second.trip;
       }
     }
   }
@@ -219,6 +317,7 @@ void AppendStabilitySection(const std::string& summary_path, const std::string& 
     std::size_t margin[2][2] = {{0, 0}, {0, 0}};
     std::size_t joined = 0;
     std::map<std::string, std::size_t> causes[2];  // by the oscillation verdict
+    std::vector<MarginSample> samples;
     std::string blocks[2];
     for (const json& c : cases) {
       const json& run = c["runs"][k];
@@ -241,6 +340,8 @@ void AppendStabilitySection(const std::string& summary_path, const std::string& 
         ++osc[is_oscillating ? 1 : 0][tripped ? 1 : 0];
         ++margin[s.value("oscillation_damping_ratio", 1.0) < kTripMargin ? 1 : 0][tripped ? 1 : 0];
         if (tripped) ++causes[is_oscillating ? 1 : 0][run["trip"]["cause"].get<std::string>()];
+        samples.push_back(
+            {c["case"].get<std::size_t>(), s.value("oscillation_damping_ratio", 1.0), tripped});
       }
       if (has_cuff) {
         blocks[tripped ? 1 : 0] += Format(c["parameters"]["cuff_damping_nsm"].get<double>()) + " " +
@@ -266,19 +367,34 @@ void AppendStabilitySection(const std::string& summary_path, const std::string& 
     any_trips = true;
     // Agreement over all cases, and per class: the trips predicted, the runs without one.
     const auto line = [&](const std::string& what, const std::size_t(&m)[2][2]) {
-      const auto percent = [](std::size_t part, std::size_t whole) {
-        return whole > 0
-                   ? Format(100.0 * static_cast<double>(part) / static_cast<double>(whole)) + " %"
-                   : std::string("-");
-      };
       return "| " + controllers[k] + " | " + what + " | " + std::to_string(m[1][1]) + " | " +
              std::to_string(m[1][0]) + " | " + std::to_string(m[0][1]) + " | " +
-             std::to_string(m[0][0]) + " | " + percent(m[1][1] + m[0][0], joined) + " | " +
-             percent(m[1][1], m[1][1] + m[0][1]) + " | " + percent(m[0][0], m[0][0] + m[1][0]) +
+             std::to_string(m[0][0]) + " | " + Percent(m[1][1] + m[0][0], joined) + " | " +
+             Percent(m[1][1], m[1][1] + m[0][1]) + " | " + Percent(m[0][0], m[0][0] + m[1][0]) +
              " |\n";
     };
     agreement += line("unstable", any) + line("oscillating", osc) +
                  line("oscillating, damping ratio < " + Format(kTripMargin), margin);
+    // The margin out of sample: chosen on each half, judged on the other.
+    for (int parity = 0; parity < 2; ++parity) {
+      const MarginChoice choice = ChooseTripMargin(samples, parity);
+      const ClassShares& held = choice.held_out;
+      const auto interval = [](std::size_t part, std::size_t whole) {
+        const auto [low, high] = WilsonInterval(part, whole);
+        char text[48];
+        std::snprintf(text, sizeof text, " (95 %% interval %.1f-%.1f %%)", 100 * low, 100 * high);
+        return std::string(text);
+      };
+      notes +=
+          std::string("- Margin chosen on the ") + (parity == 0 ? "even" : "odd") + " cases (" +
+          controllers[k] + "; the worse class best, -0.30 to 0 in 0.01): " + Format(choice.margin) +
+          ", there " + Percent(choice.chosen.trips_predicted, choice.chosen.trips) +
+          " of the trips and " + Percent(choice.chosen.quiet_predicted, choice.chosen.quiet) +
+          " of the runs without; on the " + (parity == 0 ? "odd" : "even") + " cases " +
+          Percent(held.trips_predicted, held.trips) + interval(held.trips_predicted, held.trips) +
+          " and " + Percent(held.quiet_predicted, held.quiet) +
+          interval(held.quiet_predicted, held.quiet) + "\n";
+    }
     for (int v = 1; v >= 0; --v) {
       notes +=
           std::string(v == 1 ? "- Trips of oscillating cases (" : "- Trips of the other cases (") +

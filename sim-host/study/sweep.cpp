@@ -488,9 +488,10 @@ std::string RunShard(const ShardOptions& options) {
     for (const ControllerKind kind : sweep.controllers) {
       runs.push_back(RunCase(c.scenario, kind, params));
       runs.back().stability_json = StabilityJson(AnalyseStability(c.scenario, kind, params), false);
-      if (sweep.apparent_mass) {
-        runs.back().apparent_mass_json = ApparentMassJson(
-            MeasureApparentMass(c.scenario, ParseSubject(control::ControllerName(kind))));
+      if (sweep.apparent_mass) {  // of the law the runs use
+        TransparencySubject subject = ParseSubject(control::ControllerName(kind));
+        subject.params = params;
+        runs.back().apparent_mass_json = ApparentMassJson(MeasureApparentMass(c.scenario, subject));
       }
     }
     const std::string unpowered =

@@ -12,10 +12,12 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "exo/control/controller.hpp"
 #include "exo/model/exo_model.hpp"
 #include "exo/scenario/scenario.hpp"
+#include "sweep.hpp"
 
 namespace {
 
@@ -203,7 +205,7 @@ TEST_CASE("a sweep's analysis: shards merge into every case once, counted agains
   const auto percent = [](std::size_t part, std::size_t whole) {
     if (whole == 0) return std::string("-");
     char text[32];
-    std::snprintf(text, sizeof text, "%.3g %%",
+    std::snprintf(text, sizeof text, "%.1f %%",
                   100.0 * static_cast<double>(part) / static_cast<double>(whole));
     return std::string(text);
   };
@@ -212,6 +214,25 @@ TEST_CASE("a sweep's analysis: shards merge into every case once, counted agains
                              percent(counts[0][0], counts[0][0] + counts[1][0]) + " |\n";
   CHECK(summary.str().find(shares) != std::string::npos);
   CHECK(summary.str().find("| afsmc | none | not linearised") != std::string::npos);
+  // Trips of another law (the sweep's own analysis of the run differs) or of another sweep (the
+  // case's parameters differ) are refused, naming what differs.
+  const auto merge_error = [&](const std::string& case_line) {
+    const std::string other = (dir / "other.jsonl").string();
+    std::ofstream(other) << case_line << "\n";
+    exo::study::StabilityMergeOptions bad = merge;
+    bad.trips_path = other;
+    try {
+      exo::study::MergeStability(bad);
+    } catch (const exo::study::SweepError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK(merge_error("{\"case\": 0, \"runs\": [{\"controller\": \"afitsmc\", \"trip\": null, "
+                    "\"stability\": {\"oscillation_damping_ratio\": 5}}]}")
+            .find("the trips are of another law") != std::string::npos);
+  CHECK(merge_error("{\"case\": 0, \"parameters\": {\"cuff_damping_nsm\": 999}, \"runs\": []}")
+            .find("case 0's parameters differ") != std::string::npos);
   fs::remove_all(dir);
 }
 
@@ -287,4 +308,46 @@ TEST_CASE("each controller's linear part is the firmware controller's small-sign
     CHECK(largest > 0);
     CHECK(worst < 1e-3 * largest);
   }
+}
+
+TEST_CASE("the trip margin is chosen on one half of the cases and judged on the other",
+          "[stability]") {
+  std::vector<exo::study::MarginSample> samples;
+  // Even cases: trips at zeta -0.30 to -0.12, quiet runs at -0.055 to 0.3: every margin in
+  // (-0.12, -0.055] separates them, and -0.06 is the one nearest zero.
+  for (std::size_t i = 0; i < 20; ++i) {
+    samples.push_back({2 * i, -0.30 + 0.18 * static_cast<double>(i) / 19, true});
+    samples.push_back({2 * i + 40, -0.055 + 0.355 * static_cast<double>(i) / 19, false});
+  }
+  // Odd cases: the same trips, and ten quiet runs of which two sit at -0.08.
+  for (std::size_t i = 0; i < 10; ++i) {
+    samples.push_back({2 * i + 1, -0.2, true});
+    samples.push_back({2 * i + 81, i < 2 ? -0.08 : 0.1, false});
+  }
+  const exo::study::MarginChoice even = exo::study::ChooseTripMargin(samples, 0);
+  CHECK(even.margin == Approx(-0.06));
+  CHECK(even.chosen.trips_predicted == 20);
+  CHECK(even.chosen.trips == 20);
+  CHECK(even.chosen.quiet_predicted == 20);
+  CHECK(even.held_out.trips_predicted == 10);
+  CHECK(even.held_out.trips == 10);
+  CHECK(even.held_out.quiet_predicted == 8);  // the two at -0.08 are called trips
+  CHECK(even.held_out.quiet == 10);
+  // On the odd half -0.08 is not below -0.08: the margin nearest zero that keeps every trip and
+  // every quiet run is -0.08 itself.
+  const exo::study::MarginChoice odd = exo::study::ChooseTripMargin(samples, 1);
+  CHECK(odd.margin == Approx(-0.08));
+  CHECK(odd.chosen.quiet_predicted == 10);
+  CHECK(odd.held_out.trips_predicted == 20);
+  CHECK(odd.held_out.quiet_predicted == 20);
+}
+
+TEST_CASE("the Wilson interval of a share", "[stability]") {
+  // 5 of 10 and 0 of 10: [0.2366, 0.7634] and [0, 0.2775] (Wilson 1927, z = 1.96).
+  const auto half = exo::study::WilsonInterval(5, 10);
+  CHECK(half.first == Approx(0.2366).margin(1e-4));
+  CHECK(half.second == Approx(0.7634).margin(1e-4));
+  const auto none = exo::study::WilsonInterval(0, 10);
+  CHECK(none.first == Approx(0).margin(1e-12));
+  CHECK(none.second == Approx(0.2775).margin(1e-4));
 }

@@ -234,6 +234,19 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   CHECK(
       MergeError(out, {first, inertia_shard}).rfind(inertia_shard + ":1: the inertia_factor", 0) ==
       0);
+  // ... and its runs are of that law (afitsmc's: gravity compensation feeds no inertia forward):
+  // the same case, other metrics.
+  std::string afitsmc_text = Head("", "2");
+  afitsmc_text.replace(afitsmc_text.find("\"gravity\""), 9, "\"afitsmc\"");
+  const std::string afitsmc_sweep = scratch.Write("a.toml", afitsmc_text);
+  exo::study::ShardOptions law{afitsmc_sweep, (scratch.dir / "law0").string(), 0, 1, 1};
+  const std::string law0 = exo::study::RunShard(law);
+  law.out_dir = (scratch.dir / "law1").string();
+  law.inertia_factor = 1;
+  const std::string law1 = exo::study::RunShard(law);
+  REQUIRE(Lines(law0).size() == 3);
+  REQUIRE(Lines(law1).size() == 3);
+  CHECK(Lines(law0)[1] != Lines(law1)[1]);
   exo::study::ShardOptions layer{sweep_path, (scratch.dir / "layer").string(), 1, 2, 1};
   layer.passivity_layer = false;
   const std::string layer_shard = exo::study::RunShard(layer);
