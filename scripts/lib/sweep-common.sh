@@ -5,17 +5,19 @@
 
 sweep_usage() {
   cat >&2 <<USAGE
-usage: $1 --sweep FILE --out DIR [--shards N] [--exo-study PATH] [--no-plots] $2
+usage: $1 --sweep FILE --out DIR [--shards N] [--exo-study PATH] [--no-plots]
+       [--inertia-factor K] [--no-passivity-layer] $2
 USAGE
   exit 2
 }
 
-# Parses the shared options into sweep_file, out_dir, shards, exo_study, merge_flags; the
-# engine's own options go to the callback engine_option NAME VALUE (returns 1 if unknown).
+# Parses the shared options into sweep_file, out_dir, shards, exo_study, merge_flags and
+# law_flags (passed on to every `exo-study sweep`: the law its cases run); the engine's own
+# options go to the callback engine_option NAME VALUE (returns 1 if unknown).
 sweep_parse() {
   local name=$1 extra=$2
   shift 2
-  sweep_file="" out_dir="" shards=4 exo_study="" merge_flags=()
+  sweep_file="" out_dir="" shards=4 exo_study="" merge_flags=() law_flags=()
   while [ $# -gt 0 ]; do
     case "$1" in
       --sweep) sweep_file=${2:-}; shift 2 ;;
@@ -23,6 +25,10 @@ sweep_parse() {
       --shards) shards=${2:-}; shift 2 ;;
       --exo-study) exo_study=${2:-}; shift 2 ;;
       --no-plots) merge_flags+=(--no-plots); shift ;;
+      --inertia-factor)
+        [[ "${2:-}" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "$name: --inertia-factor needs a number" >&2; exit 2; }
+        law_flags+=(--inertia-factor "$2"); shift 2 ;;
+      --no-passivity-layer) law_flags+=(--no-passivity-layer); shift ;;
       *)
         if [ $# -ge 2 ] && engine_option "$1" "$2"; then shift 2; else
           echo "$name: unknown option '$1'" >&2; sweep_usage "$name" "$extra"; fi ;;

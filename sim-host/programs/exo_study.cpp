@@ -16,7 +16,8 @@
 //   exo-study sweep --sweep FILE --out DIR [--shard K/N] [--threads N] [--inertia-factor K]
 //       [--no-passivity-layer]
 //       cases K, K+N, ... of a population sweep; DIR/shard-K-of-N.jsonl
-//   exo-study sweep --sweep FILE --case I --controller NAME --out DIR
+//   exo-study sweep --sweep FILE --case I --controller NAME --out DIR [--inertia-factor K]
+//       [--no-passivity-layer]
 //       case I of a sweep in full, as `run` writes it
 //   exo-study merge --out DIR SHARD...
 //       checks the shards, writes DIR/cases.jsonl, DIR/summary.md and plots
@@ -107,9 +108,19 @@ void ParseShard(const std::string& text, std::size_t* shard, std::size_t* shards
 int Run(const exo::study::Scenario& scenario, const std::string& controller, const std::string& out,
         const std::string& truth, const std::string& scalar, int csv_every, bool study_limits,
         const std::string& device_path, const std::string& candump = "",
-        double force_cutoff_hz = -1) {
+        double force_cutoff_hz = -1, double inertia_factor = -1, bool passivity_layer = true) {
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
+  if (inertia_factor >= 0 || !passivity_layer) {  // as `sweep` runs its cases with them
+    if (scalar != "double") {
+      throw UsageError("--inertia-factor and --no-passivity-layer run in double only");
+    }
+    if (inertia_factor >= 0) {
+      options.params.feedforward.inertia_factor = inertia_factor;
+      options.params.sliding.wearable_inertia_factor = inertia_factor;
+    }
+    options.params.sliding.port.enabled = options.params.sliding.port.enabled && passivity_layer;
+  }
   if (force_cutoff_hz >= 0) {  // every law's and the wearable law's own (docs/control.md)
     if (scalar != "double") throw UsageError("--force-cutoff-hz runs in double only");
     options.params.feedforward.force_cutoff_hz = force_cutoff_hz;
@@ -431,13 +442,10 @@ int main(int argc, char** argv) {
       ->add_option("--inertia-factor", shard_options.inertia_factor,
                    "Every law's feed-forward inertia_factor, the wearable afitsmc's too (default: "
                    "the parameters' own)")
-      ->check(CLI::Range(0.0, 10.0))
-      ->excludes(case_option);
+      ->check(CLI::Range(0.0, 10.0));
   bool no_passivity_layer = false;
-  sweep
-      ->add_flag("--no-passivity-layer", no_passivity_layer,
-                 "afitsmc without its passivity layer: the law the stability analysis linearises")
-      ->excludes(case_option);
+  sweep->add_flag("--no-passivity-layer", no_passivity_layer,
+                  "afitsmc without its passivity layer: the law the stability analysis linearises");
   bool case_study_limits = false;
   sweep
       ->add_flag("--study-limits", case_study_limits,
@@ -654,7 +662,8 @@ int main(int argc, char** argv) {
                            std::to_string(file.count) + " cases");
         }
         return Run(exo::study::MakeCase(file, static_cast<std::size_t>(case_index)).scenario,
-                   controller, shard_options.out_dir, "", "double", 1, case_study_limits, "");
+                   controller, shard_options.out_dir, "", "double", 1, case_study_limits, "", "",
+                   -1, shard_options.inertia_factor, !no_passivity_layer);
       }
       ParseShard(shard_text, &shard_options.shard, &shard_options.shards);
       shard_options.passivity_layer = !no_passivity_layer;
