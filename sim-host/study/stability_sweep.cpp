@@ -89,7 +89,8 @@ MarginChoice ChooseTripMargin(const std::vector<MarginSample>& samples, int pari
   MarginChoice best;
   double best_worse = -1;
   for (int step = 0; step <= 30; ++step) {  // from 0 down: the nearest zero wins a tie
-    const double margin = -static_cast<double>(step) / 100;  // the decimal, as a literal reads
+    // The decimal as a literal reads it; 0 itself positive, so that it prints as "0".
+    const double margin = step == 0 ? 0.0 : -static_cast<double>(step) / 100;
     const ClassShares shares = SharesAt(samples, margin, parity);
     if (worse(shares) > best_worse) {
       best_worse = worse(shares);
@@ -109,7 +110,7 @@ std::pair<double, double> WilsonInterval(std::size_t k, std::size_t n) {
   const double scale = 1 + kZ * kZ / count;
   const double centre = (p + kZ * kZ / (2 * count)) / scale;
   const double half = kZ * std::sqrt(p * (1 - p) / count + kZ * kZ / (4 * count * count)) / scale;
-  return {centre - half, centre + half};
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};  // rounding stays inside
 }
 
 std::string RunStabilityShard(const StabilityShardOptions& options) {
@@ -302,7 +303,7 @@ void AppendStabilitySection(const std::string& summary_path, const std::string& 
   md << "\n## Stability of the linearised closed loop\n\n"
      << "Each case's closed loop linearised at its start pose (docs/results.md, \"Stability of "
         "the coupled system\"). Unstable: some |z| >= 1; a drift is a real z > 1 (a divergence "
-        "without oscillation), an oscillation a complex pair outside the unit circle. Least "
+        "without oscillation), an oscillation a complex pair (or a real z <= -1) outside the unit circle. Least "
         "damping ratio: median / 5th percentile / least.\n\n"
      << "| controller | linearised | unstable | of them oscillating | least damping ratio | "
         "its frequency, median [Hz] |\n|---|---|---|---|---|---|\n";

@@ -342,12 +342,37 @@ TEST_CASE("the trip margin is chosen on one half of the cases and judged on the 
   CHECK(odd.held_out.quiet_predicted == 20);
 }
 
+TEST_CASE("the margin's rule is the worse class's, not the overall agreement", "[stability]") {
+  // Even cases that no margin separates: 8 trips at -0.15 and 2 at -0.05; 80 quiet runs at 0.1
+  // and 10 at -0.07. The worse class is best (80 of the 90 quiet runs) at the margins 0 to -0.04,
+  // which keep all ten trips, and the one nearest zero is chosen; overall agreement would pick
+  // -0.07 (98 of 100), with 8 of the 10 trips.
+  std::vector<exo::study::MarginSample> samples;
+  std::size_t index = 0;
+  const auto add = [&](int count, double damping_ratio, bool tripped) {
+    for (int k = 0; k < count; ++k, index += 2) samples.push_back({index, damping_ratio, tripped});
+  };
+  add(8, -0.15, true);
+  add(2, -0.05, true);
+  add(80, 0.1, false);
+  add(10, -0.07, false);
+  const exo::study::MarginChoice choice = exo::study::ChooseTripMargin(samples, 0);
+  CHECK(choice.margin == 0.0);
+  CHECK(choice.chosen.trips_predicted == 10);
+  CHECK(choice.chosen.quiet_predicted == 80);
+  // The search reaches -0.30: trips only below it are found there.
+  std::vector<exo::study::MarginSample> deep = {{0, -0.35, true}, {2, -0.295, false}};
+  CHECK(exo::study::ChooseTripMargin(deep, 0).margin == Approx(-0.3));
+}
+
 TEST_CASE("the Wilson interval of a share", "[stability]") {
   // 5 of 10 and 0 of 10: [0.2366, 0.7634] and [0, 0.2775] (Wilson 1927, z = 1.96).
   const auto half = exo::study::WilsonInterval(5, 10);
   CHECK(half.first == Approx(0.2366).margin(1e-4));
   CHECK(half.second == Approx(0.7634).margin(1e-4));
   const auto none = exo::study::WilsonInterval(0, 10);
+  CHECK(none.first >= 0);  // not -3e-17 from rounding: it prints as a share
   CHECK(none.first == Approx(0).margin(1e-12));
   CHECK(none.second == Approx(0.2775).margin(1e-4));
+  CHECK(exo::study::WilsonInterval(5, 5).second <= 1);
 }

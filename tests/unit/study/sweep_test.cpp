@@ -246,7 +246,14 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   const std::string law1 = exo::study::RunShard(law);
   REQUIRE(Lines(law0).size() == 3);
   REQUIRE(Lines(law1).size() == 3);
-  CHECK(Lines(law0)[1] != Lines(law1)[1]);
+  // The runs' metrics, not only their analysis (which the factor changes too).
+  const auto field = [](const std::string& line, const std::string& key) {
+    const std::size_t at = line.find("\"" + key + "\": ");
+    REQUIRE(at != std::string::npos);
+    return line.substr(at, line.find(',', at) - at);
+  };
+  CHECK(field(Lines(law0)[1], "ise") != field(Lines(law1)[1], "ise"));
+  CHECK(field(Lines(law0)[1], "vibration_nm") != field(Lines(law1)[1], "vibration_nm"));
   exo::study::ShardOptions layer{sweep_path, (scratch.dir / "layer").string(), 1, 2, 1};
   layer.passivity_layer = false;
   const std::string layer_shard = exo::study::RunShard(layer);
