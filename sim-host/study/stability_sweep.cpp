@@ -303,7 +303,8 @@ void AppendStabilitySection(const std::string& summary_path, const std::string& 
   md << "\n## Stability of the linearised closed loop\n\n"
      << "Each case's closed loop linearised at its start pose (docs/results.md, \"Stability of "
         "the coupled system\"). Unstable: some |z| >= 1; a drift is a real z > 1 (a divergence "
-        "without oscillation), an oscillation a complex pair (or a real z <= -1) outside the unit circle. Least "
+        "without oscillation), an oscillation a complex pair (or a real z <= -1) outside the unit "
+        "circle. Least "
         "damping ratio: median / 5th percentile / least.\n\n"
      << "| controller | linearised | unstable | of them oscillating | least damping ratio | "
         "its frequency, median [Hz] |\n|---|---|---|---|---|---|\n";
