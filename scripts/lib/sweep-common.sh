@@ -26,7 +26,8 @@ sweep_parse() {
       --exo-study) exo_study=${2:-}; shift 2 ;;
       --no-plots) merge_flags+=(--no-plots); shift ;;
       --inertia-factor)
-        [[ "${2:-}" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "$name: --inertia-factor needs a number" >&2; exit 2; }
+        [[ "${2:-}" =~ ^[0-9]+([.][0-9]+)?$ ]] && awk -v k="$2" 'BEGIN { exit !(k <= 10) }' ||
+          { echo "$name: --inertia-factor needs a number within [0, 10]" >&2; exit 2; }
         law_flags+=(--inertia-factor "$2"); shift 2 ;;
       --no-passivity-layer) law_flags+=(--no-passivity-layer); shift ;;
       *)
@@ -51,12 +52,45 @@ sweep_parse() {
   out_dir=$(realpath "$out_dir")
 }
 
-# Sets todo=(shard numbers whose file is missing) and prints how many are complete.
+# The law a shard file's header names, as law_flags would ("-" for the parameters' own factor).
+shard_law() {
+  local header factor layer=on
+  header=$(head -n 1 "$1")
+  factor=$(sed -n 's/.*"inertia_factor": \([0-9.eE+-]*\).*/\1/p' <<< "$header")
+  [[ "$header" == *'"passivity_layer": false'* ]] && layer=off
+  echo "${factor:--} $layer"
+}
+
+# Sets todo=(shard numbers whose file is missing) and prints how many are complete. A shard
+# already there of another law (law_flags) is refused: a resume must not merge it unseen.
 sweep_todo() {
-  local name=$1 k
+  local name=$1 k file wanted_factor=- wanted_layer=on have
+  for ((k = 0; k < ${#law_flags[@]}; k++)); do
+    case "${law_flags[k]}" in
+      --inertia-factor) wanted_factor=${law_flags[k + 1]} ;;
+      --no-passivity-layer) wanted_layer=off ;;
+    esac
+  done
   todo=()
   for ((k = 0; k < shards; k++)); do
-    [ -f "$out_dir/shard-$k-of-$shards.jsonl" ] || todo+=("$k")
+    file="$out_dir/shard-$k-of-$shards.jsonl"
+    if [ -f "$file" ]; then
+      read -r -a have <<< "$(shard_law "$file")"
+      local same=yes
+      if [ "${have[1]}" != "$wanted_layer" ]; then
+        same=no
+      elif [ "${have[0]}" = - ] || [ "$wanted_factor" = - ]; then
+        [ "${have[0]}" = "$wanted_factor" ] || same=no
+      elif ! awk -v a="${have[0]}" -v b="$wanted_factor" 'BEGIN { exit !(a + 0 == b + 0) }'; then
+        same=no
+      fi
+      if [ "$same" = no ]; then
+        echo "$name: $file is of another law (inertia_factor ${have[0]}, passivity layer ${have[1]}; asked: $wanted_factor, $wanted_layer): remove it or give its options" >&2
+        exit 2
+      fi
+    else
+      todo+=("$k")
+    fi
   done
   echo "$name: $shards shards: $((shards - ${#todo[@]})) complete, ${#todo[@]} to run"
 }
