@@ -323,8 +323,9 @@ struct ActuatorFault {
   bool released;  // the joint leaves motor mode at the trip instead of holding
 };
 
-void ExpectOnEveryJoint(const ActuatorFault& fault) {
-  for (int j = 0; j < 5; ++j) {
+// Joints first..last (0-based): every joint by default.
+void ExpectOnEveryJoint(const ActuatorFault& fault, int first = 0, int last = 4) {
+  for (int j = first; j <= last; ++j) {
     exo::plant::FaultPlan plan;
     plan.*fault.joint = j;
     ExpectSafeTorqueOff(std::string(fault.name) + " motor " + std::to_string(j + 1), plan,
@@ -525,10 +526,17 @@ TEST_CASE("fault matrix: an out-of-range reply on every joint releases that join
                       FaultCause::kPositionLimit, 1, true});
 }
 
+constexpr ActuatorFault kErrorCode{"error code", &exo::plant::FaultPlan::error_motor,
+                                   FaultCause::kActuatorError, 1, true};
+
+// [long]: the sanitizers run the last joint (the array's end) alone, below; host-debug every joint.
 TEST_CASE("fault matrix: an error code on every joint releases that joint, the rest hold",
-          "[fault]") {
-  ExpectOnEveryJoint(
-      {"error code", &exo::plant::FaultPlan::error_motor, FaultCause::kActuatorError, 1, true});
+          "[fault][long]") {
+  ExpectOnEveryJoint(kErrorCode);
+}
+
+TEST_CASE("fault matrix: an error code on joint 5 releases that joint, the rest hold", "[fault]") {
+  ExpectOnEveryJoint(kErrorCode, 4, 4);
 }
 
 TEST_CASE("fault matrix: a hot motor on every joint is a safe torque off", "[fault][long]") {
@@ -564,28 +572,37 @@ TEST_CASE("fault matrix: a stuck sensor is a safe torque off once its noise has 
 // device's speed limit trips (0.11-0.76 s after), the others press the arm with the offset's force
 // for as long as it lasts, below the 50 N cuff limit (docs/safety.md, "Not built yet"). Without
 // the offset in the samples neither happens: the run stays near s1's 0.8 N.
-TEST_CASE("fault matrix: a force-sensor offset on every axis is answered as a push", "[fault]") {
-  constexpr double kOffsetN = 20.0;
-  for (int axis = 0; axis < 3; ++axis) {
-    for (const double sign : {1.0, -1.0}) {
-      exo::plant::FaultPlan plan;
-      plan.sensor_offset_n[static_cast<std::size_t>(axis)] = sign * kOffsetN;
-      const Observed o = RunWithFault("sensor offset", plan);
-      INFO("axis " << axis << ", offset " << sign * kOffsetN << " N: fault tick "
-                   << o.first_fault_tick << " (" << exo::app::FaultCauseName(o.result.fault_cause)
-                   << "), peak |f_c| " << o.result.metrics.peak_force << " N");
-      CHECK(o.commands_in_range);
-      if (o.first_fault_tick >= 0) {
-        CHECK(o.result.fault_cause == FaultCause::kVelocityLimit);
-        CHECK(o.first_fault_tick - o.onset_tick < 1000);
-      } else {
-        // The true cuff force balances the offset: the device presses the arm with it.
-        CHECK(o.result.metrics.peak_force > 0.75 * kOffsetN);
-        CHECK(o.result.metrics.peak_force <
-              static_cast<double>(exo::app::SupervisorLimits{}.cuff_force_limit_n));
-      }
-    }
+void ExpectOffsetAnsweredAsPush(int axis, double offset_n) {
+  exo::plant::FaultPlan plan;
+  plan.sensor_offset_n[static_cast<std::size_t>(axis)] = offset_n;
+  const Observed o = RunWithFault("sensor offset", plan);
+  INFO("axis " << axis << ", offset " << offset_n << " N: fault tick " << o.first_fault_tick << " ("
+               << exo::app::FaultCauseName(o.result.fault_cause) << "), peak |f_c| "
+               << o.result.metrics.peak_force << " N");
+  CHECK(o.commands_in_range);
+  if (o.first_fault_tick >= 0) {
+    CHECK(o.result.fault_cause == FaultCause::kVelocityLimit);
+    CHECK(o.first_fault_tick - o.onset_tick < 1000);
+  } else {
+    // The true cuff force balances the offset: the device presses the arm with it.
+    CHECK(o.result.metrics.peak_force > 0.75 * std::abs(offset_n));
+    CHECK(o.result.metrics.peak_force <
+          static_cast<double>(exo::app::SupervisorLimits{}.cuff_force_limit_n));
   }
+}
+
+constexpr double kSensorOffsetN = 20.0;
+
+// [long]: the sanitizers run one axis both ways, below; host-debug every axis.
+TEST_CASE("fault matrix: a force-sensor offset on every axis is answered as a push",
+          "[fault][long]") {
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const double sign : {1.0, -1.0}) ExpectOffsetAnsweredAsPush(axis, sign * kSensorOffsetN);
+  }
+}
+
+TEST_CASE("fault matrix: a force-sensor offset on z is answered as a push", "[fault]") {
+  for (const double sign : {1.0, -1.0}) ExpectOffsetAnsweredAsPush(2, sign * kSensorOffsetN);
 }
 
 TEST_CASE("fault matrix: garbage frames are counted and dropped", "[fault]") {
