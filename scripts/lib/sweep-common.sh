@@ -6,7 +6,7 @@
 sweep_usage() {
   cat >&2 <<USAGE
 usage: $1 --sweep FILE --out DIR [--shards N] [--exo-study PATH] [--no-plots]
-       [--inertia-factor K] [--no-passivity-layer] $2
+       [--inertia-factor K] [--force-cutoff-hz F] [--no-passivity-layer] $2
 USAGE
   exit 2
 }
@@ -29,6 +29,10 @@ sweep_parse() {
         [[ "${2:-}" =~ ^[0-9]+([.][0-9]+)?$ ]] && awk -v k="$2" 'BEGIN { exit !(k <= 10) }' ||
           { echo "$name: --inertia-factor needs a number within [0, 10]" >&2; exit 2; }
         law_flags+=(--inertia-factor "$2"); shift 2 ;;
+      --force-cutoff-hz)
+        [[ "${2:-}" =~ ^[0-9]+([.][0-9]+)?$ ]] && awk -v f="$2" 'BEGIN { exit !(f <= 400) }' ||
+          { echo "$name: --force-cutoff-hz needs a number within [0, 400]" >&2; exit 2; }
+        law_flags+=(--force-cutoff-hz "$2"); shift 2 ;;
       --no-passivity-layer) law_flags+=(--no-passivity-layer); shift ;;
       *)
         if [ $# -ge 2 ] && engine_option "$1" "$2"; then shift 2; else
@@ -52,22 +56,34 @@ sweep_parse() {
   out_dir=$(realpath "$out_dir")
 }
 
-# The law a shard file's header names, as law_flags would ("-" for the parameters' own factor).
+# The law a shard file's header names, as law_flags would: inertia factor, force cutoff [Hz] and
+# passivity layer ("-" for the parameters' own number).
 shard_law() {
-  local header factor layer=on
+  local header factor cutoff layer=on
   header=$(head -n 1 "$1")
   factor=$(sed -n 's/.*"inertia_factor": \([0-9.eE+-]*\).*/\1/p' <<< "$header")
+  cutoff=$(sed -n 's/.*"force_cutoff_hz": \([0-9.eE+-]*\).*/\1/p' <<< "$header")
   [[ "$header" == *'"passivity_layer": false'* ]] && layer=off
-  echo "${factor:--} $layer"
+  echo "${factor:--} ${cutoff:--} $layer"
+}
+
+# Whether two of shard_law's numbers are the same option: both "-", or equal as numbers.
+same_law_number() {
+  if [ "$1" = - ] || [ "$2" = - ]; then
+    [ "$1" = "$2" ]
+  else
+    awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 == b + 0) }'
+  fi
 }
 
 # Sets todo=(shard numbers whose file is missing) and prints how many are complete. A shard
 # already there of another law (law_flags) is refused: a resume must not merge it unseen.
 sweep_todo() {
-  local name=$1 k file wanted_factor=- wanted_layer=on have
+  local name=$1 k file wanted_factor=- wanted_cutoff=- wanted_layer=on have
   for ((k = 0; k < ${#law_flags[@]}; k++)); do
     case "${law_flags[k]}" in
       --inertia-factor) wanted_factor=${law_flags[k + 1]} ;;
+      --force-cutoff-hz) wanted_cutoff=${law_flags[k + 1]} ;;
       --no-passivity-layer) wanted_layer=off ;;
     esac
   done
@@ -76,16 +92,9 @@ sweep_todo() {
     file="$out_dir/shard-$k-of-$shards.jsonl"
     if [ -f "$file" ]; then
       read -r -a have <<< "$(shard_law "$file")"
-      local same=yes
-      if [ "${have[1]}" != "$wanted_layer" ]; then
-        same=no
-      elif [ "${have[0]}" = - ] || [ "$wanted_factor" = - ]; then
-        [ "${have[0]}" = "$wanted_factor" ] || same=no
-      elif ! awk -v a="${have[0]}" -v b="$wanted_factor" 'BEGIN { exit !(a + 0 == b + 0) }'; then
-        same=no
-      fi
-      if [ "$same" = no ]; then
-        echo "$name: $file is of another law (inertia_factor ${have[0]}, passivity layer ${have[1]}; asked: $wanted_factor, $wanted_layer): remove it or give its options" >&2
+      if [ "${have[2]}" != "$wanted_layer" ] || ! same_law_number "${have[0]}" "$wanted_factor" ||
+        ! same_law_number "${have[1]}" "$wanted_cutoff"; then
+        echo "$name: $file is of another law (inertia_factor ${have[0]}, force_cutoff_hz ${have[1]}, passivity layer ${have[2]}; asked: $wanted_factor, $wanted_cutoff, $wanted_layer): remove it or give its options" >&2
         exit 2
       fi
     else

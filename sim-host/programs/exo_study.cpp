@@ -108,24 +108,15 @@ void ParseShard(const std::string& text, std::size_t* shard, std::size_t* shards
 int Run(const exo::study::Scenario& scenario, const std::string& controller, const std::string& out,
         const std::string& truth, const std::string& scalar, int csv_every, bool study_limits,
         const std::string& device_path, const std::string& candump = "",
-        double force_cutoff_hz = -1, double inertia_factor = -1, bool passivity_layer = true) {
+        const exo::study::LawOptions& law = {}) {
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
-  if (inertia_factor >= 0 || !passivity_layer) {  // as `sweep` runs its cases with them
-    if (scalar != "double") {
-      throw UsageError("--inertia-factor and --no-passivity-layer run in double only");
-    }
-    if (inertia_factor >= 0) {
-      options.params.feedforward.inertia_factor = inertia_factor;
-      options.params.sliding.wearable_inertia_factor = inertia_factor;
-    }
-    options.params.sliding.port.enabled = options.params.sliding.port.enabled && passivity_layer;
+  if (!law.Default() && scalar != "double") {  // the options set double parameters only
+    throw UsageError(
+        "--force-cutoff-hz, --inertia-factor and --no-passivity-layer run in double "
+        "only");
   }
-  if (force_cutoff_hz >= 0) {  // every law's and the wearable law's own (docs/control.md)
-    if (scalar != "double") throw UsageError("--force-cutoff-hz runs in double only");
-    options.params.feedforward.force_cutoff_hz = force_cutoff_hz;
-    options.params.sliding.wearable_force_cutoff_hz = force_cutoff_hz;
-  }
+  exo::study::ApplyLawOptions(law, &options.params);
   options.scalar = scalar == "fixed" ? exo::study::RunScalar::kFixed
                                      : (scalar == "float" ? exo::study::RunScalar::kFloat
                                                           : exo::study::RunScalar::kDouble);
@@ -439,10 +430,15 @@ int main(int argc, char** argv) {
           ->check(CLI::Range(0L, 9999999L));
   sweep->add_option("--controller", controller, "The controller of --case")->needs(case_option);
   sweep
-      ->add_option("--inertia-factor", shard_options.inertia_factor,
+      ->add_option("--inertia-factor", shard_options.law.inertia_factor,
                    "Every law's feed-forward inertia_factor, the wearable afitsmc's too (default: "
                    "the parameters' own)")
       ->check(CLI::Range(0.0, 10.0));
+  sweep
+      ->add_option("--force-cutoff-hz", shard_options.law.force_cutoff_hz,
+                   "Every law's cuff-force low-pass corner [Hz], the wearable afitsmc's too "
+                   "(default: the parameters' own, off)")
+      ->check(CLI::Range(0.0, 400.0));
   bool no_passivity_layer = false;
   sweep->add_flag("--no-passivity-layer", no_passivity_layer,
                   "afitsmc without its passivity layer: the law the stability analysis linearises");
@@ -568,14 +564,10 @@ int main(int argc, char** argv) {
       std::vector<exo::control::ControllerKind> kinds;
       for (const std::string& name : stability_controllers) kinds.push_back(ParseController(name));
       exo::control::ControllerParams<double, 5> params;
-      if (inertia_factor >= 0) {  // the shared feed-forward's and the wearable law's own
-        params.feedforward.inertia_factor = inertia_factor;
-        params.sliding.wearable_inertia_factor = inertia_factor;
-      }
-      if (force_cutoff_hz >= 0) {
-        params.feedforward.force_cutoff_hz = force_cutoff_hz;
-        params.sliding.wearable_force_cutoff_hz = force_cutoff_hz;
-      }
+      exo::study::LawOptions law;
+      law.inertia_factor = inertia_factor;
+      law.force_cutoff_hz = force_cutoff_hz;
+      exo::study::ApplyLawOptions(law, &params);
       if (!stability_sweep.empty() && stability_case < 0) {
         exo::study::StabilityShardOptions stability_options;
         stability_options.sweep_path = stability_sweep;
@@ -636,8 +628,10 @@ int main(int argc, char** argv) {
     if (run->parsed()) {
       exo::study::Scenario file = exo::study::LoadScenario(scenario);
       if (run_duration_s > 0) file.duration_s = run_duration_s;
+      exo::study::LawOptions law;
+      law.force_cutoff_hz = force_cutoff_hz;
       return Run(file, controller, out, truth, scalar, csv_every, study_limits, device_path,
-                 candump, force_cutoff_hz);
+                 candump, law);
     }
     if (compare->parsed()) {
       return Compare(compare_dirs[0], compare_dirs[1], tolerance, frame_ticks);
@@ -654,6 +648,7 @@ int main(int argc, char** argv) {
       return exo::study::RunEnduranceStudy(endurance_options);
     }
     if (sweep->parsed()) {
+      shard_options.law.passivity_layer = !no_passivity_layer;
       if (case_index >= 0) {
         if (controller.empty()) throw UsageError("--case needs --controller");
         const exo::study::Sweep file = exo::study::LoadSweep(shard_options.sweep_path);
@@ -663,10 +658,9 @@ int main(int argc, char** argv) {
         }
         return Run(exo::study::MakeCase(file, static_cast<std::size_t>(case_index)).scenario,
                    controller, shard_options.out_dir, "", "double", 1, case_study_limits, "", "",
-                   -1, shard_options.inertia_factor, !no_passivity_layer);
+                   shard_options.law);
       }
       ParseShard(shard_text, &shard_options.shard, &shard_options.shards);
-      shard_options.passivity_layer = !no_passivity_layer;
       const std::string path = exo::study::RunShard(shard_options);
       std::printf("sweep: wrote %s\n", path.c_str());
       return 0;

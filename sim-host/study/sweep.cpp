@@ -474,11 +474,7 @@ std::string RunShard(const ShardOptions& options) {
   for (std::size_t i = options.shard; i < sweep.count; i += options.shards) indices.push_back(i);
   std::vector<std::string> lines(indices.size());
   control::ControllerParams<double, 5> params;
-  if (options.inertia_factor >= 0) {
-    params.feedforward.inertia_factor = options.inertia_factor;
-    params.sliding.wearable_inertia_factor = options.inertia_factor;
-  }
-  params.sliding.port.enabled = params.sliding.port.enabled && options.passivity_layer;
+  ApplyLawOptions(options.law, &params);
   std::mutex progress_mutex;
   std::size_t done = 0;
   const auto start = std::chrono::steady_clock::now();
@@ -517,10 +513,13 @@ std::string RunShard(const ShardOptions& options) {
     out << "{\"sweep\": " << Quoted(sweep.name) << ", \"fingerprint\": \"" << sweep.fingerprint
         << "\", \"count\": " << sweep.count << ", \"shard\": " << options.shard
         << ", \"shards\": " << options.shards;
-    if (options.inertia_factor >= 0) {
-      out << ", \"inertia_factor\": " << Number(options.inertia_factor);
+    if (options.law.inertia_factor >= 0) {
+      out << ", \"inertia_factor\": " << Number(options.law.inertia_factor);
     }
-    if (!options.passivity_layer) out << ", \"passivity_layer\": false";
+    if (options.law.force_cutoff_hz >= 0) {
+      out << ", \"force_cutoff_hz\": " << Number(options.law.force_cutoff_hz);
+    }
+    if (!options.law.passivity_layer) out << ", \"passivity_layer\": false";
     out << ", \"controllers\": [";
     for (std::size_t i = 0; i < sweep.controllers.size(); ++i) {
       out << (i > 0 ? ", \"" : "\"") << control::ControllerName(sweep.controllers[i]) << "\"";

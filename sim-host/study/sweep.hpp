@@ -92,18 +92,39 @@ CaseRun RunCase(const Scenario& scenario, control::ControllerKind controller,
 std::string CaseJson(const Sweep& sweep, const SweepCase& sweep_case,
                      const std::vector<CaseRun>& runs, const std::string& unpowered_mass_json = {});
 
+// The options every study command can run a law with instead of its parameters' own (below 0:
+// the parameters' own). A study applies them the same way everywhere, so that a case rerun with
+// `run` or analysed with `stability` is the law its sweep ran.
+struct LawOptions {
+  // The shared feed-forward's inertia_factor and the wearable afitsmc's own.
+  double inertia_factor = -1;
+  // The force low-pass's cutoff, Hz: every law's and the wearable law's own (docs/control.md).
+  double force_cutoff_hz = -1;
+  // False: the wearable afitsmc without its passivity layer (port_tank.hpp), the law as the
+  // stability analysis linearises it (the layer acts only once its tank drains).
+  bool passivity_layer = true;
+  bool Default() const { return inertia_factor < 0 && force_cutoff_hz < 0 && passivity_layer; }
+};
+
+inline void ApplyLawOptions(const LawOptions& law, control::ControllerParams<double, 5>* params) {
+  if (law.inertia_factor >= 0) {
+    params->feedforward.inertia_factor = law.inertia_factor;
+    params->sliding.wearable_inertia_factor = law.inertia_factor;
+  }
+  if (law.force_cutoff_hz >= 0) {
+    params->feedforward.force_cutoff_hz = law.force_cutoff_hz;
+    params->sliding.wearable_force_cutoff_hz = law.force_cutoff_hz;
+  }
+  params->sliding.port.enabled = params->sliding.port.enabled && law.passivity_layer;
+}
+
 struct ShardOptions {
   std::string sweep_path;
   std::string out_dir;
   std::size_t shard = 0, shards = 1;  // cases shard, shard + shards, ...
   int threads = 1;
-  // The feed-forward's inertia_factor for every law (the wearable afitsmc's own too), as
-  // `exo-study stability --inertia-factor`; below 0: the parameters' own. Written in the header,
-  // so that shards of different factors do not merge.
-  double inertia_factor = -1;
-  // False: the wearable afitsmc without its passivity layer (port_tank.hpp), the law as the
-  // stability analysis linearises it (the layer acts only once its tank drains).
-  bool passivity_layer = true;
+  // Written in the header, so that shards of different laws do not merge.
+  LawOptions law;
 };
 
 // Writes OUT/shard-K-of-N.jsonl (a header line, then one line per case in index order) through a

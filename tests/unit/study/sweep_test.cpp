@@ -229,7 +229,7 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   CHECK(MergeError(out, {first, foreign}).rfind(foreign + ":1: the fingerprint", 0) == 0);
   // Shards of another law: a changed inertia_factor or the passivity layer off.
   exo::study::ShardOptions inertia{sweep_path, (scratch.dir / "inertia").string(), 1, 2, 1};
-  inertia.inertia_factor = 1;
+  inertia.law.inertia_factor = 1;
   const std::string inertia_shard = exo::study::RunShard(inertia);
   CHECK(
       MergeError(out, {first, inertia_shard}).rfind(inertia_shard + ":1: the inertia_factor", 0) ==
@@ -239,11 +239,11 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   std::string afitsmc_text = Head("", "2");
   afitsmc_text.replace(afitsmc_text.find("\"gravity\""), 9, "\"afitsmc\"");
   const std::string afitsmc_sweep = scratch.Write("a.toml", afitsmc_text);
-  exo::study::ShardOptions law{afitsmc_sweep, (scratch.dir / "law0").string(), 0, 1, 1};
-  const std::string law0 = exo::study::RunShard(law);
-  law.out_dir = (scratch.dir / "law1").string();
-  law.inertia_factor = 1;
-  const std::string law1 = exo::study::RunShard(law);
+  exo::study::ShardOptions afitsmc_shard{afitsmc_sweep, (scratch.dir / "law0").string(), 0, 1, 1};
+  const std::string law0 = exo::study::RunShard(afitsmc_shard);
+  afitsmc_shard.out_dir = (scratch.dir / "law1").string();
+  afitsmc_shard.law.inertia_factor = 1;
+  const std::string law1 = exo::study::RunShard(afitsmc_shard);
   REQUIRE(Lines(law0).size() == 3);
   REQUIRE(Lines(law1).size() == 3);
   // The runs' metrics, not only their analysis (which the factor changes too).
@@ -255,12 +255,17 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   CHECK(field(Lines(law0)[1], "ise") != field(Lines(law1)[1], "ise"));
   CHECK(field(Lines(law0)[1], "vibration_nm") != field(Lines(law1)[1], "vibration_nm"));
   exo::study::ShardOptions layer{sweep_path, (scratch.dir / "layer").string(), 1, 2, 1};
-  layer.passivity_layer = false;
+  layer.law.passivity_layer = false;
   const std::string layer_shard = exo::study::RunShard(layer);
   CHECK(MergeError(out, {first, layer_shard}).rfind(layer_shard + ":1: the passivity layer", 0) ==
         0);
+  exo::study::ShardOptions cutoff{sweep_path, (scratch.dir / "cutoff").string(), 1, 2, 1};
+  cutoff.law.force_cutoff_hz = 60;
+  const std::string cutoff_shard = exo::study::RunShard(cutoff);
+  CHECK(MergeError(out, {first, cutoff_shard}).rfind(cutoff_shard + ":1: the force_cutoff_hz", 0) ==
+        0);
   inertia.shard = 0;
-  inertia.passivity_layer = false;
+  inertia.law.passivity_layer = false;
   const std::string both_first = exo::study::RunShard(inertia);
   inertia.shard = 1;
   const std::string both_second = exo::study::RunShard(inertia);
