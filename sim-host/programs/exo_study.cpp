@@ -14,10 +14,10 @@
 //   exo-study endurance --out DIR [--scenario FILE] [--threads N] [--csv-every N] [--no-plots]
 //       every controller on a long scenario with the device's limits; DIR/summary.md and plots
 //   exo-study sweep --sweep FILE --out DIR [--shard K/N] [--threads N] [--inertia-factor K]
-//       [--no-passivity-layer]
+//       [--force-cutoff-hz HZ] [--no-passivity-layer]
 //       cases K, K+N, ... of a population sweep; DIR/shard-K-of-N.jsonl
 //   exo-study sweep --sweep FILE --case I --controller NAME --out DIR [--inertia-factor K]
-//       [--no-passivity-layer]
+//       [--force-cutoff-hz HZ] [--no-passivity-layer]
 //       case I of a sweep in full, as `run` writes it
 //   exo-study merge --out DIR SHARD...
 //       checks the shards, writes DIR/cases.jsonl, DIR/summary.md and plots
@@ -113,8 +113,8 @@ int Run(const exo::study::Scenario& scenario, const std::string& controller, con
   options.controller = ParseController(controller);
   if (!law.Default() && scalar != "double") {  // the options set double parameters only
     throw UsageError(
-        "--force-cutoff-hz, --inertia-factor and --no-passivity-layer run in double "
-        "only");
+        "the law's options (--force-cutoff-hz; with sweep --case also --inertia-factor "
+        "and --no-passivity-layer) run in double only");
   }
   exo::study::ApplyLawOptions(law, &options.params);
   options.scalar = scalar == "fixed" ? exo::study::RunScalar::kFixed

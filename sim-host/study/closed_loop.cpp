@@ -39,7 +39,10 @@ void MetricsAccumulator::Add(const Sample& s) {
   const double step = n_ > 0 ? (s.torque - previous_torque_).cwiseAbs().sum() : 0.0;
   m_.chatter += step;
   previous_torque_ = s.torque;
-  if (n_ == 0) {  // the filter starts at rest on the first command: its level is no vibration
+  // The filter starts at rest on the first command, so that a constant level is no vibration.
+  // The first command is tick 0's (zero while the loop engages): the step to the gravity hold at
+  // engagement is counted (scripts/vibration-onset splits it out; docs/control.md).
+  if (n_ == 0) {
     x1_ = x2_ = s.torque;
   }
   const Eigen::Matrix<double, 5, 1> y =

@@ -33,6 +33,11 @@ std::string Format(double v) {
   return text;
 }
 
+// A low-pass corner as the summary names it: 0 is off.
+std::string CutoffText(double hz) {
+  return hz > 0 ? Format(hz) + " Hz" : std::string("off");
+}
+
 // A share in percent to 0.1 (so that 99.96 % does not read as 100 %); "-" of nothing.
 std::string Percent(std::size_t part, std::size_t whole) {
   if (whole == 0) return "-";
@@ -81,6 +86,9 @@ ClassShares SharesAt(const std::vector<MarginSample>& samples, double margin, in
 }
 
 MarginChoice ChooseTripMargin(const std::vector<MarginSample>& samples, int parity) {
+  // A class the half lacks counts as fully predicted: with no trips the rule picks the margin
+  // nearest zero that keeps the most runs without, with no quiet runs the one that catches the
+  // most trips.
   const auto worse = [](const ClassShares& s) {
     const double trips = s.trips > 0 ? static_cast<double>(s.trips_predicted) / s.trips : 1.0;
     const double quiet = s.quiet > 0 ? static_cast<double>(s.quiet_predicted) / s.quiet : 1.0;
@@ -134,7 +142,9 @@ std::string RunStabilityShard(const StabilityShardOptions& options) {
                    {"shard", options.shard},
                    {"shards", options.shards},
                    {"inertia_factor", options.params.feedforward.inertia_factor},
-                   {"wearable_inertia_factor", options.params.sliding.wearable_inertia_factor}};
+                   {"wearable_inertia_factor", options.params.sliding.wearable_inertia_factor},
+                   {"force_cutoff_hz", options.params.feedforward.force_cutoff_hz},
+                   {"wearable_force_cutoff_hz", options.params.sliding.wearable_force_cutoff_hz}};
     header["controllers"] = json::array();
     for (const auto kind : controllers)
       header["controllers"].push_back(control::ControllerName(kind));
@@ -188,9 +198,12 @@ void MergeStability(const StabilityMergeOptions& options) {
       cases.resize(header["count"].get<std::size_t>());
       present.assign(cases.size(), false);
     } else {
+      // The law's every linearised option: shards of another factor or cutoff are another
+      // analysis (a key missing from both, an older shard's, is the same).
       for (const char* key : {"sweep", "fingerprint", "count", "shards", "controllers",
-                              "parameters", "inertia_factor"}) {
-        if (header[key] != first[key]) {
+                              "parameters", "inertia_factor", "wearable_inertia_factor",
+                              "force_cutoff_hz", "wearable_force_cutoff_hz"}) {
+        if (header.value(key, json()) != first.value(key, json())) {
           throw SweepError(file + ":1: '" + key + "' differs from " + options.shard_paths[0] +
                            "'s: the shards are not of one analysis");
         }
@@ -229,38 +242,66 @@ void MergeStability(const StabilityMergeOptions& options) {
     for (std::size_t number = 1; std::getline(in, text); ++number) {
       const std::string where = options.trips_path + ":" + std::to_string(number);
       const json c = ReadLine(where, text);
-      if (!c.contains("case")) continue;
-      if (c.contains("parameters"))
-        swept_parameters[c["case"].get<std::size_t>()] = c["parameters"];
+      if (!c.contains("case")) continue;  // the header
+      // A case line without its parameters or a run without its analysis could be of any
+      // sweep or law: refused, not joined unchecked.
+      if (!c["case"].is_number_unsigned() || !c.contains("parameters") || !c.contains("scenario") ||
+          !c["runs"].is_array()) {
+        throw SweepError(where + ": a case line needs case, scenario, parameters and runs");
+      }
+      const auto index = c["case"].get<std::size_t>();
+      swept_parameters[index] = {{"scenario", c["scenario"]}, {"parameters", c["parameters"]}};
       for (const json& run : c["runs"]) {
-        trips[{c["case"].get<std::size_t>(), run["controller"].get<std::string>()}] = {
-            run["trip"], run.value("stability", json()), where};
+        if (!run.contains("controller") || !run.contains("trip") || !run.contains("stability")) {
+          throw SweepError(where +
+                           ": a run needs controller, trip and stability (a sweep's "
+                           "cases.jsonl)");
+        }
+        trips[{index, run["controller"].get<std::string>()}] = {run["trip"], run["stability"],
+                                                                where};
       }
     }
+    std::size_t unjoined = 0;
     for (json& c : cases) {
       const auto index = c["case"].get<std::size_t>();
-      const auto parameters = swept_parameters.find(index);
-      if (parameters != swept_parameters.end() &&
-          !SameParameters(parameters->second, c["parameters"])) {
+      const auto swept_case = swept_parameters.find(index);
+      if (swept_case != swept_parameters.end() &&
+          (swept_case->second["scenario"] != c["scenario"] ||
+           !SameParameters(swept_case->second["parameters"], c["parameters"]))) {
         throw SweepError(options.trips_path + ": case " + std::to_string(index) +
-                         "'s parameters differ from the analysis's: the trips are of another "
-                         "sweep");
+                         "'s scenario or parameters differ from the analysis's: the trips are of "
+                         "another sweep");
       }
       for (json& run : c["runs"]) {
         const auto it = trips.find({index, run["controller"].get<std::string>()});
-        if (it == trips.end()) continue;
+        if (it == trips.end()) {
+          ++unjoined;
+          continue;
+        }
         const json& swept = it->second.stability;
         const char* key = "oscillation_damping_ratio";
-        if (swept.contains(key) && run["stability"].contains(key) &&
+        if (swept.value(key, json()).is_number() !=
+            run["stability"].value(key, json()).is_number()) {
+          throw SweepError(it->second.where + ": " + run["controller"].get<std::string>() +
+                           "'s oscillation damping ratio is given by only one of the sweep and "
+                           "the analysis: the trips are of another law");
+        }
+        if (swept.value(key, json()).is_number() &&
             std::abs(swept[key].get<double>() - run["stability"][key].get<double>()) > 1e-6) {
           throw SweepError(it->second.where + ": " + run["controller"].get<std::string>() +
                            "'s oscillation damping ratio in the sweep, " +
                            Format(swept[key].get<double>()) + ", is not the analysis's " +
                            Format(run["stability"][key].get<double>()) +
-                           ": the trips are of another law (its inertia_factor?)");
+                           ": the trips are of another law (its inertia factor or force cutoff?)");
         }
         run["trip"] = it->second.trip;
       }
+    }
+    // Every run analysed is joined: a table over fewer cases than it says would mislead.
+    if (unjoined > 0) {
+      throw SweepError(options.trips_path + ": " + std::to_string(unjoined) +
+                       " analysed runs have no trip record (a sweep of other cases or "
+                       "controllers?)");
     }
   }
   std::filesystem::create_directories(options.out_dir);
@@ -279,6 +320,8 @@ void MergeStability(const StabilityMergeOptions& options) {
      << first["fingerprint"].get<std::string>() << ", inertia_factor "
      << Format(first["inertia_factor"].get<double>()) << ", the wearable afitsmc's "
      << Format(first.value("wearable_inertia_factor", first["inertia_factor"].get<double>()))
+     << "; force low-pass " << CutoffText(first.value("force_cutoff_hz", 0.0))
+     << ", the wearable afitsmc's " << CutoffText(first.value("wearable_force_cutoff_hz", 0.0))
      << ").\n\n";
   md.close();
   AppendStabilitySection(options.out_dir + "/summary.md", options.out_dir,
@@ -382,6 +425,7 @@ void AppendStabilitySection(const std::string& summary_path, const std::string& 
       const MarginChoice choice = ChooseTripMargin(samples, parity);
       const ClassShares& held = choice.held_out;
       const auto interval = [](std::size_t part, std::size_t whole) {
+        if (whole == 0) return std::string();  // Percent's "-": no interval of nothing
         const auto [low, high] = WilsonInterval(part, whole);
         char text[48];
         std::snprintf(text, sizeof text, " (95 %% interval %.1f-%.1f %%)", 100 * low, 100 * high);

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -233,6 +234,17 @@ std::string Number(double v) {
   if (!std::isfinite(v)) return "null";
   char text[32];
   std::snprintf(text, sizeof text, "%.9g", v);
+  return text;
+}
+
+// A law option in the header: the shortest of 9 and 17 digits that reads back as the same double,
+// so that shards of two options that differ only past the ninth digit do not merge, and a resume
+// compares what was typed with what was run.
+std::string ExactNumber(double v) {
+  const std::string short_text = Number(v);
+  if (std::strtod(short_text.c_str(), nullptr) == v) return short_text;
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", v);
   return text;
 }
 
@@ -514,10 +526,10 @@ std::string RunShard(const ShardOptions& options) {
         << "\", \"count\": " << sweep.count << ", \"shard\": " << options.shard
         << ", \"shards\": " << options.shards;
     if (options.law.inertia_factor >= 0) {
-      out << ", \"inertia_factor\": " << Number(options.law.inertia_factor);
+      out << ", \"inertia_factor\": " << ExactNumber(options.law.inertia_factor);
     }
     if (options.law.force_cutoff_hz >= 0) {
-      out << ", \"force_cutoff_hz\": " << Number(options.law.force_cutoff_hz);
+      out << ", \"force_cutoff_hz\": " << ExactNumber(options.law.force_cutoff_hz);
     }
     if (!options.law.passivity_layer) out << ", \"passivity_layer\": false";
     out << ", \"controllers\": [";

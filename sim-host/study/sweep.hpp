@@ -92,9 +92,11 @@ CaseRun RunCase(const Scenario& scenario, control::ControllerKind controller,
 std::string CaseJson(const Sweep& sweep, const SweepCase& sweep_case,
                      const std::vector<CaseRun>& runs, const std::string& unpowered_mass_json = {});
 
-// The options every study command can run a law with instead of its parameters' own (below 0:
-// the parameters' own). A study applies them the same way everywhere, so that a case rerun with
-// `run` or analysed with `stability` is the law its sweep ran.
+// The options a study command can run a law with instead of its parameters' own (below 0: the
+// parameters' own; a cutoff of 0 is the low-pass off, which today is also the parameters' own).
+// Applied the same way everywhere, so that a case rerun with `sweep --case` or analysed with
+// `stability` is the law its sweep ran (`run` offers the force cutoff only; `stability` the
+// inertia factor and the cutoff: the passivity layer has no linear part).
 struct LawOptions {
   // The shared feed-forward's inertia_factor and the wearable afitsmc's own.
   double inertia_factor = -1;

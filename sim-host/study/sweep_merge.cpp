@@ -302,9 +302,11 @@ void WriteSummary(const std::string& path, const Header& h, const std::vector<Ca
     out << ", every law's inertia_factor " << Format(h.law.inertia_factor)
         << " by `--inertia-factor`";
   }
-  if (h.law.force_cutoff_hz >= 0) {
+  if (h.law.force_cutoff_hz > 0) {
     out << ", every law's force low-pass at " << Format(h.law.force_cutoff_hz)
         << " Hz by `--force-cutoff-hz`";
+  } else if (h.law.force_cutoff_hz == 0) {
+    out << ", every law's force low-pass off by `--force-cutoff-hz 0`";
   }
   if (!h.law.passivity_layer) out << ", afitsmc without its passivity layer";
   out << "). Every case runs with the device's limits; a run that trips is run again with the "

@@ -35,15 +35,20 @@ if(EXO_CORE_NAME STREQUAL "cm4f")
 else()
   set(fil_seconds 2)
 endif()
+# CTest's timeout is past scripts/fil's own hang guard (200 ms a lockstep tick + 120 s), with 180 s
+# for the host side's runs, so that the guard, not CTest, stops a hung image and says why.
+math(EXPR fil_timeout "${fil_seconds} * 200 + 300")
+math(EXPR fil_fault_timeout "3 * 200 + 300")
 set(fil_case ${PROJECT_SOURCE_DIR}/tests/fil/fil-case)
 set(fil_scenario ${PROJECT_SOURCE_DIR}/sim-host/scenarios/s1.toml)
 add_test(NAME fil-s1-${EXO_CORE_NAME}
   COMMAND ${fil_case} compare ${EXO_CORE_NAME} ${fil_scenario} ${fil_seconds} ${CMAKE_BINARY_DIR}/fil/s1)
-set_tests_properties(fil-s1-${EXO_CORE_NAME} PROPERTIES LABELS fil TIMEOUT 900
+set_tests_properties(fil-s1-${EXO_CORE_NAME} PROPERTIES LABELS fil TIMEOUT ${fil_timeout}
   ENVIRONMENT EXO_HOST_BUILD=${EXO_HOST_BUILD} PASS_REGULAR_EXPRESSION "fil-case: passed")
 if(EXO_CORE_NAME STREQUAL "cm4f")
   add_test(NAME fil-silent-actuator-${EXO_CORE_NAME}
     COMMAND ${fil_case} fault ${EXO_CORE_NAME} ${fil_scenario} 3 0.3 ${CMAKE_BINARY_DIR}/fil/silent)
-  set_tests_properties(fil-silent-actuator-${EXO_CORE_NAME} PROPERTIES LABELS fil TIMEOUT 300
+  set_tests_properties(fil-silent-actuator-${EXO_CORE_NAME} PROPERTIES LABELS fil
+    TIMEOUT ${fil_fault_timeout}
     ENVIRONMENT EXO_HOST_BUILD=${EXO_HOST_BUILD} PASS_REGULAR_EXPRESSION "fil-case: passed")
 endif()

@@ -50,6 +50,7 @@ if(EXO_STM32F405_CAN STREQUAL "slcan")
   add_test(NAME fil-s1-stm32f405
     COMMAND ${PROJECT_SOURCE_DIR}/tests/fil/fil-case compare stm32f405
             ${PROJECT_SOURCE_DIR}/sim-host/scenarios/s1.toml 2 ${CMAKE_BINARY_DIR}/fil/s1)
-  set_tests_properties(fil-s1-stm32f405 PROPERTIES LABELS fil TIMEOUT 900
+  # Past scripts/fil's own hang guard for 2 s (200 ms a tick + 120 s), as on the MPS2 boards.
+  set_tests_properties(fil-s1-stm32f405 PROPERTIES LABELS fil TIMEOUT 700
     ENVIRONMENT EXO_HOST_BUILD=${EXO_HOST_BUILD} PASS_REGULAR_EXPRESSION "fil-case: passed")
 endif()

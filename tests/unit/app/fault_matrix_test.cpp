@@ -520,16 +520,26 @@ TEST_CASE("fault matrix: a silent actuator on every joint is a safe torque off",
 
 // The end of the encoder's range is a likely encoder fault: that joint's damping would act on a
 // wrong speed, so it leaves motor mode at once while the others hold.
+constexpr ActuatorFault kOutOfRange{"out-of-range", &exo::plant::FaultPlan::out_of_range_motor,
+                                    FaultCause::kPositionLimit, 1, true};
+constexpr ActuatorFault kHotMotor{"85 degC", &exo::plant::FaultPlan::hot_motor,
+                                  FaultCause::kOverTemperature, 1, false};
+
+// [long] rows: the sanitizers run the last joint (the arrays' end) alone, in the joint-5 rows;
+// host-debug every joint.
 TEST_CASE("fault matrix: an out-of-range reply on every joint releases that joint, the rest hold",
           "[fault][long]") {
-  ExpectOnEveryJoint({"out-of-range", &exo::plant::FaultPlan::out_of_range_motor,
-                      FaultCause::kPositionLimit, 1, true});
+  ExpectOnEveryJoint(kOutOfRange);
+}
+
+TEST_CASE("fault matrix: an out-of-range reply on joint 5 releases that joint, the rest hold",
+          "[fault]") {
+  ExpectOnEveryJoint(kOutOfRange, 4, 4);
 }
 
 constexpr ActuatorFault kErrorCode{"error code", &exo::plant::FaultPlan::error_motor,
                                    FaultCause::kActuatorError, 1, true};
 
-// [long]: the sanitizers run the last joint (the array's end) alone, below; host-debug every joint.
 TEST_CASE("fault matrix: an error code on every joint releases that joint, the rest hold",
           "[fault][long]") {
   ExpectOnEveryJoint(kErrorCode);
@@ -540,8 +550,11 @@ TEST_CASE("fault matrix: an error code on joint 5 releases that joint, the rest 
 }
 
 TEST_CASE("fault matrix: a hot motor on every joint is a safe torque off", "[fault][long]") {
-  ExpectOnEveryJoint(
-      {"85 degC", &exo::plant::FaultPlan::hot_motor, FaultCause::kOverTemperature, 1, false});
+  ExpectOnEveryJoint(kHotMotor);
+}
+
+TEST_CASE("fault matrix: a hot motor on joint 5 is a safe torque off", "[fault]") {
+  ExpectOnEveryJoint(kHotMotor, 4, 4);
 }
 
 TEST_CASE("fault matrix: a silent sensor is a safe torque off", "[fault]") {

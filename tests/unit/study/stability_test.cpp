@@ -167,14 +167,32 @@ TEST_CASE("a sweep's analysis: shards merge into every case once, counted agains
     options.shards = 2;
     shards.push_back(exo::study::RunStabilityShard(options));
   }
-  // Trips made up for the test: every case but case 2 tripped.
+  // Trips made up for the test, afitsmc's in every case but case 2, written into the analysis's
+  // own case lines (a sweep's cases.jsonl has the same case, scenario, parameters and per-run
+  // stability: the join checks them).
   const std::string trips = (dir / "cases.jsonl").string();
+  std::vector<std::string> trip_lines(4);
+  for (const std::string& shard : shards) {
+    std::ifstream in(shard);
+    std::string line;
+    std::getline(in, line);  // the header
+    while (std::getline(in, line)) {
+      const int c = std::stoi(line.substr(line.find(':') + 1));
+      const std::string key = "\"stability\": ";
+      int run = 0;
+      for (std::size_t at = line.find(key); at != std::string::npos;
+           at = line.find(key, at + key.size()), ++run) {
+        const std::string trip = run == 0 && c != 2 ? "{\"cause\": \"velocity\"}" : "null";
+        line.insert(at, "\"trip\": " + trip + ", ");
+        at += 10 + trip.size();
+      }
+      REQUIRE(run == 2);  // afitsmc, afsmc
+      trip_lines[static_cast<std::size_t>(c)] = line;
+    }
+  }
   {
     std::ofstream out(trips);
-    for (int c = 0; c < 4; ++c) {
-      out << "{\"case\": " << c << ", \"runs\": [{\"controller\": \"afitsmc\", \"trip\": "
-          << (c != 2 ? "{\"cause\": \"velocity\"}" : "null") << "}]}\n";
-    }
+    for (const std::string& line : trip_lines) out << line << "\n";
   }
   exo::study::StabilityMergeOptions merge;
   merge.out_dir = (dir / "merged").string();
@@ -228,11 +246,20 @@ TEST_CASE("a sweep's analysis: shards merge into every case once, counted agains
     }
     return std::string();
   };
-  CHECK(merge_error("{\"case\": 0, \"runs\": [{\"controller\": \"afitsmc\", \"trip\": null, "
-                    "\"stability\": {\"oscillation_damping_ratio\": 5}}]}")
+  const std::string& case0 = trip_lines[0];
+  const std::size_t runs_at = case0.find(", \"runs\": ");
+  const std::string case0_head = case0.substr(0, runs_at);  // case, scenario, parameters
+  CHECK(merge_error(case0_head + ", \"runs\": [{\"controller\": \"afitsmc\", \"trip\": null, "
+                                 "\"stability\": {\"oscillation_damping_ratio\": 5}}]}")
             .find("the trips are of another law") != std::string::npos);
-  CHECK(merge_error("{\"case\": 0, \"parameters\": {\"cuff_damping_nsm\": 999}, \"runs\": []}")
-            .find("case 0's parameters differ") != std::string::npos);
+  CHECK(merge_error("{\"case\": 0, \"scenario\": \"s1\", \"parameters\": {\"cuff_damping_nsm\": "
+                    "999}, \"runs\": []}")
+            .find("case 0's scenario or parameters differ") != std::string::npos);
+  // A line without what the join checks, or a trips file short of cases, is refused too.
+  CHECK(merge_error("{\"case\": 0, \"runs\": []}").find("a case line needs") != std::string::npos);
+  CHECK(merge_error(case0_head + ", \"runs\": [{\"controller\": \"afitsmc\", \"trip\": null}]}")
+            .find("a run needs controller, trip and stability") != std::string::npos);
+  CHECK(merge_error(case0).find("6 analysed runs have no trip record") != std::string::npos);
   fs::remove_all(dir);
 }
 

@@ -254,6 +254,14 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   };
   CHECK(field(Lines(law0)[1], "ise") != field(Lines(law1)[1], "ise"));
   CHECK(field(Lines(law0)[1], "vibration_nm") != field(Lines(law1)[1], "vibration_nm"));
+  // The force cutoff reaches the runs too: the low-pass changes what the motors buzz with.
+  afitsmc_shard.out_dir = (scratch.dir / "law2").string();
+  afitsmc_shard.law.inertia_factor = -1;
+  afitsmc_shard.law.force_cutoff_hz = 60;
+  const std::string law2 = exo::study::RunShard(afitsmc_shard);
+  REQUIRE(Lines(law2).size() == 3);
+  CHECK(field(Lines(law0)[1], "vibration_nm") != field(Lines(law2)[1], "vibration_nm"));
+  CHECK(Lines(law2)[0].find("\"force_cutoff_hz\": 60") != std::string::npos);
   exo::study::ShardOptions layer{sweep_path, (scratch.dir / "layer").string(), 1, 2, 1};
   layer.law.passivity_layer = false;
   const std::string layer_shard = exo::study::RunShard(layer);
