@@ -589,6 +589,10 @@ void ExpectOffsetAnsweredAsPush(int axis, double offset_n) {
   exo::plant::FaultPlan plan;
   plan.sensor_offset_n[static_cast<std::size_t>(axis)] = offset_n;
   const Observed o = RunWithFault("sensor offset", plan);
+  std::printf(
+      "fault-matrix: sensor offset %+.0f N on axis %d -> %s, peak |f_c| %.1f N\n", offset_n, axis,
+      o.first_fault_tick >= 0 ? exo::app::FaultCauseName(o.result.fault_cause) : "pressed, no trip",
+      o.result.metrics.peak_force);
   INFO("axis " << axis << ", offset " << offset_n << " N: fault tick " << o.first_fault_tick << " ("
                << exo::app::FaultCauseName(o.result.fault_cause) << "), peak |f_c| "
                << o.result.metrics.peak_force << " N");

@@ -231,7 +231,7 @@ TEST_CASE("feel: a two-case sweep writes the apparent mass and the merge summari
   Scratch scratch;
   const std::string sweep = scratch.Write("s.toml", Head("apparent_mass = true\n"));
   const std::string out = (scratch.dir / "out").string();
-  const std::string shard = exo::study::RunShard({sweep, out, 0, 1, 1});
+  const std::string shard = exo::study::RunShard({sweep, out, 0, 1, 1, {}});
   std::ifstream in(shard);
   std::string line;
   std::getline(in, line);  // the header
@@ -263,7 +263,7 @@ TEST_CASE("feel: a two-case sweep writes the apparent mass and the merge summari
   // Without the key: no figure in the lines, no section.
   const std::string plain = scratch.Write("p.toml", Head(""));
   const std::string plain_out = (scratch.dir / "plain").string();
-  const std::string plain_shard = exo::study::RunShard({plain, plain_out, 0, 1, 1});
+  const std::string plain_shard = exo::study::RunShard({plain, plain_out, 0, 1, 1, {}});
   CHECK(Read(plain_shard).find("apparent_mass") == std::string::npos);
   exo::study::MergeShards({plain_out, {plain_shard}, false});
   CHECK(Read(plain_out + "/summary.md").find("Apparent mass") == std::string::npos);

@@ -193,9 +193,9 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
       scratch.Write("s.toml", Head("[parameters]\nmass_scale = { uniform = [0.7, 1.4] }\n", "6"));
   const std::string one = (scratch.dir / "one").string();
   const std::string two = (scratch.dir / "two").string();
-  const std::string single = exo::study::RunShard({sweep_path, one, 0, 1, 1});
-  const std::string first = exo::study::RunShard({sweep_path, two, 0, 2, 2});
-  const std::string second = exo::study::RunShard({sweep_path, two, 1, 2, 1});
+  const std::string single = exo::study::RunShard({sweep_path, one, 0, 1, 1, {}});
+  const std::string first = exo::study::RunShard({sweep_path, two, 0, 2, 2, {}});
+  const std::string second = exo::study::RunShard({sweep_path, two, 1, 2, 1, {}});
   CHECK(fs::path(second).filename() == "shard-1-of-2.jsonl");
   CHECK_FALSE(fs::exists(second + ".partial"));
   exo::study::MergeShards({one, {single}, false});
@@ -225,10 +225,10 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   const std::string other_sweep =
       scratch.Write("o.toml", Head("[parameters]\nmass_scale = { uniform = [0.7, 1.5] }\n", "6"));
   const std::string foreign =
-      exo::study::RunShard({other_sweep, (scratch.dir / "other").string(), 1, 2, 1});
+      exo::study::RunShard({other_sweep, (scratch.dir / "other").string(), 1, 2, 1, {}});
   CHECK(MergeError(out, {first, foreign}).rfind(foreign + ":1: the fingerprint", 0) == 0);
   // Shards of another law: a changed inertia_factor or the passivity layer off.
-  exo::study::ShardOptions inertia{sweep_path, (scratch.dir / "inertia").string(), 1, 2, 1};
+  exo::study::ShardOptions inertia{sweep_path, (scratch.dir / "inertia").string(), 1, 2, 1, {}};
   inertia.law.inertia_factor = 1;
   const std::string inertia_shard = exo::study::RunShard(inertia);
   CHECK(
@@ -239,7 +239,8 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   std::string afitsmc_text = Head("", "2");
   afitsmc_text.replace(afitsmc_text.find("\"gravity\""), 9, "\"afitsmc\"");
   const std::string afitsmc_sweep = scratch.Write("a.toml", afitsmc_text);
-  exo::study::ShardOptions afitsmc_shard{afitsmc_sweep, (scratch.dir / "law0").string(), 0, 1, 1};
+  exo::study::ShardOptions afitsmc_shard{
+      afitsmc_sweep, (scratch.dir / "law0").string(), 0, 1, 1, {}};
   const std::string law0 = exo::study::RunShard(afitsmc_shard);
   afitsmc_shard.out_dir = (scratch.dir / "law1").string();
   afitsmc_shard.law.inertia_factor = 1;
@@ -262,12 +263,12 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   REQUIRE(Lines(law2).size() == 3);
   CHECK(field(Lines(law0)[1], "vibration_nm") != field(Lines(law2)[1], "vibration_nm"));
   CHECK(Lines(law2)[0].find("\"force_cutoff_hz\": 60") != std::string::npos);
-  exo::study::ShardOptions layer{sweep_path, (scratch.dir / "layer").string(), 1, 2, 1};
+  exo::study::ShardOptions layer{sweep_path, (scratch.dir / "layer").string(), 1, 2, 1, {}};
   layer.law.passivity_layer = false;
   const std::string layer_shard = exo::study::RunShard(layer);
   CHECK(MergeError(out, {first, layer_shard}).rfind(layer_shard + ":1: the passivity layer", 0) ==
         0);
-  exo::study::ShardOptions cutoff{sweep_path, (scratch.dir / "cutoff").string(), 1, 2, 1};
+  exo::study::ShardOptions cutoff{sweep_path, (scratch.dir / "cutoff").string(), 1, 2, 1, {}};
   cutoff.law.force_cutoff_hz = 60;
   const std::string cutoff_shard = exo::study::RunShard(cutoff);
   CHECK(MergeError(out, {first, cutoff_shard}).rfind(cutoff_shard + ":1: the force_cutoff_hz", 0) ==
@@ -286,7 +287,7 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   quoted_text.replace(quoted_text.find("\"t\""), 3, "'a \"quoted\" \\ name'");
   const std::string quoted = scratch.Write("q.toml", quoted_text);
   const std::string quoted_shard =
-      exo::study::RunShard({quoted, (scratch.dir / "q").string(), 0, 1, 1});
+      exo::study::RunShard({quoted, (scratch.dir / "q").string(), 0, 1, 1, {}});
   CHECK(MergeError((scratch.dir / "q").string(), {quoted_shard}).empty());
   CHECK(Read((scratch.dir / "q/summary.md").string()).find("# Sweep a \"quoted\" \\ name:") == 0);
   CHECK(MergeError(out, {(scratch.dir / "none.jsonl").string()}) ==
