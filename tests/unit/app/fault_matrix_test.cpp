@@ -585,7 +585,10 @@ TEST_CASE("fault matrix: a stuck sensor is a safe torque off once its noise has 
 // device's speed limit trips (0.11-0.76 s after), the others press the arm with the offset's force
 // for as long as it lasts, below the 50 N cuff limit (docs/safety.md, "Not built yet"). Without
 // the offset in the samples neither happens: the run stays near s1's 0.8 N.
-void ExpectOffsetAnsweredAsPush(int axis, double offset_n) {
+enum class OffsetAnswer { kEither, kTrips, kPresses };
+
+void ExpectOffsetAnsweredAsPush(int axis, double offset_n,
+                                OffsetAnswer expected = OffsetAnswer::kEither) {
   exo::plant::FaultPlan plan;
   plan.sensor_offset_n[static_cast<std::size_t>(axis)] = offset_n;
   const Observed o = RunWithFault("sensor offset", plan);
@@ -597,6 +600,9 @@ void ExpectOffsetAnsweredAsPush(int axis, double offset_n) {
                << exo::app::FaultCauseName(o.result.fault_cause) << "), peak |f_c| "
                << o.result.metrics.peak_force << " N");
   CHECK(o.commands_in_range);
+  if (expected != OffsetAnswer::kEither) {
+    REQUIRE((o.first_fault_tick >= 0) == (expected == OffsetAnswer::kTrips));
+  }
   if (o.first_fault_tick >= 0) {
     CHECK(o.result.fault_cause == FaultCause::kVelocityLimit);
     CHECK(o.first_fault_tick - o.onset_tick < 1000);
@@ -610,7 +616,7 @@ void ExpectOffsetAnsweredAsPush(int axis, double offset_n) {
 
 constexpr double kSensorOffsetN = 20.0;
 
-// [long]: the sanitizers run one axis both ways, below; host-debug every axis.
+// [long]: the sanitizers run one offset of each answer, below; host-debug every axis both ways.
 TEST_CASE("fault matrix: a force-sensor offset on every axis is answered as a push",
           "[fault][long]") {
   for (int axis = 0; axis < 3; ++axis) {
@@ -618,8 +624,11 @@ TEST_CASE("fault matrix: a force-sensor offset on every axis is answered as a pu
   }
 }
 
-TEST_CASE("fault matrix: a force-sensor offset on z is answered as a push", "[fault]") {
-  for (const double sign : {1.0, -1.0}) ExpectOffsetAnsweredAsPush(2, sign * kSensorOffsetN);
+// +20 N on z moves the arm into the speed limit, +20 N on x presses it (both measured: the row
+// above prints each offset's answer).
+TEST_CASE("fault matrix: a force-sensor offset trips on z and presses the arm on x", "[fault]") {
+  ExpectOffsetAnsweredAsPush(2, kSensorOffsetN, OffsetAnswer::kTrips);
+  ExpectOffsetAnsweredAsPush(0, kSensorOffsetN, OffsetAnswer::kPresses);
 }
 
 TEST_CASE("fault matrix: garbage frames are counted and dropped", "[fault]") {
