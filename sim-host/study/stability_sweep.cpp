@@ -211,6 +211,10 @@ void MergeStability(const StabilityMergeOptions& options) {
     }
     for (std::size_t number = 2; std::getline(in, text); ++number) {
       const json c = ReadLine(file + ":" + std::to_string(number), text);
+      if (!c.contains("case") || !c["case"].is_number_unsigned() || !c.contains("runs") ||
+          !c["runs"].is_array()) {
+        throw SweepError(file + ":" + std::to_string(number) + ": a case line needs case and runs");
+      }
       const auto index = c["case"].get<std::size_t>();
       if (index >= cases.size() || present[index]) {
         throw SweepError(file + ":" + std::to_string(number) + ": case " + std::to_string(index) +
@@ -246,16 +250,26 @@ void MergeStability(const StabilityMergeOptions& options) {
       // A case line without its parameters or a run without its analysis could be of any
       // sweep or law: refused, not joined unchecked.
       if (!c["case"].is_number_unsigned() || !c.contains("parameters") || !c.contains("scenario") ||
-          !c["runs"].is_array()) {
+          !c.contains("runs") || !c["runs"].is_array()) {
         throw SweepError(where + ": a case line needs case, scenario, parameters and runs");
       }
       const auto index = c["case"].get<std::size_t>();
+      if (swept_parameters.count(index) > 0) {
+        throw SweepError(where + ": case " + std::to_string(index) + " given twice");
+      }
       swept_parameters[index] = {{"scenario", c["scenario"]}, {"parameters", c["parameters"]}};
       for (const json& run : c["runs"]) {
-        if (!run.contains("controller") || !run.contains("trip") || !run.contains("stability")) {
+        // The types the join and the table read: a controller's name, its analysis, and a trip
+        // that is null or names its cause.
+        const bool trip_ok =
+            run.contains("trip") &&
+            (run["trip"].is_null() || (run["trip"].is_object() && run["trip"].contains("cause") &&
+                                       run["trip"]["cause"].is_string()));
+        if (!run.is_object() || !run.contains("controller") || !run["controller"].is_string() ||
+            !trip_ok || !run.contains("stability") || !run["stability"].is_object()) {
           throw SweepError(where +
-                           ": a run needs controller, trip and stability (a sweep's "
-                           "cases.jsonl)");
+                           ": a run needs a controller's name, a trip (null or with its cause) and "
+                           "a stability object (a sweep's cases.jsonl)");
         }
         trips[{index, run["controller"].get<std::string>()}] = {run["trip"], run["stability"],
                                                                 where};

@@ -36,9 +36,10 @@ else()
   set(fil_seconds 2)
 endif()
 # CTest's timeout is past scripts/fil's own hang guard (200 ms a lockstep tick + 120 s), with 180 s
-# for the host side's runs, so that the guard, not CTest, stops a hung image and says why.
+# for the host side's runs, so that the guard, not CTest, stops a hung image and says why. The
+# silent-actuator case runs 0.306 s (its fault at 0.3 s and the trip's ticks): 1 s is allowed.
 math(EXPR fil_timeout "${fil_seconds} * 200 + 300")
-math(EXPR fil_fault_timeout "3 * 200 + 300")
+math(EXPR fil_fault_timeout "1 * 200 + 300")
 set(fil_case ${PROJECT_SOURCE_DIR}/tests/fil/fil-case)
 set(fil_scenario ${PROJECT_SOURCE_DIR}/sim-host/scenarios/s1.toml)
 add_test(NAME fil-s1-${EXO_CORE_NAME}

@@ -257,9 +257,34 @@ TEST_CASE("a sweep's analysis: shards merge into every case once, counted agains
             .find("case 0's scenario or parameters differ") != std::string::npos);
   // A line without what the join checks, or a trips file short of cases, is refused too.
   CHECK(merge_error("{\"case\": 0, \"runs\": []}").find("a case line needs") != std::string::npos);
-  CHECK(merge_error(case0_head + ", \"runs\": [{\"controller\": \"afitsmc\", \"trip\": null}]}")
-            .find("a run needs controller, trip and stability") != std::string::npos);
+  CHECK(merge_error(case0_head + "}").find("a case line needs") != std::string::npos);
+  for (const std::string run :
+       {"{\"controller\": \"afitsmc\", \"trip\": null}",
+        "{\"controller\": \"afitsmc\", \"trip\": {}, \"stability\": {}}",
+        "{\"controller\": 3, \"trip\": null, \"stability\": {}}",
+        "{\"controller\": \"afitsmc\", \"trip\": null, \"stability\": null}"}) {
+    CHECK(merge_error(case0_head + ", \"runs\": [" + run + "]}").find("a run needs") !=
+          std::string::npos);
+  }
+  CHECK(merge_error(case0 + "\n" + case0).find("case 0 given twice") != std::string::npos);
   CHECK(merge_error(case0).find("6 analysed runs have no trip record") != std::string::npos);
+  // Analysis shards of another force cutoff are another analysis: they do not merge.
+  exo::study::StabilityShardOptions filtered;
+  filtered.sweep_path = sweep_path;
+  filtered.out_dir = (dir / "filtered").string();
+  filtered.shard = 1;
+  filtered.shards = 2;
+  filtered.params.feedforward.force_cutoff_hz = 60;
+  exo::study::StabilityMergeOptions mixed = merge;
+  mixed.trips_path.clear();
+  mixed.shard_paths = {shards[0], exo::study::RunStabilityShard(filtered)};
+  std::string mixed_error;
+  try {
+    exo::study::MergeStability(mixed);
+  } catch (const exo::study::SweepError& e) {
+    mixed_error = e.what();
+  }
+  CHECK(mixed_error.find("'force_cutoff_hz' differs") != std::string::npos);
   fs::remove_all(dir);
 }
 

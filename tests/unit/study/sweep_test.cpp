@@ -273,6 +273,19 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   const std::string cutoff_shard = exo::study::RunShard(cutoff);
   CHECK(MergeError(out, {first, cutoff_shard}).rfind(cutoff_shard + ":1: the force_cutoff_hz", 0) ==
         0);
+  // A law option that differs past the ninth digit is written exactly: such shards are another
+  // law, and the header reads back as the option given.
+  exo::study::ShardOptions coarse{sweep_path, (scratch.dir / "coarse").string(), 0, 2, 1, {}};
+  coarse.law.inertia_factor = 0.1;
+  const std::string coarse_shard = exo::study::RunShard(coarse);
+  exo::study::ShardOptions fine{sweep_path, (scratch.dir / "fine").string(), 1, 2, 1, {}};
+  fine.law.inertia_factor = 0.1 + 1e-12;
+  const std::string fine_shard = exo::study::RunShard(fine);
+  CHECK(Lines(coarse_shard)[0].find("\"inertia_factor\": 0.1,") != std::string::npos);
+  CHECK(Lines(fine_shard)[0].find("\"inertia_factor\": 0.10000000000100001,") != std::string::npos);
+  CHECK(
+      MergeError(out, {coarse_shard, fine_shard}).rfind(fine_shard + ":1: the inertia_factor", 0) ==
+      0);
   inertia.shard = 0;
   inertia.law.passivity_layer = false;
   const std::string both_first = exo::study::RunShard(inertia);
