@@ -111,7 +111,7 @@ int Run(const exo::study::Scenario& scenario, const std::string& controller, con
         const exo::study::LawOptions& law = {}) {
   exo::study::RunOptions options;
   options.controller = ParseController(controller);
-  if (!law.Default() && scalar != "double") {  // the options set double parameters only
+  if (!law.IsDefault() && scalar != "double") {  // the options set double parameters only
     throw UsageError(
         "the law's options (--force-cutoff-hz; with sweep --case also --inertia-factor "
         "and --no-passivity-layer) run in double only");

@@ -105,7 +105,7 @@ struct LawOptions {
   // False: the wearable afitsmc without its passivity layer (port_tank.hpp), the law as the
   // stability analysis linearises it (the layer acts only once its tank drains).
   bool passivity_layer = true;
-  bool Default() const { return inertia_factor < 0 && force_cutoff_hz < 0 && passivity_layer; }
+  bool IsDefault() const { return inertia_factor < 0 && force_cutoff_hz < 0 && passivity_layer; }
 };
 
 inline void ApplyLawOptions(const LawOptions& law, control::ControllerParams<double, 5>* params) {
