@@ -248,7 +248,7 @@ LinearController SlidingMode(ControllerKind kind, const control::ControllerParam
     // sat(s / phi) (K1 + K2 |s|^0.5 + K3^|s| - 1): slope K1 / phi at s = 0, K1 the gain at reset.
     const Lin s = e + feedback;
     const double slope =
-        std::min(sm.adapt_k1.initial_gain / sm.boundary_layer_nm, sm.force_gain_limit);
+        std::min(sm.wearable_k1_initial / sm.boundary_layer_nm, sm.force_gain_limit);
     u = u + slope * s;
     // Joint damping and the null-space damping, linear in q' at the pose.
     MatrixXd damping = sm.joint_damping_nms * MatrixXd::Identity(kJoints, kJoints);

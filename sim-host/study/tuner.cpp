@@ -46,10 +46,12 @@ std::vector<Knob> KnobsFor(ControllerKind kind) {
             [](Params& p, double v) {
               p.sliding.adapt_k1.gain_max = v;
               p.sliding.adapt_k1.initial_gain = std::min(p.sliding.adapt_k1.initial_gain, v);
+              p.sliding.wearable_k1_initial = std::min(p.sliding.wearable_k1_initial, v);
             }},
            {"k2_max", 0.2, 10, [](Params& p, double v) {
               p.sliding.adapt_k2.gain_max = v;
               p.sliding.adapt_k2.initial_gain = std::min(p.sliding.adapt_k2.initial_gain, v);
+              p.sliding.wearable_k2_initial = std::min(p.sliding.wearable_k2_initial, v);
             }}};
       break;
     case ControllerKind::kPassivity:

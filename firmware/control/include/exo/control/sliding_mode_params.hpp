@@ -43,12 +43,17 @@ struct SlidingModeParams {
   //   feedback scale: a1 and a2 are multiplied by it, because a boundary layer lowers the
   //     switching term's gain near s = 0 and the fractional term takes over that work;
   //   dead zone [N m] and leak [1/s] of the gain adaptation: the gains grow only with the part of
-  //     |s| above the dead zone and relax towards their initial value at the leak rate.
-  Scalar boundary_layer_nm{0.115};
+  //     |s| above the dead zone and relax towards their initial value at the leak rate;
+  //   initial K1 and K2 (the gains at reset, where the leak takes them back): K1 with phi sets
+  //     the small-signal force gain K1 / phi (4.35); a wide layer with a large K1 keeps that gain
+  //     linear over the start of a motion (|s| up to 1.5 N m), where a narrow one saturated at K1.
+  Scalar boundary_layer_nm{0.46};
   double memory_band_low_rad_s = 1.0;
   Scalar feedback_scale{1.33};
   Scalar adapt_dead_zone_nm{0.05};
   Scalar adapt_leak_per_s{0.2};
+  Scalar wearable_k1_initial{2.0};
+  Scalar wearable_k2_initial{1.4};
   //   force weighting mu and lambda [m] and its limit [N m] (model/force_weighting.hpp): the
   //     operators integrate e + (mu^2 - lambda^2) J^T (J J^T + lambda^2 I)^-1 f_c, scaled down as a
   //     whole until no joint's share exceeds the limit, which raises the part of a light cuff force
@@ -116,13 +121,16 @@ bool ValidParams(const SlidingModeParams<Scalar>& params) {
 }
 
 // The parts' parameters as a law of the family uses them (kind: smc, fitsmc, afitsmc or
-// afitsmc-paper). The wearable law adapts with a dead zone and a leak; the paper's with neither.
+// afitsmc-paper). The wearable law adapts with a dead zone and a leak from its own initial gain
+// (wearable_initial_gain); the paper's with neither, from the paper's.
 template <typename Scalar>
 AdaptiveGainParams<Scalar> WearableAdaptation(const SlidingModeParams<Scalar>& params,
-                                              ControllerKind kind, AdaptiveGainParams<Scalar> p) {
+                                              ControllerKind kind, AdaptiveGainParams<Scalar> p,
+                                              Scalar wearable_initial_gain) {
   if (kind == ControllerKind::kAfitsmc) {
     p.dead_zone = params.adapt_dead_zone_nm;
     p.leak_per_s = params.adapt_leak_per_s;
+    p.initial_gain = wearable_initial_gain;
   }
   return p;
 }
