@@ -213,6 +213,9 @@ TEST_CASE("adapted gains stay inside their bounds", "[unit][controllers][long]")
   p.sliding.adapt_k1.gain_max = 2;
   p.sliding.adapt_k2.rate = 500;
   p.sliding.adapt_k2.gain_max = 1;
+  // The wearable law starts from its own initial gains, which must lie inside the bounds.
+  p.sliding.wearable_k1_initial = std::min(p.sliding.wearable_k1_initial, 2.0);
+  p.sliding.wearable_k2_initial = std::min(p.sliding.wearable_k2_initial, 1.0);
   p.afsmc.rate_gain = 500;
   p.afsmc.gain_max = 1.5;
   // The paper's law only grows: it reaches its bounds and stays inside them.
@@ -224,6 +227,7 @@ TEST_CASE("adapted gains stay inside their bounds", "[unit][controllers][long]")
   CHECK(afitsmc.gain2_min >= 0.0);
   CHECK(afitsmc.gain2_max <= 1.0 + 1e-12);
   const auto wearable = exo::test::RunOneDof(ControllerKind::kAfitsmc, p);
+  REQUIRE(wearable.status == exo::Status::kOk);  // a refused configuration runs nothing
   CHECK(wearable.finite);
   CHECK(wearable.gain1_min >= 0.0);
   CHECK(wearable.gain1_max <= 2.0 + 1e-12);

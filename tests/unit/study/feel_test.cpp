@@ -104,14 +104,12 @@ TEST_CASE("feel: the cheap apparent mass of afitsmc agrees with the full benchma
   CheckCheapAgainstFull("s1", "afitsmc");
 }
 
-// s3's y is the axis docs/results.md reports as missing the 25 % target. Its z is the known miss:
-// 2 s of settling leave afitsmc's state short of where it stays from 7 s on, and the cheap period
-// reads high (with the narrow boundary layer 7 % at 1 Hz, 4.25 kg against 3.96-3.98 kg in each
-// later period; with the wide one 3.2 % at 1 Hz and 5.0 % on the fitted mass, 1.739 against
-// 1.655 kg).
+// s3's y is the axis docs/results.md reports as missing the 25 % target. Its z at 1 Hz is the one
+// known miss: 2 s of settling leave afitsmc's state short of where it stays from 7 s on, and the
+// cheap period reads 7 % high (4.25 kg against 3.96-3.98 kg in each later period).
 TEST_CASE("feel: the cheap apparent mass of afitsmc agrees with the full benchmark on s3",
           "[unit][study]") {
-  CheckCheapAgainstFull("s3", "afitsmc", {{2, true, 0.10}, {2, false, 0.07}});
+  CheckCheapAgainstFull("s3", "afitsmc", {{2, true, 0.10}});
 }
 
 TEST_CASE("feel: the cheap apparent mass of admittance agrees with the full benchmark on s1",

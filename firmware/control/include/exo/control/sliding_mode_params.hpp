@@ -44,16 +44,17 @@ struct SlidingModeParams {
   //     switching term's gain near s = 0 and the fractional term takes over that work;
   //   dead zone [N m] and leak [1/s] of the gain adaptation: the gains grow only with the part of
   //     |s| above the dead zone and relax towards their initial value at the leak rate;
-  //   initial K1 and K2 (the gains at reset, where the leak takes them back): K1 with phi sets
-  //     the small-signal force gain K1 / phi (4.35); a wide layer with a large K1 keeps that gain
-  //     linear over the start of a motion (|s| up to 1.5 N m), where a narrow one saturated at K1.
-  Scalar boundary_layer_nm{0.46};
+  //   initial K1 and K2 (the gains at reset, where the leak takes them back; the paper's 0.5):
+  //     with phi they set the small-signal force gain K1 / phi (4.35). A wider layer with a
+  //     proportionally larger K1 keeps that gain and answers the start of a motion harder; it was
+  //     measured and not shipped (docs/control.md, "The wearable law, re-derived", item 9).
+  Scalar boundary_layer_nm{0.115};
   double memory_band_low_rad_s = 1.0;
   Scalar feedback_scale{1.33};
   Scalar adapt_dead_zone_nm{0.05};
   Scalar adapt_leak_per_s{0.2};
-  Scalar wearable_k1_initial{2.0};
-  Scalar wearable_k2_initial{1.4};
+  Scalar wearable_k1_initial{0.5};
+  Scalar wearable_k2_initial{0.5};
   //   force weighting mu and lambda [m] and its limit [N m] (model/force_weighting.hpp): the
   //     operators integrate e + (mu^2 - lambda^2) J^T (J J^T + lambda^2 I)^-1 f_c, scaled down as a
   //     whole until no joint's share exceeds the limit, which raises the part of a light cuff force
