@@ -241,6 +241,28 @@ TEST_CASE("adapted gains stay inside their bounds", "[unit][controllers][long]")
   CHECK(passivity.gain1_max <= p.passivity.scale_max);
 }
 
+TEST_CASE("the wearable law starts from its own initial gains, the paper's law from the paper's",
+          "[unit][controllers]") {
+  Params p;
+  p.sliding.wearable_k1_initial = 1.0;
+  p.sliding.wearable_k2_initial = 0.7;
+  // At rest with no push |s| stays inside the wearable law's dead zone: its gains stay where they
+  // started.
+  const exo::test::OneDofHuman rest = [](double) { return Eigen::Vector3d::Zero(); };
+  const auto wearable = exo::test::RunOneDof(ControllerKind::kAfitsmc, p, 2.0, {}, rest);
+  REQUIRE(wearable.status == exo::Status::kOk);
+  CHECK(wearable.gain1_min == Approx(1.0).epsilon(0.01));
+  CHECK(wearable.gain1_max == Approx(1.0).epsilon(0.01));
+  CHECK(wearable.gain2_min == Approx(0.7).epsilon(0.01));
+  const auto paper = exo::test::RunOneDof(ControllerKind::kAfitsmcPaper, p, 2.0, {}, rest);
+  REQUIRE(paper.status == exo::Status::kOk);
+  CHECK(paper.gain1_min >= p.sliding.adapt_k1.initial_gain);
+  CHECK(paper.gain1_min < 0.9);  // from 0.5: the wearable law's initial gains are not the paper's
+  // A wearable initial gain outside the adaptation's bounds is refused.
+  p.sliding.wearable_k1_initial = p.sliding.adapt_k1.gain_max + 1.0;
+  CHECK(exo::test::RunOneDof(ControllerKind::kAfitsmc, p, 0.01).status != exo::Status::kOk);
+}
+
 TEST_CASE("inertia compensation with the estimated acceleration stays stable",
           "[unit][controllers][long]") {
   for (const double kappa : {0.0, 0.5, 1.0}) {
