@@ -525,11 +525,11 @@ constexpr ActuatorFault kOutOfRange{"out-of-range", &exo::plant::FaultPlan::out_
 constexpr ActuatorFault kHotMotor{"85 degC", &exo::plant::FaultPlan::hot_motor,
                                   FaultCause::kOverTemperature, 1, false};
 
-// [long] rows: the sanitizers run the last joint (the arrays' end) alone, in the joint-5 rows;
-// host-debug every joint.
-TEST_CASE("fault matrix: an out-of-range reply on every joint releases that joint, the rest hold",
+// [long] rows: joints 1-4, in host-debug only; the joint-5 rows (the arrays' end) run in every
+// build, so host-debug covers every joint once and the sanitizers joint 5.
+TEST_CASE("fault matrix: an out-of-range reply on joints 1-4 releases that joint, the rest hold",
           "[fault][long]") {
-  ExpectOnEveryJoint(kOutOfRange);
+  ExpectOnEveryJoint(kOutOfRange, 0, 3);
 }
 
 TEST_CASE("fault matrix: an out-of-range reply on joint 5 releases that joint, the rest hold",
@@ -540,17 +540,17 @@ TEST_CASE("fault matrix: an out-of-range reply on joint 5 releases that joint, t
 constexpr ActuatorFault kErrorCode{"error code", &exo::plant::FaultPlan::error_motor,
                                    FaultCause::kActuatorError, 1, true};
 
-TEST_CASE("fault matrix: an error code on every joint releases that joint, the rest hold",
+TEST_CASE("fault matrix: an error code on joints 1-4 releases that joint, the rest hold",
           "[fault][long]") {
-  ExpectOnEveryJoint(kErrorCode);
+  ExpectOnEveryJoint(kErrorCode, 0, 3);
 }
 
 TEST_CASE("fault matrix: an error code on joint 5 releases that joint, the rest hold", "[fault]") {
   ExpectOnEveryJoint(kErrorCode, 4, 4);
 }
 
-TEST_CASE("fault matrix: a hot motor on every joint is a safe torque off", "[fault][long]") {
-  ExpectOnEveryJoint(kHotMotor);
+TEST_CASE("fault matrix: a hot motor on joints 1-4 is a safe torque off", "[fault][long]") {
+  ExpectOnEveryJoint(kHotMotor, 0, 3);
 }
 
 TEST_CASE("fault matrix: a hot motor on joint 5 is a safe torque off", "[fault]") {
@@ -616,11 +616,15 @@ void ExpectOffsetAnsweredAsPush(int axis, double offset_n,
 
 constexpr double kSensorOffsetN = 20.0;
 
-// [long]: the sanitizers run one offset of each answer, below; host-debug every axis both ways.
-TEST_CASE("fault matrix: a force-sensor offset on every axis is answered as a push",
+// [long]: host-debug the four offsets the row below does not run; that row (every build) runs +z
+// and +x with their answers pinned, so every axis is covered both ways once.
+TEST_CASE("fault matrix: a force-sensor offset on every other axis and sign is answered as a push",
           "[fault][long]") {
   for (int axis = 0; axis < 3; ++axis) {
-    for (const double sign : {1.0, -1.0}) ExpectOffsetAnsweredAsPush(axis, sign * kSensorOffsetN);
+    for (const double sign : {1.0, -1.0}) {
+      const bool in_short_row = sign > 0 && (axis == 0 || axis == 2);
+      if (!in_short_row) ExpectOffsetAnsweredAsPush(axis, sign * kSensorOffsetN);
+    }
   }
 }
 
