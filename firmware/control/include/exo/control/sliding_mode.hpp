@@ -86,8 +86,12 @@ class SlidingModeController
           }
         }
       }
-      if (!Gain::Valid(GainK1Adaptation(params, next_kind_), params.reducer) ||
-          !Gain::Valid(GainK2Adaptation(params, next_kind_), params.reducer)) {
+      if (!Gain::Valid(
+              WearableAdaptation(params, next_kind_, params.adapt_k1, params.wearable_k1_initial),
+              params.reducer) ||
+          !Gain::Valid(
+              WearableAdaptation(params, next_kind_, params.adapt_k2, params.wearable_k2_initial),
+              params.reducer)) {
         return false;
       }
     }
@@ -143,11 +147,13 @@ class SlidingModeController
     }
     if (Adaptive()) {
       (void)firing_.Configure(params_.fis_error_scale_nm);
-      const AdaptiveGainParams<Scalar> k1 = GainK1Adaptation(params_, kind_);
-      const AdaptiveGainParams<Scalar> k2 = GainK2Adaptation(params_, kind_);
       for (int i = 0; i < N; ++i) {
-        (void)gain1_[i].Configure(k1, params_.reducer);
-        (void)gain2_[i].Configure(k2, params_.reducer);
+        (void)gain1_[i].Configure(
+            WearableAdaptation(params_, kind_, params_.adapt_k1, params_.wearable_k1_initial),
+            params_.reducer);
+        (void)gain2_[i].Configure(
+            WearableAdaptation(params_, kind_, params_.adapt_k2, params_.wearable_k2_initial),
+            params_.reducer);
       }
     }
   }

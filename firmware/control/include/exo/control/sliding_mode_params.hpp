@@ -122,8 +122,8 @@ bool ValidParams(const SlidingModeParams<Scalar>& params) {
 }
 
 // The parts' parameters as a law of the family uses them (kind: smc, fitsmc, afitsmc or
-// afitsmc-paper). The wearable law adapts with a dead zone and a leak from its own initial gains;
-// the paper's with neither, from the paper's.
+// afitsmc-paper). The wearable law adapts with a dead zone and a leak from its own initial gain
+// (wearable_initial_gain); the paper's with neither, from the paper's.
 template <typename Scalar>
 AdaptiveGainParams<Scalar> WearableAdaptation(const SlidingModeParams<Scalar>& params,
                                               ControllerKind kind, AdaptiveGainParams<Scalar> p,
@@ -134,20 +134,6 @@ AdaptiveGainParams<Scalar> WearableAdaptation(const SlidingModeParams<Scalar>& p
     p.initial_gain = wearable_initial_gain;
   }
   return p;
-}
-
-// K1's and K2's adaptation as the law of `kind` runs it: each gain paired with its own initial
-// value here, not by the callers.
-template <typename Scalar>
-AdaptiveGainParams<Scalar> GainK1Adaptation(const SlidingModeParams<Scalar>& params,
-                                            ControllerKind kind) {
-  return WearableAdaptation(params, kind, params.adapt_k1, params.wearable_k1_initial);
-}
-
-template <typename Scalar>
-AdaptiveGainParams<Scalar> GainK2Adaptation(const SlidingModeParams<Scalar>& params,
-                                            ControllerKind kind) {
-  return WearableAdaptation(params, kind, params.adapt_k2, params.wearable_k2_initial);
 }
 
 // A fractional operator of order `order`: the wearable law's on its memory band.
