@@ -6,7 +6,8 @@
 sweep_usage() {
   cat >&2 <<USAGE
 usage: $1 --sweep FILE --out DIR [--shards N] [--exo-study PATH] [--no-plots]
-       [--inertia-factor K] [--force-cutoff-hz F] [--no-passivity-layer] $2
+       [--inertia-factor K] [--force-cutoff-hz F] [--no-passivity-layer]
+       [--no-oscillation-monitor] $2
 USAGE
   exit 2
 }
@@ -34,6 +35,7 @@ sweep_parse() {
           { echo "$name: --force-cutoff-hz needs a number within [0, 400]" >&2; exit 2; }
         law_flags+=(--force-cutoff-hz "$2"); shift 2 ;;
       --no-passivity-layer) law_flags+=(--no-passivity-layer); shift ;;
+      --no-oscillation-monitor) law_flags+=(--no-oscillation-monitor); shift ;;
       *)
         if [ $# -ge 2 ] && engine_option "$1" "$2"; then shift 2; else
           echo "$name: unknown option '$1'" >&2; sweep_usage "$name" "$extra"; fi ;;
@@ -56,15 +58,16 @@ sweep_parse() {
   out_dir=$(realpath "$out_dir")
 }
 
-# The law a shard file's header names, as law_flags would: inertia factor, force cutoff [Hz] and
-# passivity layer ("-" for the parameters' own number).
+# The law a shard file's header names, as law_flags would: inertia factor, force cutoff [Hz],
+# passivity layer and oscillation monitor ("-" for the parameters' own number).
 shard_law() {
-  local header factor cutoff layer=on
+  local header factor cutoff layer=on monitor=on
   header=$(head -n 1 "$1")
   factor=$(sed -n 's/.*"inertia_factor": \([0-9.eE+-]*\).*/\1/p' <<< "$header")
   cutoff=$(sed -n 's/.*"force_cutoff_hz": \([0-9.eE+-]*\).*/\1/p' <<< "$header")
   [[ "$header" == *'"passivity_layer": false'* ]] && layer=off
-  echo "${factor:--} ${cutoff:--} $layer"
+  [[ "$header" == *'"oscillation_monitor": false'* ]] && monitor=off
+  echo "${factor:--} ${cutoff:--} $layer $monitor"
 }
 
 # Whether two of shard_law's numbers are the same option: both "-", or equal as numbers.
@@ -79,12 +82,13 @@ same_law_number() {
 # Sets todo=(shard numbers whose file is missing) and prints how many are complete. A shard
 # already there of another law (law_flags) is refused: a resume must not merge it unseen.
 sweep_todo() {
-  local name=$1 k file wanted_factor=- wanted_cutoff=- wanted_layer=on have
+  local name=$1 k file wanted_factor=- wanted_cutoff=- wanted_layer=on wanted_monitor=on have
   for ((k = 0; k < ${#law_flags[@]}; k++)); do
     case "${law_flags[k]}" in
       --inertia-factor) wanted_factor=${law_flags[k + 1]} ;;
       --force-cutoff-hz) wanted_cutoff=${law_flags[k + 1]} ;;
       --no-passivity-layer) wanted_layer=off ;;
+      --no-oscillation-monitor) wanted_monitor=off ;;
     esac
   done
   todo=()
@@ -92,9 +96,10 @@ sweep_todo() {
     file="$out_dir/shard-$k-of-$shards.jsonl"
     if [ -f "$file" ]; then
       read -r -a have <<< "$(shard_law "$file")"
-      if [ "${have[2]}" != "$wanted_layer" ] || ! same_law_number "${have[0]}" "$wanted_factor" ||
+      if [ "${have[2]}" != "$wanted_layer" ] || [ "${have[3]}" != "$wanted_monitor" ] ||
+        ! same_law_number "${have[0]}" "$wanted_factor" ||
         ! same_law_number "${have[1]}" "$wanted_cutoff"; then
-        echo "$name: $file is of another law (inertia_factor ${have[0]}, force_cutoff_hz ${have[1]}, passivity layer ${have[2]}; asked: $wanted_factor, $wanted_cutoff, $wanted_layer): remove it or give its options" >&2
+        echo "$name: $file is of another law (inertia_factor ${have[0]}, force_cutoff_hz ${have[1]}, passivity layer ${have[2]}, oscillation monitor ${have[3]}; asked: $wanted_factor, $wanted_cutoff, $wanted_layer, $wanted_monitor): remove it or give its options" >&2
         exit 2
       fi
     else

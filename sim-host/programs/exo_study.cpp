@@ -14,10 +14,10 @@
 //   exo-study endurance --out DIR [--scenario FILE] [--threads N] [--csv-every N] [--no-plots]
 //       every controller on a long scenario with the device's limits; DIR/summary.md and plots
 //   exo-study sweep --sweep FILE --out DIR [--shard K/N] [--threads N] [--inertia-factor K]
-//       [--force-cutoff-hz HZ] [--no-passivity-layer]
+//       [--force-cutoff-hz HZ] [--no-passivity-layer] [--no-oscillation-monitor]
 //       cases K, K+N, ... of a population sweep; DIR/shard-K-of-N.jsonl
 //   exo-study sweep --sweep FILE --case I --controller NAME --out DIR [--inertia-factor K]
-//       [--force-cutoff-hz HZ] [--no-passivity-layer]
+//       [--force-cutoff-hz HZ] [--no-passivity-layer] [--no-oscillation-monitor]
 //       case I of a sweep in full, as `run` writes it
 //   exo-study merge --out DIR SHARD...
 //       checks the shards, writes DIR/cases.jsonl, DIR/summary.md and plots
@@ -442,6 +442,10 @@ int main(int argc, char** argv) {
   bool no_passivity_layer = false;
   sweep->add_flag("--no-passivity-layer", no_passivity_layer,
                   "afitsmc without its passivity layer: the law the stability analysis linearises");
+  bool no_oscillation_monitor = false;
+  sweep->add_flag("--no-oscillation-monitor", no_oscillation_monitor,
+                  "afitsmc without its oscillation monitor (with --no-passivity-layer: the law the "
+                  "stability analysis linearises, without either nonlinear guard)");
   bool case_study_limits = false;
   sweep
       ->add_flag("--study-limits", case_study_limits,
@@ -649,6 +653,7 @@ int main(int argc, char** argv) {
     }
     if (sweep->parsed()) {
       shard_options.law.passivity_layer = !no_passivity_layer;
+      shard_options.law.oscillation_monitor = !no_oscillation_monitor;
       if (case_index >= 0) {
         if (controller.empty()) throw UsageError("--case needs --controller");
         const exo::study::Sweep file = exo::study::LoadSweep(shard_options.sweep_path);

@@ -532,6 +532,7 @@ std::string RunShard(const ShardOptions& options) {
       out << ", \"force_cutoff_hz\": " << ExactNumber(options.law.force_cutoff_hz);
     }
     if (!options.law.passivity_layer) out << ", \"passivity_layer\": false";
+    if (!options.law.oscillation_monitor) out << ", \"oscillation_monitor\": false";
     out << ", \"controllers\": [";
     for (std::size_t i = 0; i < sweep.controllers.size(); ++i) {
       out << (i > 0 ? ", \"" : "\"") << control::ControllerName(sweep.controllers[i]) << "\"";

@@ -96,7 +96,8 @@ std::string CaseJson(const Sweep& sweep, const SweepCase& sweep_case,
 // parameters' own; a cutoff of 0 is the low-pass off, which today is also the parameters' own).
 // Applied the same way everywhere, so that a case rerun with `sweep --case` or analysed with
 // `stability` is the law its sweep ran (`run` offers the force cutoff only; `stability` the
-// inertia factor and the cutoff: the passivity layer has no linear part).
+// inertia factor and the cutoff: the passivity layer and the oscillation monitor have no linear
+// part).
 struct LawOptions {
   // The shared feed-forward's inertia_factor and the wearable afitsmc's own.
   double inertia_factor = -1;
@@ -105,7 +106,12 @@ struct LawOptions {
   // False: the wearable afitsmc without its passivity layer (port_tank.hpp), the law as the
   // stability analysis linearises it (the layer acts only once its tank drains).
   bool passivity_layer = true;
-  bool IsDefault() const { return inertia_factor < 0 && force_cutoff_hz < 0 && passivity_layer; }
+  // False: the wearable afitsmc without its oscillation monitor (oscillation_monitor.hpp), which
+  // widens the boundary layer only while s oscillates, so the linearisation cannot see it either.
+  bool oscillation_monitor = true;
+  bool IsDefault() const {
+    return inertia_factor < 0 && force_cutoff_hz < 0 && passivity_layer && oscillation_monitor;
+  }
 };
 
 inline void ApplyLawOptions(const LawOptions& law, control::ControllerParams<double, 5>* params) {
@@ -118,6 +124,7 @@ inline void ApplyLawOptions(const LawOptions& law, control::ControllerParams<dou
     params->sliding.wearable_force_cutoff_hz = law.force_cutoff_hz;
   }
   params->sliding.port.enabled = params->sliding.port.enabled && law.passivity_layer;
+  params->sliding.oscillation_monitor = params->sliding.oscillation_monitor && law.oscillation_monitor;
 }
 
 struct ShardOptions {

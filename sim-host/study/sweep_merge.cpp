@@ -35,7 +35,7 @@ struct Header {
   std::string sweep, fingerprint;
   std::size_t count = 0, shard = 0, shards = 0;
   std::vector<std::string> controllers, parameters;
-  LawOptions law;  // `sweep --inertia-factor`, `--force-cutoff-hz`, `--no-passivity-layer`
+  LawOptions law;  // `sweep --inertia-factor`, `--force-cutoff-hz`, `--no-passivity-layer`, ...
 };
 
 struct RunRecord {
@@ -128,10 +128,13 @@ Header ReadHeader(const std::string& file, const std::string& text) {
   };
   option("inertia_factor", 10, &h.law.inertia_factor);
   option("force_cutoff_hz", 400, &h.law.force_cutoff_hz);
-  if (r.value().contains("passivity_layer")) {
-    if (!r.value()["passivity_layer"].is_boolean()) r.Fail("'passivity_layer' must be a boolean");
-    h.law.passivity_layer = r.value()["passivity_layer"].get<bool>();
-  }
+  const auto flag = [&](const char* key, bool* into) {
+    if (!r.value().contains(key)) return;
+    if (!r.value()[key].is_boolean()) r.Fail(std::string("'") + key + "' must be a boolean");
+    *into = r.value()[key].get<bool>();
+  };
+  flag("passivity_layer", &h.law.passivity_layer);
+  flag("oscillation_monitor", &h.law.oscillation_monitor);
   if (h.shards == 0 || h.shard >= h.shards) r.Fail("shard must be below shards");
   if (h.count == 0 || h.controllers.empty()) r.Fail("a sweep header needs cases and controllers");
   return h;
@@ -152,6 +155,7 @@ void CheckSameSweep(const Header& first, const Header& h) {
   if (h.law.inertia_factor != first.law.inertia_factor) differ("the inertia_factor");
   if (h.law.force_cutoff_hz != first.law.force_cutoff_hz) differ("the force_cutoff_hz");
   if (h.law.passivity_layer != first.law.passivity_layer) differ("the passivity layer");
+  if (h.law.oscillation_monitor != first.law.oscillation_monitor) differ("the oscillation monitor");
 }
 
 CaseRecord ReadCase(const Header& h, const std::string& where, const std::string& text,
@@ -309,6 +313,7 @@ void WriteSummary(const std::string& path, const Header& h, const std::vector<Ca
     out << ", every law's force low-pass off by `--force-cutoff-hz 0`";
   }
   if (!h.law.passivity_layer) out << ", afitsmc without its passivity layer";
+  if (!h.law.oscillation_monitor) out << ", afitsmc without its oscillation monitor";
   out << "). Every case runs with the device's limits; a run that trips is run again with the "
          "study's limits for its metrics, and the trip is counted. Each cell: median / p95 / "
          "worst over the cases; `diverged`: a run that went non-finite.\n\n"

@@ -263,6 +263,56 @@ TEST_CASE("the wearable law starts from its own initial gains, the paper's law f
   CHECK(exo::test::RunOneDof(ControllerKind::kAfitsmc, p, 0.01).status != exo::Status::kOk);
 }
 
+// The spec's formula, not the code's: beyond the layer g (|s| - phi), the excess clamped to the
+// width, with a fifth of g on joint 5 (the forearm's AK60-6, a tenth of the others' inertia), and
+// nothing inside the layer. The twins differ in the outside-layer gain only, so their first
+// commands differ by exactly that share.
+TEST_CASE("beyond its boundary layer the wearable switching adds g (|s| - phi), bounded",
+          "[unit][controllers]") {
+  const auto chain = exo::model::MakeExoChain<double>();
+  exo::control::ControllerParams<double, 5> with;
+  with.sliding.port.enabled = false;  // the layer's scale would hide the law's own output
+  with.sliding.outside_layer_gain = 3.0;
+  with.sliding.outside_layer_width_nm = 0.5;
+  exo::control::ControllerParams<double, 5> without = with;
+  without.sliding.outside_layer_gain = 0.0;
+  const double phi = with.sliding.boundary_layer_nm;
+  const double width = with.sliding.outside_layer_width_nm;
+  const std::array<double, 5> joint_share = {1.0, 1.0, 1.0, 1.0, 0.2};
+  int inside = 0, ramp = 0, clamped = 0;  // joints seen in each part of the characteristic
+  for (const double force_n : {0.05, 0.2, 0.5, 1.0, 2.0, 4.0, 8.0, -3.0}) {
+    exo::control::Measurements<double, 5> m;
+    m.q << 0.4, 0.4, -0.1, -0.1, 0.1;
+    m.cuff_force << 0.6 * force_n, -0.3 * force_n, force_n;
+    exo::control::Controller<double, 5> a, b;
+    REQUIRE(a.Configure(ControllerKind::kAfitsmc, chain, with) == Status::kOk);
+    REQUIRE(b.Configure(ControllerKind::kAfitsmc, chain, without) == Status::kOk);
+    const auto out_a = a.Step(m, 1e-3);
+    const auto out_b = b.Step(m, 1e-3);
+    REQUIRE(out_a.status == Status::kOk);
+    REQUIRE(out_b.status == Status::kOk);
+    REQUIRE((out_a.surface - out_b.surface).cwiseAbs().maxCoeff() == 0.0);
+    for (int i = 0; i < 5; ++i) {
+      const double s = out_a.surface[i];
+      const double excess = std::clamp(std::abs(s) - phi, 0.0, width);
+      const double expected = 3.0 * joint_share[i] * excess * (s > 0 ? 1.0 : -1.0);
+      INFO("force " << force_n << " N, joint " << i + 1 << ", s " << s << " N m");
+      CHECK(out_a.torque[i] - out_b.torque[i] == Approx(expected).margin(1e-9));
+      inside += std::abs(s) < phi ? 1 : 0;
+      ramp += std::abs(s) > phi && std::abs(s) < phi + width ? 1 : 0;
+      clamped += std::abs(s) > phi + width ? 1 : 0;
+    }
+  }
+  // The forces reach every part of the characteristic.
+  CHECK(inside > 0);
+  CHECK(ramp > 0);
+  CHECK(clamped > 0);
+  // A negative gain or width is refused.
+  with.sliding.outside_layer_width_nm = -0.1;
+  exo::control::Controller<double, 5> refused;
+  CHECK(refused.Configure(ControllerKind::kAfitsmc, chain, with) != Status::kOk);
+}
+
 TEST_CASE("inertia compensation with the estimated acceleration stays stable",
           "[unit][controllers][long]") {
   for (const double kappa : {0.0, 0.5, 1.0}) {

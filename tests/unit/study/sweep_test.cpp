@@ -227,7 +227,8 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   const std::string foreign =
       exo::study::RunShard({other_sweep, (scratch.dir / "other").string(), 1, 2, 1, {}});
   CHECK(MergeError(out, {first, foreign}).rfind(foreign + ":1: the fingerprint", 0) == 0);
-  // Shards of another law: a changed inertia_factor or the passivity layer off.
+  // Shards of another law: a changed inertia_factor, the passivity layer or the oscillation
+  // monitor off.
   exo::study::ShardOptions inertia{sweep_path, (scratch.dir / "inertia").string(), 1, 2, 1, {}};
   inertia.law.inertia_factor = 1;
   const std::string inertia_shard = exo::study::RunShard(inertia);
@@ -268,6 +269,12 @@ TEST_CASE("merge gives the same bytes for any sharding and refuses bad shards", 
   const std::string layer_shard = exo::study::RunShard(layer);
   CHECK(MergeError(out, {first, layer_shard}).rfind(layer_shard + ":1: the passivity layer", 0) ==
         0);
+  exo::study::ShardOptions monitor{sweep_path, (scratch.dir / "monitor").string(), 1, 2, 1, {}};
+  monitor.law.oscillation_monitor = false;
+  const std::string monitor_shard = exo::study::RunShard(monitor);
+  CHECK(Lines(monitor_shard)[0].find("\"oscillation_monitor\": false") != std::string::npos);
+  CHECK(MergeError(out, {first, monitor_shard})
+            .rfind(monitor_shard + ":1: the oscillation monitor", 0) == 0);
   exo::study::ShardOptions cutoff{sweep_path, (scratch.dir / "cutoff").string(), 1, 2, 1, {}};
   cutoff.law.force_cutoff_hz = 60;
   const std::string cutoff_shard = exo::study::RunShard(cutoff);

@@ -8,8 +8,9 @@
 //   AFITSMC-PAPER  FITSMC with K1, K2 adapted per joint by the IT2 FIS on e (eqs. 60-72)
 //   AFITSMC  the wearable variant: the same surface, reaching law and FIS, with the feedback term
 //            limited (conditional integration), operators with a finite memory, sat(s / phi)
-//            for sgn(s) with a bounded gain inside the layer, a capped exponential term, joint
-//            damping, gains that relax when |s| is inside a dead zone, operators fed e plus the
+//            for sgn(s) with a bounded gain inside the layer and a proportional share beyond
+//            it (reaching_law.hpp), a layer that widens while s oscillates (the oscillation
+//            monitor), a capped exponential term, joint damping, gains that relax when |s| is inside a dead zone, operators fed e plus the
 //            limited weak-direction boost of the cuff force, no inertia feed-forward, and the
 //            passivity layer on the interaction port (docs/control.md)
 // SMC and FITSMC get the feedback limit too.
@@ -24,7 +25,9 @@
 #include "exo/control/feedforward.hpp"
 #include "exo/control/gain_fis.hpp"
 #include "exo/control/model_based_controller.hpp"
+#include "exo/control/oscillation_monitor.hpp"
 #include "exo/control/oustaloup_parallel.hpp"
+#include "exo/control/reaching_law.hpp"
 #include "exo/control/sliding_mode_params.hpp"
 #include "exo/model/force_weighting.hpp"
 
@@ -108,7 +111,12 @@ class SlidingModeController
     const Scalar scale = Wearable() ? params_.feedback_scale : Scalar(1);
     alpha1_ = params_.alpha1 * scale;
     alpha2_ = params_.alpha2 * scale;
-    inverse_boundary_layer_ = Scalar(1) / params_.boundary_layer_nm;
+    reaching_.Configure(kind_ == ControllerKind::kSmc ? ReachingForm::kSign
+                        : Wearable()                  ? ReachingForm::kWearable
+                                                      : ReachingForm::kFractional,
+                        params_);
+    monitored_ = Wearable() && params_.oscillation_monitor;
+    (void)monitor_.Configure(OscillationSpec(params_));
     weighted_ = Wearable() && params_.force_weighting_m > 0.0;
     if (weighted_) {
       weighting_ = model::ForceWeighting<Scalar>::Make(params_.force_weighting_m,
@@ -121,10 +129,9 @@ class SlidingModeController
     integral_bound_nms_ = limited && wearable_bound < params_.integral_limit_nms
                               ? wearable_bound
                               : params_.integral_limit_nms;
-    // Constants of the exponential term: K3^|s| = exp(|s| ln K3), |s| capped where the term alone
-    // reaches the joint's torque limit (the wearable law's: its exponential limit, scaled per
-    // joint as the baselines' joint-space gains: joint 5 has a tenth of the others' inertia).
-    log_k3_ = params_.k3 > Scalar(1) ? Log(params_.k3) : Scalar(0);
+    // The exponential term's |s| capped where the term alone reaches the joint's torque limit (the
+    // wearable law's: its exponential limit, scaled per joint as the baselines' joint-space gains:
+    // joint 5 has a tenth of the others' inertia), and the outside-layer gain scaled the same way.
     const JointVector<Scalar, N> joint_scale = JointGainScale<Scalar, N>();
     for (int i = 0; i < N; ++i) {
       Scalar ceiling = feedforward_.params().torque_limit_nm[i];
@@ -132,12 +139,8 @@ class SlidingModeController
       if (Wearable() && wearable_ceiling < ceiling) {
         ceiling = wearable_ceiling;
       }
-      // The exponent |s| ln K3 then stays within [0, 80]: Switching needs no range checks of Exp
-      // (80 binds only for a ceiling above e^80 N m).
-      const Scalar log_ceiling = Log(Scalar(1) + ceiling);
-      exponential_cap_[i] = log_k3_ > Scalar(0)
-                                ? (log_ceiling < Scalar(80) ? log_ceiling : Scalar(80)) / log_k3_
-                                : Scalar(0);
+      exponential_cap_[i] = reaching_.ExponentialCap(ceiling);
+      outside_layer_gain_[i] = Wearable() ? params_.outside_layer_gain * joint_scale[i] : Scalar(0);
     }
     if (kind_ != ControllerKind::kSmc) {
       for (int i = 0; i < N; ++i) {
@@ -168,6 +171,7 @@ class SlidingModeController
     null_space_damping_nm_.setZero();
     tick_ = 0;
     adaptation_elapsed_s_ = Scalar(0);
+    monitor_.Reset();
     for (int i = 0; i < N; ++i) {
       operator1_[i].Reset();
       operator2_[i].Reset();
@@ -257,7 +261,10 @@ class SlidingModeController
         k1 = gain1_[i].gain();
         k2 = gain2_[i].gain();
       }
-      u[i] += feedback + Switching(s, k1, k2, exponential_cap_[i]);
+      const Scalar level_nm = monitored_ ? monitor_.Update(i, s) : Scalar(0);
+      const Scalar layer_nm = Wearable() ? reaching_.LayerWidth(k1, level_nm) : Scalar(0);
+      u[i] += feedback + reaching_.Switching(s, k1, k2, exponential_cap_[i], layer_nm,
+                                             outside_layer_gain_[i]);
       if (Wearable()) {
         u[i] -= damping_nm[i];
         const Scalar torque_limit = feedforward_.params().torque_limit_nm[i];
@@ -287,30 +294,6 @@ class SlidingModeController
   bool Adaptive() const { return IsAdaptive(kind_); }
   bool Wearable() const { return kind_ == ControllerKind::kAfitsmc; }
 
-  // The reaching law. SMC: K1 sgn s. FITSMC: K1 sgn s + K2 |s|^0.5 sgn s + (K3^|s| - 1) sgn s, with
-  // |s| capped where the exponential term alone reaches the torque limit, so it never overflows.
-  // The wearable AFITSMC replaces sgn s by sat(s / phi): the same law outside the boundary layer,
-  // continuous inside it, with phi widened to K1 / (force gain limit) once K1 has grown past
-  // phi times that limit.
-  Scalar Switching(Scalar s, Scalar k1, Scalar k2, Scalar cap) const {
-    Scalar sign;  // sgn s, or for the wearable law sat(s / phi), computed only where used
-    if (Wearable()) {
-      const Scalar inverse_layer = k1 * inverse_boundary_layer_ > params_.force_gain_limit
-                                       ? params_.force_gain_limit / k1
-                                       : inverse_boundary_layer_;
-      sign = Clamp(s * inverse_layer, Scalar(-1), Scalar(1));
-    } else {
-      sign = Sign(s);
-    }
-    if (kind_ == ControllerKind::kSmc) {
-      return k1 * sign;
-    }
-    const Scalar magnitude = Abs(s);
-    const Scalar exponential =
-        ExpInRange((magnitude < cap ? magnitude : cap) * log_k3_) - Scalar(1);
-    return (MulAdd(k2, Sqrt(magnitude), k1) + exponential) * sign;  // fused in float
-  }
-
   // A step after skipped ticks advances the operators by up to this many samples (the supervisor
   // trips long before: 3 consecutive misses by default).
   static constexpr int kMaxCatchUpPeriods = 8;
@@ -320,18 +303,19 @@ class SlidingModeController
   ControllerKind kind_ = ControllerKind::kFitsmc;
   ControllerKind next_kind_ = ControllerKind::kFitsmc;  // the kind being configured
   bool weighted_ = false;                               // the wearable law with the force weighting
+  bool monitored_ = false;  // the wearable law with its oscillation monitor
   int tick_ = 0;
   Scalar adaptation_elapsed_s_{0};  // since the gains last adapted [s]
-  Scalar log_k3_{0};
   Scalar alpha1_{0}, alpha2_{0};      // a1, a2 of the law in use
-  Scalar inverse_boundary_layer_{0};  // 1 / phi [1/(N m)]
   Scalar integral_bound_nms_{0};      // SMC's integral clamp [N m s]
   std::array<Scalar, kMaxCatchUpPeriods - 1> catch_up_threshold_s_{};  // (k + 1.5) sample times [s]
+  ReachingLaw<Scalar> reaching_{};
   model::ForceWeighting<Scalar> weighting_{};
   GainFisFiring<Scalar> firing_;  // the FIS's firing; the gains reduce it with their centres
   JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
   JointVector<Scalar, N> feedback_ = JointVector<Scalar, N>::Zero();  // last fractional term [N m]
   JointVector<Scalar, N> exponential_cap_ = JointVector<Scalar, N>::Zero();
+  JointVector<Scalar, N> outside_layer_gain_ = JointVector<Scalar, N>::Zero();  // per joint [1]
   JointVector<Scalar, N> null_space_damping_nm_ = JointVector<Scalar, N>::Zero();  // held [N m]
   JointVector<Scalar, N> passive_nm_ = JointVector<Scalar, N>::Zero();  // -damping of the tick
   // The wearable law's last command per joint: +1 or -1 at its torque limit, else 0.
@@ -340,6 +324,7 @@ class SlidingModeController
   std::array<Operator, N> operator2_{};
   std::array<Gain, N> gain1_{};
   std::array<Gain, N> gain2_{};
+  OscillationMonitor<Scalar, N> monitor_{};
 };
 
 }  // namespace exo::control

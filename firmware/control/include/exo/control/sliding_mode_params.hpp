@@ -7,6 +7,7 @@
 #include "exo/control/adaptive_gain_params.hpp"
 #include "exo/control/controller_types.hpp"
 #include "exo/control/it2_rule_base.hpp"
+#include "exo/control/oscillation_monitor.hpp"
 #include "exo/control/oustaloup.hpp"
 #include "exo/control/port_tank.hpp"
 #include "exo/model/force_weighting.hpp"
@@ -93,12 +94,36 @@ struct SlidingModeParams {
   Scalar null_space_damping_nms{0.5};
   Scalar force_gain_limit{60};
   Scalar exponential_limit_nm{6};  // the feedback limit, a third of an AK80-9's torque
+  //   outside-layer gain [1] and width [N m]: beyond the boundary layer the switching adds
+  //     g (|s| - phi), the excess clamped to the width (at most g times it, 5 N m), on joints 1-4
+  //     (JointGainScale of it on joint 5). Without it the switching's secant gain falls as
+  //     K1 / |s| outside the layer, and the start of a motion (|s| of 0.3-1.5 N m) is answered at
+  //     a third of the layer's gain. Inside the layer it adds nothing, so the small-signal gain,
+  //     the linearisation, the sensor noise's path and the felt mass are those without it;
+  //   oscillation monitor (oscillation_monitor.hpp): while the mean |s| above the corner exceeds
+  //     the threshold [N m] on a joint, that joint's layer widens so that its gain inside the
+  //     layer, K1 / phi, is at most the initial K1 / phi times threshold / level. The cuff mode a
+  //     lightly damped cuff leaves unstable then stops growing where its level is about the
+  //     threshold instead of at the motors' limits; below the threshold nothing changes.
+  Scalar outside_layer_gain{5};
+  Scalar outside_layer_width_nm{1};
+  bool oscillation_monitor = true;
+  Scalar oscillation_threshold_nm{0.05};
+  double oscillation_corner_hz = 10;
+  double oscillation_time_constant_s = 0.03;
   PortTankParams<Scalar> port{true, Scalar(0.5), Scalar(0.1), Scalar(0.5)};
   // AFITSMC: the FIS and the adaptation run every `gain_update_divider` ticks (integrating the
   // time since their last run) and the gains are held in between; 1 = every tick (the paper). A
   // divider of 4 cuts the Cortex-M4F cost of a step by about 40 % (docs/performance.md).
   int gain_update_divider = 1;
 };
+
+// The wearable law's oscillation monitor for these parameters.
+template <typename Scalar>
+OscillationMonitorSpec OscillationSpec(const SlidingModeParams<Scalar>& params) {
+  return OscillationMonitorSpec{params.oscillation_corner_hz, params.oscillation_time_constant_s,
+                                params.sample_time_s};
+}
 
 // Whether a parameter set is one the family can run (before the parts' own checks).
 template <typename Scalar>
@@ -115,6 +140,9 @@ bool ValidParams(const SlidingModeParams<Scalar>& params) {
          params.wearable_force_cutoff_hz >= Scalar(0) && params.joint_damping_nms >= Scalar(0) &&
          params.null_space_damping_nms >= Scalar(0) && params.force_gain_limit > Scalar(0) &&
          params.exponential_limit_nm > Scalar(0) &&
+         params.outside_layer_gain >= Scalar(0) && params.outside_layer_width_nm >= Scalar(0) &&
+         params.oscillation_threshold_nm > Scalar(0) && params.wearable_k1_initial > Scalar(0) &&
+         OscillationSpec(params).Valid() &&
          (params.force_weighting_m == 0.0 ||
           (model::ForceWeighting<Scalar>::Valid(params.force_weighting_m,
                                                 params.force_weighting_damping_m) &&

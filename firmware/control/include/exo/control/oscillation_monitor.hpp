@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: MIT
+// The wearable law's oscillation monitor, per joint: how strongly the sliding variable s
+// oscillates above a corner below the exoskeleton-cuff mode (docs/control.md, "The wearable law,
+// re-derived", item 10). s goes through a second-order Butterworth high-pass (bilinear, designed
+// for the loop's period), and the level is a first-order average of its magnitude. A start of
+// motion (2-4 Hz) reaches the level at a tenth of its size; the cuff mode's 15-25 Hz passes whole.
+// Heap-free and bounded: five scalars a joint, a handful of multiplies a sample.
+#pragma once
+
+#include <cmath>
+
+#include "exo/control/controller_types.hpp"
+#include "exo/core/scalar.hpp"
+
+namespace exo::control {
+
+struct OscillationMonitorSpec {
+  double corner_hz = 10;           // the high-pass's corner [Hz]
+  double time_constant_s = 0.03;   // the level's averaging [s]
+  double sample_time_s = 1e-3;     // the period the filter is designed for [s]
+
+  // A corner below a fifth of the sampling rate (the bilinear map's warp stays small and the
+  // coefficients far inside Q11.20's range), an average over at least one sample.
+  bool Valid() const {
+    return sample_time_s > 0 && corner_hz > 0 && corner_hz * sample_time_s < 0.2 &&
+           time_constant_s >= sample_time_s;
+  }
+};
+
+template <typename Scalar, int N>
+class OscillationMonitor {
+ public:
+  // The coefficients in double, then rounded once to Scalar. Refuses an invalid spec.
+  bool Configure(const OscillationMonitorSpec& spec) {
+    if (!spec.Valid()) {
+      return false;
+    }
+    const double k = std::tan(3.14159265358979323846 * spec.corner_hz * spec.sample_time_s);
+    const double norm = 1.0 / (1.0 + std::sqrt(2.0) * k + k * k);
+    b0_ = Scalar(norm);  // b2 = b0, b1 = -2 b0
+    a1_ = Scalar(2.0 * (k * k - 1.0) * norm);
+    a2_ = Scalar((1.0 - std::sqrt(2.0) * k + k * k) * norm);
+    averaging_ = Scalar(spec.sample_time_s / spec.time_constant_s);
+    Reset();
+    return true;
+  }
+
+  void Reset() {
+    x1_.setZero();
+    x2_.setZero();
+    y1_.setZero();
+    y2_.setZero();
+    level_nm_.setZero();
+  }
+
+  // One sample of joint i's s [N m]; returns its level [N m].
+  Scalar Update(int i, Scalar s_nm) {
+    const Scalar high_passed =
+        b0_ * (s_nm - x1_[i] - x1_[i] + x2_[i]) - a1_ * y1_[i] - a2_ * y2_[i];
+    x2_[i] = x1_[i];
+    x1_[i] = s_nm;
+    y2_[i] = y1_[i];
+    y1_[i] = high_passed;
+    level_nm_[i] = MulAdd(averaging_, Abs(high_passed) - level_nm_[i], level_nm_[i]);
+    return level_nm_[i];
+  }
+
+  Scalar level_nm(int i) const { return level_nm_[i]; }
+
+ private:
+  Scalar b0_{0}, a1_{0}, a2_{0};
+  Scalar averaging_{0};  // sample time / time constant [1]
+  JointVector<Scalar, N> x1_ = JointVector<Scalar, N>::Zero();  // s one and two samples ago
+  JointVector<Scalar, N> x2_ = JointVector<Scalar, N>::Zero();
+  JointVector<Scalar, N> y1_ = JointVector<Scalar, N>::Zero();  // the high-pass's last outputs
+  JointVector<Scalar, N> y2_ = JointVector<Scalar, N>::Zero();
+  JointVector<Scalar, N> level_nm_ = JointVector<Scalar, N>::Zero();
+};
+
+}  // namespace exo::control

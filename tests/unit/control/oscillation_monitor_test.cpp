@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: MIT
+// The wearable law's oscillation monitor (firmware/control/oscillation_monitor.hpp) against closed
+// forms: a sinusoid's level is the mean of |A sin| = 2 A / pi times the bilinear Butterworth
+// high-pass's gain at its frequency, |H| = w^2 / sqrt(1 + w^4) with w = tan(pi f T) / tan(pi fc T);
+// a constant has no level; in double, float and Q11.20; and an invalid spec is refused.
+#include "exo/control/oscillation_monitor.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "exo/core/fixed.hpp"
+
+namespace {
+
+using exo::control::OscillationMonitor;
+using exo::control::OscillationMonitorSpec;
+
+constexpr double kDt = 1e-3;
+constexpr double kPi = 3.14159265358979323846;
+
+double HighPassGain(double frequency_hz, double corner_hz) {
+  const double w = std::tan(kPi * frequency_hz * kDt) / std::tan(kPi * corner_hz * kDt);
+  return w * w / std::sqrt(1.0 + w * w * w * w);
+}
+
+// The level's mean over the last second of 3 s of A sin(2 pi f t) on joint 2 of 3 (the others
+// held at zero), and the largest level the other joints reached.
+template <typename Scalar>
+std::pair<double, double> MeanLevel(double amplitude_nm, double frequency_hz, double offset_nm,
+                                    const OscillationMonitorSpec& spec = {}) {
+  OscillationMonitor<Scalar, 3> monitor;
+  REQUIRE(monitor.Configure(spec));
+  double sum = 0.0, others = 0.0;
+  const int ticks = 3000, averaged = 1000;
+  for (int k = 0; k < ticks; ++k) {
+    const double s = offset_nm + amplitude_nm * std::sin(2.0 * kPi * frequency_hz * k * kDt);
+    const double level = static_cast<double>(monitor.Update(1, Scalar(s)));
+    others = std::max({others, static_cast<double>(monitor.Update(0, Scalar(0))),
+                       static_cast<double>(monitor.Update(2, Scalar(0)))});
+    if (k >= ticks - averaged) sum += level;
+  }
+  return {sum / averaged, others};
+}
+
+template <typename Scalar>
+void CheckClosedForms(double tolerance) {
+  for (const double frequency_hz : {3.0, 10.0, 16.0, 25.0, 50.0}) {
+    for (const double amplitude_nm : {0.05, 0.5, 5.0}) {
+      const auto [level, others] = MeanLevel<Scalar>(amplitude_nm, frequency_hz, 0.0);
+      const double expected = 2.0 * amplitude_nm / kPi * HighPassGain(frequency_hz, 10.0);
+      INFO(frequency_hz << " Hz, " << amplitude_nm << " N m: level " << level << ", expected "
+                        << expected);
+      CHECK(level == Approx(expected).epsilon(tolerance).margin(2e-5));
+      CHECK(others == 0.0);  // the joints are independent
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("oscillation monitor: a sinusoid's level is 2 A / pi times the high-pass's gain",
+          "[unit][control][oscillation]") {
+  CheckClosedForms<double>(0.01);
+  CheckClosedForms<float>(0.01);
+  CheckClosedForms<exo::Q20>(0.02);
+}
+
+TEST_CASE("oscillation monitor: the start of a motion is a tenth of the cuff mode's level",
+          "[unit][control][oscillation]") {
+  // What the wearable law relies on (docs/control.md, item 10): a 3 Hz swing of the arm reaches
+  // the level at under a tenth of its size, a 16-25 Hz cuff mode at over nine tenths.
+  const double mean_abs = 2.0 / kPi;
+  CHECK(MeanLevel<double>(1.0, 3.0, 0.0).first < 0.1 * mean_abs);
+  CHECK(MeanLevel<double>(1.0, 16.0, 0.0).first > 0.9 * mean_abs);
+  CHECK(MeanLevel<double>(1.0, 25.0, 0.0).first > 0.97 * mean_abs);
+  // A held push is no oscillation, however large.
+  CHECK(MeanLevel<double>(0.0, 10.0, 8.0).first < 1e-6);
+  // Q11.20's rounding leaves a few tens of LSB (1e-6 N m each), far below the 0.05 N m threshold.
+  CHECK(MeanLevel<exo::Q20>(0.0, 10.0, 8.0).first < 1e-4);
+}
+
+TEST_CASE("oscillation monitor: the level follows within its time constant and resets",
+          "[unit][control][oscillation]") {
+  OscillationMonitorSpec spec;
+  spec.time_constant_s = 0.03;
+  OscillationMonitor<double, 1> monitor;
+  REQUIRE(monitor.Configure(spec));
+  // A 20 Hz burst: after 3 time constants (90 ms) the level is past 90 % of its final value
+  // (1 - e^-3 = 95 %, less the high-pass's own start).
+  const double final_level = 2.0 / kPi * HighPassGain(20.0, spec.corner_hz);
+  double level = 0.0;
+  for (int k = 0; k < 90; ++k) level = monitor.Update(0, std::sin(2.0 * kPi * 20.0 * k * kDt));
+  CHECK(level > 0.9 * final_level);
+  CHECK(level < 1.1 * final_level);
+  monitor.Reset();
+  CHECK(monitor.level_nm(0) == 0.0);
+  CHECK(monitor.Update(0, 0.0) == 0.0);  // no memory of the burst
+}
+
+TEST_CASE("oscillation monitor: an invalid spec is refused", "[unit][control][oscillation]") {
+  OscillationMonitor<double, 1> monitor;
+  const auto refused = [&](double corner_hz, double time_constant_s, double sample_time_s) {
+    return !monitor.Configure(OscillationMonitorSpec{corner_hz, time_constant_s, sample_time_s});
+  };
+  CHECK(refused(0.0, 0.03, 1e-3));
+  CHECK(refused(-5.0, 0.03, 1e-3));
+  CHECK(refused(200.0, 0.03, 1e-3));  // past a fifth of the sampling rate
+  CHECK(refused(10.0, 1e-4, 1e-3));   // averages over less than a sample
+  CHECK(refused(10.0, 0.03, 0.0));
+  CHECK(refused(std::nan(""), 0.03, 1e-3));
+  CHECK_FALSE(refused(10.0, 0.03, 1e-3));
+}
