@@ -103,6 +103,8 @@ exo_add_unit_test(measurement_filters_test SOURCES unit/control/measurement_filt
   LIBRARIES exo_control)
 exo_add_unit_test(oscillation_monitor_test SOURCES unit/control/oscillation_monitor_test.cpp
   LIBRARIES exo_control)
+exo_add_unit_test(reaching_law_test SOURCES unit/control/reaching_law_test.cpp
+  LIBRARIES exo_control)
 exo_add_unit_test(controllers_test SOURCES unit/control/controllers_test.cpp
   LIBRARIES exo_control exo_control_instances exo_plant)
 exo_add_bench(bench_controllers SOURCES bench/bench_controllers.cpp LIBRARIES exo_control)

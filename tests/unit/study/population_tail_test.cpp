@@ -1,42 +1,67 @@
 // SPDX-License-Identifier: MIT
-// The wearable AFITSMC where the population's peak cuff force came from: the first tens of
-// milliseconds of s1 and s2, which start with the arm moving (up to 1.7 rad/s a joint). There the
-// error is far outside the boundary layer, the switching term is K1 + K2 |s|^0.5 plus the
-// exponential term, and the exponential limit decides how hard the law answers (docs/control.md,
-// "The wearable law, re-derived", item 5). The cases are the seven of the population's tail of
-// peak force examined with the previous limit of 1 N m (docs/results.md); each must be answered
-// harder than with that limit by a margin far outside run-to-run rounding, with less ISE and the
-// same sensor-noise vibration.
+// The wearable AFITSMC on the population's hardest cases (docs/control.md, "The wearable law,
+// re-derived", items 5 and 10), each run with the shipped law and with one of its parts off:
+// - the start of a motion: s1 and s2 start with the arm moving (up to 1.7 rad/s a joint), and the
+//   error is far outside the boundary layer, where without the outside-layer gain the switching's
+//   secant gain falls as K1 / |s|. The cases are the seven of the tail of peak force examined
+//   with the exponential term's old 1 N m limit and the four of the tail of ISE after it;
+// - a lightly damped cuff (5-6 N s/m), whose exoskeleton-cuff mode the linearisation finds
+//   unstable at 14-16 Hz: without the oscillation monitor it grows to 40-50 N at the cuff (or
+//   trips), with it the layer widens and the mode stops where its level is about the threshold.
+// Each comparison must hold by a margin far outside run-to-run rounding.
 #include <catch2/catch.hpp>
+#include <functional>
 
 #include "sweep.hpp"
 
 namespace {
 
-exo::study::CaseRun RunPopulationCase(std::size_t index, double exponential_limit_nm) {
+using Params = exo::control::ControllerParams<double, 5>;
+
+exo::study::CaseRun RunPopulationCase(std::size_t index,
+                                      const std::function<void(Params*)>& change = {}) {
   static const exo::study::Sweep sweep = exo::study::LoadSweep(EXO_SWEEP_DIR "/population.toml");
-  exo::control::ControllerParams<double, 5> params;
-  params.sliding.exponential_limit_nm = exponential_limit_nm;
+  Params params;
+  if (change) change(&params);
   return exo::study::RunCase(exo::study::MakeCase(sweep, index).scenario,
                              exo::control::ControllerKind::kAfitsmc, params);
 }
 
 }  // namespace
 
-TEST_CASE("wearable AFITSMC: the start of a motion answered harder than at the old 1 N m limit",
+TEST_CASE("wearable AFITSMC: the start of a motion answered harder with the outside-layer gain",
           "[unit][study][wearable][long]") {
-  const double shipped_limit_nm = exo::control::SlidingModeParams<double>{}.exponential_limit_nm;
-  for (const std::size_t index : {81U, 625U, 657U, 1041U, 1105U, 1153U, 1680U}) {
-    const auto shipped = RunPopulationCase(index, shipped_limit_nm);
-    const auto capped = RunPopulationCase(index, 1.0);
-    INFO("case " << index << ": peak |f_c| " << shipped.metrics.peak_force << " N (limit "
-                 << shipped_limit_nm << " N m), " << capped.metrics.peak_force
-                 << " N (limit 1 N m)");
+  for (const std::size_t index : {81U, 625U, 657U, 1041U, 1105U, 1153U, 1680U, 30U, 610U, 1830U,
+                                  1920U}) {
+    const auto shipped = RunPopulationCase(index);
+    const auto without =
+        RunPopulationCase(index, [](Params* p) { p->sliding.outside_layer_gain = 0.0; });
+    INFO("case " << index << ": peak |f_c| " << shipped.metrics.peak_force << " N, ISE "
+                 << shipped.metrics.ise << " (without the gain: " << without.metrics.peak_force
+                 << " N, " << without.metrics.ise << ")");
     CHECK(shipped.trip_tick < 0);
-    // 17-30 % lower on these seven when measured; 10 % is the margin asked.
-    CHECK(shipped.metrics.peak_force < 0.9 * capped.metrics.peak_force);
-    CHECK(shipped.metrics.ise < capped.metrics.ise);
-    // The cap binds far outside the boundary layer: the sensor noise's vibration stays.
-    CHECK(shipped.metrics.vibration_nm < 1.05 * capped.metrics.vibration_nm);
+    CHECK(shipped.metrics.peak_force < 0.85 * without.metrics.peak_force);
+    CHECK(shipped.metrics.ise < 0.8 * without.metrics.ise);
+    // The gain acts only outside the layer, so the sensor noise's path inside it is unchanged;
+    // what it adds is in the start's transient (0-14 % on these cases when measured, 2 % on the
+    // population's median).
+    CHECK(shipped.metrics.vibration_nm < 1.2 * without.metrics.vibration_nm);
+  }
+}
+
+TEST_CASE("wearable AFITSMC: the oscillation monitor holds a lightly damped cuff's mode",
+          "[unit][study][wearable][long]") {
+  for (const std::size_t index : {476U, 768U, 1017U, 1348U, 1513U}) {
+    const auto shipped = RunPopulationCase(index);
+    const auto without =
+        RunPopulationCase(index, [](Params* p) { p->sliding.oscillation_monitor = false; });
+    INFO("case " << index << ": peak |f_c| " << shipped.metrics.peak_force << " N, ISE "
+                 << shipped.metrics.ise << " (without the monitor: " << without.metrics.peak_force
+                 << " N, " << without.metrics.ise << ", trip tick " << without.trip_tick << ")");
+    CHECK(shipped.trip_tick < 0);
+    CHECK(shipped.metrics.peak_force < 5.0);
+    CHECK(shipped.metrics.ise < 3.0);
+    // Without the monitor the mode grows to tens of newtons at the cuff or trips the device.
+    CHECK((without.trip_tick >= 0 || without.metrics.peak_force > 30.0));
   }
 }
