@@ -2,8 +2,8 @@
 // The wearable law's oscillation monitor, per joint: how strongly the sliding variable s
 // oscillates above a corner below the exoskeleton-cuff mode (docs/control.md, "The wearable law,
 // re-derived", item 10). s goes through a second-order Butterworth high-pass (bilinear, designed
-// for the loop's period), and the level is a first-order average of its magnitude. A start of
-// motion (2-4 Hz) reaches the level at a tenth of its size; the cuff mode's 15-25 Hz passes whole.
+// for the loop's period), and the level is a first-order average of its magnitude. A 3 Hz start
+// of motion reaches the level at a tenth of its size; the cuff mode's 16-25 Hz at over nine tenths.
 // Heap-free and bounded: five scalars a joint, a handful of multiplies a sample.
 #pragma once
 
@@ -16,7 +16,7 @@ namespace exo::control {
 
 struct OscillationMonitorSpec {
   double corner_hz = 10;           // the high-pass's corner [Hz]
-  double time_constant_s = 0.03;   // the level's averaging [s]
+  double time_constant_s = 0.1;    // the level's averaging [s]
   double sample_time_s = 1e-3;     // the period the filter is designed for [s]
 
   // A corner below a fifth of the sampling rate (the bilinear map's warp stays small and the
