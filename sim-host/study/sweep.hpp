@@ -124,7 +124,8 @@ inline void ApplyLawOptions(const LawOptions& law, control::ControllerParams<dou
     params->sliding.wearable_force_cutoff_hz = law.force_cutoff_hz;
   }
   params->sliding.port.enabled = params->sliding.port.enabled && law.passivity_layer;
-  params->sliding.oscillation_monitor = params->sliding.oscillation_monitor && law.oscillation_monitor;
+  params->sliding.oscillation_monitor =
+      params->sliding.oscillation_monitor && law.oscillation_monitor;
 }
 
 struct ShardOptions {

@@ -271,7 +271,7 @@ TEST_CASE("beyond its boundary layer the wearable switching adds g (|s| - phi), 
           "[unit][controllers]") {
   const auto chain = exo::model::MakeExoChain<double>();
   exo::control::ControllerParams<double, 5> with;
-  with.sliding.port.enabled = false;  // the layer's scale would hide the law's own output
+  with.sliding.port.enabled = false;         // the layer's scale would hide the law's own output
   with.sliding.oscillation_monitor = false;  // a first tick's step would widen the layer
   with.sliding.outside_layer_gain = 3.0;
   with.sliding.outside_layer_width_nm = 0.5;

@@ -18,7 +18,9 @@ using exo::control::ReachingForm;
 using exo::control::ReachingLaw;
 using Params = exo::control::SlidingModeParams<double>;
 
-double Sgn(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
+double Sgn(double x) {
+  return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0);
+}
 
 // The formulas, in double.
 double Expected(ReachingForm form, const Params& p, double s, double k1, double k2, double cap_nm,
@@ -36,18 +38,19 @@ template <typename Scalar>
 void CheckSwitching(double tolerance_nm) {
   Params p;
   ReachingLaw<Scalar> law;
-  for (const auto form : {ReachingForm::kSign, ReachingForm::kFractional, ReachingForm::kWearable}) {
+  for (const auto form :
+       {ReachingForm::kSign, ReachingForm::kFractional, ReachingForm::kWearable}) {
     law.Configure(form, exo::control::SlidingModeParams<Scalar>{});
     for (const double cap_nm : {1.0, 2.8}) {
       for (const double layer_nm : {p.boundary_layer_nm, 0.4}) {
         for (const double s : {-3.0, -1.2, -0.3, -0.05, 0.0, 0.02, 0.1, 0.2, 0.7, 1.5, 4.0}) {
           const double k1 = 0.6, k2 = 0.8, gain = 5.0;
-          INFO("form " << static_cast<int>(form) << ", s " << s << ", cap " << cap_nm
-                       << ", layer " << layer_nm);
+          INFO("form " << static_cast<int>(form) << ", s " << s << ", cap " << cap_nm << ", layer "
+                       << layer_nm);
           const double got = static_cast<double>(law.Switching(
               Scalar(s), Scalar(k1), Scalar(k2), Scalar(cap_nm), Scalar(layer_nm), Scalar(gain)));
-          CHECK(got == Approx(Expected(form, p, s, k1, k2, cap_nm, layer_nm, gain))
-                           .margin(tolerance_nm));
+          CHECK(got ==
+                Approx(Expected(form, p, s, k1, k2, cap_nm, layer_nm, gain)).margin(tolerance_nm));
         }
       }
     }

@@ -31,8 +31,8 @@ exo::study::CaseRun RunPopulationCase(std::size_t index,
 
 TEST_CASE("wearable AFITSMC: the start of a motion answered harder with the outside-layer gain",
           "[unit][study][wearable][long]") {
-  for (const std::size_t index : {81U, 625U, 657U, 1041U, 1105U, 1153U, 1680U, 30U, 610U, 1830U,
-                                  1920U}) {
+  for (const std::size_t index :
+       {81U, 625U, 657U, 1041U, 1105U, 1153U, 1680U, 30U, 610U, 1830U, 1920U}) {
     const auto shipped = RunPopulationCase(index);
     const auto without =
         RunPopulationCase(index, [](Params* p) { p->sliding.outside_layer_gain = 0.0; });

@@ -15,9 +15,9 @@
 namespace exo::control {
 
 struct OscillationMonitorSpec {
-  double corner_hz = 10;           // the high-pass's corner [Hz]
-  double time_constant_s = 0.1;    // the level's averaging [s]
-  double sample_time_s = 1e-3;     // the period the filter is designed for [s]
+  double corner_hz = 10;         // the high-pass's corner [Hz]
+  double time_constant_s = 0.1;  // the level's averaging [s]
+  double sample_time_s = 1e-3;   // the period the filter is designed for [s]
 
   // A corner below a fifth of the sampling rate (the bilinear map's warp stays small and the
   // coefficients far inside Q11.20's range), an average over at least one sample.
@@ -69,7 +69,7 @@ class OscillationMonitor {
 
  private:
   Scalar b0_{0}, a1_{0}, a2_{0};
-  Scalar averaging_{0};  // sample time / time constant [1]
+  Scalar averaging_{0};                                         // sample time / time constant [1]
   JointVector<Scalar, N> x1_ = JointVector<Scalar, N>::Zero();  // s one and two samples ago
   JointVector<Scalar, N> x2_ = JointVector<Scalar, N>::Zero();
   JointVector<Scalar, N> y1_ = JointVector<Scalar, N>::Zero();  // the high-pass's last outputs

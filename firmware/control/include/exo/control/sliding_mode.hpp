@@ -10,9 +10,10 @@
 //            limited (conditional integration), operators with a finite memory, sat(s / phi)
 //            for sgn(s) with a bounded gain inside the layer and a proportional share beyond
 //            it (reaching_law.hpp), a layer that widens while s oscillates (the oscillation
-//            monitor), a capped exponential term, joint damping, gains that relax when |s| is inside a dead zone, operators fed e plus the
-//            limited weak-direction boost of the cuff force, no inertia feed-forward, and the
-//            passivity layer on the interaction port (docs/control.md)
+//            monitor), a capped exponential term, joint damping, gains that relax when |s| is
+//            inside a dead zone, operators fed e plus the limited weak-direction boost of the cuff
+//            force, no inertia feed-forward, and the passivity layer on the interaction port
+//            (docs/control.md)
 // SMC and FITSMC get the feedback limit too.
 // docs/control.md maps every term to the paper and lists the errata (the exponential term is read
 // as (K3^|s| - 1) sgn(s); the printed (K3|s| - 1) is not odd and does not vanish at s = 0).
@@ -263,8 +264,8 @@ class SlidingModeController
       }
       const Scalar level_nm = monitored_ ? monitor_.Update(i, s) : Scalar(0);
       const Scalar layer_nm = Wearable() ? reaching_.LayerWidth(k1, level_nm) : Scalar(0);
-      u[i] += feedback + reaching_.Switching(s, k1, k2, exponential_cap_[i], layer_nm,
-                                             outside_layer_gain_[i]);
+      u[i] += feedback +
+              reaching_.Switching(s, k1, k2, exponential_cap_[i], layer_nm, outside_layer_gain_[i]);
       if (Wearable()) {
         u[i] -= damping_nm[i];
         const Scalar torque_limit = feedforward_.params().torque_limit_nm[i];
@@ -306,8 +307,8 @@ class SlidingModeController
   bool monitored_ = false;  // the wearable law with its oscillation monitor
   int tick_ = 0;
   Scalar adaptation_elapsed_s_{0};  // since the gains last adapted [s]
-  Scalar alpha1_{0}, alpha2_{0};      // a1, a2 of the law in use
-  Scalar integral_bound_nms_{0};      // SMC's integral clamp [N m s]
+  Scalar alpha1_{0}, alpha2_{0};    // a1, a2 of the law in use
+  Scalar integral_bound_nms_{0};    // SMC's integral clamp [N m s]
   std::array<Scalar, kMaxCatchUpPeriods - 1> catch_up_threshold_s_{};  // (k + 1.5) sample times [s]
   ReachingLaw<Scalar> reaching_{};
   model::ForceWeighting<Scalar> weighting_{};
@@ -315,7 +316,7 @@ class SlidingModeController
   JointVector<Scalar, N> integral_ = JointVector<Scalar, N>::Zero();
   JointVector<Scalar, N> feedback_ = JointVector<Scalar, N>::Zero();  // last fractional term [N m]
   JointVector<Scalar, N> exponential_cap_ = JointVector<Scalar, N>::Zero();
-  JointVector<Scalar, N> outside_layer_gain_ = JointVector<Scalar, N>::Zero();  // per joint [1]
+  JointVector<Scalar, N> outside_layer_gain_ = JointVector<Scalar, N>::Zero();     // per joint [1]
   JointVector<Scalar, N> null_space_damping_nm_ = JointVector<Scalar, N>::Zero();  // held [N m]
   JointVector<Scalar, N> passive_nm_ = JointVector<Scalar, N>::Zero();  // -damping of the tick
   // The wearable law's last command per joint: +1 or -1 at its torque limit, else 0.

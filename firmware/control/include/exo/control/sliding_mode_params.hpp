@@ -139,8 +139,8 @@ bool ValidParams(const SlidingModeParams<Scalar>& params) {
          params.wearable_inertia_factor >= Scalar(0) &&
          params.wearable_force_cutoff_hz >= Scalar(0) && params.joint_damping_nms >= Scalar(0) &&
          params.null_space_damping_nms >= Scalar(0) && params.force_gain_limit > Scalar(0) &&
-         params.exponential_limit_nm > Scalar(0) &&
-         params.outside_layer_gain >= Scalar(0) && params.outside_layer_width_nm >= Scalar(0) &&
+         params.exponential_limit_nm > Scalar(0) && params.outside_layer_gain >= Scalar(0) &&
+         params.outside_layer_width_nm >= Scalar(0) &&
          params.oscillation_threshold_nm > Scalar(0) && params.wearable_k1_initial > Scalar(0) &&
          OscillationSpec(params).Valid() &&
          (params.force_weighting_m == 0.0 ||
