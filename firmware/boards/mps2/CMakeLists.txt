@@ -6,12 +6,12 @@ exo_cortex_m_runtime(LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld)
 target_include_directories(exo_target_runtime PUBLIC include)
 
 # The firmware image: the composition root with the production controller. Its stack: the
-# high-water mark measured in the loop (scripts/fil: 5.9 KiB on cm4f, 6.3 KiB on cm3, 7.4 KiB on
-# cm7, the law's kernels out of line with frames of their own) plus at least half again
-# (docs/performance.md); fil-case checks that a third stays unused.
+# high-water mark measured in the loop (scripts/fil: 5.9 KiB on cm4f, 6.3 KiB on cm3, 8.0 KiB on
+# cm7 with the oscillation monitor, the law's kernels out of line with frames of their own) plus
+# at least half again (docs/performance.md); fil-case checks that a third stays unused.
 exo_add_image(exo-fw-mps2 SOURCES firmware_main.cpp backstops.cpp fault_injection.cpp
   LIBRARIES exo_cortex_m_firmware exo_app exo_hal_mcu exo_hal_slcan exo_board_scalar
-  STACK_BYTES 12288)
+  STACK_BYTES 13312)
 add_test(NAME board-firmware-safe-state COMMAND exo-fw-mps2)
 set_tests_properties(board-firmware-safe-state PROPERTIES LABELS target TIMEOUT 300
   PASS_REGULAR_EXPRESSION "firmware: safe state reached")

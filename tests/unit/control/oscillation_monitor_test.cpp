@@ -5,8 +5,10 @@
 // a constant has no level; in double, float and Q11.20; and an invalid spec is refused.
 #include "exo/control/oscillation_monitor.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <utility>
 
 #include "exo/core/fixed.hpp"
 
@@ -73,23 +75,41 @@ TEST_CASE("oscillation monitor: the start of a motion is a tenth of the cuff mod
   CHECK(MeanLevel<double>(1.0, 3.0, 0.0).first < 0.1 * mean_abs);
   CHECK(MeanLevel<double>(1.0, 16.0, 0.0).first > 0.9 * mean_abs);
   CHECK(MeanLevel<double>(1.0, 25.0, 0.0).first > 0.97 * mean_abs);
-  // A held push is no oscillation, however large.
-  CHECK(MeanLevel<double>(0.0, 10.0, 8.0).first < 1e-6);
-  // Q11.20's rounding leaves a few tens of LSB (1e-6 N m each), far below the 0.05 N m threshold.
-  CHECK(MeanLevel<exo::Q20>(0.0, 10.0, 8.0).first < 1e-4);
+  // A held push is no oscillation, however large, even from the first sample on.
+  CHECK(MeanLevel<double>(0.0, 10.0, 8.0).first == 0.0);
+  CHECK(MeanLevel<exo::Q20>(0.0, 10.0, 8.0).first == 0.0);
+}
+
+TEST_CASE("oscillation monitor: the first sample after a reset is no step",
+          "[unit][control][oscillation]") {
+  // A loop that engages with s away from zero: the filter starts as if s had always been there,
+  // so only what s does afterwards counts. A step later on does count.
+  OscillationMonitor<double, 2> monitor;
+  REQUIRE(monitor.Configure(OscillationMonitorSpec{}));
+  CHECK(monitor.Update(0, 3.0) == 0.0);
+  for (int k = 0; k < 100; ++k) CHECK(monitor.Update(0, 3.0) == 0.0);
+  double level = 0.0;
+  for (int k = 0; k < 20; ++k) level = std::max(level, monitor.Update(0, 4.0));
+  CHECK(level > 0.005);  // a 1 N m step reaches about 0.1 N m at its peak
+  monitor.Reset();
+  CHECK(monitor.Update(0, 4.0) == 0.0);
 }
 
 TEST_CASE("oscillation monitor: the level follows within its time constant and resets",
           "[unit][control][oscillation]") {
-  OscillationMonitorSpec spec;
-  spec.time_constant_s = 0.03;
+  const OscillationMonitorSpec spec;  // the shipped time constant
   OscillationMonitor<double, 1> monitor;
   REQUIRE(monitor.Configure(spec));
-  // A 20 Hz burst: after 3 time constants (90 ms) the level is past 90 % of its final value
-  // (1 - e^-3 = 95 %, less the high-pass's own start).
+  // A 20 Hz burst: after 3 time constants the level is past 90 % of its final value
+  // (1 - e^-3 = 95 %, less the high-pass's own start), and after one it is still below 70 %
+  // (1 - e^-1 = 63 %): the average is as slow as its spec says.
   const double final_level = 2.0 / kPi * HighPassGain(20.0, spec.corner_hz);
+  const int one_tau = static_cast<int>(spec.time_constant_s / kDt);
   double level = 0.0;
-  for (int k = 0; k < 90; ++k) level = monitor.Update(0, std::sin(2.0 * kPi * 20.0 * k * kDt));
+  for (int k = 0; k < 3 * one_tau; ++k) {
+    level = monitor.Update(0, std::sin(2.0 * kPi * 20.0 * k * kDt));
+    if (k == one_tau - 1) CHECK(level < 0.7 * final_level);
+  }
   CHECK(level > 0.9 * final_level);
   CHECK(level < 1.1 * final_level);
   monitor.Reset();

@@ -85,18 +85,21 @@ TEST_CASE("reaching law: the layer widens with K1 past the force gain limit and 
   law.Configure(ReachingForm::kWearable, p);
   const double phi = p.boundary_layer_nm;
   const double initial_ratio = p.wearable_k1_initial / phi;  // K1(0) / phi
+  const double r0 = p.oscillation_threshold_nm;
   for (const double k1 : {0.5, 2.0, 10.0}) {
-    for (const double level : {0.0, 0.04, 0.05, 0.2, 2.0}) {
-      // K1 / width never above the limit, nor above K1(0)/phi r0/level past the threshold.
-      double width = std::max(phi, k1 / p.force_gain_limit);
-      if (level > p.oscillation_threshold_nm) {
-        width = std::max(width, k1 / (initial_ratio * p.oscillation_threshold_nm / level));
-      }
+    for (const double level : {0.0, 0.04, 0.05, 0.07, 0.1, 0.2, 2.0}) {
+      // K1 / width never above the limit; from 2 r0 on never above K1(0)/phi r0/level; between
+      // r0 and 2 r0 the width moves linearly from the one to the other.
+      const double base = std::max(phi, k1 / p.force_gain_limit);
+      const double monitored = std::max(base, k1 / (initial_ratio * r0 / level));
+      const double blend = std::clamp((level - r0) / r0, 0.0, 1.0);
+      const double width = base + blend * (monitored - base);
       INFO("K1 " << k1 << ", level " << level);
       CHECK(law.LayerWidth(k1, level) == Approx(width).epsilon(1e-12));
     }
+    // No step as the level crosses the threshold, whatever K1 has adapted to.
+    const double below = law.LayerWidth(k1, r0 * (1 - 1e-6));
+    const double above = law.LayerWidth(k1, r0 * (1 + 1e-6));
+    CHECK(above == Approx(below).epsilon(1e-4));
   }
-  // At the threshold with K1 at its initial value the monitor's width is phi: no step.
-  CHECK(law.LayerWidth(p.wearable_k1_initial, 1.0001 * p.oscillation_threshold_nm) ==
-        Approx(phi).epsilon(2e-4));
 }

@@ -226,6 +226,26 @@ TEST_CASE(
   }
 }
 
+// The wearable law's oscillation monitor hunted here with a 30 ms average (docs/control.md, "The
+// wearable law, re-derived", item 10): joint 1 pushed on s3 and joint 4, held in its narrow wall,
+// oscillated at 0.2 rad/s peak to peak. Every joint on s3 is run, as on s1 above.
+TEST_CASE("walls: the wearable law renders the device's wall on every joint of s3 as well",
+          "[unit][study][walls]") {
+  const exo::study::WallOptions options;
+  const exo::study::Scenario s3 =
+      exo::study::LoadScenario(std::string(EXO_SCENARIO_DIR) + "/s3.toml");
+  for (int joint = 0; joint < 5; ++joint) {
+    const exo::study::WallRun r =
+        exo::study::RunWall(s3, exo::control::ControllerKind::kAfitsmc, joint,
+                            options.device.walls.stiffness_nm_rad, options);
+    const std::string name = "afitsmc s3 joint " + std::to_string(joint + 1);
+    Print(name.c_str(), r);
+    INFO(name);
+    CHECK_FALSE(r.oscillating);
+    CHECK_FALSE(r.tripped);
+  }
+}
+
 TEST_CASE(
     "walls: the table says too soft, oscillating without a wall, runaway and the device's ratio, "
     "and the exit status fails a shipped controller's wall",

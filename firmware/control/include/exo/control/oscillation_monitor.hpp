@@ -7,6 +7,7 @@
 // Heap-free and bounded: five scalars a joint, a handful of multiplies a sample.
 #pragma once
 
+#include <array>
 #include <cmath>
 
 #include "exo/control/controller_types.hpp"
@@ -46,6 +47,7 @@ class OscillationMonitor {
   }
 
   void Reset() {
+    primed_.fill(false);
     x1_.setZero();
     x2_.setZero();
     y1_.setZero();
@@ -53,8 +55,15 @@ class OscillationMonitor {
     level_nm_.setZero();
   }
 
-  // One sample of joint i's s [N m]; returns its level [N m].
+  // One sample of joint i's s [N m]; returns its level [N m]. The first sample after a reset is
+  // taken as held since forever: a loop that engages with s already away from zero has no step
+  // to report.
   Scalar Update(int i, Scalar s_nm) {
+    if (!primed_[i]) {
+      primed_[i] = true;
+      x1_[i] = s_nm;
+      x2_[i] = s_nm;
+    }
     const Scalar high_passed =
         b0_ * (s_nm - x1_[i] - x1_[i] + x2_[i]) - a1_ * y1_[i] - a2_ * y2_[i];
     x2_[i] = x1_[i];
@@ -69,7 +78,8 @@ class OscillationMonitor {
 
  private:
   Scalar b0_{0}, a1_{0}, a2_{0};
-  Scalar averaging_{0};                                         // sample time / time constant [1]
+  Scalar averaging_{0};  // sample time / time constant [1]
+  std::array<bool, N> primed_{};
   JointVector<Scalar, N> x1_ = JointVector<Scalar, N>::Zero();  // s one and two samples ago
   JointVector<Scalar, N> x2_ = JointVector<Scalar, N>::Zero();
   JointVector<Scalar, N> y1_ = JointVector<Scalar, N>::Zero();  // the high-pass's last outputs

@@ -29,9 +29,13 @@ class ReachingLaw {
     inverse_boundary_layer_ = Scalar(1) / params.boundary_layer_nm;
     inverse_force_gain_limit_ = Scalar(1) / params.force_gain_limit;
     oscillation_threshold_nm_ = params.oscillation_threshold_nm;
-    // phi / (K1(0) r0): the layer's width per unit of K1 times the monitor's level.
+    inverse_oscillation_threshold_ = Scalar(1) / params.oscillation_threshold_nm;
+    // phi / (K1(0) r0): the layer's width per unit of K1 times the monitor's level; in double, as
+    // the product of two small parameters can round to nothing in Q11.20.
     oscillation_width_per_gain_level_ =
-        params.boundary_layer_nm / (params.wearable_k1_initial * params.oscillation_threshold_nm);
+        Scalar(static_cast<double>(params.boundary_layer_nm) /
+               (static_cast<double>(params.wearable_k1_initial) *
+                static_cast<double>(params.oscillation_threshold_nm)));
     outside_width_nm_ = params.outside_layer_width_nm;
   }
 
@@ -45,9 +49,11 @@ class ReachingLaw {
   }
 
   // The wearable law's boundary layer [N m] for K1 = k1 and the oscillation monitor's level
-  // [N m]: phi, widened so that K1 / layer never exceeds the force gain limit nor, while the
-  // level is above the threshold, K1(0) / phi times threshold / level (the two meet at the
-  // threshold with K1 at K1(0)). Multiplications only.
+  // [N m]: phi, widened so that K1 / layer never exceeds the force gain limit; and from a level
+  // of twice the threshold on, so that K1 / layer is at most K1(0) / phi times threshold / level.
+  // Between one and two thresholds the width moves linearly from the one to the other, so the
+  // command has no step when the level crosses the threshold, whatever K1 has adapted to.
+  // Multiplications only.
   Scalar LayerWidth(Scalar k1, Scalar level_nm) const {
     Scalar width_nm = boundary_layer_nm_;
     const Scalar gain_limited_nm = k1 * inverse_force_gain_limit_;
@@ -57,7 +63,10 @@ class ReachingLaw {
     if (level_nm > oscillation_threshold_nm_) {
       const Scalar oscillation_nm = level_nm * k1 * oscillation_width_per_gain_level_;
       if (oscillation_nm > width_nm) {
-        width_nm = oscillation_nm;
+        const Scalar blend =
+            Clamp((level_nm - oscillation_threshold_nm_) * inverse_oscillation_threshold_,
+                  Scalar(0), Scalar(1));
+        width_nm = MulAdd(blend, oscillation_nm - width_nm, width_nm);
       }
     }
     return width_nm;
@@ -95,6 +104,7 @@ class ReachingLaw {
   Scalar inverse_boundary_layer_{1};    // 1 / phi [1/(N m)]
   Scalar inverse_force_gain_limit_{0};  // [1]
   Scalar oscillation_threshold_nm_{0};
+  Scalar inverse_oscillation_threshold_{0};     // [1/(N m)]
   Scalar oscillation_width_per_gain_level_{0};  // [1/(N m)]
   Scalar outside_width_nm_{0};
 };

@@ -262,7 +262,12 @@ class SlidingModeController
         k1 = gain1_[i].gain();
         k2 = gain2_[i].gain();
       }
-      const Scalar level_nm = monitored_ ? monitor_.Update(i, s) : Scalar(0);
+      Scalar level_nm(0);  // the oscillation monitor's, advanced as the operators are
+      if (monitored_) {
+        for (int r = 0; r < periods; ++r) {
+          level_nm = monitor_.Update(i, s);
+        }
+      }
       const Scalar layer_nm = Wearable() ? reaching_.LayerWidth(k1, level_nm) : Scalar(0);
       u[i] += feedback +
               reaching_.Switching(s, k1, k2, exponential_cap_[i], layer_nm, outside_layer_gain_[i]);
