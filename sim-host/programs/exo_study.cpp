@@ -444,8 +444,8 @@ int main(int argc, char** argv) {
                   "afitsmc without its passivity layer: the law the stability analysis linearises");
   bool no_oscillation_monitor = false;
   sweep->add_flag("--no-oscillation-monitor", no_oscillation_monitor,
-                  "afitsmc without its oscillation monitor (with --no-passivity-layer: the law the "
-                  "stability analysis linearises, without either nonlinear guard)");
+                  "afitsmc without its oscillation monitor (its outside-layer gain stays: "
+                  "docs/control.md, item 10)");
   bool case_study_limits = false;
   sweep
       ->add_flag("--study-limits", case_study_limits,

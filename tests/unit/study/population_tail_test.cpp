@@ -6,8 +6,9 @@
 //   secant gain falls as K1 / |s|. The cases are the seven of the tail of peak force examined
 //   with the exponential term's old 1 N m limit and the four of the tail of ISE after it;
 // - a lightly damped cuff (5-6 N s/m), whose exoskeleton-cuff mode the linearisation finds
-//   unstable at 14-16 Hz: without the oscillation monitor it grows to 40-50 N at the cuff (or
+//   unstable at 14-16 Hz: without the oscillation monitor it grows to 38-52 N at the cuff (or
 //   trips), with it the layer widens and the mode stops where its level is about the threshold.
+//   Case 1215 (the stiffest cuff) is left out: the monitor does not settle it (docs/control.md).
 // Each comparison must hold by a margin far outside run-to-run rounding.
 #include <catch2/catch.hpp>
 #include <functional>

@@ -39,8 +39,8 @@ class OscillationMonitor {
     const double k = std::tan(3.14159265358979323846 * spec.corner_hz * spec.sample_time_s);
     const double norm = 1.0 / (1.0 + std::sqrt(2.0) * k + k * k);
     b0_ = Scalar(norm);  // b2 = b0, b1 = -2 b0
-    a1_ = Scalar(2.0 * (k * k - 1.0) * norm);
-    a2_ = Scalar((1.0 - std::sqrt(2.0) * k + k * k) * norm);
+    minus_a1_ = Scalar(-2.0 * (k * k - 1.0) * norm);
+    minus_a2_ = Scalar(-(1.0 - std::sqrt(2.0) * k + k * k) * norm);
     averaging_ = Scalar(spec.sample_time_s / spec.time_constant_s);
     Reset();
     return true;
@@ -58,14 +58,18 @@ class OscillationMonitor {
   // One sample of joint i's s [N m]; returns its level [N m]. The first sample after a reset is
   // taken as held since forever: a loop that engages with s already away from zero has no step
   // to report.
+  // Direct form I with the zeros' second difference of s taken first: exact in Q11.20, so a held
+  // s gives exactly zero (a transposed form leaves the coefficients' rounding times the poles'
+  // DC gain of about 260).
   Scalar Update(int i, Scalar s_nm) {
-    if (!primed_[i]) {
+    if (!primed_[i]) {  // s held at this value since forever
       primed_[i] = true;
       x1_[i] = s_nm;
       x2_[i] = s_nm;
     }
+    const Scalar second_difference = s_nm - x1_[i] - x1_[i] + x2_[i];
     const Scalar high_passed =
-        b0_ * (s_nm - x1_[i] - x1_[i] + x2_[i]) - a1_ * y1_[i] - a2_ * y2_[i];
+        MulAdd(b0_, second_difference, MulAdd(minus_a1_, y1_[i], minus_a2_ * y2_[i]));
     x2_[i] = x1_[i];
     x1_[i] = s_nm;
     y2_[i] = y1_[i];
@@ -77,7 +81,7 @@ class OscillationMonitor {
   Scalar level_nm(int i) const { return level_nm_[i]; }
 
  private:
-  Scalar b0_{0}, a1_{0}, a2_{0};
+  Scalar b0_{0}, minus_a1_{0}, minus_a2_{0};
   Scalar averaging_{0};  // sample time / time constant [1]
   std::array<bool, N> primed_{};
   JointVector<Scalar, N> x1_ = JointVector<Scalar, N>::Zero();  // s one and two samples ago

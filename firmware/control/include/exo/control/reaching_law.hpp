@@ -76,21 +76,24 @@ class ReachingLaw {
   // [N m] and, for the wearable form, its layer [N m] (LayerWidth) and outside-layer gain [1].
   Scalar Switching(Scalar s, Scalar k1, Scalar k2, Scalar exponential_cap_nm, Scalar layer_nm,
                    Scalar outside_gain) const {
+    const Scalar magnitude = Abs(s);
     Scalar sign;        // sgn s, or for the wearable form sat(s / layer)
     Scalar outside(0);  // the wearable form's share beyond the layer [N m]
     if (form_ == ReachingForm::kWearable) {
-      const Scalar inverse_layer =
-          layer_nm > boundary_layer_nm_ ? Scalar(1) / layer_nm : inverse_boundary_layer_;
-      sign = Clamp(s * inverse_layer, Scalar(-1), Scalar(1));
-      // sign is +-1 wherever the excess is positive.
-      outside = outside_gain * Clamp(Abs(s) - layer_nm, Scalar(0), outside_width_nm_) * sign;
+      if (magnitude < layer_nm) {  // inside: s / layer, no outside share
+        sign = s * (layer_nm > boundary_layer_nm_ ? Scalar(1) / layer_nm : inverse_boundary_layer_);
+      } else {
+        sign = s < Scalar(0) ? Scalar(-1) : Scalar(1);
+        const Scalar excess_nm = magnitude - layer_nm;
+        outside = (excess_nm < outside_width_nm_ ? excess_nm : outside_width_nm_) * outside_gain;
+        outside = s < Scalar(0) ? -outside : outside;
+      }
     } else {
       sign = Sign(s);
     }
     if (form_ == ReachingForm::kSign) {
       return k1 * sign;
     }
-    const Scalar magnitude = Abs(s);
     const Scalar exponential =
         ExpInRange((magnitude < exponential_cap_nm ? magnitude : exponential_cap_nm) * log_k3_) -
         Scalar(1);

@@ -97,14 +97,16 @@ struct SlidingModeParams {
   //   outside-layer gain [1] and width [N m]: beyond the boundary layer the switching adds
   //     g (|s| - phi), the excess clamped to the width (at most g times it, 5 N m), on joints 1-4
   //     (JointGainScale of it on joint 5). Without it the switching's secant gain falls as
-  //     K1 / |s| outside the layer, and the start of a motion (|s| of 0.3-1.5 N m) is answered at
-  //     a third of the layer's gain. Inside the layer it adds nothing, so the small-signal gain,
-  //     the linearisation, the sensor noise's path and the felt mass are those without it;
+  //     K1 / |s| outside the layer, and the start of a motion (|s| of 0.3-1.5 N m) is answered
+  //     at a fraction of the layer's gain that falls with |s|. Inside the layer it adds nothing,
+  //     so the small-signal gain, the linearisation, the sensor noise's path and the felt mass
+  //     are those without it;
   //   oscillation monitor (oscillation_monitor.hpp): while the mean |s| above the corner exceeds
-  //     the threshold [N m] on a joint, that joint's layer widens so that its gain inside the
-  //     layer, K1 / phi, is at most the initial K1 / phi times threshold / level. The cuff mode a
-  //     lightly damped cuff leaves unstable then stops growing where its level is about the
-  //     threshold instead of at the motors' limits; below the threshold nothing changes.
+  //     the threshold [N m] on a joint, that joint's layer widens, and from twice the threshold
+  //     on its gain inside the layer, K1 / layer, is at most K1(0) / phi times threshold / level
+  //     (ReachingLaw::LayerWidth). The cuff mode a lightly damped cuff leaves unstable then stops
+  //     growing where its level is about the threshold instead of at the motors' limits; below
+  //     the threshold nothing changes. Without it the outside-layer gain makes those cases worse.
   Scalar outside_layer_gain{5};
   Scalar outside_layer_width_nm{1};
   bool oscillation_monitor = true;
