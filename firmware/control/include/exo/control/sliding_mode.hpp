@@ -326,11 +326,11 @@ class SlidingModeController
   JointVector<Scalar, N> passive_nm_ = JointVector<Scalar, N>::Zero();  // -damping of the tick
   // The wearable law's last command per joint: +1 or -1 at its torque limit, else 0.
   JointVector<Scalar, N> saturation_sign_ = JointVector<Scalar, N>::Zero();
+  OscillationMonitor<Scalar, N> monitor_{};  // per tick: before the large arrays
   std::array<Operator, N> operator1_{};
   std::array<Operator, N> operator2_{};
   std::array<Gain, N> gain1_{};
   std::array<Gain, N> gain2_{};
-  OscillationMonitor<Scalar, N> monitor_{};
 };
 
 }  // namespace exo::control
