@@ -154,7 +154,7 @@ set_tests_properties(hil-vcan PROPERTIES LABELS hil TIMEOUT 1500 RESOURCE_LOCK v
 add_test(NAME sweep-engines COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep/sweep_engines_test ${CMAKE_BINARY_DIR})
 # Two shards on two cores.
 set_tests_properties(sweep-engines PROPERTIES LABELS sweep TIMEOUT 600 COST 500 PROCESSORS 2
-  PASS_REGULAR_EXPRESSION "sweep: 23 passed, 0 failed")
+  PASS_REGULAR_EXPRESSION "sweep: 25 passed, 0 failed")
 exo_add_unit_test(dbc_test SOURCES unit/drivers/dbc_test.cpp LIBRARIES exo_drivers)
 target_compile_definitions(dbc_test PRIVATE EXO_DBC_DIR="${PROJECT_SOURCE_DIR}/drivers/dbc")
 
