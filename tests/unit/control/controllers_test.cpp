@@ -309,8 +309,11 @@ TEST_CASE("beyond its boundary layer the wearable switching adds g (|s| - phi), 
   CHECK(ramp > 0);
   CHECK(clamped > 0);
   // A negative gain or width is refused.
-  with.sliding.outside_layer_width_nm = -0.1;
   exo::control::Controller<double, 5> refused;
+  with.sliding.outside_layer_gain = -1.0;
+  CHECK(refused.Configure(ControllerKind::kAfitsmc, chain, with) != Status::kOk);
+  with.sliding.outside_layer_gain = 3.0;
+  with.sliding.outside_layer_width_nm = -0.1;
   CHECK(refused.Configure(ControllerKind::kAfitsmc, chain, with) != Status::kOk);
 }
 

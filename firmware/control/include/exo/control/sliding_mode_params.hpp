@@ -111,8 +111,8 @@ struct SlidingModeParams {
   Scalar outside_layer_width_nm{1};
   bool oscillation_monitor = true;
   Scalar oscillation_threshold_nm{0.05};
-  double oscillation_corner_hz = 10;
-  double oscillation_time_constant_s = 0.1;
+  double oscillation_corner_hz = OscillationMonitorSpec{}.corner_hz;
+  double oscillation_time_constant_s = OscillationMonitorSpec{}.time_constant_s;
   PortTankParams<Scalar> port{true, Scalar(0.5), Scalar(0.1), Scalar(0.5)};
   // AFITSMC: the FIS and the adaptation run every `gain_update_divider` ticks (integrating the
   // time since their last run) and the gains are held in between; 1 = every tick (the paper). A
