@@ -149,17 +149,32 @@ MatrixXd Diagonal(const Vec5& v) {
   return MatrixXd(v.asDiagonal());
 }
 
-// The cuff force the law sees (measurement_filters.hpp): the sensor's sample, or with a corner
-// `cutoff_hz` > 0 its low-pass f+ = (1 - alpha) f + alpha y_f in the 3 states from `first`.
-int AllocateForceFilter(Builder* b, double cutoff_hz) {
-  return cutoff_hz > 0 ? b->Allocate(3) : -1;
+// The cuff force the law sees (measurement_filters.hpp): the sensor's sample, optionally its mean
+// with the last sample (3 states from `mean`), then with a corner `cutoff_hz` > 0 its low-pass
+// f+ = (1 - alpha) f + alpha x (3 states from `low_pass`).
+struct ForceFilter {
+  int mean = -1;
+  int low_pass = -1;
+  double cutoff_hz = 0;
+};
+ForceFilter AllocateForceFilter(Builder* b, double cutoff_hz, bool two_sample_mean) {
+  ForceFilter filter;
+  filter.mean = two_sample_mean ? b->Allocate(3) : -1;
+  filter.low_pass = cutoff_hz > 0 ? b->Allocate(3) : -1;
+  filter.cutoff_hz = cutoff_hz;
+  return filter;
 }
-Lin CuffForce(Builder* b, int first, double cutoff_hz, double period_s) {
+Lin CuffForce(Builder* b, const ForceFilter& filter, double period_s) {
   const Lin sample = b->Measurement(2 * kJoints, 3);
-  if (first < 0) return sample;
-  const double alpha = 1 - std::exp(-2 * kPi * cutoff_hz * period_s);
-  const Lin filtered = (1 - alpha) * b->State(first, 3) + alpha * sample;
-  b->SetNext(first, filtered);
+  Lin x = sample;
+  if (filter.mean >= 0) {
+    x = 0.5 * (sample + b->State(filter.mean, 3));
+    b->SetNext(filter.mean, sample);
+  }
+  if (filter.low_pass < 0) return x;
+  const double alpha = 1 - std::exp(-2 * kPi * filter.cutoff_hz * period_s);
+  const Lin filtered = (1 - alpha) * b->State(filter.low_pass, 3) + alpha * x;
+  b->SetNext(filter.low_pass, filtered);
   return filtered;
 }
 
@@ -198,12 +213,14 @@ LinearController SlidingMode(ControllerKind kind, const control::ControllerParam
   const int op1 = smc ? 0 : b.Allocate(kJoints * m1);
   const int op2 = second_linear ? b.Allocate(kJoints * m2) : 0;
   const int integral = smc ? b.Allocate(kJoints) : 0;
-  // The wearable law sets its own force corner (sliding_mode.hpp, AdjustFeedforward).
-  const double force_cutoff_hz = wearable ? sm.wearable_force_cutoff_hz : ff.force_cutoff_hz;
-  const int force_filter = AllocateForceFilter(&b, force_cutoff_hz);
+  // The wearable law sets its own force filter (sliding_mode.hpp, AdjustFeedforward).
+  const ForceFilter force_filter =
+      wearable
+          ? AllocateForceFilter(&b, sm.wearable_force_cutoff_hz, sm.wearable_force_two_sample_mean)
+          : AllocateForceFilter(&b, ff.force_cutoff_hz, ff.force_two_sample_mean);
   b.Finish();
   const Lin q = b.Measurement(0, kJoints), qd = b.Measurement(kJoints, kJoints);
-  const Lin f = CuffForce(&b, force_filter, force_cutoff_hz, period_s);
+  const Lin f = CuffForce(&b, force_filter, period_s);
   const Lin e = MatrixXd(model.jacobian.transpose()) * f;
   // The acceleration estimator (feedforward.hpp): a+ = a + alpha ((q' - q'_prev) / T - a).
   const double alpha = 1 - std::exp(-2 * kPi * ff.acceleration_cutoff_hz * period_s);
@@ -302,11 +319,11 @@ LinearController Passivity(const control::ControllerParams<double, 5>& p,
   const control::PassivityParams<double, 5>& pp = p.passivity;
   Builder b;
   const int pos = b.Allocate(kJoints), vel = b.Allocate(kJoints), theta = b.Allocate(kJoints);
-  const int force_filter = AllocateForceFilter(&b, p.feedforward.force_cutoff_hz);
+  const ForceFilter force_filter =
+      AllocateForceFilter(&b, p.feedforward.force_cutoff_hz, p.feedforward.force_two_sample_mean);
   b.Finish();
   const Lin q = b.Measurement(0, kJoints), qd = b.Measurement(kJoints, kJoints);
-  const Lin e = MatrixXd(model.jacobian.transpose()) *
-                CuffForce(&b, force_filter, p.feedforward.force_cutoff_hz, period_s);
+  const Lin e = MatrixXd(model.jacobian.transpose()) * CuffForce(&b, force_filter, period_s);
   const Reference r =
       AdmittanceReference(&b, pos, vel, e, pp.virtual_inertia, pp.virtual_damping, period_s);
   const Lin qd_r = r.velocity - pp.lambda * (q - r.position);
@@ -328,11 +345,11 @@ LinearController Admittance(const control::ControllerParams<double, 5>& p,
   const control::AdmittanceParams<double, 5>& ap = p.admittance;
   Builder b;
   const int pos = b.Allocate(kJoints), vel = b.Allocate(kJoints);
-  const int force_filter = AllocateForceFilter(&b, p.feedforward.force_cutoff_hz);
+  const ForceFilter force_filter =
+      AllocateForceFilter(&b, p.feedforward.force_cutoff_hz, p.feedforward.force_two_sample_mean);
   b.Finish();
   const Lin q = b.Measurement(0, kJoints), qd = b.Measurement(kJoints, kJoints);
-  const Lin e = MatrixXd(model.jacobian.transpose()) *
-                CuffForce(&b, force_filter, p.feedforward.force_cutoff_hz, period_s);
+  const Lin e = MatrixXd(model.jacobian.transpose()) * CuffForce(&b, force_filter, period_s);
   const Reference r =
       AdmittanceReference(&b, pos, vel, e, ap.virtual_inertia, ap.virtual_damping, period_s);
   const Lin u = MatrixXd(model.mass) * r.acceleration + MatrixXd(model.gravity_gradient) * q +

@@ -390,6 +390,40 @@ TEST_CASE("an FIS fires on huge inputs without NaN", "[unit][it2]") {
   CHECK(fis.Configure(sets, bad, {1, 2, 3}, {1, 2, 3}, TypeReducer::kEiasc) == Status::kOutOfRange);
 }
 
+TEST_CASE("adaptive gains: a non-finite s leaves the centres untouched, checked or not",
+          "[unit][it2][adaptive]") {
+  // Adapt() and AdaptFinite() (the law's, which checks only the period) refuse a NaN or an
+  // infinite s, and an s whose power overflows float; with a leak, a step that was taken would
+  // move every centre, so an untouched centre means a refused step.
+  AdaptiveGainParams<float> params;
+  params.rate = 5.0F;
+  params.surface_power = 1.5F;
+  params.gain_min = 0.5F;
+  params.gain_max = 20.0F;
+  params.initial_gain = 0.5F;
+  params.leak_per_s = 0.2F;
+  AdaptiveGain<float, 5> gain;
+  REQUIRE(gain.Configure(params, TypeReducer::kPaper) == Status::kOk);
+  using Firing = AdaptiveGain<float, 5>::Firing;
+  const Firing lower{0.0F, 0.1F, 0.6F, 0.1F, 0.0F};
+  const Firing upper{0.1F, 0.4F, 0.9F, 0.4F, 0.1F};
+  (void)gain.Evaluate(lower, upper);
+  gain.Adapt(2.0F, 1e-3F);  // centres off rest, so that the leak would move them
+  const auto upper_before = gain.upper_centres();
+  const auto lower_before = gain.lower_centres();
+  const float inf = std::numeric_limits<float>::infinity();
+  for (const float s : {std::numeric_limits<float>::quiet_NaN(), inf, -inf, 3e38F}) {
+    INFO("s " << s);
+    (void)gain.Evaluate(lower, upper);
+    gain.Adapt(s, 1e-3F);
+    gain.AdaptFinite(s, 1e-3F);
+    CHECK(gain.upper_centres() == upper_before);
+    CHECK(gain.lower_centres() == lower_before);
+  }
+  gain.AdaptFinite(0.0F, 1e-3F);  // a finite s within the dead zone: the leak moves them
+  CHECK_FALSE(gain.upper_centres() == upper_before);
+}
+
 TEST_CASE("adaptive gains grow with |s| and stay inside their bounds", "[unit][it2][adaptive]") {
   AdaptiveGain<double, 5> gain;
   AdaptiveGainParams<double> params;

@@ -162,3 +162,126 @@ TEST_CASE("cuff force filter: the feed-forward's error is the filtered force's, 
     CHECK(filtered.Configure(chain, filtered_params) == exo::Status::kInvalidArgument);
   }
 }
+
+namespace {
+
+// The mean of each sample with the one before, on forces that are multiples of 1/64 N: every sum
+// and half is exact in double, float and Q11.20, so the mean is checked bit for bit.
+template <typename Scalar>
+void CheckTwoSampleMean() {
+  CuffForceFilter<Scalar> filter;
+  filter.Configure(Scalar(0), true);
+  REQUIRE(filter.enabled());
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> sixty_fourths(-640, 640);
+  Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Vector3d x(sixty_fourths(rng) / 64.0, sixty_fourths(rng) / 64.0,
+                            sixty_fourths(rng) / 64.0);
+    const auto y = filter.Update(Force<Scalar>(x[0], x[1], x[2]), Scalar(kDt));
+    // The first sample passes: the filter starts where the force is.
+    const Eigen::Vector3d expected = k == 0 ? x : Eigen::Vector3d(0.5 * (x + previous));
+    INFO("sample " << k);
+    for (int i = 0; i < 3; ++i) CHECK(static_cast<double>(y[i]) == expected[i]);
+    previous = x;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("cuff force filter: the two-sample mean, bit for bit", "[unit][control][filters]") {
+  CheckTwoSampleMean<double>();
+  CheckTwoSampleMean<float>();
+  CheckTwoSampleMean<Q20>();
+  CuffForceFilter<double> off;
+  off.Configure(0.0, false);
+  CHECK_FALSE(off.enabled());
+}
+
+TEST_CASE("cuff force filter: the mean cancels the Nyquist frequency and halves white noise",
+          "[unit][control][filters]") {
+  CuffForceFilter<float> filter;
+  filter.Configure(0.0F, true);
+  for (int k = 0; k <= 50; ++k) {  // +-0.3 N alternating about a 0.3 N push: the push is left
+    const double sign = k % 2 == 0 ? 1.0 : -1.0;
+    const float y = filter.Update(Force<float>(0.3 + 0.3 * sign, 0.3, 0.3), 1e-3F)[0];
+    if (k > 0) CHECK(y == 0.3F);
+  }
+  // White noise of variance s^2 keeps (1/4 + 1/4) s^2.
+  CuffForceFilter<double> noisy;
+  noisy.Configure(0.0, true);
+  std::mt19937 rng(31);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  double squares = 0;
+  const int samples = 400000;
+  for (int k = 0; k < samples; ++k) {
+    const auto y = noisy.Update(Force<double>(noise(rng), noise(rng), noise(rng)), kDt);
+    for (int i = 0; i < 3; ++i) squares += y[i] * y[i];
+  }
+  CHECK(squares / samples == Approx(0.5 * 3.0 * 0.02 * 0.02).epsilon(0.02));
+}
+
+TEST_CASE("cuff force filter: the mean, then the low-pass; a non-finite sample restarts both",
+          "[unit][control][filters]") {
+  // A step of 1 N after rest: the mean gives 1/2 then 1, and the lag's closed form from there is
+  // 1 - y_k = (1 - alpha)^(k - 1) (1 - alpha / 2) for k >= 1.
+  const double cutoff_hz = 60;
+  const double alpha = 1.0 - std::exp(-2.0 * kPi * cutoff_hz * kDt);
+  CuffForceFilter<double> filter;
+  filter.Configure(cutoff_hz, true);
+  (void)filter.Update(Force<double>(0, 0, 0), kDt);
+  for (int k = 1; k <= 40; ++k) {
+    const double y = filter.Update(Force<double>(1, 1, 1), kDt)[2];
+    INFO("tick " << k);
+    CHECK(1.0 - y == Approx(std::pow(1.0 - alpha, k - 1) * (1.0 - 0.5 * alpha)).margin(1e-12));
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CHECK(std::isnan(filter.Update(Force<double>(0, nan, 0), kDt)[1]));
+  // The next finite sample passes unchanged: neither the old sample nor the NaN is averaged in.
+  const auto restarted = filter.Update(Force<double>(4, -2, 8), kDt);
+  CHECK(restarted[0] == 4.0);
+  CHECK(restarted[1] == -2.0);
+  CHECK(restarted[2] == 8.0);
+  CHECK(filter.Update(Force<double>(6, -2, 8), kDt)[0] == Approx(4.0 + alpha));
+  // After a reset, the same.
+  filter.Reset();
+  CHECK(filter.Update(Force<double>(-3, 0, 0), kDt)[0] == -3.0);
+}
+
+TEST_CASE("cuff force filter: the feed-forward's error is the mean force's with the mean on",
+          "[unit][control][filters]") {
+  const auto chain = exo::model::MakeExoChain<double>();
+  exo::control::Measurements<double, 5> m;
+  m.q << 0.4, 0.4, -0.1, -0.1, 0.1;
+  const auto kinematics = exo::model::ComputeKinematics(chain, m.q);
+  const auto jacobian = exo::model::ToolJacobian(kinematics);
+  exo::control::FeedforwardParams<double, 5> params;
+  params.force_two_sample_mean = true;
+  exo::control::ModelFeedforward<double, 5> feedforward;
+  REQUIRE(feedforward.Configure(chain, params) == exo::Status::kOk);
+  (void)feedforward.Evaluate(m, kDt);  // zero force
+  m.cuff_force << 1.0, -2.0, 0.5;
+  const Eigen::Matrix<double, 5, 1> step =
+      jacobian.transpose() * (kinematics.rotation[5] * m.cuff_force);
+  CHECK((feedforward.Evaluate(m, kDt).error - 0.5 * step).norm() < 1e-12);
+  CHECK((feedforward.Evaluate(m, kDt).error - step).norm() < 1e-12);
+}
+
+TEST_CASE("cuff force filter: the filtered share, from the sample to the whole filter",
+          "[unit][control][filters]") {
+  CuffForceFilter<double> filter;
+  filter.Configure(0.0, true);
+  (void)filter.Update(Force<double>(1, 2, 4), kDt);
+  // w = 0: the sample itself, without delay; w = 1/2: a quarter of the step held back.
+  filter.set_weight(0.0);
+  CHECK(filter.Update(Force<double>(3, 2, 4), kDt)[0] == 3.0);
+  filter.set_weight(0.5);
+  CHECK(filter.Update(Force<double>(7, 2, 4), kDt)[0] == 7.0 - 0.25 * (7.0 - 3.0));
+  filter.set_weight(1.0);
+  CHECK(filter.Update(Force<double>(9, 2, 4), kDt)[0] == 8.0);
+  // A reset takes the whole mean again.
+  filter.set_weight(0.0);
+  filter.Reset();
+  (void)filter.Update(Force<double>(0, 0, 0), kDt);
+  CHECK(filter.Update(Force<double>(2, 0, 0), kDt)[0] == 1.0);
+}

@@ -6,6 +6,7 @@
 #include "exo/control/oscillation_monitor.hpp"
 
 #include <algorithm>
+#include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <utility>
@@ -17,25 +18,28 @@ namespace {
 using exo::control::OscillationMonitor;
 using exo::control::OscillationMonitorSpec;
 
-constexpr double kDt = 1e-3;
+constexpr double kDt = 1e-3;  // the loop's period [s]
 constexpr double kPi = 3.14159265358979323846;
 
-double HighPassGain(double frequency_hz, double corner_hz) {
-  const double w = std::tan(kPi * frequency_hz * kDt) / std::tan(kPi * corner_hz * kDt);
+// The bilinear Butterworth high-pass's gain for a joint sampled every `sample_time_s`.
+double HighPassGain(double frequency_hz, double corner_hz, double sample_time_s) {
+  const double w =
+      std::tan(kPi * frequency_hz * sample_time_s) / std::tan(kPi * corner_hz * sample_time_s);
   return w * w / std::sqrt(1.0 + w * w * w * w);
 }
 
-// The level's mean over the last second of 3 s of A sin(2 pi f t) on joint 2 of 3 (the others
-// held at zero), and the largest level the other joints reached.
+// The level's mean over the last 3 000 of 9 000 samples of A sin(2 pi f t) on joint 2 of 3 (the
+// others held at zero), each joint sampled every 3 loop periods as its turn comes, and the largest
+// level the other joints reached.
 template <typename Scalar>
 std::pair<double, double> MeanLevel(double amplitude_nm, double frequency_hz, double offset_nm,
                                     const OscillationMonitorSpec& spec = {}) {
   OscillationMonitor<Scalar, 3> monitor;
   REQUIRE(monitor.Configure(spec));
   double sum = 0.0, others = 0.0;
-  const int ticks = 3000, averaged = 1000;
+  const int ticks = 9000, averaged = 3000;
   for (int k = 0; k < ticks; ++k) {
-    const double s = offset_nm + amplitude_nm * std::sin(2.0 * kPi * frequency_hz * k * kDt);
+    const double s = offset_nm + amplitude_nm * std::sin(2.0 * kPi * frequency_hz * k * 3 * kDt);
     const double level = static_cast<double>(monitor.Update(1, Scalar(s)));
     others = std::max({others, static_cast<double>(monitor.Update(0, Scalar(0))),
                        static_cast<double>(monitor.Update(2, Scalar(0)))});
@@ -49,7 +53,7 @@ void CheckClosedForms(double tolerance) {
   for (const double frequency_hz : {3.0, 10.0, 16.0, 25.0, 50.0}) {
     for (const double amplitude_nm : {0.05, 0.5, 5.0}) {
       const auto [level, others] = MeanLevel<Scalar>(amplitude_nm, frequency_hz, 0.0);
-      const double expected = 2.0 * amplitude_nm / kPi * HighPassGain(frequency_hz, 10.0);
+      const double expected = 2.0 * amplitude_nm / kPi * HighPassGain(frequency_hz, 10.0, 3 * kDt);
       INFO(frequency_hz << " Hz, " << amplitude_nm << " N m: level " << level << ", expected "
                         << expected);
       CHECK(level == Approx(expected).epsilon(tolerance).margin(2e-5));
@@ -103,7 +107,7 @@ TEST_CASE("oscillation monitor: the level follows within its time constant and r
   // A 20 Hz burst: after 3 time constants the level is past 90 % of its final value
   // (1 - e^-3 = 95 %, less the high-pass's own start), and after one it is still below 70 %
   // (1 - e^-1 = 63 %): the average is as slow as its spec says.
-  const double final_level = 2.0 / kPi * HighPassGain(20.0, spec.corner_hz);
+  const double final_level = 2.0 / kPi * HighPassGain(20.0, spec.corner_hz, kDt);
   const int one_tau = static_cast<int>(spec.time_constant_s / kDt);
   double level = 0.0;
   for (int k = 0; k < 3 * one_tau; ++k) {
@@ -115,6 +119,50 @@ TEST_CASE("oscillation monitor: the level follows within its time constant and r
   monitor.Reset();
   CHECK(monitor.level_nm(0) == 0.0);
   CHECK(monitor.Update(0, 0.0) == 0.0);  // no memory of the burst
+}
+
+TEST_CASE("oscillation monitor: the joints sample in turn, one a period, whatever the steps",
+          "[unit][control][oscillation]") {
+  // The oracle walks the loop's periods one by one: at each, the joint whose turn it is takes the
+  // s its step holds, in a one-joint monitor of its own designed for five periods a sample. The
+  // five-joint monitor is stepped over 1-8 periods at a time (skipped ticks) and must agree.
+  const OscillationMonitorSpec spec;
+  const OscillationMonitorSpec per_joint{spec.corner_hz, spec.time_constant_s,
+                                         spec.sample_time_s * 5};
+  OscillationMonitor<double, 5> monitor;
+  std::array<OscillationMonitor<double, 1>, 5> oracle;
+  REQUIRE(monitor.Configure(spec));
+  for (auto& o : oracle) REQUIRE(o.Configure(per_joint));
+  long period = 0;
+  double largest = 0;
+  for (int step = 0; step < 3000; ++step) {
+    const int periods = 1 + (step * 7 + step / 13) % 8;
+    Eigen::Matrix<double, 5, 1> s;
+    for (int i = 0; i < 5; ++i) s[i] = std::sin(2.0 * kPi * (14.0 + 2 * i) * period * kDt + i);
+    monitor.SampleInTurn(s, periods);
+    for (int r = 0; r < periods; ++r, ++period) {
+      const int turn = static_cast<int>(period % 5);
+      (void)oracle[static_cast<std::size_t>(turn)].Update(0, s[turn]);
+    }
+    for (int i = 0; i < 5; ++i) {
+      const double expected = oracle[static_cast<std::size_t>(i)].level_nm(0);
+      largest = std::max(largest, expected);
+      REQUIRE(monitor.level_nm(i) == Approx(expected).margin(1e-12));
+    }
+  }
+  CHECK(largest > 0.3);  // the oscillations were seen
+  // A reset starts the turn at joint 1 again.
+  monitor.SampleInTurn(Eigen::Matrix<double, 5, 1>::Zero(), 2);
+  CHECK(monitor.next_joint() == 2);
+  monitor.Reset();
+  CHECK(monitor.next_joint() == 0);
+  // The filter is designed for a joint's own sampling: five joints at 1 kHz are each sampled at
+  // 200 Hz, where a 10 Hz corner is a twentieth of the rate; 45 Hz (past a fifth) is refused for
+  // five joints and accepted for one.
+  OscillationMonitor<double, 1> single;
+  const OscillationMonitorSpec fast{45.0, 0.1, kDt};
+  CHECK_FALSE(monitor.Configure(fast));
+  CHECK(single.Configure(fast));
 }
 
 TEST_CASE("oscillation monitor: an invalid spec is refused", "[unit][control][oscillation]") {

@@ -2,9 +2,12 @@
 // Scalar helpers against the C library (double, evaluated at many points) and their edge cases.
 #include "exo/core/scalar.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+
+#include "exo/core/fixed.hpp"
 
 using Catch::Matchers::WithinAbs;
 
@@ -41,6 +44,53 @@ TEST_CASE("PowAbs and SignedPow: fast paths agree with pow, and zero is exact", 
   CHECK(exo::Sign(0.0) == 0.0);
   CHECK(exo::Sign(-2.0F) == -1.0F);
   CHECK(exo::Clamp(5, 0, 3) == 3);
+}
+
+namespace {
+
+// SignedThreeHalves against SignedPow(x, 1.5), the value it stands in for, bit for bit.
+template <typename Scalar>
+void CheckThreeHalves() {
+  for (int i = -20000; i <= 20000; ++i) {
+    const Scalar x = static_cast<Scalar>(i * 7.3e-4);
+    INFO("x " << static_cast<double>(x));
+    REQUIRE(exo::SignedThreeHalves(x) == exo::SignedPow(x, Scalar(1.5)));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("float ExpMinusOneInRange: expm1 within 3e-7 of e^x, and of itself below 1/8",
+          "[unit][scalar]") {
+  // From 1/8 on it is ExpInRange(x) - 1, whose error is ExpInRange's, relative to e^x (the
+  // subtraction is exact there); below, the polynomial keeps a small x's relative precision,
+  // which ExpInRange(x) - 1 loses to the cancellation of 1 (about 6e-8 absolute: 6e-5 relative at
+  // x = 1e-3).
+  double worst = 0, worst_small = 0;
+  for (int i = 1; i <= 200000; ++i) {
+    // Dense near 0 and around the switch at 1/8, then out to the range's end.
+    const float x = i < 100000 ? 0.25F * static_cast<float>(i) / 100000.0F
+                               : 0.25F + 79.75F * static_cast<float>(i - 100000) / 100000.0F;
+    const double exact = std::expm1(static_cast<double>(x));
+    const double error = std::fabs(static_cast<double>(exo::ExpMinusOneInRange(x)) - exact);
+    worst = std::max(worst, error / (exact + 1.0));
+    if (x < 0.125F) worst_small = std::max(worst_small, error / exact);
+  }
+  INFO("max error relative to e^x " << worst << ", relative to expm1 below 1/8 " << worst_small);
+  CHECK(worst < 3e-7);
+  CHECK(worst_small < 2e-7);
+  CHECK(exo::ExpMinusOneInRange(0.0F) == 0.0F);
+  CHECK(exo::ExpMinusOneInRange(2.0) == std::exp(2.0) - 1.0);
+}
+
+TEST_CASE("SignedThreeHalves is SignedPow's p = 1.5, bit for bit", "[unit][scalar]") {
+  CheckThreeHalves<double>();
+  CheckThreeHalves<float>();
+  CheckThreeHalves<exo::Q20>();
+  CHECK(std::signbit(exo::SignedThreeHalves(-0.0)) == std::signbit(exo::SignedPow(-0.0, 1.5)));
+  CHECK(std::isnan(exo::SignedThreeHalves(std::numeric_limits<float>::quiet_NaN())));
+  CHECK(exo::SignedThreeHalves(-std::numeric_limits<double>::infinity()) ==
+        -std::numeric_limits<double>::infinity());
 }
 
 TEST_CASE("float SinCos is within 1.5e-7 of sin and cos, and the library's beyond its range",

@@ -1,17 +1,21 @@
 // SPDX-License-Identifier: MIT
 // The wearable AFITSMC on the population's hardest cases (docs/control.md, "The wearable law,
-// re-derived", items 5 and 10), each run with the shipped law and with one of its parts off:
+// re-derived", items 5, 10 and 11), each run with the shipped law and with one of its parts off:
 // - the start of a motion: s1 and s2 start with the arm moving (up to 1.7 rad/s a joint), and the
 //   error is far outside the boundary layer, where without the outside-layer gain the switching's
 //   secant gain falls as K1 / |s|. The cases are the seven of the tail of peak force examined
 //   with the exponential term's old 1 N m limit and the four of the tail of ISE after it;
 // - a lightly damped cuff (5-6 N s/m), whose exoskeleton-cuff mode the linearisation finds
-//   unstable at 14-16 Hz: without the oscillation monitor it grows to 38-52 N at the cuff (or
-//   trips), with it the layer widens and the mode stops where its level is about the threshold.
-//   Case 1215 (the stiffest cuff) is left out: the monitor does not settle it (docs/control.md).
+//   unstable at 14-16 Hz: without the oscillation monitor it grows to tens of newtons at the
+//   cuff (or trips), with it the layer widens and the mode stops where its level is about the
+//   threshold;
+// - the same cuffs with the cuff force's filter (item 11: a two-sample mean and a 120 Hz
+//   low-pass): its delay is phase the growing mode cannot spare, and the monitor fades it out.
+//   Kept in, cases 1017 and 1215 (the stiffest cuff) burst to 57 N.
 // Each comparison must hold by a margin far outside run-to-run rounding.
 #include <catch2/catch.hpp>
 #include <functional>
+#include <utility>
 
 #include "sweep.hpp"
 
@@ -60,9 +64,32 @@ TEST_CASE("wearable AFITSMC: the oscillation monitor holds a lightly damped cuff
                  << shipped.metrics.ise << " (without the monitor: " << without.metrics.peak_force
                  << " N, " << without.metrics.ise << ", trip tick " << without.trip_tick << ")");
     CHECK(shipped.trip_tick < 0);
-    CHECK(shipped.metrics.peak_force < 5.0);
-    CHECK(shipped.metrics.ise < 10.0);  // 0.4-4.9 when measured; 35-93 without the monitor
+    // 2.1-6.2 N and ISE 0.5-16 (1017 the largest) when measured; 35-93 without the monitor.
+    CHECK(shipped.metrics.peak_force < 10.0);
+    CHECK(shipped.metrics.ise < 25.0);
     // Without the monitor the mode grows to tens of newtons at the cuff or trips the device.
     CHECK((without.trip_tick >= 0 || without.metrics.peak_force > 30.0));
   }
+}
+
+TEST_CASE("wearable AFITSMC: the oscillation monitor fades the cuff force's filter out",
+          "[unit][study][wearable][long]") {
+  const auto run = [](std::size_t index) {
+    const auto shipped = RunPopulationCase(index);
+    const auto kept = RunPopulationCase(
+        index, [](Params* p) { p->sliding.oscillation_fades_force_filter = false; });
+    INFO("case " << index << ": peak |f_c| " << shipped.metrics.peak_force << " N, ISE "
+                 << shipped.metrics.ise << " (the filter kept in: " << kept.metrics.peak_force
+                 << " N, " << kept.metrics.ise << ", trip tick " << kept.trip_tick << ")");
+    CHECK(shipped.trip_tick < 0);
+    return std::make_pair(shipped, kept);
+  };
+  // Case 1017: held at 6.2 N with the fade; kept in, the filter's lag lets it burst (57 N).
+  const auto [held, burst] = run(1017);
+  CHECK(held.metrics.peak_force < 10.0);
+  CHECK((burst.trip_tick >= 0 || burst.metrics.peak_force > 30.0));
+  // Case 1215, the stiffest cuff, is not settled either way (33 N with the fade, as with item 10
+  // alone), but the fade takes its bursts down by a third at least (from 57 N when measured).
+  const auto [faded, kept] = run(1215);
+  CHECK((kept.trip_tick >= 0 || faded.metrics.peak_force < 0.7 * kept.metrics.peak_force));
 }

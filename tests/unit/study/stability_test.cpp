@@ -131,8 +131,9 @@ TEST_CASE("the coupled 5-DOF system: afitsmc's inertia feed-forward bounds its s
   CHECK(without.linearised == "full");
   CHECK(without.stable);
   CHECK(without.min_damping_ratio > 0.05);
-  // Plant (16) + delay (5) + estimator (10) + the first operator's sections (5 x 21).
-  CHECK(without.modes.size() == 136);
+  // Plant (16) + delay (5) + estimator (10) + the first operator's sections (5 x 21) + the cuff
+  // force's mean and low-pass (3 + 3).
+  CHECK(without.modes.size() == 142);
   params.sliding.wearable_inertia_factor = 2;
   const exo::study::StabilityResult twice =
       exo::study::AnalyseStability(s1, exo::control::ControllerKind::kAfitsmc, params);
@@ -302,24 +303,28 @@ TEST_CASE("each controller's linear part is the firmware controller's small-sign
     exo::control::ControllerKind kind;
     double inertia_factor;
     double force_cutoff_hz;  // the cuff force's low-pass (measurement_filters.hpp), 0 = off
+    bool two_sample_mean;    // the cuff force's mean with its last sample
   };
-  for (const Case c : {Case{exo::control::ControllerKind::kAfitsmc, 1.0, 0.0},
-                       Case{exo::control::ControllerKind::kAfitsmc, 0.0, 0.0},
-                       Case{exo::control::ControllerKind::kAfitsmc, 0.0, 60.0},
-                       Case{exo::control::ControllerKind::kPassivity, 1.0, 0.0},
-                       Case{exo::control::ControllerKind::kPassivity, 1.0, 60.0},
-                       Case{exo::control::ControllerKind::kAdmittance, 1.0, 0.0},
-                       Case{exo::control::ControllerKind::kAdmittance, 1.0, 60.0},
-                       Case{exo::control::ControllerKind::kGravity, 1.0, 0.0}}) {
-    CAPTURE(exo::control::ControllerName(c.kind), c.inertia_factor, c.force_cutoff_hz);
+  using Kind = exo::control::ControllerKind;
+  for (const Case c :
+       {Case{Kind::kAfitsmc, 1.0, 0.0, false}, Case{Kind::kAfitsmc, 0.0, 0.0, false},
+        Case{Kind::kAfitsmc, 0.0, 0.0, true}, Case{Kind::kAfitsmc, 0.0, 60.0, false},
+        Case{Kind::kAfitsmc, 0.0, 60.0, true}, Case{Kind::kPassivity, 1.0, 0.0, false},
+        Case{Kind::kPassivity, 1.0, 60.0, false}, Case{Kind::kPassivity, 1.0, 0.0, true},
+        Case{Kind::kAdmittance, 1.0, 0.0, false}, Case{Kind::kAdmittance, 1.0, 60.0, true},
+        Case{Kind::kGravity, 1.0, 0.0, false}}) {
+    CAPTURE(exo::control::ControllerName(c.kind), c.inertia_factor, c.force_cutoff_hz,
+            c.two_sample_mean);
     exo::control::ControllerParams<double, 5> params;
     params.feedforward.inertia_factor = c.inertia_factor;
     params.sliding.wearable_inertia_factor = c.inertia_factor;
-    // The wearable law sets its own corner and ignores the shared one, the others the reverse:
-    // each gets the other's set to a different corner, so that a swap in the analysis shows.
-    const bool wearable = c.kind == exo::control::ControllerKind::kAfitsmc;
+    // The wearable law sets its own force filter and ignores the shared one, the others the
+    // reverse: each gets the other's set differently, so that a swap in the analysis shows.
+    const bool wearable = c.kind == Kind::kAfitsmc;
     params.feedforward.force_cutoff_hz = wearable ? 150.0 : c.force_cutoff_hz;
     params.sliding.wearable_force_cutoff_hz = wearable ? c.force_cutoff_hz : 150.0;
+    params.feedforward.force_two_sample_mean = wearable != c.two_sample_mean;
+    params.sliding.wearable_force_two_sample_mean = wearable == c.two_sample_mean;
     // The linearisation leaves the Coulomb compensation out with the plant's Coulomb friction
     // (its tanh reads as 4 N m s/rad of negative damping about q' = 0): the firmware's is set to
     // zero here so that the rest of the law is compared.

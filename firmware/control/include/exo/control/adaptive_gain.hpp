@@ -51,6 +51,9 @@ class AdaptiveGain {
     reducer_ = reducer;
     // The per-tick constants: the law's eta/2 and the box and rest of each centre (K / 2).
     half_rate_ = params.rate / Scalar(2);
+    power_ = params.surface_power == Scalar(1)     ? SurfacePower::kOne
+             : params.surface_power == Scalar(1.5) ? SurfacePower::kThreeHalves
+                                                   : SurfacePower::kOther;
     centre_low_ = params.gain_min / Scalar(2);
     centre_high_ = params.gain_max / Scalar(2);
     centre_rest_ = params.initial_gain / Scalar(2);
@@ -146,14 +149,21 @@ class AdaptiveGain {
 
   // One explicit Euler step of eqs. (69)-(72) over dt [s] with the last Evaluate()'s weights,
   // then the projection. A non-finite s or dt leaves the centres untouched.
-  [[gnu::noinline]] void Adapt(Scalar surface, Scalar dt_s) {
-    if (!IsFinite(surface) || !IsFinite(dt_s) || !(dt_s > Scalar(0))) {
+  void Adapt(Scalar surface, Scalar dt_s) {
+    if (!IsFinite(dt_s) || !(dt_s > Scalar(0))) {
       return;
     }
+    AdaptFinite(surface, dt_s);
+  }
+  // Adapt() for a finite dt > 0 [s] (the sliding-mode law's: its period was checked with its
+  // measurements). A non-finite s still leaves the centres untouched, through the drive's check.
+  [[gnu::noinline]] void AdaptFinite(Scalar surface, Scalar dt_s) {
     const Scalar excess = Abs(surface) - params_.dead_zone;
-    const Scalar drive =
-        excess > Scalar(0) ? half_rate_ * PowAbs(excess, params_.surface_power) : Scalar(0);
-    if (!IsFinite(drive)) {
+    // A NaN s gives a NaN excess, which is neither above nor below 0 and is kept as the drive.
+    const Scalar drive = excess > Scalar(0)    ? half_rate_ * PositivePower(excess)
+                         : excess <= Scalar(0) ? Scalar(0)
+                                               : excess;
+    if (!IsFinite(drive)) {  // a non-finite s, or one so large that its power overflows
       return;
     }
     const Scalar low = centre_low_;
@@ -169,16 +179,19 @@ class AdaptiveGain {
     const Scalar drive_upper = drive * weight_scale_u_;
     const Scalar drive_lower = drive * weight_scale_l_;
     if constexpr (kIsFloatingPoint<Scalar>) {
-      // W + dt (drive zeta - leak (W - rest)), with the leak per step capped at 1 (it cannot take
-      // more than the whole offset). Then no centre goes below rest >= K_min / 2: drive zeta >= 0,
-      // and W - leak_step (W - rest) >= rest for W >= rest, which rounding to nearest keeps
-      // (it is monotonic and rest is representable). Only the top of the box needs a clamp.
+      // W + dt drive zeta - leak_step (W - rest), with the leak per step capped at 1 (it cannot
+      // take more than the whole offset), as two fused steps. Then no centre goes below
+      // rest >= K_min / 2: drive zeta >= 0, so the first step gives at least W; the second is one
+      // rounding of at least W - leak_step (W - rest) >= rest for W >= rest, which rounding to
+      // nearest keeps (it is monotonic and rest is representable; W - rest is exact for
+      // W <= 2 rest, and above that rounds by far less than the leak's 1 - leak_step margin).
+      // Only the top of the box needs a clamp.
       const Scalar upper_step = drive_upper * dt_s;
       const Scalar lower_step = drive_lower * dt_s;
       const Scalar leak = -leak_per_step_;
       for (int i = 0; i < kRules; ++i) {
-        Scalar up = upper_[i] + MulAdd(upper_step, weights_u_[i], leak * (upper_[i] - rest));
-        Scalar lo = lower_[i] + MulAdd(lower_step, weights_l_[i], leak * (lower_[i] - rest));
+        Scalar up = MulAdd(leak, upper_[i] - rest, MulAdd(upper_step, weights_u_[i], upper_[i]));
+        Scalar lo = MulAdd(leak, lower_[i] - rest, MulAdd(lower_step, weights_l_[i], lower_[i]));
         if (lo > up) {  // projection onto {W_L <= W_U}: both to their mean
           const Scalar mean = (lo + up) * Scalar(0.5);
           lo = up = mean;
@@ -315,6 +328,16 @@ class AdaptiveGain {
   std::array<Scalar, kRules> lower_{};
   std::array<Scalar, kRules> pending_upper_per_s_{};
   std::array<Scalar, kRules> pending_lower_per_s_{};
+  // The exponent p of |s| in the drive, told apart once: PowAbs's fast paths without its tests
+  // (the K1 and K2 laws' p = 1 and 1.5), the same values bit for bit.
+  enum class SurfacePower : std::uint8_t { kOne, kThreeHalves, kOther };
+  Scalar PositivePower(Scalar excess) const {  // excess^p for excess > 0
+    return power_ == SurfacePower::kOne           ? excess
+           : power_ == SurfacePower::kThreeHalves ? excess * Sqrt(excess)
+                                                  : PowAbs(excess, params_.surface_power);
+  }
+
+  SurfacePower power_ = SurfacePower::kOther;
   Scalar half_rate_{0};    // eta / 2
   Scalar centre_low_{0};   // K_min / 2
   Scalar centre_high_{0};  // K_max / 2

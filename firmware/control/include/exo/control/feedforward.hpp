@@ -60,6 +60,9 @@ struct FeedforwardParams {
   // sensor sample. The sensor's noise reaches the motors through the law's force gain, and the
   // filter's lag is phase lost at the exoskeleton-cuff mode (docs/control.md).
   Scalar force_cutoff_hz{0};
+  // The cuff force averaged over this sample and the last before the low-pass: a zero at the
+  // Nyquist frequency for half a period of delay (measurement_filters.hpp).
+  bool force_two_sample_mean = false;
   // Nominal joint friction tau_f = viscous q' + coulomb tanh(q' / coulomb_width) [N m]. Below
   // the actuators' own (docs/model.md): compensating more viscous friction than a joint has is
   // negative damping. Joint 5's AK60-6 has less friction than the AK80-9s; its nominal values
@@ -195,7 +198,7 @@ class ModelFeedforward {
     structure_ = model::FindChainStructure(nominal);
     params_ = p;
     estimator_.Configure(p.acceleration_cutoff_hz);
-    force_filter_.Configure(p.force_cutoff_hz);
+    force_filter_.Configure(p.force_cutoff_hz, p.force_two_sample_mean);
     port_.Configure(p.port);
     Reset();
     return Status::kOk;
@@ -210,10 +213,9 @@ class ModelFeedforward {
   Feedforward<Scalar, N> Evaluate(const Measurements<Scalar, N>& m, Scalar dt_s) {
     Feedforward<Scalar, N> f;
     model::ComputeKinematics(chain_, structure_, m.q, &kinematics_);
-    f.force_base =
-        model::Product(kinematics_.rotation[N], params_.force_cutoff_hz > Scalar(0)
-                                                    ? force_filter_.Update(m.cuff_force, dt_s)
-                                                    : m.cuff_force);
+    f.force_base = model::Product(
+        kinematics_.rotation[N],
+        force_filter_.enabled() ? force_filter_.UpdateFinite(m.cuff_force, dt_s) : m.cuff_force);
     jacobian_ = model::ToolJacobian(kinematics_);
     for (int i = 0; i < N; ++i) {
       f.error[i] = model::Dot(model::Vector3<Scalar>(jacobian_.col(i)), f.force_base) -
@@ -281,6 +283,8 @@ class ModelFeedforward {
   // The tool Jacobian at the last Evaluate()'s q [m/rad].
   const model::Jacobian<Scalar, N>& jacobian() const { return jacobian_; }
   const FeedforwardParams<Scalar, N>& params() const { return params_; }
+  // The cuff force filter's share for the next Evaluate()s (CuffForceFilter::set_weight).
+  void set_force_filter_weight(Scalar weight) { force_filter_.set_weight(weight); }
   const PortTank<Scalar, N>& port() const { return port_; }
   PortTank<Scalar, N>& port() { return port_; }
 

@@ -78,10 +78,7 @@ class GainFisFiring {
       return;
     }
     const Scalar v = x * inverse_scale_;
-    int nearest = 0;  // the set whose centre k - 2 is nearest v
-    for (int k = 0; k + 1 < kGainFisSets; ++k) {
-      nearest += v > Scalar(k) - Scalar(1.5) ? 1 : 0;
-    }
+    const int nearest = Nearest(v);  // the set whose centre k - 2 is nearest v
     // Offsets from the nearest set's two means: a from m1 = c - 0.1, b from m2 = c + 0.1.
     const Scalar u = v - Scalar(nearest - 2);
     const Scalar a = u + kHalfSpread;
@@ -160,6 +157,25 @@ class GainFisFiring {
   static constexpr Scalar kSecondGridDown = Scalar(2.2255409284924676);          // exp(0.8)
   static constexpr Scalar kExpMinusSquaredSpread = Scalar(0.92311634638663578);  // exp(-0.08)
   static constexpr Scalar kExpMinusTwo = Scalar(0.13533528323661270);            // exp(-2)
+
+  // How many of the boundaries k - 1.5 (k = 0 .. 3) lie below v [units of the scale]. Floating
+  // point truncates x = v + 1.5 to t and compares once: the rounded sum is within an ulp of the
+  // true one, so the count is t or t + 1, and v > t - 1.5 (exact) decides. Four compares cost
+  // the Cortex-M4F about 13 instructions a firing more. Fixed point counts.
+  static int Nearest(Scalar v) {
+    constexpr int kLast = kGainFisSets - 1;
+    if constexpr (kIsFloatingPoint<Scalar>) {
+      const Scalar x = v + Scalar(1.5);
+      const int t = x <= Scalar(0) ? 0 : (x >= Scalar(kLast) ? kLast : static_cast<int>(x));
+      return t < kLast && v > Scalar(t) - Scalar(1.5) ? t + 1 : t;
+    } else {
+      int nearest = 0;
+      for (int k = 0; k < kLast; ++k) {
+        nearest += v > Scalar(k) - Scalar(1.5) ? 1 : 0;
+      }
+      return nearest;
+    }
+  }
 
   Scalar inverse_scale_{1};  // [1/(N m)]
 };

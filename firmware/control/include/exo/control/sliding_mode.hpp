@@ -61,13 +61,15 @@ class SlidingModeController
  private:
   static bool Valid(const SlidingModeParams<Scalar>& params) { return ValidParams(params); }
 
-  // The wearable law feeds forward its own inertia factor and runs behind the passivity layer.
+  // The wearable law feeds forward its own inertia factor, filters the cuff force its own way and
+  // runs behind the passivity layer.
   FeedforwardParams<Scalar, N> AdjustFeedforward(const FeedforwardParams<Scalar, N>& p,
                                                  const SlidingModeParams<Scalar>& params) const {
     FeedforwardParams<Scalar, N> adjusted = p;
     if (next_kind_ == ControllerKind::kAfitsmc) {
       adjusted.inertia_factor = params.wearable_inertia_factor;
       adjusted.force_cutoff_hz = params.wearable_force_cutoff_hz;
+      adjusted.force_two_sample_mean = params.wearable_force_two_sample_mean;
       adjusted.port = params.port;
     }
     return adjusted;
@@ -75,6 +77,9 @@ class SlidingModeController
 
   // The parts' checks for next_kind_, before anything is changed.
   bool LawConfigurable(const SlidingModeParams<Scalar>& params) const {
+    if (next_kind_ == ControllerKind::kAfitsmc && !OscillationSpec(params).Valid(N)) {
+      return false;  // its N joints sample in turn: the spec must hold at N periods a sample
+    }
     if (next_kind_ != ControllerKind::kSmc) {
       for (const double order : {params.order1, params.order2}) {
         if (Operator::Check(OperatorSpec(params, next_kind_, order)) != OustaloupCheck::kOk) {
@@ -117,6 +122,11 @@ class SlidingModeController
                                                       : ReachingForm::kFractional,
                         params_);
     monitored_ = Wearable() && params_.oscillation_monitor;
+    gamma_three_halves_ = params_.gamma == Scalar(1.5);
+    filter_faded_ =
+        monitored_ && params_.oscillation_fades_force_filter &&
+        (params_.wearable_force_two_sample_mean || params_.wearable_force_cutoff_hz > Scalar(0));
+    inverse_fade_nm_ = Scalar(1.0 / static_cast<double>(params_.force_filter_fade_nm));
     (void)monitor_.Configure(OscillationSpec(params_));
     weighted_ = Wearable() && params_.force_weighting_m > 0.0;
     if (weighted_) {
@@ -235,7 +245,8 @@ class SlidingModeController
         const Scalar input = hold ? Scalar(0) : integrated[i];
         // After skipped ticks the operators advance every period since their last sample, with
         // this sample held (zero-order hold): their time is the loop's, not the step count.
-        const Scalar shaped = SignedPow(input, params_.gamma);
+        const Scalar shaped =
+            gamma_three_halves_ ? SignedThreeHalves(input) : SignedPow(input, params_.gamma);
         Scalar integral1(0), integral2(0);
         for (int r = 0; r < periods; ++r) {
           integral1 = operator1_[i].Step(input);
@@ -262,12 +273,8 @@ class SlidingModeController
         k1 = gain1_[i].gain();
         k2 = gain2_[i].gain();
       }
-      Scalar level_nm(0);  // the oscillation monitor's, advanced as the operators are
-      if (monitored_) {
-        for (int r = 0; r < periods; ++r) {
-          level_nm = monitor_.Update(i, s);
-        }
-      }
+      // The oscillation monitor's level as of the last step (its joints sample in turn, below).
+      const Scalar level_nm = monitored_ ? monitor_.level_nm(i) : Scalar(0);
       const Scalar layer_nm = Wearable() ? reaching_.LayerWidth(k1, level_nm) : Scalar(0);
       u[i] += feedback +
               reaching_.Switching(s, k1, k2, exponential_cap_[i], layer_nm, outside_layer_gain_[i]);
@@ -277,13 +284,26 @@ class SlidingModeController
         saturation_sign_[i] =
             u[i] >= torque_limit ? Scalar(1) : (u[i] <= -torque_limit ? Scalar(-1) : Scalar(0));
       }
-      if (update_gains && !faded) {
-        gain1_[i].Adapt(s, adaptation_period_s);
-        gain2_[i].Adapt(s, adaptation_period_s);
+      if (update_gains && !faded) {  // the period is a sum of checked ones
+        gain1_[i].AdaptFinite(s, adaptation_period_s);
+        gain2_[i].AdaptFinite(s, adaptation_period_s);
       }
       out->surface[i] = s;
       out->gain1[i] = k1;
       out->gain2[i] = k2;
+    }
+    if (monitored_) {
+      monitor_.SampleInTurn(out->surface, periods);
+      // The cuff force's filter cuts the sensor noise the motors buzz with for a delay that a
+      // growing exoskeleton-cuff mode cannot spare: it fades out as the most oscillating joint's
+      // level goes from the fade's threshold to twice it (docs/control.md, item 11).
+      if (filter_faded_) {
+        const Scalar excess_nm = monitor_.largest_level_nm() - params_.force_filter_fade_nm;
+        const Scalar fade = excess_nm > Scalar(0)
+                                ? Clamp(excess_nm * inverse_fade_nm_, Scalar(0), Scalar(1))
+                                : Scalar(0);
+        feedforward_.set_force_filter_weight(Scalar(1) - fade);
+      }
     }
     tick_ = tick_ + 1 >= params_.gain_update_divider ? 0 : tick_ + 1;
     return u;
@@ -309,7 +329,10 @@ class SlidingModeController
   ControllerKind kind_ = ControllerKind::kFitsmc;
   ControllerKind next_kind_ = ControllerKind::kFitsmc;  // the kind being configured
   bool weighted_ = false;                               // the wearable law with the force weighting
-  bool monitored_ = false;  // the wearable law with its oscillation monitor
+  bool monitored_ = false;           // the wearable law with its oscillation monitor
+  bool gamma_three_halves_ = false;  // gamma = 1.5 (the paper's)
+  bool filter_faded_ = false;        // the monitor fades the cuff force's filter
+  Scalar inverse_fade_nm_{0};        // 1 / force_filter_fade_nm [1/(N m)]
   int tick_ = 0;
   Scalar adaptation_elapsed_s_{0};  // since the gains last adapted [s]
   Scalar alpha1_{0}, alpha2_{0};    // a1, a2 of the law in use

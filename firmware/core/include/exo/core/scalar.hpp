@@ -108,6 +108,15 @@ inline Scalar SignedPow(Scalar x, Scalar p) {
   return x < Scalar(0) ? -magnitude : magnitude;
 }
 
+// |x|^1.5 sgn x: SignedPow's value for p = 1.5, bit for bit, without its tests of p (for a caller
+// that told its exponent apart once).
+template <typename Scalar>
+inline Scalar SignedThreeHalves(Scalar x) {
+  const Scalar a = Abs(x);
+  const Scalar magnitude = a * Sqrt(a);
+  return x < Scalar(0) ? -magnitude : magnitude;
+}
+
 // a b + c. float: fused, with one rounding, as the Cortex-M4F's VFMA computes it (-ffp-contract=off
 // keeps the compiler from fusing anything on its own) and as the C library's fmaf does on any
 // host: the same bits everywhere, so the boards and the host still agree bit for bit, in fewer
@@ -188,6 +197,27 @@ template <typename Scalar>
   float result = 0;
   std::memcpy(&result, &bits, sizeof result);
   return result;
+}
+
+// e^x - 1 for an x known to lie in [0, 88]: the reaching law's exponential term, whose argument
+// is small inside the boundary layer. Other scalars: ExpInRange(x) - 1. float: below 1/8 its
+// Taylor polynomial to x^5 (truncation x^6 / 720 < 5e-9 of x there), both cheaper than the
+// range reduction and free of the cancellation of 1 in e^x - 1 (which loses the relative
+// precision of a small x); from 1/8 on ExpInRange(x) - 1.
+template <typename Scalar>
+[[gnu::always_inline]] inline Scalar ExpMinusOneInRange(Scalar x) {
+  return ExpInRange(x) - Scalar(1);
+}
+[[gnu::always_inline]] inline float ExpMinusOneInRange(float x) {
+  if (x < 0.125F) {
+    float p = 1.0F / 120.0F;
+    p = MulAdd(p, x, 1.0F / 24.0F);
+    p = MulAdd(p, x, 1.0F / 6.0F);
+    p = MulAdd(p, x, 0.5F);
+    p = MulAdd(p, x, 1.0F);
+    return p * x;
+  }
+  return ExpInRange(x) - 1.0F;
 }
 
 // sin and cos of one angle [rad], as the kinematics need them for every joint. Any scalar: its
