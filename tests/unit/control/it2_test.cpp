@@ -395,13 +395,8 @@ TEST_CASE("adaptive gains: a non-finite s leaves the centres untouched, checked 
   // Adapt() and AdaptFinite() (the law's, which checks only the period) refuse a NaN or an
   // infinite s, and an s whose power overflows float; with a leak, a step that was taken would
   // move every centre, so an untouched centre means a refused step.
-  AdaptiveGainParams<float> params;
-  params.rate = 5.0F;
-  params.surface_power = 1.5F;
-  params.gain_min = 0.5F;
-  params.gain_max = 20.0F;
-  params.initial_gain = 0.5F;
-  params.leak_per_s = 0.2F;
+  // rate, p, K_min, K_max, K(0), dead zone, leak [1/s]: K2's law of the wearable AFITSMC.
+  const AdaptiveGainParams<float> params{5.0F, 1.5F, 0.5F, 20.0F, 0.5F, 0.0F, 0.2F};
   AdaptiveGain<float, 5> gain;
   REQUIRE(gain.Configure(params, TypeReducer::kPaper) == Status::kOk);
   using Firing = AdaptiveGain<float, 5>::Firing;
