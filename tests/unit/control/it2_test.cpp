@@ -399,9 +399,9 @@ TEST_CASE("adaptive gains: a non-finite s leaves the centres untouched, checked 
   const AdaptiveGainParams<float> params{5.0F, 1.5F, 0.5F, 20.0F, 0.5F, 0.0F, 0.2F};
   AdaptiveGain<float, 5> gain;
   REQUIRE(gain.Configure(params, TypeReducer::kPaper) == Status::kOk);
-  using Firing = AdaptiveGain<float, 5>::Firing;
-  const Firing lower{0.0F, 0.1F, 0.6F, 0.1F, 0.0F};
-  const Firing upper{0.1F, 0.4F, 0.9F, 0.4F, 0.1F};
+  using GainFiring = AdaptiveGain<float, 5>::Firing;
+  const GainFiring lower{0.0F, 0.1F, 0.6F, 0.1F, 0.0F};
+  const GainFiring upper{0.1F, 0.4F, 0.9F, 0.4F, 0.1F};
   (void)gain.Evaluate(lower, upper);
   gain.Adapt(2.0F, 1e-3F);  // centres off rest, so that the leak would move them
   const auto upper_before = gain.upper_centres();
@@ -620,6 +620,7 @@ TEST_CASE("the gain FIS's grid firing equals its sets' firing within its bound",
   }
   exo::control::GainFisFiring<float> grid;
   CHECK(grid.Configure(0.0F) == Status::kInvalidArgument);
+  CHECK(grid.Configure(1e-39F) == Status::kInvalidArgument);  // its reciprocal is not finite
   CHECK(grid.Configure(std::numeric_limits<float>::quiet_NaN()) == Status::kInvalidArgument);
   REQUIRE(grid.Configure(1.0F) == Status::kOk);
   std::array<float, 5> lower, upper;

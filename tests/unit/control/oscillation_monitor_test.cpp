@@ -9,6 +9,7 @@
 #include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "exo/core/fixed.hpp"
@@ -144,16 +145,20 @@ TEST_CASE("oscillation monitor: the joints sample in turn, one a period, whateve
       const int turn = static_cast<int>(period % 5);
       (void)oracle[static_cast<std::size_t>(turn)].Update(0, s[turn]);
     }
+    double largest_now = 0;  // the largest level, found by a scan of the oracle's
     for (int i = 0; i < 5; ++i) {
       const double expected = oracle[static_cast<std::size_t>(i)].level_nm(0);
-      largest = std::max(largest, expected);
+      largest_now = std::max(largest_now, expected);
       REQUIRE(monitor.level_nm(i) == Approx(expected).margin(1e-12));
     }
+    REQUIRE(monitor.largest_level_nm() == Approx(largest_now).margin(1e-12));
+    largest = std::max(largest, largest_now);
   }
   CHECK(largest > 0.3);  // the oscillations were seen
+  CHECK(monitor.next_joint() == static_cast<int>(period % 5));
   // A reset starts the turn at joint 1 again.
   monitor.SampleInTurn(Eigen::Matrix<double, 5, 1>::Zero(), 2);
-  CHECK(monitor.next_joint() == 2);
+  CHECK(monitor.next_joint() == static_cast<int>((period + 2) % 5));
   monitor.Reset();
   CHECK(monitor.next_joint() == 0);
   // The filter is designed for a joint's own sampling: five joints at 1 kHz are each sampled at
@@ -177,4 +182,25 @@ TEST_CASE("oscillation monitor: an invalid spec is refused", "[unit][control][os
   CHECK(refused(10.0, 0.03, 0.0));
   CHECK(refused(std::nan(""), 0.03, 1e-3));
   CHECK_FALSE(refused(10.0, 0.03, 1e-3));
+}
+
+TEST_CASE("oscillation monitor: a non-finite s restarts its joint, not the others' largest level",
+          "[unit][control][oscillation]") {
+  OscillationMonitor<float, 3> monitor;
+  REQUIRE(monitor.Configure(OscillationMonitorSpec{}));
+  float level = 0;
+  for (int k = 0; k < 900; ++k) {  // joint 2 oscillates at 20 Hz, sampled every 3 ms
+    level = monitor.Update(1, std::sin(2.0F * 3.14159265F * 20.0F * k * 3e-3F));
+    (void)monitor.Update(0, 0.0F);
+  }
+  REQUIRE(level > 0.3F);
+  // A NaN on joint 1: its level restarts at 0, and the largest is still joint 2's.
+  CHECK(monitor.Update(0, std::numeric_limits<float>::quiet_NaN()) == 0.0F);
+  CHECK(monitor.largest_level_nm() == monitor.level_nm(1));
+  CHECK(monitor.Update(0, 5.0F) == 0.0F);  // primed again: no step from the first sample
+  CHECK(monitor.Update(0, 5.0F) == 0.0F);
+  // Joint 2's level falls, so the largest is found again by a scan from joint 1: still its.
+  for (int k = 0; k < 10; ++k) (void)monitor.Update(1, 0.0F);
+  CHECK(monitor.level_nm(1) < level);
+  CHECK(monitor.largest_level_nm() == monitor.level_nm(1));
 }

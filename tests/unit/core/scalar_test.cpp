@@ -63,9 +63,7 @@ void CheckThreeHalves() {
 TEST_CASE("float ExpMinusOneInRange: expm1 within 3e-7 of e^x, and of itself below 1/8",
           "[unit][scalar]") {
   // From 1/8 on it is ExpInRange(x) - 1, whose error is ExpInRange's, relative to e^x (the
-  // subtraction is exact there); below, the polynomial keeps a small x's relative precision,
-  // which ExpInRange(x) - 1 loses to the cancellation of 1 (about 6e-8 absolute: 6e-5 relative at
-  // x = 1e-3).
+  // subtraction is exact there); below, the polynomial is within about an ulp of expm1 itself.
   double worst = 0, worst_small = 0;
   for (int i = 1; i <= 200000; ++i) {
     // Dense near 0 and around the switch at 1/8, then out to the range's end.
@@ -80,7 +78,34 @@ TEST_CASE("float ExpMinusOneInRange: expm1 within 3e-7 of e^x, and of itself bel
   CHECK(worst < 3e-7);
   CHECK(worst_small < 2e-7);
   CHECK(exo::ExpMinusOneInRange(0.0F) == 0.0F);
-  CHECK(exo::ExpMinusOneInRange(2.0) == std::exp(2.0) - 1.0);
+  CHECK(exo::ExpMinusOneInRange(2.0) == Approx(std::expm1(2.0)).epsilon(1e-15));
+  CHECK(exo::ExpMinusOneInRange(1e-3) == Approx(std::expm1(1e-3)).epsilon(1e-12));
+}
+
+namespace {
+
+// PowerOfPositive against PowAbs, the value it stands in for, bit for bit, for each kind.
+template <typename Scalar>
+void CheckPowerOfPositive() {
+  for (const double p : {1.0, 1.5, 0.7}) {
+    const exo::ExponentKind kind = exo::KindOfExponent(Scalar(p));
+    for (int i = 1; i <= 20000; ++i) {
+      const Scalar x = static_cast<Scalar>(i * 7.3e-4);
+      INFO("p " << p << " x " << static_cast<double>(x));
+      REQUIRE(exo::PowerOfPositive(x, kind, Scalar(p)) == exo::PowAbs(x, Scalar(p)));
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("PowerOfPositive is PowAbs for its kind of exponent, bit for bit", "[unit][scalar]") {
+  CHECK(exo::KindOfExponent(1.0) == exo::ExponentKind::kOne);
+  CHECK(exo::KindOfExponent(1.5F) == exo::ExponentKind::kThreeHalves);
+  CHECK(exo::KindOfExponent(0.7) == exo::ExponentKind::kOther);
+  CheckPowerOfPositive<double>();
+  CheckPowerOfPositive<float>();
+  CheckPowerOfPositive<exo::Q20>();
 }
 
 TEST_CASE("SignedThreeHalves is SignedPow's p = 1.5, bit for bit", "[unit][scalar]") {

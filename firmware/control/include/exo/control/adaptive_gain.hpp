@@ -51,9 +51,7 @@ class AdaptiveGain {
     reducer_ = reducer;
     // The per-tick constants: the law's eta/2 and the box and rest of each centre (K / 2).
     half_rate_ = params.rate / Scalar(2);
-    power_ = params.surface_power == Scalar(1)     ? SurfacePower::kOne
-             : params.surface_power == Scalar(1.5) ? SurfacePower::kThreeHalves
-                                                   : SurfacePower::kOther;
+    power_ = KindOfExponent(params.surface_power);
     centre_low_ = params.gain_min / Scalar(2);
     centre_high_ = params.gain_max / Scalar(2);
     centre_rest_ = params.initial_gain / Scalar(2);
@@ -160,7 +158,8 @@ class AdaptiveGain {
   [[gnu::noinline]] void AdaptFinite(Scalar surface, Scalar dt_s) {
     const Scalar excess = Abs(surface) - params_.dead_zone;
     // A NaN s gives a NaN excess, which is neither above nor below 0 and is kept as the drive.
-    const Scalar drive = excess > Scalar(0)    ? half_rate_ * PositivePower(excess)
+    const Scalar drive = excess > Scalar(0)
+                             ? half_rate_ * PowerOfPositive(excess, power_, params_.surface_power)
                          : excess <= Scalar(0) ? Scalar(0)
                                                : excess;
     if (!IsFinite(drive)) {  // a non-finite s, or one so large that its power overflows
@@ -173,19 +172,19 @@ class AdaptiveGain {
       step_dt_s_ = dt_s;
       inverse_dt_per_s_ = Scalar(1) / dt_s;
       const Scalar leak_per_step = params_.leak_per_s * dt_s;
-      leak_per_step_ = leak_per_step < Scalar(1) ? leak_per_step : Scalar(1);
+      leak_per_step_ = leak_per_step < kLeakStepCap ? leak_per_step : kLeakStepCap;
     }
     // zeta = weight x scale: the scale goes into the drive once per side.
     const Scalar drive_upper = drive * weight_scale_u_;
     const Scalar drive_lower = drive * weight_scale_l_;
     if constexpr (kIsFloatingPoint<Scalar>) {
-      // W + dt drive zeta - leak_step (W - rest), with the leak per step capped at 1 (it cannot
-      // take more than the whole offset), as two fused steps. Then no centre goes below
+      // W + dt drive zeta - leak_step (W - rest) as two fused steps, the leak per step capped
+      // just below 1 (it cannot take more than the whole offset). Then no centre goes below
       // rest >= K_min / 2: drive zeta >= 0, so the first step gives at least W; the second is one
-      // rounding of at least W - leak_step (W - rest) >= rest for W >= rest, which rounding to
-      // nearest keeps (it is monotonic and rest is representable; W - rest is exact for
-      // W <= 2 rest, and above that rounds by far less than the leak's 1 - leak_step margin).
-      // Only the top of the box needs a clamp.
+      // rounding of at least W - leak_step fl(W - rest), and fl(W - rest) exceeds W - rest by at
+      // most half an ulp (2^-24 of it in float), which the margin (1 - leak_step)(W - rest)
+      // covers for leak_step <= 1 - 2^-22; rounding to nearest keeps the result >= rest (it is
+      // monotonic and rest is representable). Only the top of the box needs a clamp.
       const Scalar upper_step = drive_upper * dt_s;
       const Scalar lower_step = drive_lower * dt_s;
       const Scalar leak = -leak_per_step_;
@@ -328,16 +327,8 @@ class AdaptiveGain {
   std::array<Scalar, kRules> lower_{};
   std::array<Scalar, kRules> pending_upper_per_s_{};
   std::array<Scalar, kRules> pending_lower_per_s_{};
-  // The exponent p of |s| in the drive, told apart once: PowAbs's fast paths without its tests
-  // (the K1 and K2 laws' p = 1 and 1.5), the same values bit for bit.
-  enum class SurfacePower : std::uint8_t { kOne, kThreeHalves, kOther };
-  Scalar PositivePower(Scalar excess) const {  // excess^p for excess > 0
-    return power_ == SurfacePower::kOne           ? excess
-           : power_ == SurfacePower::kThreeHalves ? excess * Sqrt(excess)
-                                                  : PowAbs(excess, params_.surface_power);
-  }
-
-  SurfacePower power_ = SurfacePower::kOther;
+  ExponentKind power_ = ExponentKind::kOther;  // of p, told apart once (K1's 1, K2's 1.5)
+  static constexpr Scalar kLeakStepCap = Scalar(1.0 - 1.0 / (1 << 22));
   Scalar half_rate_{0};    // eta / 2
   Scalar centre_low_{0};   // K_min / 2
   Scalar centre_high_{0};  // K_max / 2

@@ -65,7 +65,11 @@ class GainFisFiring {
     if (!IsFinite(error_scale_nm) || !(error_scale_nm > Scalar(0))) {
       return Status::kInvalidArgument;
     }
-    inverse_scale_ = Scalar(1) / error_scale_nm;
+    const Scalar inverse_scale = Scalar(1) / error_scale_nm;
+    if (!IsFinite(inverse_scale)) {  // a scale so small that every error would be out of the grid
+      return Status::kInvalidArgument;
+    }
+    inverse_scale_ = inverse_scale;
     return Status::kOk;
   }
 
@@ -166,7 +170,8 @@ class GainFisFiring {
     constexpr int kLast = kGainFisSets - 1;
     if constexpr (kIsFloatingPoint<Scalar>) {
       const Scalar x = v + Scalar(1.5);
-      const int t = x <= Scalar(0) ? 0 : (x >= Scalar(kLast) ? kLast : static_cast<int>(x));
+      // Converted only inside [0, kLast): a NaN (which Fire's check keeps out) takes set 0.
+      const int t = x > Scalar(0) ? (x < Scalar(kLast) ? static_cast<int>(x) : kLast) : 0;
       return t < kLast && v > Scalar(t) - Scalar(1.5) ? t + 1 : t;
     } else {
       int nearest = 0;

@@ -88,9 +88,9 @@ class CuffForceFilter {
     weight_ = Scalar(1);
   }
   bool enabled() const { return two_sample_mean_ || cutoff_hz_ > Scalar(0); }
-  // The filtered share w in [0, 1] of the next outputs (1 after a reset): 0 is the sample,
-  // without the filter's delay.
-  void set_weight(Scalar weight) { weight_ = weight; }
+  // The filtered share w of the next outputs, clamped to [0, 1] (1 after a reset): 0 is the
+  // sample, without the filter's delay.
+  void set_weight(Scalar weight) { weight_ = Clamp(weight, Scalar(0), Scalar(1)); }
 
   // One sample [N] over the period dt [s].
   const Vector3& Update(const Vector3& force_n, Scalar dt_s) {
@@ -142,9 +142,11 @@ class CuffForceFilter {
     return IsFinite(v[0]) && IsFinite(v[1]) && IsFinite(v[2]);
   }
 
-  // Out of line: inlined into the tick's evaluation its fixed-point exponential cost the
-  // Cortex-M3 about 3 900 instructions a step (the inliner's budget went to it instead of the
-  // kinematics), for a call made once per period.
+  // Out of line, for a call made once per change of the period: inlined into the tick's
+  // evaluation, the fixed-point exponential of the filter's earlier Update cost the Cortex-M3
+  // about 3 900 instructions a step (the inliner's budget went to it instead of the kinematics).
+  // After skipped ticks it runs twice (the long step and the next), on the steps that follow an
+  // overrun.
   [[gnu::noinline]] void NewPeriod(Scalar dt_s) {
     step_dt_s_ = dt_s;
     alpha_ = FirstOrderLagAlpha(cutoff_hz_, dt_s);
@@ -159,6 +161,28 @@ class CuffForceFilter {
   Vector3 previous_n_ = Vector3::Zero();  // the last finite sample [N]
   Vector3 filtered_n_ = Vector3::Zero();  // the mean, the low-pass's state, or both's [N]
   Vector3 output_n_ = Vector3::Zero();    // a share of the filter, or a refused sample [N]
+};
+
+// The wearable law's share of the cuff force's filter for the oscillation monitor's largest
+// joint level [N m]: 1 up to the threshold, 0 from twice it, linear between. The filter's delay
+// is what a growing exoskeleton-cuff mode cannot spare (docs/control.md, item 11).
+template <typename Scalar>
+class CuffForceFilterFade {
+ public:
+  void Configure(Scalar threshold_nm) {  // > 0
+    threshold_nm_ = threshold_nm;
+    inverse_threshold_per_nm_ = Scalar(1.0 / static_cast<double>(threshold_nm));
+  }
+  Scalar Share(Scalar level_nm) const {
+    const Scalar excess_nm = level_nm - threshold_nm_;
+    return excess_nm > Scalar(0)
+               ? Scalar(1) - Clamp(excess_nm * inverse_threshold_per_nm_, Scalar(0), Scalar(1))
+               : Scalar(1);
+  }
+
+ private:
+  Scalar threshold_nm_{1};
+  Scalar inverse_threshold_per_nm_{1};  // [1/(N m)]
 };
 
 }  // namespace exo::control

@@ -2,11 +2,13 @@
 // The wearable law's oscillation monitor, per joint: how strongly the sliding variable s
 // oscillates above a corner below the exoskeleton-cuff mode (docs/control.md, "The wearable law,
 // re-derived", item 10). s goes through a second-order Butterworth high-pass (bilinear, designed
-// for the loop's period), and the level is a first-order average of its magnitude. A 3 Hz start
-// of motion reaches the level at a tenth of its size; the cuff mode's 16-25 Hz at over nine tenths.
-// The joints take their samples in turn, one a loop period: each is sampled every N periods (5 ms
-// for five joints at 1 kHz, 200 Hz against the 14-25 Hz it watches), so a step costs one joint's
-// filter instead of N (docs/performance.md). Heap-free and bounded: five scalars a joint, a
+// for a joint's own sampling period), and the level is a first-order average of its magnitude. A 3
+// Hz start of motion reaches the level at a tenth of its size; the cuff mode's 16-25 Hz at over
+// nine tenths. The joints take their samples in turn, one a loop period: each is sampled every N
+// periods (5 ms for five joints at 1 kHz, 200 Hz against the 14-25 Hz it watches), so a step costs
+// one joint's filter instead of N (docs/performance.md). Nothing filters s before it is sampled:
+// the level of white noise is the same, but content near multiples of 200 Hz folds to low
+// frequencies, where the high-pass ignores it. Heap-free and bounded: five scalars a joint, a
 // handful of multiplies a sample.
 #pragma once
 
@@ -92,7 +94,11 @@ class OscillationMonitor {
     x1_[i] = s_nm;
     y2_[i] = y1_[i];
     y1_[i] = high_passed;
-    const Scalar level_nm = MulAdd(averaging_, Abs(high_passed) - level_nm_[i], level_nm_[i]);
+    Scalar level_nm = MulAdd(averaging_, Abs(high_passed) - level_nm_[i], level_nm_[i]);
+    if (!IsFinite(level_nm)) {  // a non-finite s: the joint starts again at its next sample
+      primed_[i] = false;
+      y1_[i] = y2_[i] = level_nm = Scalar(0);
+    }
     level_nm_[i] = level_nm;
     // The largest level, kept as it changes: a scan only when the largest joint's level falls.
     if (level_nm >= largest_level_nm_) {

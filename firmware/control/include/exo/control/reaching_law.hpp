@@ -63,20 +63,13 @@ class ReachingLaw {
     if (level_nm > oscillation_threshold_nm_) {
       const Scalar oscillation_nm = level_nm * k1 * oscillation_width_per_gain_level_;
       if (oscillation_nm > width_nm) {
-        width_nm = MulAdd(OscillationBlend(level_nm), oscillation_nm - width_nm, width_nm);
+        const Scalar blend =
+            Clamp((level_nm - oscillation_threshold_nm_) * inverse_oscillation_threshold_,
+                  Scalar(0), Scalar(1));
+        width_nm = MulAdd(blend, oscillation_nm - width_nm, width_nm);
       }
     }
     return width_nm;
-  }
-
-  // How far the monitor's level [N m] is into its blend: 0 up to the threshold, 1 from twice it
-  // on, linear in between [1].
-  Scalar OscillationBlend(Scalar level_nm) const {
-    if (!(level_nm > oscillation_threshold_nm_)) {
-      return Scalar(0);
-    }
-    const Scalar blend = (level_nm - oscillation_threshold_nm_) * inverse_oscillation_threshold_;
-    return blend < Scalar(1) ? blend : Scalar(1);
   }
 
   // The command's reaching term [N m] for s [N m], the gains K1, K2, the joint's exponential cap

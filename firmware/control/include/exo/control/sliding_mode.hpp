@@ -7,14 +7,13 @@
 //               + K1 sgn s + K2 |s|^0.5 sgn s + (K3^|s| - 1) sgn s      (eqs. 29-32)
 //   AFITSMC-PAPER  FITSMC with K1, K2 adapted per joint by the IT2 FIS on e (eqs. 60-72)
 //   AFITSMC  the wearable variant: the same surface, reaching law and FIS, with the feedback term
-//            limited (conditional integration), operators with a finite memory, sat(s / phi)
-//            for sgn(s) with a bounded gain inside the layer and a proportional share beyond
-//            it (reaching_law.hpp), a layer that widens while s oscillates (the oscillation
-//            monitor), a capped exponential term, joint damping, gains that relax when |s| is
-//            inside a dead zone, operators fed e plus the limited weak-direction boost of the cuff
-//            force, no inertia feed-forward, and the passivity layer on the interaction port
-//            (docs/control.md)
-// SMC and FITSMC get the feedback limit too.
+//            limited (conditional integration; SMC and FITSMC get the limit too), operators with a
+//            finite memory, sat(s / phi) for sgn(s) with a bounded gain inside the layer and a
+//            proportional share beyond it (reaching_law.hpp), a layer that widens and a cuff force
+//            filter that fades while s oscillates (the oscillation monitor), a capped exponential
+//            term, joint damping, gains that relax when |s| is inside a dead zone, operators fed e
+//            plus the limited weak-direction boost of the cuff force, no inertia feed-forward, and
+//            the passivity layer on the interaction port (docs/control.md)
 // docs/control.md maps every term to the paper and lists the errata (the exponential term is read
 // as (K3^|s| - 1) sgn(s); the printed (K3|s| - 1) is not odd and does not vanish at s = 0).
 #pragma once
@@ -33,8 +32,6 @@
 #include "exo/model/force_weighting.hpp"
 
 namespace exo::control {
-
-enum class SlidingSurface : std::uint8_t { kInteger, kFractional };
 
 template <typename Scalar, int N, int kSections = 21, ReducerSet kReducers = kAllReducers>
 class SlidingModeController
@@ -77,7 +74,8 @@ class SlidingModeController
 
   // The parts' checks for next_kind_, before anything is changed.
   bool LawConfigurable(const SlidingModeParams<Scalar>& params) const {
-    if (next_kind_ == ControllerKind::kAfitsmc && !OscillationSpec(params).Valid(N)) {
+    if (next_kind_ == ControllerKind::kAfitsmc && params.oscillation_monitor &&
+        !OscillationSpec(params).Valid(N)) {
       return false;  // its N joints sample in turn: the spec must hold at N periods a sample
     }
     if (next_kind_ != ControllerKind::kSmc) {
@@ -126,7 +124,7 @@ class SlidingModeController
     filter_faded_ =
         monitored_ && params_.oscillation_fades_force_filter &&
         (params_.wearable_force_two_sample_mean || params_.wearable_force_cutoff_hz > Scalar(0));
-    inverse_fade_nm_ = Scalar(1.0 / static_cast<double>(params_.force_filter_fade_nm));
+    fade_.Configure(params_.force_filter_fade_threshold_nm);
     (void)monitor_.Configure(OscillationSpec(params_));
     weighted_ = Wearable() && params_.force_weighting_m > 0.0;
     if (weighted_) {
@@ -294,15 +292,8 @@ class SlidingModeController
     }
     if (monitored_) {
       monitor_.SampleInTurn(out->surface, periods);
-      // The cuff force's filter cuts the sensor noise the motors buzz with for a delay that a
-      // growing exoskeleton-cuff mode cannot spare: it fades out as the most oscillating joint's
-      // level goes from the fade's threshold to twice it (docs/control.md, item 11).
-      if (filter_faded_) {
-        const Scalar excess_nm = monitor_.largest_level_nm() - params_.force_filter_fade_nm;
-        const Scalar fade = excess_nm > Scalar(0)
-                                ? Clamp(excess_nm * inverse_fade_nm_, Scalar(0), Scalar(1))
-                                : Scalar(0);
-        feedforward_.set_force_filter_weight(Scalar(1) - fade);
+      if (filter_faded_) {  // for the next tick's cuff force
+        feedforward_.set_force_filter_weight(fade_.Share(monitor_.largest_level_nm()));
       }
     }
     tick_ = tick_ + 1 >= params_.gain_update_divider ? 0 : tick_ + 1;
@@ -332,7 +323,6 @@ class SlidingModeController
   bool monitored_ = false;           // the wearable law with its oscillation monitor
   bool gamma_three_halves_ = false;  // gamma = 1.5 (the paper's)
   bool filter_faded_ = false;        // the monitor fades the cuff force's filter
-  Scalar inverse_fade_nm_{0};        // 1 / force_filter_fade_nm [1/(N m)]
   int tick_ = 0;
   Scalar adaptation_elapsed_s_{0};  // since the gains last adapted [s]
   Scalar alpha1_{0}, alpha2_{0};    // a1, a2 of the law in use
@@ -350,6 +340,7 @@ class SlidingModeController
   // The wearable law's last command per joint: +1 or -1 at its torque limit, else 0.
   JointVector<Scalar, N> saturation_sign_ = JointVector<Scalar, N>::Zero();
   OscillationMonitor<Scalar, N> monitor_{};  // per tick: before the large arrays
+  CuffForceFilterFade<Scalar> fade_{};
   std::array<Operator, N> operator1_{};
   std::array<Operator, N> operator2_{};
   std::array<Gain, N> gain1_{};

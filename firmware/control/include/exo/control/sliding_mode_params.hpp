@@ -46,10 +46,10 @@ struct SlidingModeParams {
   //   dead zone [N m] and leak [1/s] of the gain adaptation: the gains grow only with the part of
   //     |s| above the dead zone and relax towards their initial value at the leak rate;
   //   initial K1 and K2 (the gains at reset, where the leak takes them back; the paper's 0.5):
-  //     with phi they set the small-signal force gain K1 / phi (3.1; 4.35 at phi = 0.115 before
-  //     item 11, where the sensor's noise through it buzzed the motors). A wider layer with a
-  //     proportionally larger K1 keeps that gain and answers the start of a motion harder; it was
-  //     measured and not shipped (docs/control.md, "The wearable law, re-derived", items 9, 11).
+  //     with phi they set the small-signal force gain K1 / phi (4.35). A wider layer with a
+  //     proportionally larger K1 keeps that gain and answers the start of a motion harder, and a
+  //     wider one alone buzzes less but feels heavier; both were measured and not shipped
+  //     (docs/control.md, "The wearable law, re-derived", items 9 and 11).
   Scalar boundary_layer_nm{0.115};
   double memory_band_low_rad_s = 1.0;
   Scalar feedback_scale{1.33};
@@ -87,18 +87,18 @@ struct SlidingModeParams {
   //     outside the boundary layer, so it sets the law's answer to a large error (the start of a
   //     motion) and nothing of its small-signal gain;
   //   force cutoff [Hz] and two-sample mean: the filter on the cuff force (FeedforwardParams::
-  //     force_cutoff_hz, force_two_sample_mean) for this law: the sensor's noise through K1 / phi
-  //     is what the motors buzz with; the mean halves the noise's power above 30 Hz for half a
-  //     tick of delay (item 11), the low-pass costs more phase for the same and is off. With
-  //     `oscillation_fades_force_mean` the oscillation monitor takes the mean out over its blend
-  //     (one to two thresholds of the largest joint level), because the delay is what a lightly
-  //     damped cuff's growing mode cannot spare;
+  //     force_cutoff_hz, force_two_sample_mean) for this law, the mean then a 120 Hz low-pass:
+  //     the sensor's noise through K1 / phi is what the motors buzz with (item 11). With
+  //     `oscillation_fades_force_filter` the monitor fades the filter out as the largest joint
+  //     level goes from `force_filter_fade_threshold_nm` [N m] to twice it, because its delay
+  //     (about 10 degrees at the 16 Hz cuff mode) is what a lightly damped cuff's growing mode
+  //     cannot spare;
   //   port: the passivity layer on the interaction port (port_tank.hpp).
   Scalar wearable_inertia_factor{0};
   Scalar wearable_force_cutoff_hz{120};
   bool wearable_force_two_sample_mean = true;
   bool oscillation_fades_force_filter = true;
-  Scalar force_filter_fade_nm{0.03};
+  Scalar force_filter_fade_threshold_nm{0.03};
   Scalar joint_damping_nms{0.02};
   Scalar null_space_damping_nms{0.5};
   Scalar force_gain_limit{60};
@@ -153,8 +153,8 @@ bool ValidParams(const SlidingModeParams<Scalar>& params) {
          params.exponential_limit_nm > Scalar(0) && params.outside_layer_gain >= Scalar(0) &&
          params.outside_layer_width_nm >= Scalar(0) &&
          params.oscillation_threshold_nm > Scalar(0) && params.wearable_k1_initial > Scalar(0) &&
-         params.force_filter_fade_nm > Scalar(0) &&
-         OscillationSpec(params).Valid(1) &&  // at N joints a turn: SlidingModeController's check
+         params.force_filter_fade_threshold_nm > Scalar(0) &&
+         OscillationSpec(params).Valid(1) &&  // at N joints a turn, with the monitor on: the law's
          (params.force_weighting_m == 0.0 ||
           (model::ForceWeighting<Scalar>::Valid(params.force_weighting_m,
                                                 params.force_weighting_damping_m) &&

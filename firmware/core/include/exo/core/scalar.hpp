@@ -108,6 +108,22 @@ inline Scalar SignedPow(Scalar x, Scalar p) {
   return x < Scalar(0) ? -magnitude : magnitude;
 }
 
+// An exponent told apart once, for a caller that raises many values to the same p: PowAbs's
+// fast paths for 1 and 1.5 (the sliding-mode laws') without its tests of p.
+enum class ExponentKind : std::uint8_t { kOne, kThreeHalves, kOther };
+template <typename Scalar>
+ExponentKind KindOfExponent(Scalar p) {
+  return p == Scalar(1) ? ExponentKind::kOne
+                        : (p == Scalar(1.5) ? ExponentKind::kThreeHalves : ExponentKind::kOther);
+}
+// x^p for x > 0 and p of that kind: PowAbs(x, p), bit for bit.
+template <typename Scalar>
+inline Scalar PowerOfPositive(Scalar x, ExponentKind kind, Scalar p) {
+  return kind == ExponentKind::kOne           ? x
+         : kind == ExponentKind::kThreeHalves ? x * Sqrt(x)
+                                              : PowAbs(x, p);
+}
+
 // |x|^1.5 sgn x: SignedPow's value for p = 1.5, bit for bit, without its tests of p (for a caller
 // that told its exponent apart once).
 template <typename Scalar>
@@ -174,6 +190,16 @@ template <typename Scalar>
   }
   return ExpInRange(x);
 }
+// (e^x - 1) / x by its Taylor polynomial to x^5, in Horner's form (the small-argument kernel of
+// ExpInRange and ExpMinusOneInRange).
+[[gnu::always_inline]] inline float ExpMinusOneOverX(float x) {
+  float p = 1.0F / 720.0F;
+  p = MulAdd(p, x, 1.0F / 120.0F);
+  p = MulAdd(p, x, 1.0F / 24.0F);
+  p = MulAdd(p, x, 1.0F / 6.0F);
+  p = MulAdd(p, x, 0.5F);
+  return MulAdd(p, x, 1.0F);
+}
 [[gnu::always_inline]] inline float ExpInRange(float x) {
   constexpr float kLog2e = 1.44269504F;
   constexpr float kLn2High = 0.693145752F;  // ln 2 split so that n * kLn2High is exact
@@ -183,13 +209,7 @@ template <typename Scalar>
   const std::int32_t exponent = static_cast<std::int32_t>(t + (t >= 0.0F ? 0.5F : -0.5F));
   const float n = static_cast<float>(exponent);
   const float r = (x - n * kLn2High) - n * kLn2Low;
-  float p = 1.0F / 720.0F;
-  p = MulAdd(p, r, 1.0F / 120.0F);
-  p = MulAdd(p, r, 1.0F / 24.0F);
-  p = MulAdd(p, r, 1.0F / 6.0F);
-  p = MulAdd(p, r, 0.5F);
-  p = MulAdd(p, r, 1.0F);
-  p = MulAdd(p, r, 1.0F);
+  const float p = MulAdd(ExpMinusOneOverX(r), r, 1.0F);
   // Scale by 2^n: n in [-126, 127] here, so the biased exponent stays normal.
   std::int32_t bits = 0;
   std::memcpy(&bits, &p, sizeof bits);
@@ -199,23 +219,19 @@ template <typename Scalar>
   return result;
 }
 
-// e^x - 1 for an x known to lie in [0, 88]: the reaching law's exponential term, whose argument
-// is small inside the boundary layer. Other scalars: ExpInRange(x) - 1. float: below 1/8 its
-// Taylor polynomial to x^5 (truncation x^6 / 720 < 5e-9 of x there), both cheaper than the
-// range reduction and free of the cancellation of 1 in e^x - 1 (which loses the relative
-// precision of a small x); from 1/8 on ExpInRange(x) - 1.
+// e^x - 1 for an x known to lie in [0, 88] (the caller's: the reaching law's |s| ln K3, K3 >= 1
+// checked with its parameters), whose argument is small inside the boundary layer. Other
+// scalars: ExpInRange(x) - 1. float: below 1/8 its Taylor polynomial to x^6 (truncation
+// x^7 / 5040 < 1e-9 of x there), in 6 multiply-adds where ExpInRange takes its range reduction
+// as well; from 1/8 on ExpInRange(x) - 1. The error stays within ExpInRange's relative to e^x,
+// which is what the term adds to K1 + K2 sqrt|s| (tested).
 template <typename Scalar>
 [[gnu::always_inline]] inline Scalar ExpMinusOneInRange(Scalar x) {
   return ExpInRange(x) - Scalar(1);
 }
 [[gnu::always_inline]] inline float ExpMinusOneInRange(float x) {
   if (x < 0.125F) {
-    float p = 1.0F / 120.0F;
-    p = MulAdd(p, x, 1.0F / 24.0F);
-    p = MulAdd(p, x, 1.0F / 6.0F);
-    p = MulAdd(p, x, 0.5F);
-    p = MulAdd(p, x, 1.0F);
-    return p * x;
+    return ExpMinusOneOverX(x) * x;
   }
   return ExpInRange(x) - 1.0F;
 }
